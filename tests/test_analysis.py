@@ -1,0 +1,116 @@
+import math
+
+import numpy as np
+import pytest
+
+from vts_rl import analysis
+from vts_rl.params import DEFAULT_PARAMS as P
+
+
+def test_paper_stiffness_values_at_2_hz():
+    assert analysis.antiresonance_stiffness(2.0) == pytest.approx(123.41, abs=0.01)
+    assert analysis.second_mode_stiffness(2.0) == pytest.approx(73.59, abs=0.01)
+
+
+def test_laws_cover_the_frequency_ranges_of_physics_notes():
+    f_a = analysis.antiresonance_frequency(np.array([50.0, 350.0]))
+    f_2 = analysis.natural_frequencies(np.array([50.0, 350.0]))[1]
+    np.testing.assert_allclose(f_a, [1.41, 3.19], atol=0.01)
+    np.testing.assert_allclose(f_2, [1.69, 4.19], atol=0.01)
+
+
+def test_laws_invert_the_frequency_functions():
+    f = np.linspace(1.0, 3.5, 26)
+    np.testing.assert_allclose(analysis.antiresonance_frequency(analysis.antiresonance_stiffness(f)), f)
+    np.testing.assert_allclose(analysis.natural_frequencies(analysis.second_mode_stiffness(f))[1], f)
+
+
+def test_no_admissible_stiffness_below_pendulum_frequency():
+    fp = analysis.pendulum_frequency_hz()
+    assert fp == pytest.approx(0.795, abs=0.005)
+    low = np.array([0.2, 0.5, 0.53, 0.6, 0.78])
+    assert np.all(np.isnan(analysis.antiresonance_stiffness(low)))
+    assert np.all(np.isnan(analysis.second_mode_stiffness(low)))
+    assert analysis.antiresonance_stiffness(0.8) > 0 and analysis.second_mode_stiffness(0.8) > 0
+    np.testing.assert_array_equal(analysis.clamp_stiffness(np.array([np.nan, 10.0, 500.0, 99.0])),
+                                  [50.0, 50.0, 350.0, 99.0])
+
+
+def test_first_natural_frequency_near_half_hertz():
+    # The paper's statement holds over Table I's range 50-350 Nm/rad; below about
+    # 22 Nm/rad the first mode drops under 0.45 Hz (0.30 Hz at 5 Nm/rad).
+    f1, _ = analysis.natural_frequencies(np.linspace(50.0, 350.0, 301))
+    assert np.all((f1 >= 0.45) & (f1 <= 0.55))
+    f1_wide, _ = analysis.natural_frequencies(np.linspace(23.0, 350.0, 301))
+    assert np.all((f1_wide >= 0.45) & (f1_wide <= 0.55))
+    # and it tends to sqrt(mgla / (I_rp + I_rm)) for a rigid spring
+    f1_rigid, _ = analysis.natural_frequencies(1e9)
+    assert f1_rigid == pytest.approx(math.sqrt(P.mgla / (P.I_rp + P.I_rm)) / (2 * math.pi), rel=1e-6)
+
+
+def test_antiresonance_of_eq10_equals_eq8():
+    k = np.linspace(5.0, 350.0, 50)
+    eq8 = np.sqrt((k + P.mgla) / P.I_rp) / (2 * math.pi)
+    np.testing.assert_allclose(analysis.antiresonance_frequency(k), eq8)
+    # the zero of q_i/tau_i: numerator I_rp s^2 + k + mgla vanishes at s = j w_a
+    w = 2 * math.pi * analysis.antiresonance_frequency(k)
+    np.testing.assert_allclose(-P.I_rp * w ** 2 + k + P.mgla, 0.0, atol=1e-9)
+
+
+def test_stiff_actuator_power_at_2_hz():
+    assert analysis.motion_power(2.0, 100.0, "stiff") == pytest.approx(15.0, abs=0.1)
+
+
+def test_extended_power_at_the_laws_is_below_one_percent_of_stiff():
+    f = np.linspace(1.5, 3.0, 31)
+    stiff = analysis.motion_power(f, 0.0, "stiff")
+    for law in (analysis.antiresonance_stiffness, analysis.second_mode_stiffness):
+        ratio = analysis.motion_power(f, law(f)) / stiff
+        assert np.all(ratio < 0.01), ratio.max()
+    # away from both it rises to watts
+    assert analysis.motion_power(2.0, 300.0) > 1.0
+    assert analysis.motion_power(2.0, 50.0) > 1.0
+
+
+def test_basic_model_has_one_valley_extended_two():
+    k = np.linspace(5.0, 350.0, 2000)
+    for model, count in (("basic", 1), ("extended", 2)):
+        p = analysis.motion_power(2.0, k, model)
+        interior_minima = np.sum((p[1:-1] < p[:-2]) & (p[1:-1] < p[2:]))
+        assert interior_minima == count, model
+
+
+def test_power_broadcasts_over_frequency_and_stiffness():
+    f = np.array([1.0, 2.0, 3.0])[:, None]
+    k = np.array([60.0, 120.0, 200.0, 300.0])[None, :]
+    grid = analysis.motion_power(f, k)
+    assert grid.shape == (3, 4)
+    assert grid[1, 2] == pytest.approx(analysis.motion_power(2.0, 200.0))
+    assert analysis.motion_power(f, k, "stiff").shape == (3, 4)
+
+
+def test_optimal_stiffness_is_the_minimum_of_a_dense_grid():
+    f = np.array([1.5, 2.0, 2.5, 3.0])
+    k_opt, p_opt = analysis.optimal_stiffness(f)
+    dense = np.linspace(P.stiffness_min_nm_per_rad, P.stiffness_max_nm_per_rad, 20001)
+    p_dense = analysis.motion_power(f[:, None], dense[None, :])
+    assert np.all(p_opt <= p_dense.min(axis=1) * (1 + 1e-6))
+    assert np.all((k_opt >= 50.0) & (k_opt <= 350.0))
+    # the oracle sits on one of the two analytic valleys
+    near = np.minimum(np.abs(k_opt - analysis.antiresonance_stiffness(f)),
+                      np.abs(k_opt - analysis.second_mode_stiffness(f)))
+    assert np.all(near < 0.02 * k_opt)
+
+
+def test_setting_power_is_small_falls_with_stiffness_and_dips_near_pendulum_frequency():
+    f = np.linspace(0.1, 3.5, 341)
+    ps = analysis.setting_power(f[:, None], np.array([10.0, 100.0, 300.0])[None, :])
+    assert np.all(np.diff(ps, axis=1) < 0)  # lower stiffness -> more bearing travel
+    assert abs(f[np.argmin(ps[:, 0])] - analysis.pendulum_frequency_hz()) < 0.02
+    motion = analysis.motion_power(f[:, None], np.array([100.0, 300.0])[None, :])
+    assert np.all(ps[:, 1:] < motion)
+
+
+def test_unknown_model_is_rejected():
+    with pytest.raises(ValueError, match="model must be one of"):
+        analysis.motion_power(2.0, 100.0, "rigid")

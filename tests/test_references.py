@@ -1,0 +1,70 @@
+import math
+
+import numpy as np
+import pytest
+
+from vts_rl.references import (R_FREQ, R_Q, Chirp, FrequencySteps, MultiSine, Sine, make_reference)
+
+REFERENCES = [Sine(math.radians(10), 2.0), Sine(0.2, 0.7, 1.0), Chirp(), FrequencySteps(),
+              MultiSine()]
+DT = 1e-4
+
+
+def _breaks(ref):
+    return getattr(ref, "_breaks", np.array([0.0]))
+
+
+@pytest.mark.parametrize("ref", REFERENCES, ids=lambda r: type(r).__name__)
+def test_derivatives_match_finite_differences(ref):
+    t = np.arange(0.0, 12.0, DT)
+    s = ref.sample(t)
+    near_break = np.zeros_like(t, dtype=bool)
+    for b in _breaks(ref):
+        near_break |= np.abs(t - b) < 3 * DT
+    keep = ~near_break
+    keep[:3] = keep[-3:] = False
+    for order in range(4):
+        fd = np.gradient(s[:, R_Q + order], DT)
+        scale = np.max(np.abs(s[:, R_Q + order + 1]))
+        assert np.max(np.abs(fd - s[:, R_Q + order + 1])[keep]) < 1e-5 * scale, order
+
+
+def test_sine_closed_form_and_frequency():
+    ref = Sine(0.1, 2.0, 0.3)
+    t = np.array([0.0, 0.13, 1.7])
+    s = ref.sample(t)
+    w = 4 * math.pi
+    np.testing.assert_allclose(s[:, 0], 0.1 * np.sin(w * t + 0.3), atol=1e-14)
+    np.testing.assert_allclose(s[:, 4], 0.1 * w ** 4 * np.sin(w * t + 0.3), rtol=1e-10)
+    np.testing.assert_array_equal(s[:, R_FREQ], 2.0)
+
+
+def test_chirp_and_steps_report_current_frequency():
+    c = Chirp(0.1, 0.5, 3.5, 10.0).sample(np.array([0.0, 5.0, 10.0, 20.0]))
+    np.testing.assert_allclose(c[:, R_FREQ], [0.5, 2.0, 3.5, 3.5])
+    s = FrequencySteps(0.1, (1.0, 3.0), hold_s=2.0, transition_s=1.0).sample(np.array([1.0, 2.5, 3.5, 9.0]))
+    np.testing.assert_allclose(s[:, R_FREQ], [1.0, 2.0, 3.0, 3.0])
+    m = MultiSine((0.05, 0.1), (1.0, 2.5), (0.0, 0.0)).sample(np.array([0.0, 1.0]))
+    np.testing.assert_array_equal(m[:, R_FREQ], 2.5)
+
+
+def test_make_reference_from_dict_converts_degrees():
+    ref = make_reference({"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0})
+    assert ref == Sine(math.radians(10.0), 2.0)
+    ms = make_reference({"kind": "multisine", "amplitudes_deg": [5, 2], "frequencies_hz": [1, 2],
+                         "phases_rad": [0, 0]})
+    assert ms.amplitudes_rad == pytest.approx((math.radians(5), math.radians(2)))
+
+
+@pytest.mark.parametrize("spec, fragment", [
+    ({"kind": "square"}, "reference kind must be one of"),
+    ({"kind": "sine", "freq": 2.0}, "has no key 'freq'"),
+    ({"kind": "sine", "frequency_hz": -1.0}, "frequency_hz must be > 0"),
+    ({"kind": "sine", "frequency_hz": float("nan")}, "frequency_hz must be a finite number"),
+    ({"kind": "multisine", "amplitudes_rad": [0.1], "frequencies_hz": [1, 2], "phases_rad": [0]},
+     "same non-zero length"),
+    ("sine", "must be a dict"),
+])
+def test_bad_reference_specs_are_named(spec, fragment):
+    with pytest.raises(ValueError, match=fragment):
+        make_reference(spec)

@@ -1,0 +1,15 @@
+"""vts_rl: reinforcement-learning benchmark on the Variable Torsion Stiffness actuator.
+
+Importing the package registers its gymnasium environments.
+"""
+
+from importlib.metadata import PackageNotFoundError, version as _version
+
+from .params import DEFAULT_PARAMS, VTSParams
+
+try:
+    __version__ = _version("vts-rl")
+except PackageNotFoundError:  # running from a source tree without install
+    __version__ = "0.0.0+unknown"
+
+__all__ = ["VTSParams", "DEFAULT_PARAMS", "__version__"]

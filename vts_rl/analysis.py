@@ -1,0 +1,189 @@
+"""The paper's analysis (Sections III-IV), vectorized over frequency and stiffness.
+
+All functions broadcast their `freq_hz` and `stiffness` arguments with numpy
+rules. Stiffness in [Nm/rad], frequency in [Hz], power in [W].
+
+Stiffness laws (eq. 14/15 in the corrected form of physics-notes.md):
+
+    k_a(w)  = I_rp w^2 - mgla                                       (antiresonance)
+    k_02(w) = I_rm (I_rp w^4 - mgla w^2) / ((I_rp + I_rm) w^2 - mgla)  (second mode)
+
+Below the pendulum's own frequency f_p = sqrt(mgla / I_rp) / 2 pi (0.79 Hz for
+Table I) neither law has a physical solution: k_a <= 0, and k_02 is negative
+between its pole (0.53 Hz) and f_p and, below the pole, positive but on the
+first-mode branch. Both functions return NaN there; `clamp_stiffness` maps
+NaN to the lower end of the admissible range (the laws ask for a stiffness
+below anything admissible) and clips everything else into the range.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .params import VTSParams, resolve
+
+MODELS = ("extended", "basic", "stiff")
+DEFAULT_AMPLITUDE_RAD = math.radians(10.0)
+
+
+def _omega(freq_hz):
+    return 2.0 * math.pi * np.asarray(freq_hz, dtype=float)
+
+
+def pendulum_frequency_hz(params: VTSParams | None = None) -> float:
+    """f_p = sqrt(mgla / I_rp) / 2 pi [Hz]: below it no stiffness law has a solution."""
+    p = resolve(params)
+    return math.sqrt(p.mgla / p.I_rp) / (2.0 * math.pi)
+
+
+def antiresonance_stiffness(freq_hz, params: VTSParams | None = None):
+    """k_a [Nm/rad] that puts the drive-side antiresonance at freq_hz (eq. 14); NaN below f_p."""
+    p = resolve(params)
+    w2 = _omega(freq_hz) ** 2
+    k = p.I_rp * w2 - p.mgla
+    return np.where(k > 0, k, np.nan)
+
+
+def second_mode_stiffness(freq_hz, params: VTSParams | None = None):
+    """k_02 [Nm/rad] that puts the second natural frequency at freq_hz (eq. 15); NaN below f_p."""
+    p = resolve(params)
+    w2 = _omega(freq_hz) ** 2
+    num = p.I_rm * (p.I_rp * w2 ** 2 - p.mgla * w2)
+    den = (p.I_rp + p.I_rm) * w2 - p.mgla
+    with np.errstate(divide="ignore", invalid="ignore"):
+        k = num / den
+    valid = (w2 > p.mgla / p.I_rp) & np.isfinite(k) & (k > 0)
+    return np.where(valid, k, np.nan)
+
+
+def clamp_stiffness(stiffness, params: VTSParams | None = None):
+    """Clip into [k_min, k_max]; NaN (no solution) becomes k_min."""
+    p = resolve(params)
+    k = np.asarray(stiffness, dtype=float)
+    k = np.where(np.isnan(k), p.stiffness_min_nm_per_rad, k)
+    return np.clip(k, p.stiffness_min_nm_per_rad, p.stiffness_max_nm_per_rad)
+
+
+def natural_frequencies(stiffness, params: VTSParams | None = None):
+    """(f1_hz, f2_hz): roots of c4 s^4 + c2 s^2 + c0 (eq. 9-13) with s = j w, linearized at q_o = 0."""
+    p = resolve(params)
+    k = np.asarray(stiffness, dtype=float)
+    c4 = p.I_rp * p.I_rm
+    c2 = (p.I_rm + p.I_rp) * k + p.I_rm * p.mgla
+    c0 = k * p.mgla
+    disc = np.sqrt(c2 ** 2 - 4.0 * c4 * c0)
+    w1 = np.sqrt((c2 - disc) / (2.0 * c4))
+    w2 = np.sqrt((c2 + disc) / (2.0 * c4))
+    return w1 / (2.0 * math.pi), w2 / (2.0 * math.pi)
+
+
+def antiresonance_frequency(stiffness, params: VTSParams | None = None):
+    """Frequency [Hz] of the zero of q_i/tau_i (eq. 10), I_rp s^2 + k + mgla = 0; equals eq. (8)."""
+    p = resolve(params)
+    k = np.asarray(stiffness, dtype=float)
+    return np.sqrt((k + p.mgla) / p.I_rp) / (2.0 * math.pi)
+
+
+def _sinusoid(freq_hz, amplitude_rad, n_phase):
+    """q_o = A sin(w t) and derivatives 0..4 on n_phase points of one period (last axis)."""
+    w = _omega(freq_hz)[..., None]
+    phase = 2.0 * math.pi * np.arange(n_phase) / n_phase
+    s, c = np.sin(phase), np.cos(phase)
+    a = amplitude_rad
+    return a * s, a * w * c, -a * w ** 2 * s, -a * w ** 3 * c, a * w ** 4 * s
+
+
+def inverse_dynamics(freq_hz, stiffness, model="extended", amplitude_rad=DEFAULT_AMPLITUDE_RAD,
+                     params: VTSParams | None = None, n_phase=256):
+    """Input torque [Nm] and the velocity it acts on [rad/s] over one period of a steady sinusoid.
+
+    q_o = A sin(2 pi f t). Returns (tau, velocity, spring_torque) with a last
+    axis of n_phase samples; power = tau * velocity.
+      extended: tau_i = I_rm q_i'' + I_rp q_o'' + mgla sin q_o, velocity dq_i,
+                q_i = q_o + (I_rp q_o'' + mgla sin q_o) / k (eq. 4/5);
+      basic:    no drive inertia (ref. [10]): tau_i = I_rp q_o'' + mgla sin q_o, velocity dq_i;
+      stiff:    ideal stiff actuator P_m,o: tau_o = I_rp q_o'' + mgla sin q_o, velocity dq_o.
+    The spring (torsion) torque tau_t equals the link torque in every model.
+    """
+    if model not in MODELS:
+        raise ValueError(f"model must be one of {MODELS}, got {model!r}")
+    p = resolve(params)
+    q, dq, ddq, d3q, d4q = _sinusoid(freq_hz, amplitude_rad, n_phase)
+    k = np.asarray(stiffness, dtype=float)[..., None]
+    link_torque = p.I_rp * ddq + p.mgla * np.sin(q) + 0.0 * k  # broadcast over stiffness too
+    if model == "stiff":
+        return link_torque, dq + 0.0 * k, link_torque
+    d_link_torque = p.I_rp * d3q + p.mgla * np.cos(q) * dq
+    dq_i = dq + d_link_torque / k
+    if model == "basic":
+        return link_torque, dq_i, link_torque
+    dd_link_torque = p.I_rp * d4q + p.mgla * (np.cos(q) * ddq - np.sin(q) * dq ** 2)
+    ddq_i = ddq + dd_link_torque / k
+    tau = p.I_rm * ddq_i + link_torque
+    return tau, dq_i, link_torque
+
+
+def motion_power(freq_hz, stiffness, model="extended", amplitude_rad=DEFAULT_AMPLITUDE_RAD,
+                 params: VTSParams | None = None, n_phase=256):
+    """Mean |P| [W] of the drive over whole periods of a steady sinusoid (Fig. 3).
+
+    `model="stiff"` is the ideal stiff actuator (P_m,o); its stiffness is ignored.
+    """
+    tau, velocity, _ = inverse_dynamics(freq_hz, stiffness, model, amplitude_rad, params, n_phase)
+    return np.mean(np.abs(tau * velocity), axis=-1)
+
+
+def setting_power(freq_hz, stiffness, delta_stiffness_nm_per_rad=1.0, change_interval_s=1.0,
+                  amplitude_rad=DEFAULT_AMPLITUDE_RAD, params: VTSParams | None = None, n_phase=256):
+    """Mean setting power P_s = E_s / t_m [W] (eq. 6/7, Fig. 4).
+
+    The paper leaves the stiffness step open. Assumed here: one small step of
+    delta_stiffness_nm_per_rad at stiffness k every change_interval_s, at a
+    random instant of the steady motion, so that |tau_t| is its mean over a
+    period; the bearing travel is |dx| = G I_t dk / k^2 (from k = G I_t/(x + x_0)),
+    E_s = mu mean|tau_t| / R |dx| and t_m = change_interval_s. The 1/x law is
+    extended below k_min as the paper extends its range to 5 Nm/rad.
+    """
+    p = resolve(params)
+    _, _, spring_torque = inverse_dynamics(freq_hz, stiffness, "extended", amplitude_rad, p, n_phase)
+    mean_torsion_torque = np.mean(np.abs(spring_torque), axis=-1)
+    k = np.asarray(stiffness, dtype=float)
+    dx = p.torsional_rigidity_nm2 * delta_stiffness_nm_per_rad / k ** 2
+    return p.bearing_friction_coeff * mean_torsion_torque / p.bearing_radius_m * dx / change_interval_s
+
+
+def optimal_stiffness(freq_hz, model="extended", amplitude_rad=DEFAULT_AMPLITUDE_RAD,
+                      params: VTSParams | None = None, n_grid=401, n_refine=40):
+    """The constant stiffness in [k_min, k_max] that minimizes motion_power (the oracle).
+
+    Grid search on n_grid stiffness values, then golden-section refinement in
+    the bracket around the best grid point. Returns (stiffness [Nm/rad], power [W]).
+    """
+    p = resolve(params)
+    f = np.asarray(freq_hz, dtype=float)
+    grid = np.linspace(p.stiffness_min_nm_per_rad, p.stiffness_max_nm_per_rad, n_grid)
+    power = motion_power(f[..., None], grid, model, amplitude_rad, p)
+    best = np.argmin(power, axis=-1)
+    step = grid[1] - grid[0]
+    lo = np.maximum(grid[best] - step, grid[0])
+    hi = np.minimum(grid[best] + step, grid[-1])
+    ratio = (math.sqrt(5.0) - 1.0) / 2.0
+
+    def cost(k):
+        return motion_power(f, k, model, amplitude_rad, p)
+
+    a = hi - ratio * (hi - lo)
+    b = lo + ratio * (hi - lo)
+    fa, fb = cost(a), cost(b)
+    for _ in range(n_refine):
+        left = fa < fb
+        hi = np.where(left, b, hi)
+        lo = np.where(left, lo, a)
+        new_a = hi - ratio * (hi - lo)
+        new_b = lo + ratio * (hi - lo)
+        a, b = np.where(left, new_a, b), np.where(left, a, new_b)
+        fa, fb = np.where(left, cost(a), fb), np.where(left, fa, cost(b))
+    k_best = 0.5 * (lo + hi)
+    return k_best, cost(k_best)

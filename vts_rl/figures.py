@@ -1,0 +1,119 @@
+"""Reproductions of the paper's figures as PNG files (`vts-rl figures --out DIR`)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from . import analysis
+from .atomic import save_figure
+from .params import VTSParams, resolve
+
+# Grid of Fig. 3-5: the paper's extended ranges (Section III).
+FIG3_FREQ_HZ = np.linspace(0.1, 3.5, 69)
+FIG3_STIFFNESS = np.linspace(5.0, 350.0, 70)
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def power_grid(params: VTSParams | None = None, freq_hz=FIG3_FREQ_HZ, stiffness=FIG3_STIFFNESS):
+    """Fig. 3 data: dict of mean motion power [W] on the (freq, stiffness) grid per model."""
+    f, k = np.meshgrid(freq_hz, stiffness, indexing="ij")
+    return {model: analysis.motion_power(f, k, model, params=params) for model in analysis.MODELS}
+
+
+def _surface(ax, f, k, power, title):
+    ax.plot_surface(f, k, np.log10(power), cmap="viridis", alpha=0.75, linewidth=0.2, edgecolor="k")
+    ax.set_xlabel("frequency f_s [Hz]")
+    ax.set_ylabel("stiffness k [Nm/rad]")
+    ax.set_zlabel("log10 mean |P_m,i| [W]")
+    ax.set_title(title)
+
+
+def figure3(out_dir, params: VTSParams | None = None) -> Path:
+    """Power of ideal stiff actuator, basic and extended model over f and k."""
+    plt = _pyplot()
+    grids = power_grid(params)
+    f, k = np.meshgrid(FIG3_FREQ_HZ, FIG3_STIFFNESS, indexing="ij")
+    fig = plt.figure(figsize=(13, 5.5))
+    for i, model in enumerate(("basic", "extended")):
+        ax = fig.add_subplot(1, 2, i + 1, projection="3d")
+        _surface(ax, f, k, grids[model], f"{model} VTS model")
+        stiff = grids["stiff"][:, 0]
+        ax.plot(FIG3_FREQ_HZ, np.full_like(FIG3_FREQ_HZ, FIG3_STIFFNESS[-1]), np.log10(stiff),
+                color="black", lw=2.5, label="ideal stiff actuator")
+        ax.view_init(elev=28, azim=-125)
+        ax.legend(loc="upper left")
+    fig.suptitle("Fig. 3: mean input power, 10 deg sinusoid, inverse dynamics")
+    path = Path(out_dir) / "fig3_power.png"
+    save_figure(fig, path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def figure4(out_dir, params: VTSParams | None = None) -> Path:
+    """Setting power P_s over f and k (eq. 7, assumptions in analysis.setting_power)."""
+    plt = _pyplot()
+    f, k = np.meshgrid(FIG3_FREQ_HZ, FIG3_STIFFNESS, indexing="ij")
+    ps = analysis.setting_power(f, k, params=params)
+    fig = plt.figure(figsize=(7.5, 6))
+    ax = fig.add_subplot(1, 1, 1, projection="3d")
+    ax.plot_surface(f, k, np.log10(ps), cmap="magma", alpha=0.8, linewidth=0.2, edgecolor="k")
+    ax.set_xlabel("frequency f_s [Hz]")
+    ax.set_ylabel("stiffness k [Nm/rad]")
+    ax.set_zlabel("log10 P_s [W]")
+    ax.view_init(elev=28, azim=-125)
+    ax.set_title("Fig. 4: setting power (1 Nm/rad step per second)")
+    path = Path(out_dir) / "fig4_setting_power.png"
+    save_figure(fig, path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def figure5(out_dir, params: VTSParams | None = None) -> Path:
+    """Natural frequencies and antiresonance over stiffness, on the extended power contour."""
+    plt = _pyplot()
+    # A finer grid than Fig. 3: the valleys are narrow and a contour needs to resolve them.
+    freq = np.linspace(FIG3_FREQ_HZ[0], FIG3_FREQ_HZ[-1], 240)
+    stiffness = np.linspace(FIG3_STIFFNESS[0], FIG3_STIFFNESS[-1], 240)
+    power = power_grid(params, freq, stiffness)["extended"]
+    fig, ax = plt.subplots(figsize=(7.5, 6))
+    levels = np.linspace(-2.0, 3.0, 26)
+    cs = ax.contourf(stiffness, freq, np.clip(np.log10(power), levels[0], levels[-1]), levels=levels,
+                     cmap="viridis")
+    fig.colorbar(cs, ax=ax, label="log10 mean |P_m,i| [W] (extended model)")
+    k = np.linspace(FIG3_STIFFNESS[0], FIG3_STIFFNESS[-1], 400)
+    f1, f2 = analysis.natural_frequencies(k, params)
+    ax.plot(k, f1, "w--", lw=2, label="first natural frequency f_0,e1")
+    ax.plot(k, f2, "r-", lw=2, label="second natural frequency f_0,e2")
+    ax.plot(k, analysis.antiresonance_frequency(k, params), "w-", lw=2, label="antiresonance f_a,e = f_0,b")
+    ax.set_ylim(FIG3_FREQ_HZ[0], FIG3_FREQ_HZ[-1])
+    ax.set_xlabel("stiffness k [Nm/rad]")
+    ax.set_ylabel("frequency f [Hz]")
+    ax.set_title("Fig. 5: linearized frequencies vs power contour")
+    ax.legend(loc="upper left", fontsize=8, framealpha=0.9)
+    path = Path(out_dir) / "fig5_frequencies.png"
+    save_figure(fig, path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+FIGURES = {"fig3": figure3, "fig4": figure4, "fig5": figure5}
+
+
+def write_figures(out_dir, names=None, params: VTSParams | None = None):
+    """Write the named figures (all by default) into out_dir; returns their paths."""
+    names = list(FIGURES) if names is None else list(names)
+    for name in names:
+        if name not in FIGURES:
+            raise ValueError(f"unknown figure {name!r}; known: {', '.join(FIGURES)}")
+    resolve(params)
+    return [FIGURES[name](out_dir, params) for name in names]
