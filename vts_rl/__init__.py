@@ -12,4 +12,8 @@ try:
 except PackageNotFoundError:  # running from a source tree without install
     __version__ = "0.0.0+unknown"
 
+from .envs import register_envs as _register_envs
+
+_register_envs()
+
 __all__ = ["VTSParams", "DEFAULT_PARAMS", "__version__"]

@@ -34,7 +34,9 @@ def accelerations(q_o, dq_o, q_i, dq_i, tau_nm, k_nm_per_rad, plant):
     """(q_o'', q_i'') [rad/s^2] of the extended model for one state."""
     spring_nm = k_nm_per_rad * (q_o - q_i)
     ddq_o = -(plant[P_MGLA] * math.sin(q_o) + spring_nm) / plant[P_IRP]
-    friction_nm = plant[P_COULOMB] * math.tanh(dq_i / plant[P_VEPS]) + plant[P_VISCOUS] * dq_i
+    friction_nm = plant[P_VISCOUS] * dq_i
+    if plant[P_COULOMB] != 0.0:  # skip the costly tanh for a frictionless plant
+        friction_nm += plant[P_COULOMB] * math.tanh(dq_i / plant[P_VEPS])
     ddq_i = (tau_nm + spring_nm - friction_nm) / plant[P_IRM]
     return ddq_o, ddq_i
 

@@ -1,0 +1,223 @@
+"""The model-based baseline: feedback linearization with stiffness adaptation (Section V).
+
+`FeedbackLinearizationPolicy(env, stiffness=...)` has stable-baselines3's
+`predict(observation, state=None, episode_start=None, deterministic=True)`
+and acts through the environment's own action interface (same torque limit,
+same stiffness command and bearing rate limit), so agents and baseline share
+one evaluation loop.
+
+What it reads from the environment (privileged, documented):
+- the measured state (q_o, dq_o, q_i, dq_i): exactly what the observation
+  shows, unscaled and unclipped (sensor noise included where configured);
+- the reference's q_d and 1st-4th derivatives and its dominant frequency at
+  the current step, and the current time;
+- the bearing position, turned into stiffness with the *nominal* mechanism;
+- the nominal `VTSParams` (model mismatch is not known to it) and, for
+  friction compensation, Table I's identified a, b.
+The observation argument fixes the batch shape only.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import analysis
+from .controller import FRICTION_MODES, fl_torque_batch
+from .mechanism import length_from_stiffness, move_bearing
+from .params import M_GIT, M_X0, VTSParams
+
+
+# ----- stiffness policies: (time_s (N,), frequency_hz (N,)) -> stiffness command (N,) [Nm/rad] -----
+
+@dataclass(frozen=True)
+class ConstantStiffness:
+    """Hold stiffness_nm_per_rad (clipped to the admissible range)."""
+
+    stiffness_nm_per_rad: float
+
+    def __call__(self, time_s, freq_hz, params: VTSParams):
+        return analysis.clamp_stiffness(np.full(np.shape(time_s), float(self.stiffness_nm_per_rad)), params)
+
+
+@dataclass(frozen=True)
+class AntiresonanceLaw:
+    """k_a(f) of eq. (14), clamped to the admissible range (k_min where it has no solution)."""
+
+    def __call__(self, time_s, freq_hz, params: VTSParams):
+        return analysis.clamp_stiffness(analysis.antiresonance_stiffness(freq_hz, params), params)
+
+
+@dataclass(frozen=True)
+class SecondModeLaw:
+    """k_02(f) of eq. (15), clamped to the admissible range (k_min where it has no solution)."""
+
+    def __call__(self, time_s, freq_hz, params: VTSParams):
+        return analysis.clamp_stiffness(analysis.second_mode_stiffness(freq_hz, params), params)
+
+
+_ORACLE_STEP_HZ = 0.005
+_oracle_cache: dict = {}
+
+
+def _oracle_lookup(params: VTSParams, amplitude_rad: float, freq_hz) -> np.ndarray:
+    """Optimal constant stiffness on a 0.005 Hz grid, computed lazily for the grid points needed."""
+    table = _oracle_cache.setdefault((params, amplitude_rad), {})
+    keys = np.rint(np.asarray(freq_hz, dtype=float) / _ORACLE_STEP_HZ).astype(np.int64)
+    missing = sorted(set(np.unique(keys).tolist()) - table.keys())
+    if missing:
+        grid = np.maximum(np.array(missing) * _ORACLE_STEP_HZ, _ORACLE_STEP_HZ)
+        k, _ = analysis.optimal_stiffness(grid, amplitude_rad=amplitude_rad, params=params, n_grid=141)
+        table.update(zip(missing, np.atleast_1d(k).tolist()))
+    return np.array([table[key] for key in keys.reshape(-1)]).reshape(keys.shape)
+
+
+@dataclass(frozen=True)
+class OracleStiffness:
+    """The inverse-dynamics optimum: the constant stiffness of least motion power for a steady sine
+    at the current dominant frequency (amplitude_rad, default 10 deg), on a 0.005 Hz grid (nearest
+    point: the optimum jumps between the two valleys, so it is not interpolated)."""
+
+    amplitude_rad: float = math.radians(10.0)
+
+    def __call__(self, time_s, freq_hz, params: VTSParams):
+        return _oracle_lookup(params, float(self.amplitude_rad), freq_hz)
+
+
+@dataclass(frozen=True)
+class PolynomialSchedule:
+    """k(t) from start to end by a fifth-order polynomial over [t_start_s, t_start_s + duration_s]
+    (zero rate and acceleration at both ends), held before and after (Fig. 6)."""
+
+    start_nm_per_rad: float = 160.0
+    end_nm_per_rad: float = 60.0
+    t_start_s: float = 3.0
+    duration_s: float = 4.0
+
+    def __call__(self, time_s, freq_hz, params: VTSParams):
+        u = np.clip((np.asarray(time_s, dtype=float) - self.t_start_s) / self.duration_s, 0.0, 1.0)
+        s = u ** 3 * (10.0 - 15.0 * u + 6.0 * u ** 2)
+        k = self.start_nm_per_rad + (self.end_nm_per_rad - self.start_nm_per_rad) * s
+        return analysis.clamp_stiffness(k, params)
+
+
+STIFFNESS_POLICIES = {"antiresonance": AntiresonanceLaw, "second_mode": SecondModeLaw, "oracle": OracleStiffness}
+
+
+def make_stiffness_policy(spec):
+    """'antiresonance' | 'second_mode' | 'oracle' | a number [Nm/rad] | a schedule dict or object."""
+    if isinstance(spec, str):
+        if spec not in STIFFNESS_POLICIES:
+            raise ValueError(f"stiffness must be one of {sorted(STIFFNESS_POLICIES)}, a number or a "
+                             f"schedule, got {spec!r}")
+        return STIFFNESS_POLICIES[spec]()
+    if isinstance(spec, bool):
+        raise ValueError(f"stiffness must be a policy name, a number or a schedule, got {spec!r}")
+    if isinstance(spec, (int, float)):
+        if not math.isfinite(spec) or spec <= 0:
+            raise ValueError(f"stiffness must be a positive number of Nm/rad, got {spec!r}")
+        return ConstantStiffness(float(spec))
+    if isinstance(spec, dict):
+        return PolynomialSchedule(**spec)
+    if callable(spec):
+        return spec
+    raise ValueError(f"stiffness must be a policy name, a number or a schedule, got {spec!r}")
+
+
+def find_batch(env):
+    """The `VTSBatch` behind a VTSEnv (wrapped or not), a native vector env or an SB3 VecEnv."""
+    seen = env
+    for _ in range(20):
+        batch = getattr(seen, "batch", None)
+        if batch is not None:
+            return batch
+        unwrapped = getattr(seen, "unwrapped", None)
+        if unwrapped is not None and unwrapped is not seen and getattr(unwrapped, "batch", None) is not None:
+            return unwrapped.batch
+        nxt = getattr(seen, "venv", None) or getattr(seen, "env", None)
+        if nxt is None:
+            break
+        seen = nxt
+    raise ValueError(f"FeedbackLinearizationPolicy needs a vts_rl environment, got {type(env).__name__}")
+
+
+class FeedbackLinearizationPolicy:
+    """Feedback linearization + stiffness law, with SB3's `predict` signature.
+
+    stiffness: "antiresonance" (eq. 14), "second_mode" (eq. 15), "oracle"
+        (inverse-dynamics optimum), a number [Nm/rad], or a schedule
+        (e.g. `PolynomialSchedule`).
+    friction_compensation: "auto" (the env's choice: sampled where the plant
+        has friction, else none), "none", "measured" (the paper's), "sampled".
+    include_dk_terms: add the dk/dt terms the paper neglects, with the rate
+        predicted from the bearing's motion toward its command.
+    """
+
+    def __init__(self, env, stiffness="antiresonance", friction_compensation="auto", include_dk_terms=False):
+        self.env = env
+        self.batch = find_batch(env)
+        self.config = self.batch.config
+        self.params = self.config.params
+        self.stiffness_policy = make_stiffness_policy(stiffness)
+        self.stiffness = stiffness
+        if friction_compensation == "auto":
+            friction_compensation = self.config.friction_mode
+        if friction_compensation not in FRICTION_MODES:
+            raise ValueError(f"friction_compensation must be one of auto, {', '.join(FRICTION_MODES)}, "
+                             f"got {friction_compensation!r}")
+        self.friction_compensation = friction_compensation
+        self._friction_index = FRICTION_MODES.index(friction_compensation)
+        self.include_dk_terms = bool(include_dk_terms)
+
+    def stiffness_command(self) -> np.ndarray:
+        """(N,) stiffness the policy asks for now [Nm/rad]."""
+        b = self.batch
+        return self.stiffness_policy(b.time_s(), b.current_frequency_hz(), self.params)
+
+    def _stiffness_rates(self, k_cmd):
+        b = self.batch
+        n = b.n
+        if not self.include_dk_terms:
+            return np.zeros(n), np.zeros(n)
+        mech = b.nominal_mech
+        period = self.config.period_s
+        x_cmd = length_from_stiffness(k_cmd, mech)
+        x_next = np.array([move_bearing(b.xs[i], x_cmd[i], period, mech) for i in range(n)])
+        x_dot = (x_next - b.xs) / period
+        r = b.xs + mech[M_X0]
+        return -mech[M_GIT] / r ** 2 * x_dot, 2.0 * mech[M_GIT] / r ** 3 * x_dot ** 2
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        obs = np.asarray(observation)
+        single = obs.ndim == 1
+        n = 1 if single else obs.shape[0]
+        b = self.batch
+        if n != b.n:
+            raise ValueError(f"FeedbackLinearizationPolicy: observation batch of {n} does not match the "
+                             f"environment's {b.n} copies")
+        p = self.params
+        k_cmd = self.stiffness_command()
+        k_now = b.nominal_stiffness()
+        dk, ddk = self._stiffness_rates(k_cmd)
+        tau = fl_torque_batch(b.meas, k_now, b.reference_now(), b.nominal_plant, b.friction_plant, b.gains,
+                              self._friction_index, self.config.period_s, dk, ddk)
+        tau = np.where(np.isfinite(tau), tau, 0.0)
+        a_tau = np.clip(tau / p.torque_limit_nm, -1.0, 1.0)
+        span = p.stiffness_max_nm_per_rad - p.stiffness_min_nm_per_rad
+        a_k = np.clip(2.0 * (k_cmd - p.stiffness_min_nm_per_rad) / span - 1.0, -1.0, 1.0)
+        mode = self.config.mode
+        if mode == "full":
+            action = np.stack([a_tau, a_k], axis=-1)
+        elif mode == "stiffness":
+            action = a_k[:, None]
+        else:  # residual: no residual torque; the offset that turns the env's law into ours
+            law = (analysis.antiresonance_stiffness if self.config.baseline_stiffness == "antiresonance"
+                   else analysis.second_mode_stiffness)(b.current_frequency_hz(), p)
+            law = np.where(np.isnan(law), p.stiffness_min_nm_per_rad, law)
+            law = np.maximum(law, p.stiffness_min_nm_per_rad)
+            offset = np.clip((k_cmd - law) / self.config.residual_stiffness_nm_per_rad, -1.0, 1.0)
+            action = np.stack([np.zeros(n), offset], axis=-1)
+        action = action.astype(np.float32)
+        return (action[0] if single else action), state

@@ -1,0 +1,22 @@
+"""Gymnasium environments of the VTS benchmark and their registration."""
+
+from .config import MODES, SCENARIOS, EnvConfig
+from .vts_env import VTSEnv
+
+ENV_IDS = {"vts_rl/VTS-v0": "full", "vts_rl/VTSStiffness-v0": "stiffness", "vts_rl/VTSResidual-v0": "residual"}
+MAX_EPISODE_STEPS = 1000  # 10 s at the default 100 Hz
+
+
+def register_envs() -> None:
+    """Register every id (idempotent); called on `import vts_rl`."""
+    import gymnasium as gym
+
+    for env_id, mode in ENV_IDS.items():
+        if env_id in gym.registry:
+            continue
+        gym.register(id=env_id, entry_point="vts_rl.envs.vts_env:VTSEnv",
+                     vector_entry_point="vts_rl.envs.vector:VTSVectorEnv",
+                     max_episode_steps=MAX_EPISODE_STEPS, kwargs={"mode": mode})
+
+
+__all__ = ["VTSEnv", "EnvConfig", "SCENARIOS", "MODES", "ENV_IDS", "register_envs"]

@@ -1,0 +1,243 @@
+"""Environment configuration: validated keyword arguments, scenario presets, layouts.
+
+Every keyword of `gym.make("vts_rl/VTS-v0", ...)` is a field of `EnvConfig`;
+`EnvConfig.from_kwargs` rejects unknown keys and bad values with a one-line
+error that names them. Named scenarios are plain dicts of those keywords.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..params import DEFAULT_PARAMS, VTSParams
+from ..references import REFERENCE_KINDS, make_reference
+
+MODES = ("full", "stiffness", "residual")
+MODE_FULL, MODE_STIFFNESS, MODE_RESIDUAL = range(3)
+
+# Observation layout, written once: (name, unit, scale). obs = value / scale,
+# clipped to [-OBS_CLIP, OBS_CLIP]; the stiffness row is (k - k_mid) / k_half.
+OBS_CLIP = 10.0
+ANGLE_SCALE_RAD = 0.5
+VELOCITY_SCALE_RAD_PER_S = 5.0
+ERROR_SCALE_RAD = 0.05
+REF_SCALES = (0.5, 5.0, 50.0, 500.0, 5000.0)  # q_d and derivatives 1-4 [rad/s^n]
+FREQ_OFFSET_HZ, FREQ_SCALE_HZ = 2.0, 2.0
+O_Q_O, O_DQ_O, O_Q_I, O_DQ_I, O_K, O_ERR, O_REF = 0, 1, 2, 3, 4, 5, 6  # O_REF..O_REF+4: q_d..d4q_d
+O_PREVIEW = 11
+
+SCENARIOS = {
+    "nominal": {},
+    "friction": {"friction": True},
+    "mismatch": {"mismatch": {"pendulum_mass": 0.2, "pendulum_inertia": 0.2,
+                              "spring_stiffness": 0.1, "drive_inertia": 0.1}},
+    "noise": {"sensor_noise": {"angle_rad": math.radians(0.05), "velocity_rad_per_s": 0.02}},
+    "delay": {"action_delay_steps": 1},
+    "weak_motor": {"params": {"torque_limit_nm": 60.0}},
+    "slow_bearing": {"params": {"bearing_speed_max_m_per_s": 0.02}},
+    "wide_band": {"reference_family": {"kinds": ["sine", "multisine", "chirp", "steps"],
+                                       "frequency_hz": [0.5, 3.5], "amplitude_deg": [5.0, 15.0]}},
+}
+MISMATCH_KEYS = ("pendulum_mass", "pendulum_inertia", "spring_stiffness", "drive_inertia")
+NOISE_KEYS = ("angle_rad", "velocity_rad_per_s")
+FAMILY_KEYS = ("kinds", "frequency_hz", "amplitude_deg")
+
+
+def _default_family():
+    return {"kinds": ["sine"], "frequency_hz": [1.0, 3.0], "amplitude_deg": [10.0, 10.0]}
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    """All environment arguments (documented in `VTSEnv`'s docstring)."""
+
+    mode: str = "full"
+    params: VTSParams = DEFAULT_PARAMS
+    control_hz: float = 100.0
+    substep_s: float = 1e-3
+    reference: object = None
+    reference_family: dict = field(default_factory=_default_family)
+    friction: bool = False
+    mismatch: dict = field(default_factory=dict)
+    sensor_noise: dict = field(default_factory=dict)
+    action_delay_steps: int = 0
+    initial_state: str = "reference"
+    initial_perturbation_rad: float = math.radians(0.5)
+    initial_stiffness_nm_per_rad: object = None
+    tracking_weight: float = 1.0
+    energy_weight: float = 1.0
+    tracking_scale_rad: float = math.radians(1.0)
+    energy_scale_w: float = 15.0
+    max_link_angle_rad: float = 1.0
+    max_torsion_rad: float = 1.0
+    max_velocity_rad_per_s: float = 50.0
+    termination_penalty: float = 100.0
+    preview_steps: int = 5
+    preview_stride: int = 2
+    residual_torque_nm: float = 20.0
+    residual_stiffness_nm_per_rad: float = 50.0
+    baseline_stiffness: str = "antiresonance"
+    baseline_friction_compensation: str = "auto"
+    max_episode_steps: object = None
+    render_mode: object = None
+    scenario: object = None
+
+    # ----- derived -----
+    @property
+    def period_s(self) -> float:
+        return 1.0 / self.control_hz
+
+    @property
+    def n_substeps(self) -> int:
+        return max(1, int(round(self.period_s / self.substep_s)))
+
+    @property
+    def dt_sub_s(self) -> float:
+        return self.period_s / self.n_substeps
+
+    @property
+    def mode_index(self) -> int:
+        return MODES.index(self.mode)
+
+    @property
+    def obs_dim(self) -> int:
+        return O_PREVIEW + self.preview_steps + 1
+
+    @property
+    def action_dim(self) -> int:
+        return 1 if self.mode == "stiffness" else 2
+
+    @property
+    def friction_mode(self) -> str:
+        """The baseline's friction compensation actually used."""
+        if self.baseline_friction_compensation == "auto":
+            return "sampled" if self.friction else "none"
+        return self.baseline_friction_compensation
+
+    @classmethod
+    def from_kwargs(cls, **kwargs) -> "EnvConfig":
+        """Merge the named scenario (if any) under the explicit kwargs, then validate."""
+        known = {f.name for f in dataclasses.fields(cls)}
+        for key in kwargs:
+            if key not in known:
+                raise ValueError(f"VTS env: unknown argument {key!r}; known: {', '.join(sorted(known))}")
+        merged = {}
+        scenario = kwargs.get("scenario")
+        for name in ([scenario] if isinstance(scenario, str) else list(scenario or [])):
+            if name not in SCENARIOS:
+                raise ValueError(f"VTS env: unknown scenario {name!r}; known: {', '.join(SCENARIOS)}")
+            for key, value in copy.deepcopy(SCENARIOS[name]).items():
+                if key == "params" and "params" in merged:
+                    merged["params"] = {**merged["params"], **value}
+                else:
+                    merged[key] = value
+        for key, value in kwargs.items():
+            if key == "params" and isinstance(value, dict) and isinstance(merged.get("params"), dict):
+                merged["params"] = {**merged["params"], **value}
+            else:
+                merged[key] = value
+        params = merged.get("params", DEFAULT_PARAMS)
+        if isinstance(params, dict):
+            merged["params"] = DEFAULT_PARAMS.replace(**params)
+        elif not isinstance(params, VTSParams):
+            raise ValueError(f"VTS env: params must be a dict of VTSParams fields or a VTSParams, got {params!r}")
+        if isinstance(merged.get("scenario"), list):
+            merged["scenario"] = tuple(merged["scenario"])
+        config = cls(**merged)
+        config.validate()
+        return config
+
+    def validate(self) -> None:
+        def fail(key, msg):
+            raise ValueError(f"VTS env: {key} {msg}")
+
+        if self.mode not in MODES:
+            fail("mode", f"must be one of {MODES}, got {self.mode!r}")
+        for key in ("control_hz", "substep_s", "tracking_scale_rad", "energy_scale_w", "max_link_angle_rad",
+                    "max_torsion_rad", "max_velocity_rad_per_s", "residual_torque_nm",
+                    "residual_stiffness_nm_per_rad"):
+            value = getattr(self, key)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+                fail(key, f"must be a finite number > 0, got {value!r}")
+        for key in ("tracking_weight", "energy_weight", "termination_penalty", "initial_perturbation_rad"):
+            value = getattr(self, key)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+                fail(key, f"must be a finite number >= 0, got {value!r}")
+        if self.substep_s > self.period_s:
+            fail("substep_s", f"must not exceed the control period {self.period_s} s, got {self.substep_s!r}")
+        for key in ("action_delay_steps", "preview_steps", "preview_stride"):
+            value = getattr(self, key)
+            if isinstance(value, bool) or not isinstance(value, int) or value < (1 if key == "preview_stride" else 0):
+                fail(key, f"must be an integer >= {1 if key == 'preview_stride' else 0}, got {value!r}")
+        if not isinstance(self.friction, bool):
+            fail("friction", f"must be true or false, got {self.friction!r}")
+        if self.initial_state not in ("reference", "rest"):
+            fail("initial_state", f"must be 'reference' or 'rest', got {self.initial_state!r}")
+        k0 = self.initial_stiffness_nm_per_rad
+        p = self.params
+        if k0 is not None and (isinstance(k0, bool) or not isinstance(k0, (int, float))
+                               or not p.stiffness_min_nm_per_rad <= k0 <= p.stiffness_max_nm_per_rad):
+            fail("initial_stiffness_nm_per_rad", f"must be None or within [{p.stiffness_min_nm_per_rad}, "
+                 f"{p.stiffness_max_nm_per_rad}] Nm/rad, got {k0!r}")
+        if self.reference is not None:
+            make_reference(self.reference)
+        self._validate_family()
+        for key, allowed in (("mismatch", MISMATCH_KEYS), ("sensor_noise", NOISE_KEYS)):
+            table = getattr(self, key)
+            if not isinstance(table, dict):
+                fail(key, f"must be a mapping, got {table!r}")
+            for name, value in table.items():
+                if name not in allowed:
+                    fail(key, f"has no key {name!r}; known: {', '.join(allowed)}")
+                limit = 0.9 if key == "mismatch" else math.inf
+                if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value <= limit:
+                    fail(f"{key}.{name}", f"must be a number in [0, {limit}], got {value!r}")
+        if self.baseline_stiffness not in ("antiresonance", "second_mode"):
+            fail("baseline_stiffness", f"must be 'antiresonance' or 'second_mode', got {self.baseline_stiffness!r}")
+        if self.baseline_friction_compensation not in ("auto", "none", "measured", "sampled"):
+            fail("baseline_friction_compensation",
+                 f"must be one of auto, none, measured, sampled, got {self.baseline_friction_compensation!r}")
+        mes = self.max_episode_steps
+        if mes is not None and (isinstance(mes, bool) or not isinstance(mes, int) or mes < 1):
+            fail("max_episode_steps", f"must be None or a positive integer, got {mes!r}")
+        if self.render_mode not in (None, "rgb_array", "human"):
+            fail("render_mode", f"must be None, 'rgb_array' or 'human', got {self.render_mode!r}")
+
+    def _validate_family(self) -> None:
+        fam = self.reference_family
+        if not isinstance(fam, dict):
+            raise ValueError(f"VTS env: reference_family must be a mapping, got {fam!r}")
+        for key in fam:
+            if key not in FAMILY_KEYS:
+                raise ValueError(f"VTS env: reference_family has no key {key!r}; known: {', '.join(FAMILY_KEYS)}")
+        kinds = fam.get("kinds", ["sine"])
+        if not kinds or any(k not in REFERENCE_KINDS for k in kinds):
+            raise ValueError(f"VTS env: reference_family.kinds must be a non-empty list from "
+                             f"{sorted(REFERENCE_KINDS)}, got {kinds!r}")
+        for key in ("frequency_hz", "amplitude_deg"):
+            rng = fam.get(key, [1.0, 3.0] if key == "frequency_hz" else [10.0, 10.0])
+            if (not isinstance(rng, (list, tuple)) or len(rng) != 2
+                    or not all(isinstance(v, (int, float)) and math.isfinite(v) and v > 0 for v in rng)
+                    or rng[0] > rng[1]):
+                raise ValueError(f"VTS env: reference_family.{key} must be [low, high] with 0 < low <= high, got {rng!r}")
+
+
+def config_vector(config: EnvConfig) -> np.ndarray:
+    """Scalars the step kernel reads, in C_* order."""
+    p = config.params
+    return np.array([
+        p.torque_limit_nm, p.stiffness_min_nm_per_rad, p.stiffness_max_nm_per_rad,
+        config.tracking_weight, config.energy_weight, config.tracking_scale_rad,
+        config.energy_scale_w * config.period_s, config.max_link_angle_rad, config.max_torsion_rad,
+        config.max_velocity_rad_per_s, config.termination_penalty, config.residual_torque_nm,
+        config.residual_stiffness_nm_per_rad, config.dt_sub_s, config.period_s,
+    ], dtype=np.float64)
+
+
+(C_TAU_MAX, C_K_MIN, C_K_MAX, C_W_TRACK, C_W_ENERGY, C_TRACK_SCALE, C_ENERGY_SCALE, C_MAX_ANGLE,
+ C_MAX_TORSION, C_MAX_VEL, C_PENALTY, C_RES_TAU, C_RES_K, C_DT_SUB, C_PERIOD) = range(15)

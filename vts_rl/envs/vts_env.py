@@ -1,0 +1,195 @@
+"""The single-copy gymnasium environment `vts_rl/VTS-v0` and its task variants."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from .batch import VTSBatch
+from .config import OBS_CLIP, EnvConfig
+from .kernel import INFO_FIELDS
+
+
+class VTSEnv(gym.Env):
+    """
+    ## Description
+
+    A pendulum (Table I of Beckerle et al.) hangs from a torsion spring whose
+    other end a geared motor turns: the extended VTS drive-train model,
+
+        I_rp q_o'' + mgla sin(q_o) + k (q_o - q_i) = 0
+        I_rm q_i'' - k (q_o - q_i) = tau_i  [- drive friction]
+
+    q_o = 0 is straight down. A second actuator moves the spring's counter
+    bearing and so sets the stiffness k between 50 and 350 Nm/rad, at a
+    bounded speed. The task: make the link angle q_o track a reference q_d(t)
+    with as little energy as possible. The ideal stiff actuator needs 15 W for
+    a 10 deg, 2 Hz sine; a drive tuned to the antiresonance needs < 0.1 W.
+
+    Task variants (registered ids):
+
+    | id | mode | the agent commands |
+    |----|------|--------------------|
+    | `vts_rl/VTS-v0` | `full` | torque and stiffness |
+    | `vts_rl/VTSStiffness-v0` | `stiffness` | stiffness only; the feedback-linearization baseline tracks |
+    | `vts_rl/VTSResidual-v0` | `residual` | a residual torque and a stiffness offset on top of the baseline |
+
+    ## Action Space
+
+    `Box(-1, 1, (2,), float32)` (`(1,)` for `VTSStiffness-v0`). Values are
+    clipped to [-1, 1]; NaN or infinite actions raise `ValueError`.
+
+    | index | full | residual | unit |
+    |-------|------|----------|------|
+    | 0 | tau_i = a0 * torque_limit_nm | tau_i = baseline + a0 * residual_torque_nm | Nm |
+    | 1 | k_cmd = k_min + (a1 + 1)/2 (k_max - k_min) | k_cmd = k_law(f) + a1 * residual_stiffness_nm_per_rad | Nm/rad |
+
+    In `stiffness` mode action 0 is the stiffness command of the `full` row 1.
+    The counter bearing then moves toward k_cmd at `bearing_speed_max_m_per_s`;
+    the torque is clipped to `torque_limit_nm` in every mode.
+
+    ## Observation Space
+
+    `Box(-10, 10, (17,), float32)` for the default preview of 5; every row is
+    value / scale, clipped to [-10, 10]. Angles and velocities are the
+    measured ones (sensor noise where configured).
+
+    | index | observation | unit | scale |
+    |-------|-------------|------|-------|
+    | 0 | link angle q_o | rad | 0.5 |
+    | 1 | link velocity dq_o | rad/s | 5 |
+    | 2 | drive angle q_i | rad | 0.5 |
+    | 3 | drive velocity dq_i | rad/s | 5 |
+    | 4 | stiffness k (nominal map of the bearing position) | Nm/rad | (k - k_mid) / k_half |
+    | 5 | tracking error q_d - q_o | rad | 0.05 |
+    | 6-10 | q_d and its 1st-4th derivatives | rad/s^n | 0.5, 5, 50, 500, 5000 |
+    | 11-15 | q_d at t + j * preview_stride * period, j = 1..preview_steps | rad | 0.5 |
+    | 16 | reference's dominant frequency f | Hz | (f - 2) / 2 |
+
+    ## Rewards
+
+        r = -( tracking_weight * (e / tracking_scale_rad)^2
+               + energy_weight * (E_m + E_s + W_k) / (energy_scale_w * period) )
+            - termination_penalty * terminated
+
+    e = q_d - q_o after the step (true angle); E_m the drive's motion energy
+    integral |tau_i dq_i| dt, E_s the bearing's setting energy (eq. 6), W_k the
+    stiffness-change work |1/2 dk theta^2|, all in J over the step. With the
+    defaults an error of 1 deg costs as much as the ideal stiff actuator's
+    15 W at 2 Hz. `info` carries the raw figures of the step:
+    `tracking_error_rad`, `motion_energy_j`, `setting_energy_j`,
+    `stiffness_work_j`, `stiffness_nm_per_rad` (true stiffness) and
+    `input_torque_nm`.
+
+    ## Starting State
+
+    The reference is drawn from `reference_family` with `self.np_random`
+    (or fixed by `reference`). With `initial_state="reference"` (default) the
+    link starts on the reference, q_o = q_d(0), dq_o = dq_d(0), and the drive
+    where the inverse dynamics puts it at the initial stiffness (drawn uniformly
+    in [k_min, k_max] unless `initial_stiffness_nm_per_rad` is given); both
+    angles are then perturbed uniformly by +-`initial_perturbation_rad`
+    (0.5 deg). `initial_state="rest"` starts hanging at rest.
+
+    ## Episode End
+
+    Terminated when |q_o| > `max_link_angle_rad` (1 rad), the spring torsion
+    |q_o - q_i| > `max_torsion_rad` (1 rad), or a velocity exceeds
+    `max_velocity_rad_per_s` (50 rad/s), with the penalty
+    `termination_penalty` (100). Truncated by the registry's time limit:
+    1000 steps = 10 s at the default 100 Hz (pass `max_episode_steps` to
+    `gym.make` for other rates).
+
+    ## Arguments
+
+    | argument | default | meaning |
+    |----------|---------|---------|
+    | `scenario` | None | a preset name or list of names from `vts_rl.envs.SCENARIOS` (merged under explicit arguments) |
+    | `params` | Table I | dict of `VTSParams` overrides (torque limit, stiffness range, bearing speed, ...) |
+    | `control_hz` | 100 | control rate [Hz] (zero-order hold) |
+    | `substep_s` | 0.001 | RK4 substep [s] |
+    | `reference` | None | fixed reference, e.g. `{"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0}` |
+    | `reference_family` | sines, 1-3 Hz, 10 deg | `{"kinds": [...], "frequency_hz": [lo, hi], "amplitude_deg": [lo, hi]}` |
+    | `friction` | False | drive friction a, b of Table I in the plant |
+    | `mismatch` | {} | relative spread per episode of `pendulum_mass`, `pendulum_inertia`, `spring_stiffness`, `drive_inertia` (the baseline keeps the nominal model) |
+    | `sensor_noise` | {} | std of `angle_rad` [rad] and `velocity_rad_per_s` [rad/s] on the measurement |
+    | `action_delay_steps` | 0 | actions act this many steps late (zeros first) |
+    | `tracking_weight`, `energy_weight` | 1, 1 | reward weights |
+    | `tracking_scale_rad`, `energy_scale_w` | 1 deg, 15 W | reward normalization |
+    | `preview_steps`, `preview_stride` | 5, 2 | reference preview in the observation |
+    | `residual_torque_nm`, `residual_stiffness_nm_per_rad` | 20, 50 | residual ranges (`VTSResidual-v0`) |
+    | `baseline_stiffness` | antiresonance | law of the residual task's baseline stiffness |
+    | `baseline_friction_compensation` | auto | none, measured, sampled; auto = sampled with plant friction, else none |
+    | `render_mode` | None | `rgb_array` or `human` |
+
+    ## Version History
+
+    * v0: initial version.
+    """
+
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 50}
+
+    def __init__(self, **kwargs):
+        self.config = EnvConfig.from_kwargs(**kwargs)
+        self.batch = VTSBatch(self.config, 1)
+        self.render_mode = self.config.render_mode
+        self.action_space = spaces.Box(-1.0, 1.0, (self.config.action_dim,), np.float32)
+        self.observation_space = spaces.Box(-OBS_CLIP, OBS_CLIP, (self.config.obs_dim,), np.float32)
+        self._action = np.zeros((1, 2))
+        self._renderer = None
+        self._has_reset = False
+
+    @property
+    def params(self):
+        """The nominal `VTSParams`."""
+        return self.config.params
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.batch.reset_one(0, self.np_random)
+        self._has_reset = True
+        return self.batch.obs[0].copy(), {}
+
+    def step(self, action):
+        if not self._has_reset:
+            raise RuntimeError("VTSEnv: call reset() before step()")
+        # Scalar checks on a plain list: this path runs every step (numpy calls cost microseconds).
+        values = action.tolist() if isinstance(action, np.ndarray) else action
+        if not isinstance(values, (list, tuple)) or len(values) != self.config.action_dim:
+            values = np.asarray(action, dtype=np.float64).reshape(-1).tolist()
+            if len(values) != self.config.action_dim:
+                raise ValueError(f"VTSEnv: action must have {self.config.action_dim} entries, got shape "
+                                 f"{np.shape(action)}")
+        act = self._action
+        for j, value in enumerate(values):
+            value = float(value)
+            if not math.isfinite(value):
+                raise ValueError(f"VTSEnv: action must be finite, got {list(values)}")
+            act[0, j] = value
+        b = self.batch
+        b.step(self._action)
+        info = dict(zip(INFO_FIELDS, b.info[0].tolist()))
+        if self.render_mode == "human":
+            self.render()
+        return b.obs[0].copy(), float(b.rewards[0]), bool(b.terminated[0]), False, info
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("VTSEnv.render() called without render_mode; pass render_mode='rgb_array'")
+            return None
+        from .render import Renderer
+
+        if self._renderer is None:
+            self._renderer = Renderer(self.config.params, human=self.render_mode == "human")
+        b = self.batch
+        frame = self._renderer.draw(b.states[0], float(b.nominal_stiffness()[0]), float(b.reference_now()[0, 0]),
+                                    float(b.time_s()[0]))
+        return frame if self.render_mode == "rgb_array" else None
+
+    def close(self):
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None

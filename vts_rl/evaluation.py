@@ -1,0 +1,64 @@
+"""The one evaluation loop: any object with SB3's `predict` runs through it.
+
+Trained agents (SB3 models) and the model-based baseline are both evaluated
+by `run_episode`, on the same environment, under the same seed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .envs.kernel import INFO_FIELDS
+
+
+@dataclass(frozen=True)
+class Episode:
+    """Per-step records of one episode (arrays of length `steps`)."""
+
+    time_s: np.ndarray
+    info: dict            # INFO_FIELDS -> array
+    reward: np.ndarray
+    terminated: bool
+    truncated: bool
+    reference_rad: np.ndarray
+    link_angle_rad: np.ndarray
+    drive_angle_rad: np.ndarray
+    period_s: float
+
+    @property
+    def steps(self) -> int:
+        return len(self.reward)
+
+    def window(self, t_from_s: float) -> np.ndarray:
+        """Boolean mask of steps at or after t_from_s."""
+        return self.time_s >= t_from_s - 1e-12
+
+
+def run_episode(env, policy, seed=None, deterministic=True, max_steps=None) -> Episode:
+    """Roll out `policy.predict` on a single gymnasium env until it ends."""
+    from .baselines import find_batch
+
+    batch = find_batch(env)
+    obs, _ = env.reset(seed=seed)
+    records = {key: [] for key in INFO_FIELDS}
+    rewards, times, refs, q_o, q_i = [], [], [], [], []
+    state, start = None, np.ones((1,), dtype=bool)
+    terminated = truncated = False
+    period = batch.config.period_s
+    while not (terminated or truncated):
+        action, state = policy.predict(obs, state=state, episode_start=start, deterministic=deterministic)
+        start = np.zeros((1,), dtype=bool)
+        obs, reward, terminated, truncated, info = env.step(action)
+        for key in INFO_FIELDS:
+            records[key].append(info[key])
+        rewards.append(reward)
+        times.append(batch.steps[0] * period)
+        refs.append(batch.reference_now()[0, 0])
+        q_o.append(batch.states[0, 0])
+        q_i.append(batch.states[0, 2])
+        if max_steps is not None and len(rewards) >= max_steps:
+            truncated = True
+    return Episode(np.array(times), {k: np.array(v) for k, v in records.items()}, np.array(rewards),
+                   bool(terminated), bool(truncated), np.array(refs), np.array(q_o), np.array(q_i), period)
