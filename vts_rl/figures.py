@@ -106,7 +106,86 @@ def figure5(out_dir, params: VTSParams | None = None) -> Path:
     return path
 
 
-FIGURES = {"fig3": figure3, "fig4": figure4, "fig5": figure5}
+FIG6_REFERENCE = {"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0}
+
+
+def stiffness_transition_run(params: VTSParams | None = None, control_hz: float = 100.0):
+    """Fig. 6 data: baseline through VTS-v0, 2 Hz 10 deg sine, stiffness 160 -> 60 Nm/rad by a
+    fifth-order polynomial over t = 3-7 s. Returns (episode, schedule)."""
+    import gymnasium as gym
+
+    from .baselines import FeedbackLinearizationPolicy, PolynomialSchedule
+    from .evaluation import run_episode
+
+    p = resolve(params)
+    schedule = PolynomialSchedule(160.0, 60.0, 3.0, 4.0)
+    env = gym.make("vts_rl/VTS-v0", reference=FIG6_REFERENCE, params=p, control_hz=control_hz,
+                   initial_stiffness_nm_per_rad=160.0, initial_perturbation_rad=0.0,
+                   max_episode_steps=int(round(10.0 * control_hz)))
+    policy = FeedbackLinearizationPolicy(env, stiffness=schedule)
+    return run_episode(env, policy, seed=0), schedule
+
+
+def period_mean(values, steps_per_period):
+    """Moving mean over one reference period (centred), to read power without its 2f ripple."""
+    kernel = np.ones(steps_per_period) / steps_per_period
+    return np.convolve(values, kernel, mode="same")
+
+
+def figure6(out_dir, params: VTSParams | None = None) -> Path:
+    """Positions, errors, stiffness trajectory and input power during the 160 -> 60 transition."""
+    plt = _pyplot()
+    p = resolve(params)
+    ep, _ = stiffness_transition_run(p)
+    t = ep.time_s
+    k = ep.info["stiffness_nm_per_rad"]
+    # the drive angle the reference asks for at the current stiffness (inverse dynamics)
+    from .references import make_reference
+
+    r = make_reference(FIG6_REFERENCE).sample(t)
+    q_i_desired = r[:, 0] + (p.I_rp * r[:, 2] + p.mgla * np.sin(r[:, 0])) / k
+    power = ep.info["motion_energy_j"] / ep.period_s
+    steps_per_period = int(round(1.0 / (2.0 * ep.period_s)))
+    k_a = float(analysis.antiresonance_stiffness(2.0, p))
+    k_02 = float(analysis.second_mode_stiffness(2.0, p))
+    fig, axes = plt.subplots(2, 2, figsize=(12, 7), sharex=True)
+    ax = axes[0, 0]
+    ax.plot(t, np.degrees(ep.reference_rad), color="0.6", lw=3, label="reference q_d")
+    ax.plot(t, np.degrees(ep.link_angle_rad), "k", lw=1, label="output q_o")
+    ax.plot(t, np.degrees(ep.drive_angle_rad), color="tab:gray", lw=1, ls="--", label="input q_i")
+    ax.set_ylabel("angle [deg]")
+    ax.legend(loc="upper right", fontsize=8)
+    ax = axes[1, 0]
+    ax.plot(t, np.degrees(ep.reference_rad - ep.link_angle_rad), "k", lw=1, label="output error q_d - q_o")
+    ax.plot(t, np.degrees(q_i_desired - ep.drive_angle_rad), color="tab:gray", lw=1, label="input error q_i,d - q_i")
+    ax.set_ylabel("error [deg]")
+    ax.set_xlabel("time [s]")
+    ax.legend(loc="upper right", fontsize=8)
+    ax = axes[0, 1]
+    ax.plot(t, k, "k")
+    ax.axhline(k_a, ls=":", color="tab:blue", label=f"antiresonance k_a = {k_a:.2f} Nm/rad")
+    ax.axhline(k_02, ls="-.", color="tab:red", label=f"second mode k_02 = {k_02:.2f} Nm/rad")
+    ax.set_ylabel("stiffness [Nm/rad]")
+    ax.legend(loc="upper right", fontsize=8)
+    ax = axes[1, 1]
+    ax.semilogy(t, np.maximum(power, 1e-4), color="0.7", lw=0.8, label="|tau_i dq_i| per step")
+    ax.semilogy(t, np.maximum(period_mean(power, steps_per_period), 1e-4), "k", label="mean over one period")
+    for k_mark, style, colour in ((k_a, ":", "tab:blue"), (k_02, "-.", "tab:red")):
+        ax.axvline(t[np.argmin(np.abs(k - k_mark))], ls=style, color=colour)
+    ax.axhline(float(analysis.motion_power(2.0, 0.0, "stiff", params=p)), color="tab:green", lw=1,
+               label="ideal stiff actuator (15 W)")
+    ax.set_ylabel("input power [W]")
+    ax.set_xlabel("time [s]")
+    ax.legend(loc="lower left", fontsize=8)
+    fig.suptitle("Fig. 6: feedback linearization with stiffness adaptation, 2 Hz, 10 deg, 160 -> 60 Nm/rad")
+    fig.tight_layout()
+    path = Path(out_dir) / "fig6_stiffness_transition.png"
+    save_figure(fig, path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+FIGURES = {"fig3": figure3, "fig4": figure4, "fig5": figure5, "fig6": figure6}
 
 
 def write_figures(out_dir, names=None, params: VTSParams | None = None):

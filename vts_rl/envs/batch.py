@@ -19,7 +19,10 @@ from ..references import REFERENCE_KINDS, R_FREQ, make_reference
 from .config import EnvConfig, config_vector
 from .kernel import INFO_FIELDS, observe_rows, step_parallel, step_serial
 
-DEFAULT_TABLE_STEPS = 1000  # reference-table length when no time limit is known
+# Reference/noise tables hold this many steps (then slide). Fixed, not taken from the time limit:
+# gym.make gives the limit to its wrapper, not to the env, and single and batched copies must
+# draw the same noise sequence.
+TABLE_STEPS = 1000
 
 
 def draw_reference(config: EnvConfig, rng: np.random.Generator):
@@ -65,8 +68,7 @@ class VTSBatch:
         self.gains = np.array(p.control_gains, dtype=np.float64)
         self.cfg = config_vector(config)
         self.margin = (config.preview_steps + 1) * config.preview_stride + 2
-        horizon = config.max_episode_steps or DEFAULT_TABLE_STEPS
-        self.table_len = horizon + self.margin
+        self.table_len = TABLE_STEPS + self.margin
         n, L = num_envs, self.table_len
         self.states = np.zeros((n, 4))
         self.xs = np.full(n, length_from_stiffness(p.stiffness_max_nm_per_rad, self.nominal_mech))

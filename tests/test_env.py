@@ -1,0 +1,252 @@
+import math
+import subprocess
+import sys
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env as gym_check_env
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+import vts_rl
+from vts_rl.envs import ENV_IDS, SCENARIOS
+from vts_rl.envs.kernel import INFO_FIELDS
+from vts_rl.envs.vector import VTSVectorEnv, make_sb3_vec_env
+
+IDS = list(ENV_IDS)
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_gymnasium_and_sb3_checkers_pass_with_warnings_as_errors(env_id):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        gym_check_env(gym.make(env_id).unwrapped)
+        sb3_check_env(gym.make(env_id).unwrapped, warn=True)
+
+
+def test_registration_without_prior_import():
+    code = "import gymnasium as gym; e = gym.make('vts_rl:vts_rl/VTS-v0'); print(e.spec.max_episode_steps)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "1000"
+    for env_id in IDS:
+        assert gym.spec(env_id).vector_entry_point == "vts_rl.envs.vector:VTSVectorEnv"
+
+
+def _rollout(env, seed, steps=300, action_seed=0):
+    rng = np.random.default_rng(action_seed)
+    obs, _ = env.reset(seed=seed)
+    out = [obs]
+    for _ in range(steps):
+        obs, reward, terminated, truncated, info = env.step(rng.uniform(-1, 1, env.action_space.shape))
+        out.append(np.append(obs, [reward, *[info[k] for k in INFO_FIELDS]]))
+        if terminated or truncated:
+            obs, _ = env.reset()
+    return out
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_same_seed_same_rollout(env_id):
+    kw = {"scenario": ["noise", "mismatch", "wide_band"]}
+    a = _rollout(gym.make(env_id, **kw), seed=5)
+    b = _rollout(gym.make(env_id, **kw), seed=5)
+    for x, y in zip(a, b):
+        np.testing.assert_array_equal(x, y)
+    c = _rollout(gym.make(env_id, **kw), seed=6)
+    assert not np.array_equal(a[0], c[0])
+
+
+@pytest.mark.parametrize("scenario", [["nominal"], ["noise", "mismatch"], ["delay", "friction"], ["wide_band"]])
+@pytest.mark.parametrize("env_id", IDS)
+def test_batch_equals_single_envs_with_the_same_seeds(env_id, scenario):
+    n = 3
+    venv = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", scenario=scenario,
+                        max_episode_steps=120)
+    assert isinstance(venv, VTSVectorEnv)
+    singles = [gym.make(env_id, scenario=scenario, max_episode_steps=120) for _ in range(n)]
+    obs, _ = venv.reset(seed=11)
+    for i, env in enumerate(singles):
+        np.testing.assert_array_equal(env.reset(seed=11 + i)[0], obs[i])
+    rng = np.random.default_rng(1)
+    for _ in range(300):  # crosses two time limits (same-step autoreset)
+        actions = rng.uniform(-1, 1, (n,) + venv.single_action_space.shape).astype(np.float32)
+        obs, rew, term, trunc, info = venv.step(actions)
+        for i, env in enumerate(singles):
+            o, r, te, tr, inf = env.step(actions[i])
+            assert (r, te, tr) == (rew[i], term[i], trunc[i])
+            assert inf["input_torque_nm"] == info["input_torque_nm"][i]
+            if te or tr:
+                np.testing.assert_array_equal(o, info["final_obs"][i])
+                o, _ = env.reset()
+            np.testing.assert_array_equal(o, obs[i])
+
+
+def test_sb3_vec_env_equals_single_envs():
+    venv = make_sb3_vec_env("vts_rl/VTS-v0", 2, seed=4, scenario="noise")
+    single = [gym.make("vts_rl/VTS-v0", scenario="noise") for _ in range(2)]
+    obs = venv.reset()
+    for i, env in enumerate(single):
+        np.testing.assert_array_equal(env.reset(seed=4 + i)[0], obs[i])
+    for _ in range(1005):
+        actions = np.zeros((2, 2), dtype=np.float32)
+        obs, rew, done, infos = venv.step(actions)
+        for i, env in enumerate(single):
+            o, r, te, tr, _ = env.step(actions[i])
+            assert r == rew[i] and done[i] == (te or tr)
+            if te or tr:
+                assert infos[i]["TimeLimit.truncated"] == (tr and not te)
+                np.testing.assert_array_equal(o, infos[i]["terminal_observation"])
+                o, _ = env.reset()
+            np.testing.assert_array_equal(o, obs[i])
+
+
+ALL_SCENARIOS = sorted(SCENARIOS)
+
+
+@settings(max_examples=25, deadline=None)
+@given(env_index=st.integers(0, len(IDS) - 1), scenario=st.sampled_from(ALL_SCENARIOS),
+       seed=st.integers(0, 2 ** 16), extreme=st.booleans(), action_seed=st.integers(0, 1000))
+def test_random_and_extreme_actions_never_produce_nan_or_leave_the_space(env_index, scenario, seed, extreme,
+                                                                         action_seed):
+    env = gym.make(IDS[env_index], scenario=scenario, max_episode_steps=150)
+    rng = np.random.default_rng(action_seed)
+    obs, _ = env.reset(seed=seed)
+    for _ in range(150):
+        if extreme:
+            action = rng.choice([-1.0, 1.0, -50.0, 50.0], size=env.action_space.shape)
+        else:
+            action = rng.uniform(-1, 1, env.action_space.shape)
+        obs, reward, terminated, truncated, info = env.step(action.astype(np.float32))
+        assert env.observation_space.contains(obs)
+        assert math.isfinite(reward)
+        assert all(math.isfinite(info[k]) for k in INFO_FIELDS)
+        if terminated or truncated:
+            obs, _ = env.reset()
+
+
+@pytest.mark.parametrize("bad", [[np.nan, 0.0], [0.0, np.inf]])
+def test_non_finite_actions_raise_a_clear_error(bad):
+    env = gym.make("vts_rl/VTS-v0")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="action must be finite"):
+        env.unwrapped.step(np.array(bad, dtype=np.float32))
+    venv = gym.make_vec("vts_rl/VTS-v0", num_envs=2, vectorization_mode="vector_entry_point")
+    venv.reset(seed=0)
+    with pytest.raises(ValueError, match="copy 1"):
+        venv.step(np.array([[0.0, 0.0], bad], dtype=np.float32))
+
+
+@pytest.mark.parametrize("kwargs, fragment", [
+    ({"frobnicate": 1}, "unknown argument 'frobnicate'"),
+    ({"scenario": "windy"}, "unknown scenario 'windy'"),
+    ({"params": {"torque_limit": 3}}, "no parameter 'torque_limit'"),
+    ({"params": {"torque_limit_nm": -3.0}}, "torque_limit_nm must be > 0"),
+    ({"reference": {"kind": "sine", "frequency_hz": "fast"}}, "frequency_hz must be a finite number"),
+    ({"mismatch": {"pendulum_mass": 2.0}}, "mismatch.pendulum_mass"),
+    ({"sensor_noise": {"torque": 0.1}}, "sensor_noise has no key 'torque'"),
+    ({"control_hz": 0}, "control_hz must be a finite number > 0"),
+    ({"reference_family": {"frequency_hz": [3.0, 1.0]}}, "reference_family.frequency_hz"),
+    ({"initial_stiffness_nm_per_rad": 1000.0}, "initial_stiffness_nm_per_rad"),
+])
+def test_bad_arguments_are_one_line_errors_naming_the_key(kwargs, fragment):
+    with pytest.raises(ValueError, match=fragment) as exc:
+        gym.make("vts_rl/VTS-v0", **kwargs)
+    assert "\n" not in str(exc.value)
+
+
+def test_info_fields_and_fixed_reference():
+    env = gym.make("vts_rl/VTS-v0", reference={"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0})
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == (17,) and obs.dtype == np.float32
+    assert obs[16] == pytest.approx(0.0)  # (2 Hz - 2) / 2
+    _, _, _, _, info = env.step(np.array([0.1, 0.0], dtype=np.float32))
+    assert set(INFO_FIELDS) <= set(info)
+    assert info["input_torque_nm"] == pytest.approx(0.1 * vts_rl.DEFAULT_PARAMS.torque_limit_nm, rel=1e-6)
+    assert 50.0 <= info["stiffness_nm_per_rad"] <= 350.0
+
+
+def test_time_limit_and_long_runs_without_it():
+    env = gym.make("vts_rl/VTS-v0", reference={"kind": "sine", "frequency_hz": 1.0, "amplitude_deg": 1.0})
+    env.reset(seed=0)
+    steps, truncated = 0, False
+    while not truncated:
+        *_, terminated, truncated, _ = env.step(np.array([0.0, 0.0], dtype=np.float32))
+        steps += 1
+        assert not terminated
+    assert steps == 1000
+    raw = gym.make("vts_rl/VTS-v0", max_episode_steps=None).unwrapped  # tables slide past 1000 steps
+    raw.reset(seed=0)
+    from vts_rl.baselines import FeedbackLinearizationPolicy
+
+    policy = FeedbackLinearizationPolicy(raw)
+    obs = raw.batch.obs[0]
+    for _ in range(2500):
+        obs, _, terminated, _, _ = raw.step(policy.predict(obs)[0])
+        assert not terminated
+    assert raw.batch.steps[0] == 2500
+
+
+def test_termination_penalty_when_the_link_leaves_its_bounds():
+    env = gym.make("vts_rl/VTS-v0", initial_state="rest", termination_penalty=100.0)
+    env.reset(seed=0)
+    for _ in range(1000):
+        _, reward, terminated, _, _ = env.step(np.array([1.0, 1.0], dtype=np.float32))
+        if terminated:
+            break
+    assert terminated and reward <= -100.0
+
+
+def test_scenarios_change_the_plant():
+    base = gym.make("vts_rl/VTS-v0").unwrapped
+    mm = gym.make("vts_rl/VTS-v0", scenario="mismatch").unwrapped
+    base.reset(seed=0)
+    mm.reset(seed=0)
+    assert not np.allclose(base.batch.plants[0], mm.batch.plants[0])
+    fr = gym.make("vts_rl/VTS-v0", scenario="friction").unwrapped
+    fr.reset(seed=0)
+    assert fr.batch.plants[0][3] == pytest.approx(5.9)
+    weak = gym.make("vts_rl/VTS-v0", scenario=["weak_motor", "slow_bearing"]).unwrapped
+    assert weak.params.torque_limit_nm == 60.0 and weak.params.bearing_speed_max_m_per_s == 0.02
+
+
+def test_action_delay_shifts_the_torque():
+    env = gym.make("vts_rl/VTS-v0", action_delay_steps=2)
+    env.reset(seed=0)
+    torques = [env.step(np.array([0.5 if t == 0 else 0.0, 0.0], dtype=np.float32))[4]["input_torque_nm"]
+               for t in range(4)]
+    assert torques[0] == 0.0 and torques[1] == 0.0 and torques[2] == pytest.approx(60.0)
+
+
+def test_render_rgb_array():
+    env = gym.make("vts_rl/VTS-v0", render_mode="rgb_array")
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.shape == (400, 400, 3) and frame.dtype == np.uint8 and frame.std() > 5
+
+
+def test_sb3_learns_on_the_native_vec_env():
+    from stable_baselines3 import PPO
+
+    venv = make_sb3_vec_env("vts_rl/VTSStiffness-v0", 4, seed=0)
+    model = PPO("MlpPolicy", venv, n_steps=32, batch_size=64, n_epochs=1, seed=0, device="cpu")
+    model.learn(256)
+    action, _ = model.predict(venv.reset(), deterministic=True)
+    assert action.shape == (4, 1)
+
+
+def test_record_video_wrapper_writes_a_video(tmp_path):
+    from gymnasium.wrappers import RecordVideo
+
+    env = RecordVideo(gym.make("vts_rl/VTS-v0", render_mode="rgb_array", max_episode_steps=30), str(tmp_path),
+                      episode_trigger=lambda e: True, disable_logger=True)
+    env.reset(seed=0)
+    done = False
+    while not done:
+        *_, terminated, truncated, _ = env.step(np.zeros(2, dtype=np.float32))
+        done = terminated or truncated
+    env.close()
+    videos = list(tmp_path.glob("*.mp4"))
+    assert videos and videos[0].stat().st_size > 1000
