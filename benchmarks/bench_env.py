@@ -17,19 +17,25 @@ import numpy as np
 import vts_rl  # noqa: F401  (registers the ids)
 
 
+REPEATS = 5  # best of: the 2-core machine's second core is shared and its speed varies
+
+
 def single_steps_per_s(env_id: str, steps: int) -> float:
     env = gym.make(env_id)
     env.reset(seed=0)
     action = np.zeros(env.action_space.shape, dtype=np.float32)
     for _ in range(200):
         env.step(action)
-    env.reset(seed=0)
-    t0 = time.perf_counter()
-    for _ in range(steps):
-        _, _, terminated, truncated, _ = env.step(action)
-        if terminated or truncated:
-            env.reset()
-    return steps / (time.perf_counter() - t0)
+    best = 0.0
+    for _ in range(REPEATS):
+        env.reset(seed=0)
+        t0 = time.perf_counter()
+        for _ in range(steps // REPEATS):
+            _, _, terminated, truncated, _ = env.step(action)
+            if terminated or truncated:
+                env.reset()
+        best = max(best, (steps // REPEATS) / (time.perf_counter() - t0))
+    return best
 
 
 def vector_steps_per_s(env_id: str, num_envs: int, batches: int) -> float:
@@ -38,10 +44,13 @@ def vector_steps_per_s(env_id: str, num_envs: int, batches: int) -> float:
     action = np.zeros((num_envs,) + env.single_action_space.shape, dtype=np.float32)
     for _ in range(20):
         env.step(action)
-    t0 = time.perf_counter()
-    for _ in range(batches):
-        env.step(action)
-    return num_envs * batches / (time.perf_counter() - t0)
+    best = 0.0
+    for _ in range(REPEATS):
+        t0 = time.perf_counter()
+        for _ in range(batches // REPEATS):
+            env.step(action)
+        best = max(best, num_envs * (batches // REPEATS) / (time.perf_counter() - t0))
+    return best
 
 
 def main():
@@ -57,6 +66,9 @@ def main():
     for env_id in ("vts_rl/VTS-v0", "vts_rl/VTSStiffness-v0"):
         vec = vector_steps_per_s(env_id, args.num_envs, max(20, 2_000_000 // args.num_envs))
         print(f"{env_id} vector, N = {args.num_envs}: {vec:12,.0f} env-steps/s")
+    import numba
+
+    print(f"numba threads: {numba.get_num_threads()}, threading layer: {numba.threading_layer()}")
 
 
 if __name__ == "__main__":

@@ -240,7 +240,7 @@ def test_sb3_learns_on_the_native_vec_env():
 def test_record_video_wrapper_writes_a_video(tmp_path):
     from gymnasium.wrappers import RecordVideo
 
-    env = RecordVideo(gym.make("vts_rl/VTS-v0", render_mode="rgb_array", max_episode_steps=30), str(tmp_path),
+    env = RecordVideo(gym.make("vts_rl/VTS-v0", render_mode="rgb_array", max_episode_steps=30), str(tmp_path / "videos"),
                       episode_trigger=lambda e: True, disable_logger=True)
     env.reset(seed=0)
     done = False
@@ -248,5 +248,14 @@ def test_record_video_wrapper_writes_a_video(tmp_path):
         *_, terminated, truncated, _ = env.step(np.zeros(2, dtype=np.float32))
         done = terminated or truncated
     env.close()
-    videos = list(tmp_path.glob("*.mp4"))
+    videos = list((tmp_path / "videos").glob("*.mp4"))
     assert videos and videos[0].stat().st_size > 1000
+
+
+def test_serial_and_parallel_kernels_have_their_own_cache_entries():
+    # numba's disk cache is keyed by the function's name: one name for both would let the
+    # parallel dispatcher load the serial machine code (measured: half the batch speed).
+    from vts_rl.envs import kernel
+
+    names = {kernel.step_serial.py_func.__code__.co_name, kernel.step_parallel.py_func.__code__.co_name}
+    assert names == {"step_serial", "step_parallel"}

@@ -17,6 +17,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 REF_FIELDS = ("q_d_rad", "dq_d_rad_per_s", "ddq_d_rad_per_s2", "d3q_d_rad_per_s3",
               "d4q_d_rad_per_s4", "frequency_hz")
@@ -25,16 +26,52 @@ R_Q, R_DQ, R_DDQ, R_D3Q, R_D4Q, R_FREQ = range(len(REF_FIELDS))
 TWO_PI = 2.0 * math.pi
 
 
-def _sine_derivatives(amplitude, theta, th1, th2, th3, th4):
-    """A sin(theta) and its four time derivatives given theta's derivatives."""
-    s, c = np.sin(theta), np.cos(theta)
-    q = amplitude * s
-    dq = amplitude * c * th1
-    ddq = amplitude * (-s * th1 ** 2 + c * th2)
-    d3q = amplitude * (-c * th1 ** 3 - 3.0 * s * th1 * th2 + c * th3)
-    d4q = amplitude * (s * th1 ** 4 - 6.0 * c * th1 ** 2 * th2 - 3.0 * s * th2 ** 2
-                       - 4.0 * s * th1 * th3 + c * th4)
-    return q, dq, ddq, d3q, d4q
+@njit(cache=True)
+def _profile_sine_table(t, breaks, coeffs, theta0, amplitude):
+    """(n, 6) table of A sin(theta) and derivatives 1-4 plus f, for a piecewise-polynomial f.
+
+    Compiled: the environments build a table of ~1000 samples at every reset.
+    Derivatives by Faa di Bruno with theta^(j) = 2 pi f^(j-1).
+    """
+    n = t.shape[0]
+    n_seg, deg = coeffs.shape
+    out = np.empty((n, 6))
+    for m in range(n):
+        seg = np.searchsorted(breaks, t[m], side="right") - 1
+        seg = min(max(seg, 0), n_seg - 1)
+        tau = t[m] - breaks[seg]
+        f = 0.0
+        df = 0.0
+        ddf = 0.0
+        d3f = 0.0
+        integ = 0.0
+        p = 1.0  # tau ** k
+        for k in range(deg):
+            a = coeffs[seg, k]
+            integ += a * p * tau / (k + 1)
+            f += a * p
+            if k + 1 < deg:
+                df += (k + 1) * coeffs[seg, k + 1] * p
+            if k + 2 < deg:
+                ddf += (k + 2) * (k + 1) * coeffs[seg, k + 2] * p
+            if k + 3 < deg:
+                d3f += (k + 3) * (k + 2) * (k + 1) * coeffs[seg, k + 3] * p
+            p *= tau
+        theta = theta0[seg] + TWO_PI * integ
+        th1 = TWO_PI * f
+        th2 = TWO_PI * df
+        th3 = TWO_PI * ddf
+        th4 = TWO_PI * d3f
+        sn = math.sin(theta)
+        cs = math.cos(theta)
+        out[m, 0] = amplitude * sn
+        out[m, 1] = amplitude * cs * th1
+        out[m, 2] = amplitude * (-sn * th1 * th1 + cs * th2)
+        out[m, 3] = amplitude * (-cs * th1 ** 3 - 3.0 * sn * th1 * th2 + cs * th3)
+        out[m, 4] = amplitude * (sn * th1 ** 4 - 6.0 * cs * th1 * th1 * th2 - 3.0 * sn * th2 * th2
+                                 - 4.0 * sn * th1 * th3 + cs * th4)
+        out[m, 5] = f
+    return out
 
 
 class _ProfileSine:
@@ -60,30 +97,8 @@ class _ProfileSine:
         object.__setattr__(self, "_theta0", theta0)
 
     def sample(self, t_s) -> np.ndarray:
-        t = np.atleast_1d(np.asarray(t_s, dtype=float))
-        seg = np.clip(np.searchsorted(self._breaks, t, side="right") - 1, 0, len(self._breaks) - 1)
-        tau = t - self._breaks[seg]
-        c = self._coeffs[seg]  # (n, deg)
-        deg = c.shape[1]
-        f = np.zeros_like(t)
-        df = np.zeros_like(t)
-        ddf = np.zeros_like(t)
-        d3f = np.zeros_like(t)
-        integ = np.zeros_like(t)
-        for n in range(deg):
-            a = c[:, n]
-            integ += a * tau ** (n + 1) / (n + 1)
-            f += a * tau ** n
-            if n >= 1:
-                df += n * a * tau ** (n - 1)
-            if n >= 2:
-                ddf += n * (n - 1) * a * tau ** (n - 2)
-            if n >= 3:
-                d3f += n * (n - 1) * (n - 2) * a * tau ** (n - 3)
-        theta = self._theta0[seg] + TWO_PI * integ
-        derivs = _sine_derivatives(self._amplitude, theta, TWO_PI * f, TWO_PI * df,
-                                   TWO_PI * ddf, TWO_PI * d3f)
-        return np.stack(derivs + (f,), axis=-1)
+        t = np.ascontiguousarray(np.atleast_1d(np.asarray(t_s, dtype=float)))
+        return _profile_sine_table(t, self._breaks, self._coeffs, self._theta0, self._amplitude)
 
 
 def _smoothstep_poly(f_from, f_to, span_s):

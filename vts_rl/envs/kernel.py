@@ -12,6 +12,7 @@ pipeline of one control period:
 from __future__ import annotations
 
 import math
+import types
 
 from numba import njit, prange
 
@@ -156,8 +157,19 @@ def _step(mode, actions, delay_buf, states, xs, plants, mechs, nominal_plant, no
         observe_one(i, obs, meas, xs, nominal_mech, ref_tab, row, preview_steps, preview_stride, k_min, k_max)
 
 
-step_serial = njit(cache=True)(_step)
-step_parallel = njit(cache=True, parallel=True)(_step)
+def _named_copy(fn, name):
+    """A copy of `fn` under another name: numba's on-disk cache is keyed by the function's
+    qualified name, and two dispatchers of one function would load each other's code."""
+    code = fn.__code__.replace(co_name=name)
+    if hasattr(code, "co_qualname"):  # Python >= 3.11
+        code = code.replace(co_qualname=name)
+    copy = types.FunctionType(code, fn.__globals__, name, fn.__defaults__, fn.__closure__)
+    copy.__qualname__ = name
+    return copy
+
+
+step_serial = njit(cache=True)(_named_copy(_step, "step_serial"))
+step_parallel = njit(cache=True, parallel=True)(_named_copy(_step, "step_parallel"))
 
 
 @njit(cache=True)
