@@ -22,6 +22,76 @@ def _figures(args) -> None:
         print(path)
 
 
+def _seed_list(text: str):
+    """'3' -> [3]; '0-4' -> [0, 1, 2, 3, 4]; '0,2,5' -> [0, 2, 5]."""
+    try:
+        if "-" in text:
+            lo, hi = (int(v) for v in text.split("-", 1))
+            if hi < lo:
+                raise ValueError
+            return list(range(lo, hi + 1))
+        return [int(v) for v in text.split(",")]
+    except ValueError:
+        raise UserError(f"--seeds must look like 0-4 or 0,2,5, got {text!r}") from None
+
+
+def _train(args) -> None:
+    from pathlib import Path
+
+    import yaml
+
+    from .training import Interrupted, load_config, train, validate_config
+
+    if args.resume:
+        run_dir = Path(args.resume)
+        cfg_path = run_dir / "config.yaml"
+        if not cfg_path.exists():
+            raise UserError(f"--resume {run_dir}: not a run directory (config.yaml missing)")
+        config = validate_config(yaml.safe_load(cfg_path.read_text()), origin=str(cfg_path))
+        resume = True
+    else:
+        if args.config is None:
+            raise UserError("give a CONFIG file or --resume RUN_DIR")
+        overrides = list(args.overrides)
+        if args.timesteps is not None:
+            overrides.append(f"total_timesteps={args.timesteps}")
+        if args.seeds:
+            _train_seeds(args, _seed_list(args.seeds))
+            return
+        if args.seed is not None:
+            overrides.append(f"seed={args.seed}")
+        config = load_config(args.config, overrides)
+        run_dir = Path(args.out) if args.out else Path("runs") / f"{Path(args.config).stem}_seed{config['seed']}"
+        resume = False
+    try:
+        train(config, run_dir, command=sys.argv, resume=resume, progress_bar=not args.no_progress)
+    except Interrupted:
+        print(f"vts-rl train: interrupted; resume with: vts-rl train --resume {run_dir}", file=sys.stderr)
+        raise SystemExit(130) from None
+    print(run_dir)
+
+
+def _train_seeds(args, seeds) -> None:
+    """Train several seeds as parallel processes, one core's worth of threads each."""
+    import os
+    import subprocess
+    from pathlib import Path
+
+    base = Path(args.out) if args.out else Path("runs") / Path(args.config).stem
+    env = {**os.environ, "NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+    procs = []
+    for seed in seeds:
+        cmd = [sys.executable, "-m", "vts_rl.cli", "train", args.config, "--seed", str(seed),
+               "--out", str(base / f"seed_{seed}"), "--no-progress", *args.overrides]
+        if args.timesteps is not None:
+            cmd += ["--timesteps", str(args.timesteps)]
+        procs.append((seed, subprocess.Popen(cmd, env=env)))
+    failed = [seed for seed, p in procs if p.wait() != 0]
+    if failed:
+        raise UserError(f"seeds {failed} failed; see their output above")
+    print(base)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="vts-rl", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -29,6 +99,16 @@ def build_parser() -> argparse.ArgumentParser:
     fig.add_argument("--out", required=True, help="output folder")
     fig.add_argument("--only", default=None, help="comma-separated subset, e.g. fig3,fig5")
     fig.set_defaults(run=_figures)
+    tr = sub.add_parser("train", help="train an SB3 agent from a YAML config")
+    tr.add_argument("config", nargs="?", help="YAML config (see configs/)")
+    tr.add_argument("overrides", nargs="*", help="key=value overrides, e.g. model_kwargs.learning_rate=1e-4")
+    tr.add_argument("--seed", type=int, default=None)
+    tr.add_argument("--seeds", default=None, help="several seeds as parallel processes, e.g. 0-4")
+    tr.add_argument("--timesteps", type=int, default=None)
+    tr.add_argument("--out", default=None, help="run directory (default runs/CONFIG_seedN)")
+    tr.add_argument("--resume", default=None, metavar="RUN_DIR", help="continue an interrupted run")
+    tr.add_argument("--no-progress", action="store_true", help="no progress bar")
+    tr.set_defaults(run=_train)
     return parser
 
 
@@ -37,7 +117,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     try:
         args.run(args)
-    except (UserError, ValueError, FileNotFoundError, PermissionError) as exc:
+    except (UserError, ValueError, FileNotFoundError, FileExistsError, PermissionError) as exc:
         print(f"vts-rl {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -91,6 +91,16 @@ class VTSBatch:
         self._step = step_parallel if num_envs > 1 else step_serial
         self._safe_steps = 0  # steps that certainly fit in every table before the next check
 
+    # ----- pickling (checkpoints): the compiled step is looked up again on load -----
+    def __getstate__(self):
+        state = self.__dict__.copy()
+        del state["_step"]
+        return state
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        self._step = step_parallel if self.n > 1 else step_serial
+
     # ----- reset -----
     def reset_one(self, i: int, rng: np.random.Generator) -> None:
         """Draw a new episode for copy i: reference, plant mismatch, stiffness, start state."""

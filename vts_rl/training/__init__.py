@@ -1,0 +1,6 @@
+"""Training from YAML configs (stable-baselines3 PPO, SAC, TD3) with checkpoints and resume."""
+
+from .config import ConfigError, load_config, validate_config
+from .runner import Interrupted, train
+
+__all__ = ["ConfigError", "load_config", "validate_config", "train", "Interrupted"]

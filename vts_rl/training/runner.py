@@ -1,0 +1,307 @@
+"""Training runs: build envs and model from a resolved config, checkpoint, interrupt, resume.
+
+A run directory holds:
+
+    config.yaml        resolved config        command.txt   the command line
+    meta.json          package version, git commit, seed, start time
+    status.json        running | interrupted | done, with the timestep count
+    tb/                TensorBoard (SB3 scalars and vts/* episode metrics)
+    checkpoints/       step_N/ full training state; latest.json points at the newest
+    best_model.zip     best by evaluation      final_model.zip, vecnormalize.pkl
+
+Checkpoints are taken at rollout boundaries (before any env step of the next
+rollout) with everything that decides the future: model and optimizer,
+replay buffer, VecNormalize statistics, the environment batch with its
+per-copy generators, and the global, torch and action-space random states.
+A run resumed from one continues exactly as the uninterrupted run would.
+Every file is written to a temporary name and renamed into place.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import pickle
+import random
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from ..atomic import atomic_path, write_text
+from .config import algo_class, build_model_kwargs
+from .metrics import EpisodeMetricsCallback
+
+KEEP_CHECKPOINTS = int(os.environ.get("VTS_RL_KEEP_CHECKPOINTS", "2"))
+
+
+class Interrupted(Exception):
+    """Raised at a rollout boundary after SIGINT/SIGTERM."""
+
+
+def _git_commit() -> str:
+    try:
+        out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5,
+                             cwd=Path(__file__).resolve().parent)
+        return out.stdout.strip() if out.returncode == 0 else "unknown"
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def _write_json(path, data) -> None:
+    write_text(path, json.dumps(data, indent=2, sort_keys=True) + "\n")
+
+
+def make_envs(config: dict, seed: int):
+    """Training VecEnv (native batch, optionally VecNormalize) and the evaluation VecEnv."""
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+    from ..envs.vector import make_sb3_vec_env
+
+    env = VecMonitor(make_sb3_vec_env(config["env_id"], config["n_envs"], seed=seed, **config["env_kwargs"]))
+    eval_kwargs = {**config["env_kwargs"], **config["eval"]["env_kwargs"]}
+    eval_env = VecMonitor(make_sb3_vec_env(config["env_id"], 1, seed=seed + 10_000, **eval_kwargs))
+    norm = config["normalize"]
+    if norm is not False:
+        kwargs = dict(norm)
+        env = VecNormalize(env, **kwargs)
+        eval_env = VecNormalize(eval_env, training=False, norm_obs=kwargs.get("norm_obs", True), norm_reward=False,
+                                clip_obs=kwargs.get("clip_obs", 10.0))
+    return env, eval_env
+
+
+class _RunState:
+    """Signal flag and the checkpoint schedule of one run."""
+
+    def __init__(self, run_dir: Path, checkpoint_freq: int):
+        self.run_dir = run_dir
+        self.checkpoint_freq = checkpoint_freq
+        self.interrupt = False
+        self.next_checkpoint = checkpoint_freq
+
+    def install_signals(self):
+        def handler(signum, frame):
+            if self.interrupt:  # a second signal: stop at once
+                raise KeyboardInterrupt
+            self.interrupt = True
+            print(f"\nvts-rl train: {signal.Signals(signum).name} received; checkpointing at the next "
+                  "rollout boundary (send again to abort)", file=sys.stderr, flush=True)
+
+        previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+        return previous
+
+
+def _boundary_callback(state: _RunState, save_fn):
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class BoundaryCallback(BaseCallback):
+        """Checkpoints and interrupts happen here, before the rollout's first env step."""
+
+        def _on_rollout_start(self) -> None:
+            if state.interrupt:
+                raise Interrupted
+            if self.num_timesteps >= state.next_checkpoint:
+                save_fn()
+                while state.next_checkpoint <= self.num_timesteps:
+                    state.next_checkpoint += state.checkpoint_freq
+
+        def _on_step(self) -> bool:
+            return True
+
+    return BoundaryCallback()
+
+
+def _eval_callback(eval_env, config, run_dir: Path):
+    from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
+
+    class SaveBest(BaseCallback):
+        def _on_step(self) -> bool:
+            with atomic_path(run_dir / "best_model.zip") as tmp:
+                self.model.save(tmp)
+            return True
+
+    freq = max(config["eval"]["freq"] // config["n_envs"], 1)
+    return EvalCallback(eval_env, n_eval_episodes=config["eval"]["episodes"], eval_freq=freq,
+                        deterministic=True, callback_on_new_best=SaveBest(), verbose=0)
+
+
+def _rng_state(model):
+    import torch
+
+    space_rng = getattr(model.action_space, "_np_random", None)
+    return {"python": random.getstate(), "numpy": np.random.get_state(), "torch": torch.get_rng_state(),
+            "action_space": None if space_rng is None else space_rng.bit_generator.state}
+
+
+def _set_rng_state(model, rng) -> None:
+    import torch
+
+    random.setstate(rng["python"])
+    np.random.set_state(rng["numpy"])
+    torch.set_rng_state(rng["torch"])
+    if rng["action_space"] is not None:
+        model.action_space.seed(0)  # creates the generator, then its exact state is restored
+        model.action_space._np_random.bit_generator.state = rng["action_space"]
+
+
+def _base_env(env):
+    """The VTSSB3VecEnv under the VecMonitor / VecNormalize wrappers."""
+    while hasattr(env, "venv"):
+        env = env.venv
+    return env
+
+
+def _monitor(env):
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    while not isinstance(env, VecMonitor):
+        env = env.venv
+    return env
+
+
+def _is_normalized(env) -> bool:
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    return isinstance(env, VecNormalize)
+
+
+def save_checkpoint(run_dir: Path, model, env, callbacks) -> Path:
+    """Write the full training state into checkpoints/step_N and point latest.json at it."""
+    ckpt_root = run_dir / "checkpoints"
+    ckpt_root.mkdir(parents=True, exist_ok=True)
+    steps = int(model.num_timesteps)
+    final = ckpt_root / f"step_{steps:09d}"
+    tmp = ckpt_root / f".tmp_step_{steps:09d}"
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir()
+    model.save(tmp / "model.zip")
+    if hasattr(model, "replay_buffer") and model.replay_buffer is not None:
+        model.save_replay_buffer(tmp / "replay_buffer.pkl")
+    if _is_normalized(env):
+        env.save(str(tmp / "vecnormalize.pkl"))
+    metrics, evaluation = callbacks
+    monitor = _monitor(env)
+    state = {"env_batch": _base_env(env).batch, "env_has_reset": _base_env(env)._has_reset,
+             "monitor": {"returns": monitor.episode_returns.copy(), "lengths": monitor.episode_lengths.copy(),
+                         "count": monitor.episode_count},
+             # VecNormalize does not pickle its running discounted returns; they shape future rewards
+             "vecnormalize_returns": env.returns.copy() if _is_normalized(env) else None,
+             "rng": _rng_state(model), "metrics": metrics.get_state(),
+             "eval": {"n_calls": evaluation.n_calls, "best_mean_reward": evaluation.best_mean_reward,
+                      "last_mean_reward": evaluation.last_mean_reward}}
+    with open(tmp / "state.pkl", "wb") as fh:
+        pickle.dump(state, fh)
+    shutil.rmtree(final, ignore_errors=True)
+    os.replace(tmp, final)
+    _write_json(ckpt_root / "latest.json", {"checkpoint": final.name, "timesteps": steps})
+    for old in sorted(ckpt_root.glob("step_*"))[:-KEEP_CHECKPOINTS]:
+        shutil.rmtree(old, ignore_errors=True)
+    return final
+
+
+def _load_checkpoint(run_dir: Path, config: dict):
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    latest = run_dir / "checkpoints" / "latest.json"
+    if not latest.exists():
+        raise FileNotFoundError(f"{run_dir}: no checkpoint to resume from (checkpoints/latest.json missing)")
+    ckpt = run_dir / "checkpoints" / json.loads(latest.read_text())["checkpoint"]
+    with open(ckpt / "state.pkl", "rb") as fh:
+        state = pickle.load(fh)
+    env, eval_env = make_envs(config, config["seed"])
+    base = _base_env(env)
+    base.batch = state["env_batch"]
+    base._has_reset = state["env_has_reset"]
+    monitor = _monitor(env)
+    monitor.episode_returns = state["monitor"]["returns"]
+    monitor.episode_lengths = state["monitor"]["lengths"]
+    monitor.episode_count = state["monitor"]["count"]
+    if (ckpt / "vecnormalize.pkl").exists():
+        env = VecNormalize.load(str(ckpt / "vecnormalize.pkl"), monitor)
+        env.returns = state["vecnormalize_returns"].copy()
+    # force_reset=False keeps the saved last observation: the env continues where it stopped
+    model = algo_class(config["algo"]).load(ckpt / "model.zip", env=env, device="cpu", force_reset=False)
+    if (ckpt / "replay_buffer.pkl").exists():
+        model.load_replay_buffer(ckpt / "replay_buffer.pkl")
+    _set_rng_state(model, state["rng"])
+    return model, env, eval_env, state
+
+
+def train(config: dict, run_dir, command=None, resume=False, progress_bar=True) -> Path:
+    """Train (or resume) one run. Returns the run directory; raises Interrupted after a signal."""
+    import torch
+    from stable_baselines3.common.callbacks import CallbackList
+
+    import vts_rl
+
+    run_dir = Path(run_dir)
+    torch.set_num_threads(config["torch_threads"])
+    state = _RunState(run_dir, config["checkpoint_freq"])
+    if resume:
+        model, env, eval_env, saved = _load_checkpoint(run_dir, config)
+        model.set_logger(_logger(run_dir, model, resume=True))
+    else:
+        if (run_dir / "checkpoints" / "latest.json").exists():
+            raise FileExistsError(f"{run_dir} already holds a run; use --resume {run_dir} or another --out")
+        run_dir.mkdir(parents=True, exist_ok=True)
+        write_text(run_dir / "config.yaml", yaml.safe_dump(config, sort_keys=False))
+        write_text(run_dir / "command.txt", " ".join(command or sys.argv) + "\n")
+        _write_json(run_dir / "meta.json", {"package": "vts-rl", "version": vts_rl.__version__,
+                                            "git_commit": _git_commit(), "seed": config["seed"],
+                                            "started": time.strftime("%Y-%m-%dT%H:%M:%S%z")})
+        from stable_baselines3.common.utils import set_random_seed
+
+        set_random_seed(config["seed"])
+        env, eval_env = make_envs(config, config["seed"])
+        model = algo_class(config["algo"])(env=env, seed=config["seed"], device="cpu", verbose=0,
+                                           **build_model_kwargs(config))
+        model.set_logger(_logger(run_dir, model, resume=False))
+        saved = None
+    metrics = EpisodeMetricsCallback(config["n_envs"])
+    evaluation = _eval_callback(eval_env, config, run_dir)
+    if saved is not None:
+        metrics.set_state(saved["metrics"])
+        evaluation.n_calls = saved["eval"]["n_calls"]
+        evaluation.best_mean_reward = saved["eval"]["best_mean_reward"]
+        evaluation.last_mean_reward = saved["eval"]["last_mean_reward"]
+        state.next_checkpoint = (model.num_timesteps // state.checkpoint_freq + 1) * state.checkpoint_freq
+
+    def save():
+        save_checkpoint(run_dir, model, env, (metrics, evaluation))
+
+    boundary = _boundary_callback(state, save)
+    previous = state.install_signals()
+    _write_json(run_dir / "status.json", {"state": "running", "timesteps": int(model.num_timesteps)})
+    remaining = config["total_timesteps"] - int(model.num_timesteps)
+    try:
+        if remaining > 0:
+            # log every PPO iteration / every finished episode of SAC and TD3
+            model.learn(remaining, callback=CallbackList([boundary, metrics, evaluation]), log_interval=1,
+                        reset_num_timesteps=not resume, progress_bar=progress_bar)
+    except Interrupted:
+        save()
+        _write_json(run_dir / "status.json", {"state": "interrupted", "timesteps": int(model.num_timesteps)})
+        raise
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    with atomic_path(run_dir / "final_model.zip") as tmp:
+        model.save(tmp)
+    if _is_normalized(env):
+        with atomic_path(run_dir / "vecnormalize.pkl") as tmp:
+            env.save(str(tmp))
+    save()
+    _write_json(run_dir / "status.json", {"state": "done", "timesteps": int(model.num_timesteps)})
+    return run_dir
+
+
+def _logger(run_dir: Path, model, resume: bool):
+    from stable_baselines3.common.logger import configure
+
+    # TensorBoard only: it appends new event files on resume, where a CSV would be truncated.
+    return configure(str(run_dir / "tb"), ["tensorboard"])
