@@ -80,7 +80,7 @@ def test_stiffness_transition_error_grows_then_decays_and_power_dips_at_the_laws
 def test_dk_terms_reduce_the_transition_error():
     kw = dict(k0=160.0, initial_perturbation_rad=0.0)
     sched = PolynomialSchedule(160.0, 60.0, 3.0, 4.0)
-    plain = episode(sched, **kw)
+    plain = episode(sched, policy_kwargs={"include_dk_terms": False}, **kw)
     exact = episode(sched, policy_kwargs={"include_dk_terms": True}, **kw)
     assert np.abs(exact.info["tracking_error_rad"]).max() < 0.7 * np.abs(plain.info["tracking_error_rad"]).max()
 

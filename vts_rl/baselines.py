@@ -152,10 +152,11 @@ class FeedbackLinearizationPolicy:
     friction_compensation: "auto" (the env's choice: sampled where the plant
         has friction, else none), "none", "measured" (the paper's), "sampled".
     include_dk_terms: add the dk/dt terms the paper neglects, with the rate
-        predicted from the bearing's motion toward its command.
+        predicted from the bearing's motion toward its command (default: the
+        strongest version; False gives the paper's controller, as in Fig. 6).
     """
 
-    def __init__(self, env, stiffness="antiresonance", friction_compensation="auto", include_dk_terms=False):
+    def __init__(self, env, stiffness="antiresonance", friction_compensation="auto", include_dk_terms=True):
         self.env = env
         self.batch = find_batch(env)
         self.config = self.batch.config
@@ -199,14 +200,15 @@ class FeedbackLinearizationPolicy:
                              f"environment's {b.n} copies")
         p = self.params
         k_cmd = self.stiffness_command()
-        k_now = b.nominal_stiffness()
-        dk, ddk = self._stiffness_rates(k_cmd)
-        tau = fl_torque_batch(b.meas, k_now, b.reference_now(), b.nominal_plant, b.friction_plant, b.gains,
-                              self._friction_index, self.config.period_s, dk, ddk)
+        span = p.stiffness_max_nm_per_rad - p.stiffness_min_nm_per_rad
+        a_k = np.clip(2.0 * (k_cmd - p.stiffness_min_nm_per_rad) / span - 1.0, -1.0, 1.0).astype(np.float32)
+        # the bearing follows the command as the env receives it (a float32 action)
+        k_sent = p.stiffness_min_nm_per_rad + 0.5 * (a_k.astype(np.float64) + 1.0) * span
+        dk, ddk = self._stiffness_rates(k_sent)
+        tau = fl_torque_batch(b.meas, b.nominal_stiffness(), b.reference_now(), b.nominal_plant, b.friction_plant,
+                              b.gains, self._friction_index, self.config.period_s, dk, ddk)
         tau = np.where(np.isfinite(tau), tau, 0.0)
         a_tau = np.clip(tau / p.torque_limit_nm, -1.0, 1.0)
-        span = p.stiffness_max_nm_per_rad - p.stiffness_min_nm_per_rad
-        a_k = np.clip(2.0 * (k_cmd - p.stiffness_min_nm_per_rad) / span - 1.0, -1.0, 1.0)
         mode = self.config.mode
         if mode == "full":
             action = np.stack([a_tau, a_k], axis=-1)

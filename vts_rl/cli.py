@@ -81,8 +81,8 @@ def _train_seeds(args, seeds) -> None:
     env = {**os.environ, "NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
     procs = []
     for seed in seeds:
-        cmd = [sys.executable, "-m", "vts_rl.cli", "train", args.config, "--seed", str(seed),
-               "--out", str(base / f"seed_{seed}"), "--no-progress", *args.overrides]
+        cmd = [sys.executable, "-m", "vts_rl.cli", "train", args.config, *args.overrides, "--seed", str(seed),
+               "--out", str(base / f"seed_{seed}"), "--no-progress"]
         if args.timesteps is not None:
             cmd += ["--timesteps", str(args.timesteps)]
         procs.append((seed, subprocess.Popen(cmd, env=env)))
@@ -90,6 +90,32 @@ def _train_seeds(args, seeds) -> None:
     if failed:
         raise UserError(f"seeds {failed} failed; see their output above")
     print(base)
+
+
+DEFAULT_SUITE = "configs/benchmark_suite.yaml"
+
+
+def _benchmark(args) -> None:
+    import shlex
+    from pathlib import Path
+
+    from .benchmark import load_suite, run_suite, write_report
+
+    suite_path = Path(args.suite)
+    suite = load_suite(suite_path)
+    if args.no_shipped_agents:
+        suite["agents"] = []
+    root = suite_path.resolve().parent.parent  # agent paths in a suite are relative to the project root
+
+    def progress(done, total):
+        if not args.quiet:
+            print(f"\r  {done}/{total} episodes", end="", file=sys.stderr, flush=True)
+
+    rows, traces, methods = run_suite(suite, extra_agents=args.agents or (), root=root, progress=progress)
+    if not args.quiet:
+        print(file=sys.stderr)
+    command = "vts-rl " + " ".join(shlex.quote(a) for a in (args.argv or []))
+    print(write_report(args.out, suite, rows, traces, methods, command=command))
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -109,12 +135,20 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--resume", default=None, metavar="RUN_DIR", help="continue an interrupted run")
     tr.add_argument("--no-progress", action="store_true", help="no progress bar")
     tr.set_defaults(run=_train)
+    bm = sub.add_parser("benchmark", help="compare agents and the baseline; write a report")
+    bm.add_argument("--suite", default=DEFAULT_SUITE, help=f"suite YAML (default {DEFAULT_SUITE})")
+    bm.add_argument("--agents", nargs="*", default=[], help="extra agents: run dirs, agent dirs or model .zip")
+    bm.add_argument("--no-shipped-agents", action="store_true", help="skip the suite's own agents")
+    bm.add_argument("--out", required=True, help="report folder")
+    bm.add_argument("--quiet", action="store_true")
+    bm.set_defaults(run=_benchmark)
     return parser
 
 
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    args.argv = list(sys.argv[1:] if argv is None else argv)
     try:
         args.run(args)
     except (UserError, ValueError, FileNotFoundError, FileExistsError, PermissionError) as exc:

@@ -122,7 +122,8 @@ def stiffness_transition_run(params: VTSParams | None = None, control_hz: float 
     env = gym.make("vts_rl/VTS-v0", reference=FIG6_REFERENCE, params=p, control_hz=control_hz,
                    initial_stiffness_nm_per_rad=160.0, initial_perturbation_rad=0.0,
                    max_episode_steps=int(round(10.0 * control_hz)))
-    policy = FeedbackLinearizationPolicy(env, stiffness=schedule)
+    # the paper's controller: current stiffness, dk/dt terms neglected
+    policy = FeedbackLinearizationPolicy(env, stiffness=schedule, include_dk_terms=False)
     return run_episode(env, policy, seed=0), schedule
 
 

@@ -65,6 +65,7 @@ class VTSBatch:
         self.friction_plant = p.plant_vector(friction=True)
         self.friction_mode = FRICTION_MODES.index(config.friction_mode)
         self.law = 0 if config.baseline_stiffness == "antiresonance" else 1
+        self.dk_terms = 1 if config.baseline_dk_terms else 0
         self.gains = np.array(p.control_gains, dtype=np.float64)
         self.cfg = config_vector(config)
         self.margin = (config.preview_steps + 1) * config.preview_stride + 2
@@ -175,7 +176,7 @@ class VTSBatch:
         self._extend_tables()
         self._step(self.config.mode_index, actions, self.delay_buf, self.states, self.xs, self.plants,
                    self.mechs, self.nominal_plant, self.nominal_mech, self.friction_plant, self.gains,
-                   self.friction_mode, self.law, self.ref_tab, self.tab_start, self.steps, self.noise_tab,
+                   self.friction_mode, self.law, self.dk_terms, self.ref_tab, self.tab_start, self.steps, self.noise_tab,
                    self.meas, self.cfg, self.config.preview_steps, self.config.preview_stride, self.obs,
                    self.rewards, self.terminated, self.info)
 

@@ -83,6 +83,7 @@ class EnvConfig:
     residual_stiffness_nm_per_rad: float = 50.0
     baseline_stiffness: str = "antiresonance"
     baseline_friction_compensation: str = "auto"
+    baseline_dk_terms: bool = True
     max_episode_steps: object = None
     render_mode: object = None
     scenario: object = None
@@ -174,8 +175,9 @@ class EnvConfig:
             value = getattr(self, key)
             if isinstance(value, bool) or not isinstance(value, int) or value < (1 if key == "preview_stride" else 0):
                 fail(key, f"must be an integer >= {1 if key == 'preview_stride' else 0}, got {value!r}")
-        if not isinstance(self.friction, bool):
-            fail("friction", f"must be true or false, got {self.friction!r}")
+        for key in ("friction", "baseline_dk_terms"):
+            if not isinstance(getattr(self, key), bool):
+                fail(key, f"must be true or false, got {getattr(self, key)!r}")
         if self.initial_state not in ("reference", "rest"):
             fail("initial_state", f"must be 'reference' or 'rest', got {self.initial_state!r}")
         k0 = self.initial_stiffness_nm_per_rad

@@ -17,7 +17,8 @@ import types
 from numba import njit, prange
 
 from ..controller import antiresonance_law, compensate_friction, fl_torque, second_mode_law
-from ..mechanism import length_from_stiffness, stiffness_from_length
+from ..mechanism import length_from_stiffness, move_bearing, stiffness_from_length
+from ..params import M_GIT, M_X0
 from ..sim import control_step_scalar
 from .config import (C_DT_SUB, C_ENERGY_SCALE, C_K_MAX, C_K_MIN, C_MAX_ANGLE, C_MAX_TORSION, C_MAX_VEL,
                      C_PENALTY, C_PERIOD, C_RES_K, C_RES_TAU, C_TAU_MAX, C_TRACK_SCALE, C_W_ENERGY,
@@ -68,17 +69,17 @@ def observe_one(i, obs, meas, xs, nominal_mech, ref_tab, row, preview_steps, pre
 
 @njit(cache=True, inline="always")
 def baseline_torque(i, meas, k_nominal, ref_tab, row, nominal_plant, friction_plant, gains, friction_mode,
-                    period_s):
+                    period_s, dk_dt, d2k_dt2):
     """Feedback-linearization torque from the measured state and the nominal model."""
     u = fl_torque(meas[i, 0], meas[i, 1], meas[i, 2], meas[i, 3], k_nominal, ref_tab[i, row, 0],
                   ref_tab[i, row, 1], ref_tab[i, row, 2], ref_tab[i, row, 3], ref_tab[i, row, 4], nominal_plant,
-                  gains[0], gains[1], gains[2], gains[3], 0.0, 0.0)
+                  gains[0], gains[1], gains[2], gains[3], dk_dt, d2k_dt2)
     return compensate_friction(u, meas[i, 0], meas[i, 2], meas[i, 3], k_nominal, friction_plant, friction_mode,
                                period_s)
 
 
 def _step(mode, actions, delay_buf, states, xs, plants, mechs, nominal_plant, nominal_mech, friction_plant,
-          gains, friction_mode, law, ref_tab, tab_start, steps, noise_tab, meas, cfg, preview_steps,
+          gains, friction_mode, law, dk_terms, ref_tab, tab_start, steps, noise_tab, meas, cfg, preview_steps,
           preview_stride, obs, rewards, terminated, info):
     n = states.shape[0]
     delay = delay_buf.shape[1]
@@ -103,24 +104,30 @@ def _step(mode, actions, delay_buf, states, xs, plants, mechs, nominal_plant, no
         row = steps[i] - tab_start[i]
         k_nominal = stiffness_from_length(xs[i], nominal_mech)
         if mode == MODE_FULL:
-            tau = a0 * tau_max
             k_cmd = k_min + 0.5 * (a1 + 1.0) * (k_max - k_min)
         elif mode == MODE_STIFFNESS:
             k_cmd = k_min + 0.5 * (a0 + 1.0) * (k_max - k_min)
-            tau = baseline_torque(i, meas, k_nominal, ref_tab, row, nominal_plant, friction_plant, gains,
-                                  friction_mode, cfg[C_PERIOD])
         else:  # MODE_RESIDUAL
             f_ref = ref_tab[i, row, 5]
             k_law = antiresonance_law(f_ref, nominal_plant) if law == 0 else second_mode_law(f_ref, nominal_plant)
             if k_law < k_min:
                 k_law = k_min
             k_cmd = _clip(k_law + a1 * cfg[C_RES_K], k_min, k_max)
-            tau = baseline_torque(i, meas, k_nominal, ref_tab, row, nominal_plant, friction_plant, gains,
-                                  friction_mode, cfg[C_PERIOD]) + a0 * cfg[C_RES_TAU]
-        tau = _clip(tau, -tau_max, tau_max)
-        if not math.isfinite(tau):  # a diverged baseline never poisons the state
-            tau = 0.0
         x_cmd = length_from_stiffness(k_cmd, nominal_mech)
+        if mode == MODE_FULL:
+            tau = a0 * tau_max
+        else:
+            dk = 0.0
+            ddk = 0.0
+            if dk_terms:  # stiffness rates from the bearing's motion toward its command
+                x_dot = (move_bearing(xs[i], x_cmd, cfg[C_PERIOD], nominal_mech) - xs[i]) / cfg[C_PERIOD]
+                r_len = xs[i] + nominal_mech[M_X0]
+                dk = -nominal_mech[M_GIT] / (r_len * r_len) * x_dot
+                ddk = 2.0 * nominal_mech[M_GIT] / (r_len * r_len * r_len) * x_dot * x_dot
+            tau = baseline_torque(i, meas, k_nominal, ref_tab, row, nominal_plant, friction_plant, gains,
+                                  friction_mode, cfg[C_PERIOD], dk, ddk)
+            if mode == MODE_RESIDUAL:
+                tau += a0 * cfg[C_RES_TAU]
         # 3. plant
         q_o, dq_o, q_i, dq_i, x, e_m, e_s, w_k = control_step_scalar(
             states[i, 0], states[i, 1], states[i, 2], states[i, 3], xs[i], tau, x_cmd, plants[i], mechs[i], cfg[C_DT_SUB], n_sub)

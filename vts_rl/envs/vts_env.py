@@ -123,6 +123,7 @@ class VTSEnv(gym.Env):
     | `residual_torque_nm`, `residual_stiffness_nm_per_rad` | 20, 50 | residual ranges (`VTSResidual-v0`) |
     | `baseline_stiffness` | antiresonance | law of the residual task's baseline stiffness |
     | `baseline_friction_compensation` | auto | none, measured, sampled; auto = sampled with plant friction, else none |
+    | `baseline_dk_terms` | True | the internal baseline adds the dk/dt terms the paper neglects (rates predicted from the bearing's motion) |
     | `render_mode` | None | `rgb_array` or `human` |
 
     ## Version History

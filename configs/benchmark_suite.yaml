@@ -1,0 +1,20 @@
+# Benchmark suite v1: every method runs every (scenario, reference, seed) case through
+# vts_rl.evaluation.run_episode. Training configs draw sines from 1-3 Hz: 0.5, 3.5 Hz, the
+# chirp, multi-sine and frequency steps are held out.
+version: 1
+seeds: [0, 1]
+episode_steps: 1000
+scenarios: [nominal, friction, mismatch, noise]
+references:
+  - {kind: sine, frequency_hz: 0.5, amplitude_deg: 10.0}
+  - {kind: sine, frequency_hz: 1.0, amplitude_deg: 10.0}
+  - {kind: sine, frequency_hz: 1.5, amplitude_deg: 10.0}
+  - {kind: sine, frequency_hz: 2.0, amplitude_deg: 10.0}
+  - {kind: sine, frequency_hz: 2.5, amplitude_deg: 10.0}
+  - {kind: sine, frequency_hz: 3.0, amplitude_deg: 10.0}
+  - {kind: sine, frequency_hz: 3.5, amplitude_deg: 10.0}
+  - {kind: chirp, f_start_hz: 0.5, f_end_hz: 3.5, duration_s: 10.0, amplitude_deg: 10.0}
+  - {kind: multisine, amplitudes_deg: [7.0, 3.0], frequencies_hz: [1.5, 2.7], phases_rad: [0.0, 0.0]}
+  - {kind: steps, frequencies_hz: [1.5, 2.5, 2.0], hold_s: 3.0, transition_s: 0.5, amplitude_deg: 10.0}
+baselines: [antiresonance, second_mode, stiff, oracle]
+agents: [agents/ppo_vts, agents/ppo_stiffness, agents/ppo_residual]

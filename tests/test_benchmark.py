@@ -1,0 +1,96 @@
+import csv
+import json
+import math
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from vts_rl.baselines import FeedbackLinearizationPolicy
+from vts_rl.benchmark import load_suite, run_suite, validate_suite, write_report
+from vts_rl.benchmark.metrics import METRIC_NAMES, episode_metrics, iqm, iqm_stratified_ci, mean_ci
+from vts_rl.cli import main
+from vts_rl.evaluation import run_episode
+
+ROOT = Path(__file__).resolve().parents[1]
+TINY = {
+    "version": 1, "seeds": [0, 1], "episode_steps": 150, "scenarios": ["nominal", "friction"],
+    "references": [{"kind": "sine", "frequency_hz": 1.0, "amplitude_deg": 10.0},
+                   {"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0},
+                   {"kind": "chirp", "f_start_hz": 0.5, "f_end_hz": 3.5, "duration_s": 1.5, "amplitude_deg": 10.0}],
+    "baselines": ["antiresonance", "second_mode", "stiff", "oracle"], "agents": ["agents/ppo_stiffness"],
+}
+
+
+def test_shipped_suite_validates_and_holds_out_frequencies():
+    suite = load_suite(ROOT / "configs" / "benchmark_suite.yaml")
+    freqs = [r["frequency_hz"] for r in suite["references"] if r["kind"] == "sine"]
+    assert min(freqs) < 1.0 and max(freqs) > 3.0  # training draws sines from 1-3 Hz
+    assert {"nominal", "friction", "mismatch", "noise"} <= set(suite["scenarios"])
+    for agent in suite["agents"]:
+        assert (ROOT / agent / "final_model.zip").is_file() and (ROOT / agent / "command.txt").is_file()
+
+
+def test_report_on_a_tiny_suite_has_every_column_and_plot(tmp_path):
+    suite = validate_suite(TINY)
+    rows, traces, methods = run_suite(suite, root=ROOT)
+    assert len(rows) == 5 * 2 * 3 * 2
+    report = write_report(tmp_path, suite, rows, traces, methods, command="test")
+    text = report.read_text()
+    for label in ("The honest answer", "RMS tracking error [deg]", "total energy [J]", "mean input power [W]",
+                  "peak |tau_i| [Nm]", "steps at the torque limit", "terminated early", "setting energy",
+                  "stiffness-change work", "123.41", "73.59", "ppo_stiffness"):
+        assert label in text, label
+    for png in ("error_vs_frequency.png", "energy_vs_frequency.png", "pareto.png", "traces.png"):
+        assert (tmp_path / png).stat().st_size > 10_000, png
+        assert f"({png})" in text
+    with open(tmp_path / "episodes.csv") as fh:
+        table = list(csv.DictReader(fh))
+    assert len(table) == len(rows) and set(METRIC_NAMES) <= set(table[0])
+    assert {r["method"] for r in table} == {"antiresonance", "second_mode", "stiff", "oracle", "ppo_stiffness"}
+    assert json.loads((tmp_path / "episodes.json").read_text()) == json.loads(json.dumps(rows))
+
+
+def test_report_is_deterministic_under_its_seeds(tmp_path):
+    suite = validate_suite({**TINY, "agents": [], "scenarios": ["noise"], "seeds": [3]})
+    a = run_suite(suite, root=ROOT)[0]
+    b = run_suite(suite, root=ROOT)[0]
+    assert a == b
+
+
+def test_benchmark_baseline_rows_equal_the_baseline_loop():
+    suite = validate_suite({**TINY, "agents": [], "baselines": ["antiresonance"], "scenarios": ["nominal"],
+                            "seeds": [0], "episode_steps": 1000,
+                            "references": [{"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0}]})
+    row = run_suite(suite, root=ROOT)[0][0]
+    env = gym.make("vts_rl/VTS-v0", reference={"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0})
+    ep = run_episode(env, FeedbackLinearizationPolicy(env, stiffness="antiresonance"), seed=0)
+    direct = episode_metrics(ep, env.unwrapped.params.torque_limit_nm)
+    assert {k: row[k] for k in METRIC_NAMES} == direct
+    # and the steady state is the one tests/test_baseline.py checks: below 0.1 deg after the transient
+    m = ep.window(2.0)
+    assert math.degrees(np.sqrt(np.mean(ep.info["tracking_error_rad"][m] ** 2))) < 0.1
+
+
+def test_statistics():
+    mean, lo, hi = mean_ci([1.0, 2.0, 3.0, 4.0])
+    assert mean == 2.5 and lo < mean < hi
+    assert iqm([1, 2, 3, 4, 100, -100, 2.5, 3.5]) == pytest.approx(np.mean([2, 2.5, 3, 3.5]))
+    v, lo, hi = iqm_stratified_ci(np.arange(12.0).reshape(3, 4))
+    assert lo <= v <= hi
+
+
+def test_cli_benchmark_and_bad_suites(tmp_path):
+    suite = tmp_path / "suite.yaml"
+    import yaml
+
+    suite.write_text(yaml.safe_dump({**TINY, "agents": [], "scenarios": ["nominal"], "seeds": [0],
+                                     "references": TINY["references"][:1], "baselines": ["antiresonance"]}))
+    assert main(["benchmark", "--suite", str(suite), "--out", str(tmp_path / "rep"), "--quiet"]) == 0
+    assert (tmp_path / "rep" / "report.md").is_file()
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump({**TINY, "scenario": ["nominal"]}))
+    assert main(["benchmark", "--suite", str(bad), "--out", str(tmp_path / "x"), "--quiet"]) == 2
+    with pytest.raises(ValueError, match="unknown baseline 'pid'"):
+        validate_suite({**TINY, "baselines": ["pid"]})

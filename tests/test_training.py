@@ -1,0 +1,144 @@
+import io
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+import zipfile
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+
+from vts_rl.agents import load_agent
+from vts_rl.evaluation import run_episode
+from vts_rl.training import ConfigError, load_config, train
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIGS = sorted((ROOT / "configs").glob("*.yaml"))
+SMALL = ["n_envs=2", "env_kwargs.max_episode_steps=200", "eval.freq=400", "eval.episodes=1",
+         "eval.env_kwargs.max_episode_steps=200", "checkpoint_freq=400"]
+
+
+def small(algo):
+    extra = ["model_kwargs.n_steps=64", "model_kwargs.batch_size=64"] if algo == "ppo" else \
+        ["model_kwargs.learning_starts=100", "model_kwargs.batch_size=64"]
+    return SMALL + extra
+
+
+def test_every_shipped_config_validates():
+    assert len(CONFIGS) == 9
+    seen = set()
+    for path in CONFIGS:
+        cfg = load_config(path)
+        seen.add((cfg["algo"], cfg["env_id"]))
+    assert len(seen) == 9
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac", "td3"])
+def test_short_training_writes_logs_checkpoints_and_a_model_that_acts(algo, tmp_path):
+    cfg = load_config(ROOT / "configs" / f"{algo}_vts.yaml", small(algo) + ["total_timesteps=800"])
+    run = train(cfg, tmp_path / "run", command=["pytest"], progress_bar=False)
+    for name in ("config.yaml", "command.txt", "meta.json", "final_model.zip", "vecnormalize.pkl", "status.json"):
+        assert (run / name).is_file(), name
+    assert json.loads((run / "status.json").read_text())["state"] == "done"
+    meta = json.loads((run / "meta.json").read_text())
+    assert meta["seed"] == 0 and meta["git_commit"]
+    latest = json.loads((run / "checkpoints" / "latest.json").read_text())
+    assert (run / "checkpoints" / latest["checkpoint"] / "model.zip").is_file()
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    acc = EventAccumulator(str(run / "tb"))
+    acc.Reload()
+    tags = set(acc.Tags()["scalars"])
+    for tag in ("vts/rms_tracking_error_deg", "vts/motion_energy_j", "vts/setting_energy_j",
+                "vts/stiffness_work_j", "vts/mean_stiffness_nm_per_rad"):
+        assert tag in tags, (tag, tags)
+    agent = load_agent(run)
+    env = gym.make("vts_rl/VTS-v0", max_episode_steps=50)
+    ep = run_episode(env, agent, seed=0)
+    assert ep.steps == 50 or ep.terminated
+    assert np.all(np.isfinite(ep.info["input_torque_nm"]))
+
+
+def test_config_errors_name_the_key_and_file(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("env_id: vts_rl/VTS-v0\nalgo: ppo\ntotal_timesteps: 10\nmodel_kwargs: {policy: MlpPolicy}\n"
+                   "learning_rate: 0.1\n")
+    with pytest.raises(ConfigError, match=r"bad\.yaml: unknown key 'learning_rate'"):
+        load_config(bad)
+    good = ROOT / "configs" / "ppo_vts.yaml"
+    for override, fragment in [("n_envs=two", "n_envs must be int"),
+                               ("model_kwargs.n_step=3", "unknown key 'model_kwargs.n_step' for PPO"),
+                               ("algo=dqn", "algo must be one of"),
+                               ("env_kwargs.scenario=windy", "unknown scenario 'windy'"),
+                               ("eval.every=3", "unknown key 'eval.every'"),
+                               ("model_kwargs.policy_kwargs.activation_fn=nn.Tanh", "activation_fn"),
+                               ("env_id=vts_rl/Nope-v0", "is not registered")]:
+        with pytest.raises(ConfigError, match=fragment) as exc:
+            load_config(good, [override])
+        assert "\n" not in str(exc.value) and "ppo_vts.yaml" in str(exc.value)
+    with pytest.raises(ConfigError, match="no such config file"):
+        load_config(tmp_path / "missing.yaml")
+
+
+def test_unreadable_model_files_are_one_line_errors(tmp_path):
+    junk = tmp_path / "junk.zip"
+    junk.write_bytes(b"not a zip")
+    with pytest.raises(ValueError, match="junk.zip: not an SB3 model file"):
+        load_agent(junk, algo="ppo")
+    with pytest.raises(FileNotFoundError, match="no such agent"):
+        load_agent(tmp_path / "nothing")
+
+
+def _params(path):
+    with zipfile.ZipFile(path) as z:
+        return torch.load(io.BytesIO(z.read("policy.pth")), map_location="cpu")
+
+
+def test_interrupted_run_resumes_to_the_same_result(tmp_path):
+    """SIGINT a real training process, resume it, and compare with an uninterrupted run."""
+    cfg = str(ROOT / "configs" / "ppo_stiffness.yaml")
+    args = small("ppo") + ["total_timesteps=6000", "checkpoint_freq=500"]
+    cli = [sys.executable, "-m", "vts_rl.cli", "train", cfg, *args, "--no-progress"]
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    subprocess.run(cli + ["--out", str(tmp_path / "a")], check=True, env=env, capture_output=True)
+    proc = subprocess.Popen(cli + ["--out", str(tmp_path / "b")], env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE)
+    latest = tmp_path / "b" / "checkpoints" / "latest.json"
+    deadline = time.time() + 120
+    while not latest.exists() and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err.decode()
+    status = json.loads((tmp_path / "b" / "status.json").read_text())
+    assert status["state"] == "interrupted" and status["timesteps"] < 6000
+    assert b"--resume" in err
+    subprocess.run([sys.executable, "-m", "vts_rl.cli", "train", "--resume", str(tmp_path / "b"), "--no-progress"],
+                   check=True, env=env, capture_output=True)
+    a, b = _params(tmp_path / "a" / "final_model.zip"), _params(tmp_path / "b" / "final_model.zip")
+    assert all(torch.equal(a[k], b[k]) for k in a)
+    assert json.loads((tmp_path / "b" / "status.json").read_text()) == {"state": "done", "timesteps": 6016}
+
+
+def test_new_run_refuses_to_overwrite_an_existing_one(tmp_path):
+    cfg = load_config(ROOT / "configs" / "ppo_stiffness.yaml", small("ppo") + ["total_timesteps=128"])
+    train(cfg, tmp_path / "r", progress_bar=False)
+    with pytest.raises(FileExistsError, match="already holds a run"):
+        train(cfg, tmp_path / "r", progress_bar=False)
+
+
+def test_seeds_train_as_parallel_processes(tmp_path):
+    out = subprocess.run([sys.executable, "-m", "vts_rl.cli", "train", str(ROOT / "configs" / "ppo_stiffness.yaml"),
+                          *small("ppo"), "total_timesteps=128", "--seeds", "0-1", "--out", str(tmp_path)],
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    for seed in (0, 1):
+        meta = json.loads((tmp_path / f"seed_{seed}" / "meta.json").read_text())
+        assert meta["seed"] == seed
+    assert not torch.equal(*[_params(tmp_path / f"seed_{s}" / "final_model.zip")["mlp_extractor.policy_net.0.weight"]
+                             for s in (0, 1)])

@@ -1,0 +1,78 @@
+"""Per-episode metrics and their aggregates (means with bootstrap intervals, IQM over seeds)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+EPISODE_METRICS = (
+    ("rms_error_deg", "RMS tracking error [deg]"),
+    ("max_error_deg", "max |tracking error| [deg]"),
+    ("motion_energy_j", "motion energy E_m [J]"),
+    ("setting_energy_j", "setting energy E_s [J]"),
+    ("stiffness_work_j", "stiffness-change work W_k [J]"),
+    ("total_energy_j", "total energy [J]"),
+    ("mean_power_w", "mean input power [W]"),
+    ("peak_torque_nm", "peak |tau_i| [Nm]"),
+    ("torque_limit_fraction", "steps at the torque limit [-]"),
+    ("mean_stiffness_nm_per_rad", "mean stiffness [Nm/rad]"),
+    ("terminated", "terminated early [0/1]"),
+)
+METRIC_NAMES = tuple(name for name, _ in EPISODE_METRICS)
+BOOTSTRAP_RESAMPLES = 2000
+
+
+def episode_metrics(ep, torque_limit_nm: float) -> dict:
+    """The EPISODE_METRICS of one `evaluation.Episode`."""
+    err = ep.info["tracking_error_rad"]
+    tau = np.abs(ep.info["input_torque_nm"])
+    total = float(ep.info["motion_energy_j"].sum() + ep.info["setting_energy_j"].sum()
+                  + ep.info["stiffness_work_j"].sum())
+    duration = ep.steps * ep.period_s
+    return {
+        "rms_error_deg": math.degrees(float(np.sqrt(np.mean(err ** 2)))),
+        "max_error_deg": math.degrees(float(np.max(np.abs(err)))),
+        "motion_energy_j": float(ep.info["motion_energy_j"].sum()),
+        "setting_energy_j": float(ep.info["setting_energy_j"].sum()),
+        "stiffness_work_j": float(ep.info["stiffness_work_j"].sum()),
+        "total_energy_j": total,
+        "mean_power_w": total / duration,
+        "peak_torque_nm": float(tau.max()),
+        "torque_limit_fraction": float(np.mean(tau >= 0.999 * torque_limit_nm)),
+        "mean_stiffness_nm_per_rad": float(ep.info["stiffness_nm_per_rad"].mean()),
+        "terminated": int(ep.terminated),
+    }
+
+
+def mean_ci(values, seed=0):
+    """Mean and 95 % percentile-bootstrap interval (deterministic under `seed`)."""
+    x = np.asarray(values, dtype=float)
+    if x.size == 1:
+        return float(x[0]), float(x[0]), float(x[0])
+    rng = np.random.default_rng(seed)
+    means = x[rng.integers(0, x.size, size=(BOOTSTRAP_RESAMPLES, x.size))].mean(axis=1)
+    lo, hi = np.percentile(means, [2.5, 97.5])
+    return float(x.mean()), float(lo), float(hi)
+
+
+def iqm(values) -> float:
+    """Interquartile mean: the mean of the middle 50 % (rliable)."""
+    x = np.sort(np.asarray(values, dtype=float).ravel())
+    n = x.size
+    lo, hi = int(math.floor(0.25 * n)), int(math.ceil(0.75 * n))
+    return float(x[lo:hi].mean()) if hi > lo else float(x.mean())
+
+
+def iqm_stratified_ci(scores, seed=0):
+    """IQM over (training seeds x cases) with a stratified bootstrap: seeds are resampled
+    within each case (rliable's recommendation for few runs). `scores` is (n_seeds, n_cases)."""
+    s = np.asarray(scores, dtype=float)
+    rng = np.random.default_rng(seed)
+    n_seeds, n_cases = s.shape
+    stats = np.empty(BOOTSTRAP_RESAMPLES)
+    for b in range(BOOTSTRAP_RESAMPLES):
+        idx = rng.integers(0, n_seeds, size=(n_seeds, n_cases))
+        stats[b] = iqm(np.take_along_axis(s, idx, axis=0))
+    lo, hi = np.percentile(stats, [2.5, 97.5])
+    return iqm(s), float(lo), float(hi)

@@ -1,0 +1,250 @@
+"""Write a benchmark report: report.md (tables), episodes.csv/json, summary.json and PNG plots."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+
+from .. import analysis
+from ..atomic import save_figure, write_text
+from .metrics import EPISODE_METRICS, METRIC_NAMES, iqm_stratified_ci, mean_ci
+from .run import by, column
+
+ROW_KEYS = ("method", "kind", "env_id", "scenario", "reference", "frequency_hz", "seed", "training_seed", "steps")
+LAWS = ("antiresonance", "second_mode")
+
+
+def _fmt(x, digits=3):
+    if x is None:
+        return "-"
+    if abs(x) >= 100:
+        return f"{x:.0f}"
+    if abs(x) >= 10:
+        return f"{x:.1f}"
+    return f"{x:.{digits}f}"
+
+
+def summarize(rows, methods, scenarios):
+    """Mean and 95 % CI of every metric per (method, scenario)."""
+    summary = {}
+    for m in methods:
+        for sc in scenarios:
+            sel = by(rows, method=m.name, scenario=sc)
+            if sel:
+                summary[(m.name, sc)] = {k: mean_ci(column(sel, k)) for k in METRIC_NAMES}
+    return summary
+
+
+def seed_groups(methods):
+    """Agents trained with several seeds: folder names ending in seed_N / _seedN grouped by the rest."""
+    groups = {}
+    for m in methods:
+        if m.kind != "agent" or m.agent_path is None:
+            continue
+        p = Path(m.agent_path)
+        key = re.sub(r"_?seed_?\d+$", "", p.name) or p.parent.name
+        if key == p.name and re.fullmatch(r"seed_?\d+", p.name):
+            key = p.parent.name
+        groups.setdefault(key, []).append(m.name)
+    return {k: v for k, v in groups.items() if len(v) >= 3}
+
+
+def honest_answer(rows, methods, scenarios, summary):
+    """Sentences comparing each agent with the better analytic law, computed from the rows."""
+    agents = [m for m in methods if m.kind == "agent"]
+    laws = [m.name for m in methods if m.name in LAWS]
+    if not agents:
+        return ["No trained agents were evaluated: this report compares the baselines only."]
+    if not laws:
+        return ["No analytic stiffness law was evaluated, so agents are not compared with one."]
+    lines = []
+    for a in agents:
+        parts = []
+        wins_track = wins_energy = 0
+        for sc in scenarios:
+            if (a.name, sc) not in summary:
+                continue
+            best = min(laws, key=lambda law: summary[(law, sc)]["total_energy_j"][0])
+            ae, be = summary[(a.name, sc)]["total_energy_j"][0], summary[(best, sc)]["total_energy_j"][0]
+            at, bt = summary[(a.name, sc)]["rms_error_deg"][0], summary[(best, sc)]["rms_error_deg"][0]
+            wins_track += at < bt
+            wins_energy += ae < be
+            parts.append(f"{sc}: RMS error {_fmt(at)} vs {_fmt(bt)} deg, energy {_fmt(ae)} vs {_fmt(be)} J "
+                         f"({'+' if ae >= be else ''}{100 * (ae - be) / max(be, 1e-12):.0f} %)")
+        n = len(parts)
+        lines.append(f"**{a.name}** ({a.description}) against the better analytic law (lower energy of "
+                     f"{' / '.join(laws)} per scenario): better tracking in {wins_track} of {n} scenarios, "
+                     f"lower energy in {wins_energy} of {n}. " + "; ".join(parts) + ".")
+    return lines
+
+
+def _table(header, body):
+    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    out += ["| " + " | ".join(str(c) for c in row) + " |" for row in body]
+    return "\n".join(out)
+
+
+def write_report(out_dir, suite, rows, traces, methods, command=None, suite_path=None):
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    scenarios = suite["scenarios"]
+    summary = summarize(rows, methods, scenarios)
+    # --- episodes as CSV and JSON
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=list(ROW_KEYS) + list(METRIC_NAMES), lineterminator="\n")
+    writer.writeheader()
+    for r in rows:
+        writer.writerow({k: ("" if r[k] is None else r[k]) for k in writer.fieldnames})
+    write_text(out / "episodes.csv", buf.getvalue())
+    write_text(out / "episodes.json", json.dumps(rows, indent=1) + "\n")
+    write_text(out / "summary.json", json.dumps(
+        [{"method": m, "scenario": s, **{k: {"mean": v[0], "ci95": [v[1], v[2]]} for k, v in d.items()}}
+         for (m, s), d in summary.items()], indent=1) + "\n")
+    plots = _plots(out, rows, traces, methods, summary)
+    # --- report.md
+    md = [f"# vts_rl benchmark report (suite v{suite['version']})", ""]
+    if command:
+        md += [f"Produced by: `{command}`", ""]
+    md += ["## The honest answer", ""] + [f"- {line}" for line in honest_answer(rows, methods, scenarios, summary)]
+    md += ["", f"{len(rows)} episodes: {len(methods)} methods x {len(scenarios)} scenarios x "
+           f"{len(suite['references'])} references x {len(suite['seeds'])} seeds ({suite['episode_steps']} steps each). "
+           "Means with 95 % bootstrap intervals over the episodes of a scenario.", "", "## Methods", ""]
+    md.append(_table(["method", "kind", "env", "what it is"],
+                     [[m.name, m.kind, m.env_id, m.description] for m in methods]))
+    for sc in scenarios:
+        md += ["", f"## Scenario `{sc}`", ""]
+        body = []
+        for m in methods:
+            d = summary.get((m.name, sc))
+            if d is None:
+                continue
+            cells = [m.name]
+            for k in METRIC_NAMES:
+                mean, lo, hi = d[k]
+                cells.append(f"{_fmt(mean)} [{_fmt(lo)}, {_fmt(hi)}]" if k in ("rms_error_deg", "total_energy_j")
+                             else _fmt(mean))
+            body.append(cells)
+        md.append(_table(["method"] + [label for _, label in EPISODE_METRICS], body))
+    md += ["", "## Per reference (scenario `nominal`, mean over seeds): RMS error [deg] / total energy [J]", ""]
+    refs = list(dict.fromkeys(r["reference"] for r in rows))
+    body = []
+    for m in methods:
+        cells = [m.name]
+        for ref in refs:
+            sel = by(rows, method=m.name, scenario=scenarios[0], reference=ref)
+            cells.append(f"{_fmt(column(sel, 'rms_error_deg').mean())} / {_fmt(column(sel, 'total_energy_j').mean())}"
+                         if sel else "-")
+        body.append(cells)
+    md.append(_table(["method"] + refs, body))
+    groups = seed_groups(methods)
+    if groups:
+        md += ["", "## Over training seeds (IQM, stratified bootstrap 95 %)", ""]
+        body = []
+        for name, members in groups.items():
+            cases = sorted({(r["scenario"], r["reference"], r["seed"]) for r in rows if r["method"] in members})
+            for key in ("rms_error_deg", "total_energy_j"):
+                scores = [[by(rows, method=m, scenario=c[0], reference=c[1], seed=c[2])[0][key] for c in cases]
+                          for m in members]
+                v, lo, hi = iqm_stratified_ci(scores)
+                body.append([name, len(members), key, f"{_fmt(v)} [{_fmt(lo)}, {_fmt(hi)}]"])
+        md.append(_table(["agent", "seeds", "metric", "IQM [95 % CI]"], body))
+    k_a = float(analysis.antiresonance_stiffness(2.0))
+    k_02 = float(analysis.second_mode_stiffness(2.0))
+    p_stiff = float(analysis.motion_power(2.0, 0.0, "stiff"))
+    md += ["", "## Paper reference points", "",
+           f"- ideal stiff actuator, 10 deg at 2 Hz: {p_stiff:.2f} W (inverse dynamics, `analysis.motion_power`)",
+           f"- antiresonance stiffness k_a(2 Hz) = {k_a:.2f} Nm/rad, second-mode stiffness k_02(2 Hz) = {k_02:.2f} Nm/rad",
+           "", "## Plots", ""] + [f"![{p.stem}]({p.name})" for p in plots]
+    md += ["", "Files: `episodes.csv`, `episodes.json` (one row per episode), `summary.json` (means and intervals)."]
+    write_text(out / "report.md", "\n".join(md) + "\n")
+    return out / "report.md"
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _plots(out, rows, traces, methods, summary):
+    plt = _pyplot()
+    paths = []
+    scenario = rows[0]["scenario"]
+    sines = sorted({r["frequency_hz"] for r in rows if r["frequency_hz"] is not None})
+    if sines:
+        for key, label, name in (("rms_error_deg", "RMS tracking error [deg]", "error_vs_frequency.png"),
+                                 ("mean_power_w", "mean input power [W]", "energy_vs_frequency.png")):
+            fig, ax = plt.subplots(figsize=(7.5, 5))
+            for m in methods:
+                ys = [column(by(rows, method=m.name, scenario=scenario, frequency_hz=f), key).mean() for f in sines]
+                ax.plot(sines, ys, "o-", label=m.name)
+            if key == "mean_power_w":
+                f = np.linspace(min(sines), max(sines), 100)
+                ax.plot(f, analysis.motion_power(f, 0.0, "stiff"), "k--", lw=1.5,
+                        label="ideal stiff actuator (paper, inverse dynamics)")
+                ax.set_yscale("log")
+            ax.set_xlabel("reference frequency [Hz]")
+            ax.set_ylabel(label)
+            ax.set_title(f"{label} vs frequency, scenario {scenario}, 10 deg sines")
+            ax.legend(fontsize=8)
+            ax.grid(alpha=0.3)
+            paths.append(out / name)
+            save_figure(fig, paths[-1], dpi=100)
+            plt.close(fig)
+    # Pareto front: energy against tracking, one point per method and scenario
+    fig, ax = plt.subplots(figsize=(7.5, 5))
+    markers = "osD^v<>px*h"
+    for i, m in enumerate(methods):
+        pts = [(summary[(m.name, sc)]["rms_error_deg"][0], summary[(m.name, sc)]["total_energy_j"][0])
+               for (name, sc) in summary if name == m.name]
+        xs, ys = zip(*pts)
+        ax.scatter(xs, ys, marker=markers[i % len(markers)], s=50, label=m.name)
+    allpts = sorted((v["rms_error_deg"][0], v["total_energy_j"][0]) for v in summary.values())
+    front, best = [], np.inf
+    for x, y in allpts:
+        if y < best:
+            front.append((x, y))
+            best = y
+    ax.plot(*zip(*front), "k:", lw=1, label="Pareto front")
+    ax.set_xlabel("RMS tracking error [deg]")
+    ax.set_ylabel("total energy per episode [J]")
+    ax.set_yscale("log")
+    ax.set_title("energy against tracking (each point: one method in one scenario)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    paths.append(out / "pareto.png")
+    save_figure(fig, paths[-1], dpi=100)
+    plt.close(fig)
+    if traces:
+        fig, axes = plt.subplots(3, 1, figsize=(10, 9), sharex=True)
+        for name, tr in traces.items():
+            t = np.array(tr["time_s"])
+            axes[0].plot(t, np.degrees(np.array(tr["reference_rad"]) - np.array(tr["link_angle_rad"])), lw=0.8,
+                         label=name)
+            axes[1].plot(t, tr["stiffness_nm_per_rad"], label=name)
+            p = np.convolve(tr["power_w"], np.ones(50) / 50, mode="same")
+            axes[2].semilogy(t, np.maximum(p, 1e-4), label=name)
+        axes[1].axhline(analysis.antiresonance_stiffness(2.0), color="k", ls=":", label="k_a(2 Hz) = 123.41")
+        axes[1].axhline(analysis.second_mode_stiffness(2.0), color="k", ls="-.", label="k_02(2 Hz) = 73.59")
+        axes[2].axhline(analysis.motion_power(2.0, 0.0, "stiff"), color="k", ls="--", label="ideal stiff actuator")
+        axes[0].set_ylabel("error q_d - q_o [deg]")
+        axes[1].set_ylabel("stiffness [Nm/rad]")
+        axes[2].set_ylabel("input power, 0.5 s mean [W]")
+        axes[2].set_xlabel("time [s]")
+        for ax in axes:
+            ax.legend(fontsize=7, loc="upper right")
+            ax.grid(alpha=0.3)
+        fig.suptitle("example traces: nominal, 10 deg sine at 2 Hz, seed 0")
+        fig.tight_layout()
+        paths.append(out / "traces.png")
+        save_figure(fig, paths[-1], dpi=100)
+        plt.close(fig)
+    return paths

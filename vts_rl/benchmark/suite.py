@@ -1,0 +1,135 @@
+"""Benchmark suites (versioned YAML in configs/) and the methods they compare."""
+
+from __future__ import annotations
+
+import copy
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+
+from ..envs.config import SCENARIOS
+from ..references import make_reference
+
+SUITE_KEYS = ("version", "seeds", "episode_steps", "scenarios", "references", "baselines", "agents")
+BASELINES = {
+    # name: (stiffness policy of FeedbackLinearizationPolicy, description)
+    "antiresonance": ("antiresonance", "feedback linearization + antiresonance law (eq. 14)"),
+    "second_mode": ("second_mode", "feedback linearization + second-mode law (eq. 15)"),
+    "stiff": ("k_max", "feedback linearization, stiffness held at k_max (stiffest admissible)"),
+    "oracle": ("oracle", "feedback linearization + best constant stiffness by inverse dynamics"),
+}
+
+
+def reference_label(spec: dict) -> str:
+    kind = spec["kind"]
+    if kind == "sine":
+        return f"sine {spec['frequency_hz']:g} Hz"
+    if kind == "chirp":
+        return f"chirp {spec['f_start_hz']:g}-{spec['f_end_hz']:g} Hz"
+    if kind == "multisine":
+        return "multisine " + "+".join(f"{f:g}" for f in spec["frequencies_hz"]) + " Hz"
+    return "steps " + "/".join(f"{f:g}" for f in spec["frequencies_hz"]) + " Hz"
+
+
+def load_suite(path) -> dict:
+    path = Path(path)
+    try:
+        suite = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{path}: no such suite file") from None
+    except yaml.YAMLError as exc:
+        raise ValueError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    return validate_suite(suite, str(path))
+
+
+def validate_suite(suite, origin="suite") -> dict:
+    if not isinstance(suite, dict):
+        raise ValueError(f"{origin}: a suite must be a mapping")
+    for key in suite:
+        if key not in SUITE_KEYS:
+            raise ValueError(f"{origin}: unknown key {key!r}; known: {', '.join(SUITE_KEYS)}")
+    suite = {"version": 1, "seeds": [0], "episode_steps": 1000, "scenarios": ["nominal"], "references": [],
+             "baselines": list(BASELINES), "agents": [], **copy.deepcopy(suite)}
+    if not suite["references"]:
+        raise ValueError(f"{origin}: references must list at least one reference")
+    for ref in suite["references"]:
+        try:
+            make_reference(ref)
+        except ValueError as exc:
+            raise ValueError(f"{origin}: references: {exc}") from None
+    for name in suite["scenarios"]:
+        if name not in SCENARIOS:
+            raise ValueError(f"{origin}: unknown scenario {name!r}; known: {', '.join(SCENARIOS)}")
+    for name in suite["baselines"]:
+        if name not in BASELINES:
+            raise ValueError(f"{origin}: unknown baseline {name!r}; known: {', '.join(BASELINES)}")
+    seeds = suite["seeds"]
+    if not isinstance(seeds, list) or not seeds or not all(isinstance(s, int) and not isinstance(s, bool) for s in seeds):
+        raise ValueError(f"{origin}: seeds must be a non-empty list of integers, got {seeds!r}")
+    steps = suite["episode_steps"]
+    if not isinstance(steps, int) or isinstance(steps, bool) or steps < 1:
+        raise ValueError(f"{origin}: episode_steps must be a positive integer, got {steps!r}")
+    if not isinstance(suite["agents"], list):
+        raise ValueError(f"{origin}: agents must be a list of paths")
+    return suite
+
+
+@dataclass(frozen=True)
+class Method:
+    """One compared method: a name, the env id it acts in, and how to build its policy."""
+
+    name: str
+    kind: str          # "baseline" | "agent"
+    env_id: str
+    description: str
+    agent_path: str | None = None
+    training_seed: int | None = None
+
+    def policy(self, env):
+        from ..baselines import FeedbackLinearizationPolicy
+
+        if self.kind == "baseline":
+            stiffness = BASELINES[self.name][0]
+            if stiffness == "k_max":
+                stiffness = env.unwrapped.params.stiffness_max_nm_per_rad
+            return FeedbackLinearizationPolicy(env, stiffness=stiffness)
+        return _cached_agent(self.agent_path)
+
+
+_AGENTS: dict = {}
+
+
+def _cached_agent(path):
+    from ..agents import load_agent
+
+    if path not in _AGENTS:
+        _AGENTS[path] = load_agent(path)
+    return _AGENTS[path]
+
+
+def methods_for(suite: dict, extra_agents=(), root=None) -> list:
+    """Baselines of the suite, then its agents and any extra agent paths."""
+    from ..agents import load_agent
+
+    out = [Method(name, "baseline", "vts_rl/VTS-v0", BASELINES[name][1]) for name in suite["baselines"]]
+    root = Path(root) if root is not None else Path.cwd()
+    for raw in list(suite["agents"]) + list(extra_agents):
+        path = Path(raw)
+        if not path.is_absolute() and not path.exists():
+            path = root / path
+        agent = load_agent(path)
+        env_id = agent.env_id or "vts_rl/VTS-v0"
+        folder = Path(agent.path).parent
+        seed = None
+        if (folder / "meta.json").is_file():
+            seed = json.loads((folder / "meta.json").read_text()).get("seed")
+        out.append(Method(agent.name, "agent", env_id, f"{agent.algo.upper()} agent on {env_id}",
+                          str(path), seed))
+        _AGENTS[str(path)] = agent
+    names = [m.name for m in out]
+    dup = {n for n in names if names.count(n) > 1}
+    if dup:
+        raise ValueError(f"two methods share the name {sorted(dup)[0]!r}; rename an agent folder")
+    return out
