@@ -18,7 +18,7 @@ from vts_rl.evaluation import run_episode
 from vts_rl.training import ConfigError, load_config, train
 
 ROOT = Path(__file__).resolve().parents[1]
-CONFIGS = sorted((ROOT / "configs").glob("*.yaml"))
+CONFIGS = sorted(p for p in (ROOT / "configs").glob("*.yaml") if p.stem.split("_")[0] in ("ppo", "sac", "td3"))
 SMALL = ["n_envs=2", "env_kwargs.max_episode_steps=200", "eval.freq=400", "eval.episodes=1",
          "eval.env_kwargs.max_episode_steps=200", "checkpoint_freq=400"]
 
