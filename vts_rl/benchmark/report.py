@@ -158,7 +158,8 @@ def write_report(out_dir, suite, rows, traces, methods, command=None, suite_path
     p_stiff = float(analysis.motion_power(2.0, 0.0, "stiff"))
     md += ["", "## Paper reference points", "",
            f"- ideal stiff actuator, 10 deg at 2 Hz: {p_stiff:.2f} W (inverse dynamics, `analysis.motion_power`)",
-           f"- antiresonance stiffness k_a(2 Hz) = {k_a:.2f} Nm/rad, second-mode stiffness k_02(2 Hz) = {k_02:.2f} Nm/rad",
+           f"- antiresonance stiffness k_a(2 Hz) = {k_a:.3f} Nm/rad (paper: 123.41), second-mode stiffness "
+           f"k_02(2 Hz) = {k_02:.3f} Nm/rad (paper: 73.59)",
            "", "## Plots", ""] + [f"![{p.stem}]({p.name})" for p in plots]
     md += ["", "Files: `episodes.csv`, `episodes.json` (one row per episode), `summary.json` (means and intervals)."]
     write_text(out / "report.md", "\n".join(md) + "\n")

@@ -14,6 +14,19 @@ TRACE_CASE = ("nominal", "sine 2 Hz", 0)  # the example time traces of the repor
 
 def run_suite(suite: dict, extra_agents=(), root=None, progress=None):
     """Returns (rows, traces, methods): one row per episode, example traces per method."""
+    import torch
+
+    # One torch thread: a 128x128 MLP predicts 40x faster on this 2-core machine than with two
+    # threads that contend with anything else running (measured 0.18 s vs 8 s per episode).
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        return _run_suite(suite, extra_agents, root, progress)
+    finally:
+        torch.set_num_threads(threads)
+
+
+def _run_suite(suite, extra_agents, root, progress):
     methods = methods_for(suite, extra_agents, root)
     rows, traces = [], {}
     cases = [(scenario, ref, seed) for scenario in suite["scenarios"] for ref in suite["references"]
