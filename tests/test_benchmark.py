@@ -94,3 +94,17 @@ def test_cli_benchmark_and_bad_suites(tmp_path):
     assert main(["benchmark", "--suite", str(bad), "--out", str(tmp_path / "x"), "--quiet"]) == 2
     with pytest.raises(ValueError, match="unknown baseline 'pid'"):
         validate_suite({**TINY, "baselines": ["pid"]})
+
+
+def test_iqm_over_three_training_seeds(tmp_path):
+    import shutil
+
+    for seed in range(3):
+        shutil.copytree(ROOT / "agents" / "ppo_stiffness", tmp_path / "grp" / f"seed_{seed}")
+    suite = validate_suite({**TINY, "agents": [], "baselines": ["antiresonance"], "scenarios": ["nominal"],
+                            "seeds": [0], "references": TINY["references"][:2]})
+    rows, traces, methods = run_suite(suite, extra_agents=[tmp_path / "grp" / f"seed_{s}" for s in range(3)],
+                                      root=ROOT)
+    assert {m.name for m in methods} >= {"grp/seed_0", "grp/seed_1", "grp/seed_2"}
+    text = write_report(tmp_path / "rep", suite, rows, traces, methods).read_text()
+    assert "Over training seeds (IQM" in text and "| grp | 3 | rms_error_deg |" in text

@@ -50,5 +50,7 @@ def test_replace_rejects_unknown_names():
 
 
 def test_params_are_frozen():
-    with pytest.raises(Exception):
+    import dataclasses
+
+    with pytest.raises(dataclasses.FrozenInstanceError):
         DEFAULT_PARAMS.gear_ratio = 3.0

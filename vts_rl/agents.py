@@ -10,6 +10,7 @@ normalizes observations exactly as during training.
 from __future__ import annotations
 
 import pickle
+import re
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -85,7 +86,9 @@ def load_agent(path, name=None, algo=None) -> AgentPolicy:
             raise ValueError(f"{norm_file}: unreadable normalization statistics ({type(exc).__name__})") from None
         if getattr(vn, "norm_obs", True):
             obs_rms, clip = vn.obs_rms, float(vn.clip_obs)
-    return AgentPolicy(name or folder.name, model, obs_rms, clip, env_id=config.get("env_id"), algo=algo,
+    if name is None:  # runs of `--seeds`: name them group/seed_N so that seeds of two groups differ
+        name = f"{folder.parent.name}/{folder.name}" if re.fullmatch(r"seed_?\d+", folder.name) else folder.name
+    return AgentPolicy(name, model, obs_rms, clip, env_id=config.get("env_id"), algo=algo,
                        path=str(model_file))
 
 

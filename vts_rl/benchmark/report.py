@@ -47,9 +47,7 @@ def seed_groups(methods):
         if m.kind != "agent" or m.agent_path is None:
             continue
         p = Path(m.agent_path)
-        key = re.sub(r"_?seed_?\d+$", "", p.name) or p.parent.name
-        if key == p.name and re.fullmatch(r"seed_?\d+", p.name):
-            key = p.parent.name
+        key = p.parent.name if re.fullmatch(r"seed_?\d+", p.name) else re.sub(r"_seed_?\d+$", "", p.name)
         groups.setdefault(key, []).append(m.name)
     return {k: v for k, v in groups.items() if len(v) >= 3}
 
