@@ -1,10 +1,10 @@
 # PPO on vts_rl/VTSStiffness-v0. Budget: about 3k env-steps/s on the 2-core machine (native vector env);
-# 1M steps took about 6 minutes here.
+# 3M steps: about 20 minutes here.
 env_id: vts_rl/VTSStiffness-v0
 env_kwargs: {}
 algo: ppo
 n_envs: 16
-total_timesteps: 1000000
+total_timesteps: 3000000
 seed: 0
 normalize: {norm_obs: true, norm_reward: true}
 eval: {freq: 50000, episodes: 3}

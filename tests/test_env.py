@@ -123,6 +123,7 @@ def test_random_and_extreme_actions_never_produce_nan_or_leave_the_space(env_ind
         assert env.observation_space.contains(obs)
         assert math.isfinite(reward)
         assert all(math.isfinite(info[k]) for k in INFO_FIELDS)
+        assert abs(info["input_torque_nm"]) <= env.unwrapped.params.torque_limit_nm + 1e-9
         if terminated or truncated:
             obs, _ = env.reset()
 
@@ -259,3 +260,16 @@ def test_serial_and_parallel_kernels_have_their_own_cache_entries():
 
     names = {kernel.step_serial.py_func.__code__.co_name, kernel.step_parallel.py_func.__code__.co_name}
     assert names == {"step_serial", "step_parallel"}
+
+
+@pytest.mark.parametrize("env_id", ["vts_rl/VTSStiffness-v0", "vts_rl/VTSResidual-v0"])
+def test_the_torque_limit_binds_the_internal_baseline(env_id):
+    env = gym.make(env_id, params={"torque_limit_nm": 5.0}, max_episode_steps=100)
+    env.reset(seed=0)
+    torques = []
+    for _ in range(100):
+        *_, terminated, truncated, info = env.step(np.ones(env.action_space.shape, dtype=np.float32))
+        torques.append(abs(info["input_torque_nm"]))
+        if terminated or truncated:
+            break
+    assert max(torques) == pytest.approx(5.0)  # the baseline asks for more and is clipped

@@ -128,6 +128,9 @@ def _step(mode, actions, delay_buf, states, xs, plants, mechs, nominal_plant, no
                                   friction_mode, cfg[C_PERIOD], dk, ddk)
             if mode == MODE_RESIDUAL:
                 tau += a0 * cfg[C_RES_TAU]
+        tau = _clip(tau, -tau_max, tau_max)  # the actuator's limit binds agent and baseline alike
+        if not math.isfinite(tau):  # a diverged baseline never poisons the state
+            tau = 0.0
         # 3. plant
         q_o, dq_o, q_i, dq_i, x, e_m, e_s, w_k = control_step_scalar(
             states[i, 0], states[i, 1], states[i, 2], states[i, 3], xs[i], tau, x_cmd, plants[i], mechs[i], cfg[C_DT_SUB], n_sub)
