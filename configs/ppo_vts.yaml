@@ -3,7 +3,7 @@ env_id: vts_rl/VTS-v0
 env_kwargs: {}
 algo: ppo
 n_envs: 16
-total_timesteps: 5000000
+total_timesteps: 2000000
 seed: 0
 normalize: {norm_obs: true, norm_reward: true}
 eval: {freq: 50000, episodes: 3}
