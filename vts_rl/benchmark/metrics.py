@@ -8,13 +8,13 @@ import numpy as np
 
 EPISODE_METRICS = (
     ("rms_error_deg", "RMS tracking error [deg]"),
-    ("max_error_deg", "max |tracking error| [deg]"),
+    ("max_error_deg", "max abs tracking error [deg]"),
     ("motion_energy_j", "motion energy E_m [J]"),
     ("setting_energy_j", "setting energy E_s [J]"),
     ("stiffness_work_j", "stiffness-change work W_k [J]"),
     ("total_energy_j", "total energy [J]"),
     ("mean_power_w", "mean input power [W]"),
-    ("peak_torque_nm", "peak |tau_i| [Nm]"),
+    ("peak_torque_nm", "peak abs torque tau_i [Nm]"),
     ("torque_limit_fraction", "steps at the torque limit [-]"),
     ("mean_stiffness_nm_per_rad", "mean stiffness [Nm/rad]"),
     ("terminated", "terminated early [0/1]"),

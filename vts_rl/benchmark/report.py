@@ -128,7 +128,8 @@ def write_report(out_dir, suite, rows, traces, methods, command=None, suite_path
                              else _fmt(mean))
             body.append(cells)
         md.append(_table(["method"] + [label for _, label in EPISODE_METRICS], body))
-    md += ["", "## Per reference (scenario `nominal`, mean over seeds): RMS error [deg] / total energy [J]", ""]
+    md += ["", f"## Per reference (scenario `{scenarios[0]}`, mean over seeds): RMS error [deg] / total energy [J] "
+           "/ mean stiffness [Nm/rad]", ""]
     refs = list(dict.fromkeys(r["reference"] for r in rows))
     body = []
     for m in methods:
@@ -136,7 +137,7 @@ def write_report(out_dir, suite, rows, traces, methods, command=None, suite_path
         for ref in refs:
             sel = by(rows, method=m.name, scenario=scenarios[0], reference=ref)
             cells.append(f"{_fmt(column(sel, 'rms_error_deg').mean())} / {_fmt(column(sel, 'total_energy_j').mean())}"
-                         if sel else "-")
+                         f" / {_fmt(column(sel, 'mean_stiffness_nm_per_rad').mean())}" if sel else "-")
         body.append(cells)
     md.append(_table(["method"] + refs, body))
     groups = seed_groups(methods)
