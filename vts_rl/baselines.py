@@ -26,8 +26,8 @@ import numpy as np
 
 from . import analysis
 from .controller import FRICTION_MODES, fl_torque_batch
-from .mechanism import length_from_stiffness, move_bearing
-from .params import M_GIT, M_X0, VTSParams
+from .mechanism import length_from_stiffness, stiffness_rates
+from .params import VTSParams
 
 
 # ----- stiffness policies: (time_s (N,), frequency_hz (N,)) -> stiffness command (N,) [Nm/rad] -----
@@ -182,13 +182,9 @@ class FeedbackLinearizationPolicy:
         n = b.n
         if not self.include_dk_terms:
             return np.zeros(n), np.zeros(n)
-        mech = b.nominal_mech
-        period = self.config.period_s
-        x_cmd = length_from_stiffness(k_cmd, mech)
-        x_next = np.array([move_bearing(b.xs[i], x_cmd[i], period, mech) for i in range(n)])
-        x_dot = (x_next - b.xs) / period
-        r = b.xs + mech[M_X0]
-        return -mech[M_GIT] / r ** 2 * x_dot, 2.0 * mech[M_GIT] / r ** 3 * x_dot ** 2
+        x_cmd = length_from_stiffness(k_cmd, b.nominal_mech)
+        rates = np.array([stiffness_rates(b.xs[i], x_cmd[i], self.config.period_s, b.nominal_mech) for i in range(n)])
+        return rates[:, 0], rates[:, 1]
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         obs = np.asarray(observation)

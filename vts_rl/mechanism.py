@@ -46,6 +46,18 @@ def move_bearing(x_m, x_cmd_m, dt_s, mech):
 
 
 @njit(cache=True, inline="always")
+def stiffness_rates(x_m, x_cmd_m, period_s, mech):
+    """(dk/dt [Nm/rad/s], d2k/dt2 [Nm/rad/s^2]) over the next period as the bearing moves toward x_cmd.
+
+    The mean bearing speed over the period, through k = G I_t / (x + x_0):
+    dk/dt = -G I_t / (x + x_0)^2 x', d2k/dt2 = 2 G I_t / (x + x_0)^3 x'^2 (x'' neglected).
+    """
+    x_dot = (move_bearing(x_m, x_cmd_m, period_s, mech) - x_m) / period_s
+    r = x_m + mech[M_X0]
+    return -mech[M_GIT] / (r * r) * x_dot, 2.0 * mech[M_GIT] / (r * r * r) * x_dot * x_dot
+
+
+@njit(cache=True, inline="always")
 def setting_energy_j(torsion_torque_nm, dx_m, mech):
     """Bearing friction energy [J] of moving dx under torsion torque tau_t, eq. (6)."""
     return mech[M_MU] * abs(torsion_torque_nm) / mech[M_R] * abs(dx_m)

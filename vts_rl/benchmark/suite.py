@@ -7,10 +7,9 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
-import yaml
-
 from ..envs.config import SCENARIOS
 from ..references import make_reference
+from ..yaml_files import read_yaml
 
 SUITE_KEYS = ("version", "seeds", "episode_steps", "scenarios", "references", "baselines", "agents")
 BASELINES = {
@@ -34,14 +33,7 @@ def reference_label(spec: dict) -> str:
 
 
 def load_suite(path) -> dict:
-    path = Path(path)
-    try:
-        suite = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise FileNotFoundError(f"{path}: no such suite file") from None
-    except yaml.YAMLError as exc:
-        raise ValueError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
-    return validate_suite(suite, str(path))
+    return validate_suite(read_yaml(path, "suite"), str(path))
 
 
 def validate_suite(suite, origin="suite") -> dict:

@@ -17,8 +17,7 @@ import types
 from numba import njit, prange
 
 from ..controller import antiresonance_law, compensate_friction, fl_torque, second_mode_law
-from ..mechanism import length_from_stiffness, move_bearing, stiffness_from_length
-from ..params import M_GIT, M_X0
+from ..mechanism import length_from_stiffness, stiffness_from_length, stiffness_rates
 from ..sim import control_step_scalar
 from .config import (C_DT_SUB, C_ENERGY_SCALE, C_K_MAX, C_K_MIN, C_MAX_ANGLE, C_MAX_TORSION, C_MAX_VEL,
                      C_PENALTY, C_PERIOD, C_RES_K, C_RES_TAU, C_TAU_MAX, C_TRACK_SCALE, C_W_ENERGY,
@@ -120,10 +119,7 @@ def _step(mode, actions, delay_buf, states, xs, plants, mechs, nominal_plant, no
             dk = 0.0
             ddk = 0.0
             if dk_terms:  # stiffness rates from the bearing's motion toward its command
-                x_dot = (move_bearing(xs[i], x_cmd, cfg[C_PERIOD], nominal_mech) - xs[i]) / cfg[C_PERIOD]
-                r_len = xs[i] + nominal_mech[M_X0]
-                dk = -nominal_mech[M_GIT] / (r_len * r_len) * x_dot
-                ddk = 2.0 * nominal_mech[M_GIT] / (r_len * r_len * r_len) * x_dot * x_dot
+                dk, ddk = stiffness_rates(xs[i], x_cmd, cfg[C_PERIOD], nominal_mech)
             tau = baseline_torque(i, meas, k_nominal, ref_tab, row, nominal_plant, friction_plant, gains,
                                   friction_mode, cfg[C_PERIOD], dk, ddk)
             if mode == MODE_RESIDUAL:

@@ -28,6 +28,8 @@ from pathlib import Path
 
 import yaml
 
+from ..yaml_files import read_yaml
+
 ALGOS = ("ppo", "sac", "td3")
 TOP_LEVEL = {
     "env_id": str, "env_kwargs": dict, "algo": str, "n_envs": int, "total_timesteps": int, "seed": int,
@@ -92,12 +94,7 @@ def apply_overrides(config: dict, overrides, origin="command line") -> dict:
 def load_config(path, overrides=None) -> dict:
     """Read, override and validate a config file; returns the resolved dict."""
     path = Path(path)
-    try:
-        raw = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError(f"{path}: no such config file") from None
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    raw = read_yaml(path, "config", missing_error=ConfigError, invalid_error=ConfigError)
     if not isinstance(raw, dict):
         raise ConfigError(f"{path}: a config must be a mapping of keys, got {type(raw).__name__}")
     config = apply_overrides(raw, overrides, origin=str(path))

@@ -244,7 +244,7 @@ def train(config: dict, run_dir, command=None, resume=False, progress_bar=True) 
     state = _RunState(run_dir, config["checkpoint_freq"])
     if resume:
         model, env, eval_env, saved = _load_checkpoint(run_dir, config)
-        model.set_logger(_logger(run_dir, model, resume=True))
+        model.set_logger(_logger(run_dir))
     else:
         if (run_dir / "checkpoints" / "latest.json").exists():
             raise FileExistsError(f"{run_dir} already holds a run; use --resume {run_dir} or another --out")
@@ -260,7 +260,7 @@ def train(config: dict, run_dir, command=None, resume=False, progress_bar=True) 
         env, eval_env = make_envs(config, config["seed"])
         model = algo_class(config["algo"])(env=env, seed=config["seed"], device="cpu", verbose=0,
                                            **build_model_kwargs(config))
-        model.set_logger(_logger(run_dir, model, resume=False))
+        model.set_logger(_logger(run_dir))
         saved = None
     metrics = EpisodeMetricsCallback(config["n_envs"])
     evaluation = _eval_callback(eval_env, config, run_dir)
@@ -300,7 +300,7 @@ def train(config: dict, run_dir, command=None, resume=False, progress_bar=True) 
     return run_dir
 
 
-def _logger(run_dir: Path, model, resume: bool):
+def _logger(run_dir: Path):
     from stable_baselines3.common.logger import configure
 
     # TensorBoard only: it appends new event files on resume, where a CSV would be truncated.
