@@ -77,12 +77,26 @@ def test_config_errors_name_the_key_and_file(tmp_path):
                                ("env_kwargs.scenario=windy", "unknown scenario 'windy'"),
                                ("eval.every=3", "unknown key 'eval.every'"),
                                ("model_kwargs.policy_kwargs.activation_fn=nn.Tanh", "activation_fn"),
-                               ("env_id=vts_rl/Nope-v0", "is not registered")]:
+                               ("env_id=vts_rl/Nope-v0", "is not registered"),
+                               ("model_kwargs.learning_rate={linear: [0.001]}", "learning_rate must be a number or"),
+                               ("model_kwargs.clip_range={cosine: [0.2, 0.0]}", "clip_range must be a number or")]:
         with pytest.raises(ConfigError, match=fragment) as exc:
             load_config(good, [override])
         assert "\n" not in str(exc.value) and "ppo_vts.yaml" in str(exc.value)
     with pytest.raises(ConfigError, match="no such config file"):
         load_config(tmp_path / "missing.yaml")
+
+
+def test_linear_schedules_anneal_from_start_to_end():
+    from vts_rl.training.config import build_model_kwargs
+
+    cfg = load_config(ROOT / "configs" / "ppo_vts.yaml",
+                      ["model_kwargs.learning_rate={linear: [0.001, 0.0001]}", "model_kwargs.clip_range={linear: [0.3, 0.1]}"])
+    kwargs = build_model_kwargs(cfg)
+    lr, clip = kwargs["learning_rate"], kwargs["clip_range"]
+    assert lr(1.0) == pytest.approx(1e-3) and lr(0.5) == pytest.approx(5.5e-4) and lr(0.0) == pytest.approx(1e-4)
+    assert clip(1.0) == pytest.approx(0.3) and clip(0.0) == pytest.approx(0.1)
+    assert cfg["model_kwargs"]["learning_rate"] == {"linear": [0.001, 0.0001]}  # the saved config stays YAML
 
 
 def test_unreadable_model_files_are_one_line_errors(tmp_path):

@@ -17,7 +17,9 @@ keyword arguments, verbatim, with `policy_kwargs` nested as YAML):
 
 `action_noise: {type: normal, sigma: 0.1}` inside model_kwargs builds SB3's
 NormalActionNoise; `activation_fn: tanh` inside policy_kwargs names a torch
-activation. No Python in strings.
+activation; `learning_rate: {linear: [0.0003, 0.0]}` (also `clip_range`) anneals
+linearly from the first value at the start to the second at the end of
+training (SB3's LinearSchedule). No Python in strings.
 """
 
 from __future__ import annotations
@@ -41,6 +43,7 @@ DEFAULTS = {"env_kwargs": {}, "n_envs": 1, "seed": 0, "normalize": False,
 EVAL_KEYS = {"freq": int, "episodes": int, "env_kwargs": dict}
 NORMALIZE_KEYS = {"norm_obs": bool, "norm_reward": bool, "clip_obs": float, "clip_reward": float,
                   "gamma": float, "epsilon": float}
+SCHEDULE_KEYS = ("learning_rate", "clip_range")  # may be {linear: [start, end]}
 ACTIVATIONS = {"tanh": "Tanh", "relu": "ReLU", "elu": "ELU", "leaky_relu": "LeakyReLU", "gelu": "GELU",
                "silu": "SiLU"}
 
@@ -159,6 +162,14 @@ def _validate_model_kwargs(algo: str, kwargs: dict, origin: str) -> None:
         if (not isinstance(noise, dict) or noise.get("type") != "normal" or set(noise) - {"type", "sigma"}
                 or not isinstance(noise.get("sigma", 0.1), (int, float))):
             raise ConfigError(f"{origin}: model_kwargs.action_noise must be {{type: normal, sigma: S}}, got {noise!r}")
+    for key in SCHEDULE_KEYS:
+        value = kwargs.get(key)
+        if isinstance(value, dict):
+            ends = value.get("linear")
+            if (set(value) != {"linear"} or not isinstance(ends, list) or len(ends) != 2
+                    or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and v >= 0 for v in ends)):
+                raise ConfigError(f"{origin}: model_kwargs.{key} must be a number or {{linear: [start, end]}} "
+                                  f"with start, end >= 0, got {value!r}")
     for key, value in kwargs.items():
         if isinstance(value, str) and ("lambda" in value or "(" in value):
             raise ConfigError(f"{origin}: model_kwargs.{key} looks like Python code; use plain values")
@@ -192,6 +203,12 @@ def build_model_kwargs(resolved: dict) -> dict:
     pk = kwargs.get("policy_kwargs")
     if pk and "activation_fn" in pk:
         pk["activation_fn"] = getattr(nn, ACTIVATIONS[pk["activation_fn"]])
+    for key in SCHEDULE_KEYS:
+        if isinstance(kwargs.get(key), dict):
+            from stable_baselines3.common.utils import LinearSchedule
+
+            start, end = kwargs[key]["linear"]
+            kwargs[key] = LinearSchedule(float(start), float(end), 1.0)
     noise = kwargs.pop("action_noise", None)
     if noise is not None:
         from stable_baselines3.common.noise import NormalActionNoise
