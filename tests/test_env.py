@@ -151,6 +151,7 @@ def test_non_finite_actions_raise_a_clear_error(bad):
     ({"control_hz": 0}, "control_hz must be a finite number > 0"),
     ({"reference_family": {"frequency_hz": [3.0, 1.0]}}, "reference_family.frequency_hz"),
     ({"initial_stiffness_nm_per_rad": 1000.0}, "initial_stiffness_nm_per_rad"),
+    ({"reward_shape": "cubic"}, "reward_shape must be one of"),
 ])
 def test_bad_arguments_are_one_line_errors_naming_the_key(kwargs, fragment):
     with pytest.raises(ValueError, match=fragment) as exc:
@@ -167,6 +168,23 @@ def test_info_fields_and_fixed_reference():
     assert set(INFO_FIELDS) <= set(info)
     assert info["input_torque_nm"] == pytest.approx(0.1 * vts_rl.DEFAULT_PARAMS.torque_limit_nm, rel=1e-6)
     assert 50.0 <= info["stiffness_nm_per_rad"] <= 350.0
+
+
+def test_log_reward_shape_is_log1p_of_the_quadratic_cost():
+    """Same dynamics and info, reward -log(1 + c) where the default gives -c."""
+    ref = {"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0}
+    envs = [gym.make("vts_rl/VTS-v0", reference=ref, reward_shape=shape) for shape in ("quadratic", "log")]
+    for env in envs:
+        env.reset(seed=3)
+    rng = np.random.default_rng(0)
+    costs = []
+    for _ in range(50):
+        action = rng.uniform(-1, 1, 2).astype(np.float32)
+        (oq, rq, tq, _, iq), (ol, rl, tl, _, il) = (env.step(action) for env in envs)
+        assert np.array_equal(oq, ol) and tq == tl and iq == il
+        assert rl == pytest.approx(-math.log1p(-rq), rel=1e-12)
+        costs.append(-rq)
+    assert max(costs) > 1.0  # the check covered costs where log1p and identity differ
 
 
 def test_time_limit_and_long_runs_without_it():

@@ -18,6 +18,9 @@ from ..params import DEFAULT_PARAMS, VTSParams
 from ..references import REFERENCE_KINDS, make_reference
 
 MODES = ("full", "stiffness", "residual")
+# "quadratic": r = -cost; "log": r = -log(1 + cost), which keeps the small differences near the
+# optimum visible beside the huge costs near a resonance (a training aid; same optimum per step).
+REWARD_SHAPES = ("quadratic", "log")
 MODE_FULL, MODE_STIFFNESS, MODE_RESIDUAL = range(3)
 
 # Observation layout, written once: (name, unit, scale). obs = value / scale,
@@ -73,6 +76,7 @@ class EnvConfig:
     energy_weight: float = 1.0
     tracking_scale_rad: float = math.radians(1.0)
     energy_scale_w: float = 15.0
+    reward_shape: str = "quadratic"
     max_link_angle_rad: float = 1.0
     max_torsion_rad: float = 1.0
     max_velocity_rad_per_s: float = 50.0
@@ -178,6 +182,8 @@ class EnvConfig:
         for key in ("friction", "baseline_dk_terms"):
             if not isinstance(getattr(self, key), bool):
                 fail(key, f"must be true or false, got {getattr(self, key)!r}")
+        if self.reward_shape not in REWARD_SHAPES:
+            fail("reward_shape", f"must be one of {REWARD_SHAPES}, got {self.reward_shape!r}")
         if self.initial_state not in ("reference", "rest"):
             fail("initial_state", f"must be 'reference' or 'rest', got {self.initial_state!r}")
         k0 = self.initial_stiffness_nm_per_rad
@@ -238,8 +244,9 @@ def config_vector(config: EnvConfig) -> np.ndarray:
         config.energy_scale_w * config.period_s, config.max_link_angle_rad, config.max_torsion_rad,
         config.max_velocity_rad_per_s, config.termination_penalty, config.residual_torque_nm,
         config.residual_stiffness_nm_per_rad, config.dt_sub_s, config.period_s,
+        float(REWARD_SHAPES.index(config.reward_shape)),
     ], dtype=np.float64)
 
 
 (C_TAU_MAX, C_K_MIN, C_K_MAX, C_W_TRACK, C_W_ENERGY, C_TRACK_SCALE, C_ENERGY_SCALE, C_MAX_ANGLE,
- C_MAX_TORSION, C_MAX_VEL, C_PENALTY, C_RES_TAU, C_RES_K, C_DT_SUB, C_PERIOD) = range(15)
+ C_MAX_TORSION, C_MAX_VEL, C_PENALTY, C_RES_TAU, C_RES_K, C_DT_SUB, C_PERIOD, C_LOG_REWARD) = range(16)

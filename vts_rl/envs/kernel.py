@@ -19,7 +19,7 @@ from numba import njit, prange
 from ..controller import antiresonance_law, compensate_friction, fl_torque, second_mode_law
 from ..mechanism import length_from_stiffness, stiffness_from_length, stiffness_rates
 from ..sim import control_step_scalar
-from .config import (C_DT_SUB, C_ENERGY_SCALE, C_K_MAX, C_K_MIN, C_MAX_ANGLE, C_MAX_TORSION, C_MAX_VEL,
+from .config import (C_DT_SUB, C_LOG_REWARD, C_ENERGY_SCALE, C_K_MAX, C_K_MIN, C_MAX_ANGLE, C_MAX_TORSION, C_MAX_VEL,
                      C_PENALTY, C_PERIOD, C_RES_K, C_RES_TAU, C_TAU_MAX, C_TRACK_SCALE, C_W_ENERGY,
                      C_W_TRACK, ERROR_SCALE_RAD, FREQ_OFFSET_HZ, FREQ_SCALE_HZ, MODE_FULL,
                      MODE_RESIDUAL, MODE_STIFFNESS, O_PREVIEW, OBS_CLIP, REF_SCALES, ANGLE_SCALE_RAD,
@@ -137,8 +137,9 @@ def _step(mode, actions, delay_buf, states, xs, plants, mechs, nominal_plant, no
         # 4. tracking and reward (true state)
         err = ref_tab[i, row, 0] - q_o
         e_total = e_m + e_s + w_k
-        reward = -(cfg[C_W_TRACK] * (err / cfg[C_TRACK_SCALE]) ** 2
-                   + cfg[C_W_ENERGY] * e_total / cfg[C_ENERGY_SCALE])
+        cost = (cfg[C_W_TRACK] * (err / cfg[C_TRACK_SCALE]) ** 2
+                + cfg[C_W_ENERGY] * e_total / cfg[C_ENERGY_SCALE])
+        reward = -math.log1p(cost) if cfg[C_LOG_REWARD] > 0.5 else -cost
         # 5. termination
         bad = (abs(q_o) > cfg[C_MAX_ANGLE] or abs(q_o - q_i) > cfg[C_MAX_TORSION]
                or abs(dq_o) > cfg[C_MAX_VEL] or abs(dq_i) > cfg[C_MAX_VEL]

@@ -75,6 +75,10 @@ class VTSEnv(gym.Env):
                + energy_weight * (E_m + E_s + W_k) / (energy_scale_w * period) )
             - termination_penalty * terminated
 
+    With `reward_shape="log"` the bracket c becomes log(1 + c): the same
+    optimum per step, but the costs near a resonance (c up to 10^4) no longer
+    drown the small differences between good stiffness choices (c ~ 0.1) in
+    the return's scale. A training aid; benchmarks read the raw `info` figures.
     e = q_d - q_o after the step (true angle); E_m the drive's motion energy
     integral |tau_i dq_i| dt, E_s the bearing's setting energy (eq. 6), W_k the
     stiffness-change work |1/2 dk theta^2|, all in J over the step. With the
@@ -119,6 +123,7 @@ class VTSEnv(gym.Env):
     | `action_delay_steps` | 0 | actions act this many steps late (zeros first) |
     | `tracking_weight`, `energy_weight` | 1, 1 | reward weights |
     | `tracking_scale_rad`, `energy_scale_w` | 1 deg, 15 W | reward normalization |
+    | `reward_shape` | quadratic | `quadratic` (r = -c) or `log` (r = -log(1 + c)) |
     | `preview_steps`, `preview_stride` | 5, 2 | reference preview in the observation |
     | `residual_torque_nm`, `residual_stiffness_nm_per_rad` | 20, 50 | residual ranges (`VTSResidual-v0`) |
     | `baseline_stiffness` | antiresonance | law of the residual task's baseline stiffness |
@@ -128,7 +133,7 @@ class VTSEnv(gym.Env):
 
     ## Version History
 
-    * v0: initial version.
+    * v0: initial version (`reward_shape` added later; its default keeps the original reward).
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 50}
