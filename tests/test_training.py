@@ -156,3 +156,64 @@ def test_seeds_train_as_parallel_processes(tmp_path):
         assert meta["seed"] == seed
     assert not torch.equal(*[_params(tmp_path / f"seed_{s}" / "final_model.zip")["mlp_extractor.policy_net.0.weight"]
                              for s in (0, 1)])
+
+
+def _mean_step_change(model, env_id, steps=300):
+    """Mean |mu(s_{t+1}) - mu(s_t)| of the policy mean along one rollout of the deterministic policy."""
+    env = gym.make(env_id, reference={"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0})
+    obs, _ = env.reset(seed=1)
+    means = []
+    for _ in range(steps):
+        action, _ = model.predict(obs, deterministic=True)
+        means.append(action)
+        obs, _, terminated, truncated, _ = env.step(action)
+        if terminated or truncated:
+            break
+    return float(np.mean(np.abs(np.diff(np.array(means), axis=0))))
+
+
+def test_smooth_ppo_pairs_stay_inside_one_episode_of_one_env():
+    from types import SimpleNamespace
+
+    from vts_rl.training.smooth_ppo import SmoothPPO
+
+    starts = np.zeros((5, 2), dtype=np.float32)
+    starts[0, :] = 1
+    starts[3, 1] = 1  # env 1 resets before its step 3
+    fake = SimpleNamespace(rollout_buffer=SimpleNamespace(episode_starts=starts))
+    pairs = SmoothPPO._consecutive_pairs(fake)
+    # flat index = env * n_steps + t: env 0 pairs t = 0..3; env 1 pairs t = 0, 1, 3 (not 2 -> 3)
+    assert pairs.tolist() == [0, 1, 2, 3, 5, 6, 8]
+
+
+def test_smooth_ppo_without_weight_is_sb3_ppo_and_with_weight_smooths_the_mean(tmp_path):
+    from stable_baselines3 import PPO
+
+    from vts_rl.training.config import build_model_kwargs
+
+    def run(weight, cls=None):
+        cfg = load_config(ROOT / "configs" / "ppo_stiffness.yaml",
+                          small("ppo") + ["total_timesteps=3000", f"model_kwargs.temporal_smoothness={weight}",
+                                          "model_kwargs.learning_rate=0.003"])
+        run_dir = train(cfg, tmp_path / f"w{weight}{cls is not None}", progress_bar=False)
+        return run_dir
+
+    plain = run(0.0)
+    # the same config through SB3's own PPO class gives the same weights
+    cfg = load_config(ROOT / "configs" / "ppo_stiffness.yaml",
+                      small("ppo") + ["total_timesteps=3000", "model_kwargs.learning_rate=0.003"])
+    from vts_rl.training import runner
+
+    original = runner.algo_class
+    runner.algo_class = lambda name: PPO
+    try:
+        sb3 = train(cfg, tmp_path / "sb3", progress_bar=False)
+    finally:
+        runner.algo_class = original
+    a, b = _params(plain / "final_model.zip"), _params(sb3 / "final_model.zip")
+    assert all(torch.equal(a[k], b[k]) for k in a)
+    smooth = run(20.0)
+    jitter_plain = _mean_step_change(load_agent(plain), "vts_rl/VTSStiffness-v0")
+    jitter_smooth = _mean_step_change(load_agent(smooth), "vts_rl/VTSStiffness-v0")
+    assert jitter_smooth < 0.5 * jitter_plain, (jitter_smooth, jitter_plain)
+    assert build_model_kwargs(cfg)["learning_rate"] == 0.003

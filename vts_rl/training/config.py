@@ -17,7 +17,9 @@ keyword arguments, verbatim, with `policy_kwargs` nested as YAML):
 
 `action_noise: {type: normal, sigma: 0.1}` inside model_kwargs builds SB3's
 NormalActionNoise; `activation_fn: tanh` inside policy_kwargs names a torch
-activation; `learning_rate: {linear: [0.0003, 0.0]}` (also `clip_range`) anneals
+activation; `temporal_smoothness: [0.0, 1.0]` (PPO only) weights a penalty
+on the policy mean's change between consecutive steps, per action dimension
+(see `smooth_ppo.py`); `learning_rate: {linear: [0.0003, 0.0]}` (also `clip_range`) anneals
 linearly from the first value at the start to the second at the end of
 training (SB3's LinearSchedule). No Python in strings.
 """
@@ -53,9 +55,17 @@ class ConfigError(ValueError):
 
 
 def algo_class(name: str):
-    from stable_baselines3 import PPO, SAC, TD3
+    """The class that trains `algo`; PPO is `SmoothPPO`, which is SB3's PPO unless
+    `model_kwargs.temporal_smoothness` is set."""
+    from stable_baselines3 import SAC, TD3
 
-    return {"ppo": PPO, "sac": SAC, "td3": TD3}[name]
+    from .smooth_ppo import SmoothPPO
+
+    return {"ppo": SmoothPPO, "sac": SAC, "td3": TD3}[name]
+
+
+# keys this package adds to an algorithm's SB3 constructor kwargs
+EXTRA_MODEL_KEYS = {"ppo": ("temporal_smoothness",)}
 
 
 def _type_name(t):
@@ -142,12 +152,18 @@ def validate_config(config: dict, origin="config") -> dict:
 
 def _validate_model_kwargs(algo: str, kwargs: dict, origin: str) -> None:
     cls = algo_class(algo)
-    params = inspect.signature(cls.__init__).parameters
+    sb3_class = cls.__mro__[1] if cls.__name__ == "SmoothPPO" else cls
+    params = set(inspect.signature(sb3_class.__init__).parameters) | set(EXTRA_MODEL_KEYS.get(algo, ()))
     for key in kwargs:
         if key in ("env", "seed", "tensorboard_log", "verbose", "device", "_init_setup_model"):
             raise ConfigError(f"{origin}: model_kwargs.{key} is set by the trainer, remove it")
         if key not in params:
-            raise ConfigError(f"{origin}: unknown key 'model_kwargs.{key}' for {cls.__name__}")
+            raise ConfigError(f"{origin}: unknown key 'model_kwargs.{key}' for {sb3_class.__name__}")
+    smooth = kwargs.get("temporal_smoothness", 0.0)
+    values = smooth if isinstance(smooth, list) else [smooth]
+    if not values or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and v >= 0 for v in values):
+        raise ConfigError(f"{origin}: model_kwargs.temporal_smoothness must be a number >= 0 or a list of them "
+                          f"(one per action dimension), got {smooth!r}")
     if "policy" not in kwargs:
         raise ConfigError(f"{origin}: missing key 'model_kwargs.policy' (e.g. MlpPolicy)")
     pk = kwargs.get("policy_kwargs", {})

@@ -1,0 +1,85 @@
+"""PPO with a temporal action-smoothness term (the temporal part of CAPS, Mysore et al. 2021).
+
+Why it exists: in `VTSStiffness-v0` every motion of the counter bearing under
+load costs setting energy and stiffness-change work, so the best schedule for
+a sine is a constant stiffness. Plain PPO leaves the policy mean locked to the
+motion's phase (+-15 Nm/rad at 2 Hz, 10x the analytic law's energy): once the
+exploration noise is as large as that jitter the clipped surrogate hardly
+sees it. The term below acts on the policy mean itself:
+
+    L = L_PPO + sum_d w_d * mean_t |mu_d(s_{t+1}) - mu_d(s_t)|
+
+over consecutive states of one episode in the rollout (never across a reset).
+Per-dimension weights let a torque stay free while a stiffness is smoothed.
+With all weights 0 this is stable-baselines3's PPO, step for step.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch as th
+from stable_baselines3 import PPO
+
+
+class SmoothPPO(PPO):
+    """SB3 PPO plus `temporal_smoothness` (a number, or one weight per action dimension)."""
+
+    def __init__(self, *args, temporal_smoothness=0.0, **kwargs):
+        self.temporal_smoothness = temporal_smoothness
+        super().__init__(*args, **kwargs)
+        if getattr(self, "action_space", None) is not None:
+            try:
+                self._weights()
+            except ValueError:
+                raise ValueError(f"temporal_smoothness: {temporal_smoothness!r} does not fit the action space "
+                                 f"of shape {self.action_space.shape}") from None
+
+    def _weights(self) -> th.Tensor:
+        dim = int(np.prod(self.action_space.shape))
+        w = np.broadcast_to(np.asarray(self.temporal_smoothness, dtype=np.float32), (dim,))
+        return th.as_tensor(w.copy())
+
+    def _consecutive_pairs(self) -> np.ndarray:
+        """Flat buffer indices i with (i, i + 1) consecutive steps of one episode of one env.
+
+        The buffer is flattened env-major on its first `get()`: index = env * n_steps + t.
+        """
+        starts = np.asarray(self.rollout_buffer.episode_starts, dtype=bool)  # (n_steps, n_envs), unflattened
+        n_steps, n_envs = starts.shape
+        t = np.arange(n_steps - 1)
+        pairs = [e * n_steps + t[~starts[1:, e]] for e in range(n_envs)]
+        return np.concatenate(pairs)
+
+    def smoothness_loss(self, pairs: np.ndarray, weights: th.Tensor) -> th.Tensor:
+        """The smoothness term on a random minibatch of consecutive pairs (buffer already flattened)."""
+        pick = pairs[th.randint(len(pairs), (min(self.batch_size, len(pairs)),)).numpy()]
+        obs = self.rollout_buffer.observations
+        both = th.as_tensor(np.concatenate([obs[pick], obs[pick + 1]]), device=self.device)
+        latent_pi = self.policy.mlp_extractor.forward_actor(self.policy.extract_features(both))
+        mean = self.policy.action_net(latent_pi)
+        now, nxt = mean[: len(pick)], mean[len(pick):]
+        return ((nxt - now).abs() * weights).sum(dim=1).mean()
+
+    def train(self) -> None:
+        weights = self._weights()
+        if not bool((weights > 0).any()):
+            return super().train()
+        pairs = self._consecutive_pairs()
+        optimizer = self.policy.optimizer
+        plain_step = optimizer.step
+        losses = []
+
+        def step_with_smoothness(*args, **kwargs):
+            # PPO's gradients are in .grad (already clipped); add the smoothness gradient, then step.
+            loss = self.smoothness_loss(pairs, weights)
+            loss.backward()
+            th.nn.utils.clip_grad_norm_(self.policy.parameters(), self.max_grad_norm)
+            losses.append(loss.item())
+            return plain_step(*args, **kwargs)
+
+        optimizer.step = step_with_smoothness
+        try:
+            super().train()
+        finally:
+            del optimizer.step  # back to the class method; nothing of the patch is saved
+        self.logger.record("train/smoothness_loss", float(np.mean(losses)) if losses else 0.0)
