@@ -40,7 +40,7 @@ def main():
     config = load_config(CONFIG)
     n = config["n_envs"]
     pendulum = steps_per_s(make_vec_env("Pendulum-v1", n_envs=n, seed=0), config, args.timesteps)
-    vts = steps_per_s(make_sb3_vec_env("vts_rl/VTS-v0", n, seed=0), config, args.timesteps)
+    vts = steps_per_s(make_sb3_vec_env(config["env_id"], n, seed=0, **config["env_kwargs"]), config, args.timesteps)
     print(f"PPO ({CONFIG.name}, {n} envs, {args.timesteps} steps)")
     print(f"  Pendulum-v1 (DummyVecEnv): {pendulum:8,.0f} steps/s")
     print(f"  VTS-v0 (native VecEnv):    {vts:8,.0f} steps/s   ratio {vts / pendulum:.2f}")

@@ -1,6 +1,8 @@
 # Benchmark suite v1: every method runs every (scenario, reference, seed) case through
-# vts_rl.evaluation.run_episode. Training configs draw sines from 1-3 Hz: 0.5, 3.5 Hz, the
-# chirp, multi-sine and frequency steps are held out.
+# vts_rl.evaluation.run_episode. The shipped agents train on the nominal plant with references
+# drawn from the wide_band family (sines, chirps, multi-sines, steps; 0.5-3.5 Hz; 5-15 deg): the
+# references below are fixed members of that family, not held out. What is held out is the
+# plant: drive friction, model mismatch and sensor noise are never seen in training.
 version: 1
 seeds: [0, 1]
 episode_steps: 1000

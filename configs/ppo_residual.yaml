@@ -1,9 +1,12 @@
-# PPO on vts_rl/VTSResidual-v0. Budget: about 3k env-steps/s on the 2-core machine (native vector env).
+# PPO on vts_rl/VTSResidual-v0 (residual torque and stiffness offset on top of the baseline).
+# Budget: about 7k env-steps/s on the 2-core machine: 6M steps, about 14 minutes.
+# The recipe of ppo_stiffness.yaml; the smoothness term acts on the stiffness offset only
+# (the residual torque must follow the motion).
 env_id: vts_rl/VTSResidual-v0
-env_kwargs: {}
+env_kwargs: {scenario: wide_band, reward_shape: log}
 algo: ppo
 n_envs: 16
-total_timesteps: 1000000
+total_timesteps: 6000000
 seed: 0
 normalize: {norm_obs: true, norm_reward: true}
 eval: {freq: 50000, episodes: 3}
@@ -11,7 +14,7 @@ checkpoint_freq: 50000
 torch_threads: 1
 model_kwargs:
   policy: MlpPolicy
-  learning_rate: 0.0003
+  learning_rate: {linear: [0.0003, 0.0]}
   n_steps: 256
   batch_size: 512
   n_epochs: 10
@@ -19,4 +22,5 @@ model_kwargs:
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
-  policy_kwargs: {net_arch: [128, 128], activation_fn: tanh, log_std_init: -1.0}
+  policy_kwargs: {net_arch: [128, 128], activation_fn: tanh, log_std_init: -2.0}
+  temporal_smoothness: [0.0, 1.0]

@@ -202,6 +202,7 @@ def test_smooth_ppo_without_weight_is_sb3_ppo_and_with_weight_smooths_the_mean(t
     # the same config through SB3's own PPO class gives the same weights
     cfg = load_config(ROOT / "configs" / "ppo_stiffness.yaml",
                       small("ppo") + ["total_timesteps=3000", "model_kwargs.learning_rate=0.003"])
+    cfg["model_kwargs"].pop("temporal_smoothness", None)  # not a key of SB3's PPO
     from vts_rl.training import runner
 
     original = runner.algo_class
