@@ -23,13 +23,24 @@ TINY = {
 }
 
 
-def test_shipped_suite_validates_and_holds_out_frequencies():
+def test_shipped_suites_validate_and_hold_out_the_plant_not_the_references():
+    import yaml
+
+    from vts_rl.envs.config import SCENARIOS
+
     suite = load_suite(ROOT / "configs" / "benchmark_suite.yaml")
+    held_out = {"friction", "mismatch", "noise"}
+    assert held_out | {"nominal"} <= set(suite["scenarios"])
+    band = SCENARIOS["wide_band"]["reference_family"]["frequency_hz"]
     freqs = [r["frequency_hz"] for r in suite["references"] if r["kind"] == "sine"]
-    assert min(freqs) < 1.0 and max(freqs) > 3.0  # training draws sines from 1-3 Hz
-    assert {"nominal", "friction", "mismatch", "noise"} <= set(suite["scenarios"])
+    assert band[0] <= min(freqs) and max(freqs) <= band[1]  # fixed members of the training family
     for agent in suite["agents"]:
         assert (ROOT / agent / "final_model.zip").is_file() and (ROOT / agent / "command.txt").is_file()
+        env_kwargs = yaml.safe_load((ROOT / agent / "config.yaml").read_text())["env_kwargs"]
+        scenario = env_kwargs.get("scenario") or []
+        assert not held_out & set([scenario] if isinstance(scenario, str) else scenario), agent
+    quick = load_suite(ROOT / "configs" / "benchmark_nominal.yaml")
+    assert quick["references"] == suite["references"] and quick["scenarios"] == ["nominal"]
 
 
 def test_report_on_a_tiny_suite_has_every_column_and_plot(tmp_path):

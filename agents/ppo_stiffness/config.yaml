@@ -1,4 +1,6 @@
-env_kwargs: {}
+env_kwargs:
+  scenario: wide_band
+  reward_shape: log
 n_envs: 16
 seed: 0
 normalize:
@@ -12,10 +14,13 @@ checkpoint_freq: 50000
 torch_threads: 1
 env_id: vts_rl/VTSStiffness-v0
 algo: ppo
-total_timesteps: 3000000
+total_timesteps: 6000000
 model_kwargs:
   policy: MlpPolicy
-  learning_rate: 0.0003
+  learning_rate:
+    linear:
+    - 0.0003
+    - 0.0
   n_steps: 256
   batch_size: 512
   n_epochs: 10
@@ -28,4 +33,5 @@ model_kwargs:
     - 128
     - 128
     activation_fn: tanh
-    log_std_init: -1.0
+    log_std_init: -2.0
+  temporal_smoothness: 1.0

@@ -1,4 +1,5 @@
-env_kwargs: {}
+env_kwargs:
+  scenario: wide_band
 n_envs: 16
 seed: 0
 normalize:
@@ -12,12 +13,15 @@ checkpoint_freq: 50000
 torch_threads: 1
 env_id: vts_rl/VTS-v0
 algo: ppo
-total_timesteps: 2000000
+total_timesteps: 8000000
 model_kwargs:
   policy: MlpPolicy
-  learning_rate: 0.0003
-  n_steps: 256
-  batch_size: 512
+  learning_rate:
+    linear:
+    - 0.0003
+    - 0.0
+  n_steps: 512
+  batch_size: 2048
   n_epochs: 10
   gamma: 0.99
   gae_lambda: 0.95
@@ -28,4 +32,4 @@ model_kwargs:
     - 128
     - 128
     activation_fn: tanh
-    log_std_init: -1.0
+    log_std_init: -2.0

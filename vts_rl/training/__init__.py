@@ -2,5 +2,6 @@
 
 from .config import ConfigError, load_config, validate_config
 from .runner import Interrupted, train
+from .smooth_ppo import SmoothPPO
 
-__all__ = ["ConfigError", "load_config", "validate_config", "train", "Interrupted"]
+__all__ = ["ConfigError", "load_config", "validate_config", "train", "Interrupted", "SmoothPPO"]
