@@ -65,6 +65,8 @@ class SmoothPPO(PPO):
         if not bool((weights > 0).any()):
             return super().train()
         pairs = self._consecutive_pairs()
+        if len(pairs) == 0:  # n_steps = 1, or every step starts an episode: nothing to smooth
+            return super().train()
         optimizer = self.policy.optimizer
         plain_step = optimizer.step
         losses = []
