@@ -191,12 +191,11 @@ def test_smooth_ppo_without_weight_is_sb3_ppo_and_with_weight_smooths_the_mean(t
 
     from vts_rl.training.config import build_model_kwargs
 
-    def run(weight, cls=None):
+    def run(weight):
         cfg = load_config(ROOT / "configs" / "ppo_stiffness.yaml",
                           small("ppo") + ["total_timesteps=3000", f"model_kwargs.temporal_smoothness={weight}",
                                           "model_kwargs.learning_rate=0.003"])
-        run_dir = train(cfg, tmp_path / f"w{weight}{cls is not None}", progress_bar=False)
-        return run_dir
+        return train(cfg, tmp_path / f"w{weight}", progress_bar=False)
 
     plain = run(0.0)
     # the same config through SB3's own PPO class gives the same weights

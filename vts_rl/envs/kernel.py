@@ -19,8 +19,8 @@ from numba import njit, prange
 from ..controller import antiresonance_law, compensate_friction, fl_torque, second_mode_law
 from ..mechanism import length_from_stiffness, stiffness_from_length, stiffness_rates
 from ..sim import control_step_scalar
-from .config import (C_DT_SUB, C_LOG_REWARD, C_ENERGY_SCALE, C_K_MAX, C_K_MIN, C_MAX_ANGLE, C_MAX_TORSION, C_MAX_VEL,
-                     C_PENALTY, C_PERIOD, C_RES_K, C_RES_TAU, C_TAU_MAX, C_TRACK_SCALE, C_W_ENERGY,
+from .config import (C_DT_SUB, C_ENERGY_SCALE, C_K_MAX, C_K_MIN, C_LOG_REWARD, C_MAX_ANGLE, C_MAX_TORSION,
+                     C_MAX_VEL, C_PENALTY, C_PERIOD, C_RES_K, C_RES_TAU, C_TAU_MAX, C_TRACK_SCALE, C_W_ENERGY,
                      C_W_TRACK, ERROR_SCALE_RAD, FREQ_OFFSET_HZ, FREQ_SCALE_HZ, MODE_FULL,
                      MODE_RESIDUAL, MODE_STIFFNESS, O_PREVIEW, OBS_CLIP, REF_SCALES, ANGLE_SCALE_RAD,
                      VELOCITY_SCALE_RAD_PER_S)

@@ -75,10 +75,6 @@ class VTSEnv(gym.Env):
                + energy_weight * (E_m + E_s + W_k) / (energy_scale_w * period) )
             - termination_penalty * terminated
 
-    With `reward_shape="log"` the bracket c becomes log(1 + c): the same
-    optimum per step, but the costs near a resonance (c up to 10^4) no longer
-    drown the small differences between good stiffness choices (c ~ 0.1) in
-    the return's scale. A training aid; benchmarks read the raw `info` figures.
     e = q_d - q_o after the step (true angle); E_m the drive's motion energy
     integral |tau_i dq_i| dt, E_s the bearing's setting energy (eq. 6), W_k the
     stiffness-change work |1/2 dk theta^2|, all in J over the step. With the
@@ -87,6 +83,11 @@ class VTSEnv(gym.Env):
     `tracking_error_rad`, `motion_energy_j`, `setting_energy_j`,
     `stiffness_work_j`, `stiffness_nm_per_rad` (true stiffness) and
     `input_torque_nm`.
+
+    With `reward_shape="log"` the bracket c becomes log(1 + c): the same
+    optimum per step, but the costs near a resonance (c up to 10^4) no longer
+    drown the small differences between good stiffness choices (c ~ 0.1) in
+    the return's scale. A training aid; benchmarks read the raw `info` figures.
 
     ## Starting State
 

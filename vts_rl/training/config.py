@@ -150,9 +150,13 @@ def validate_config(config: dict, origin="config") -> dict:
     return resolved
 
 
+def _non_negative_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and value >= 0
+
+
 def _validate_model_kwargs(algo: str, kwargs: dict, origin: str) -> None:
     cls = algo_class(algo)
-    sb3_class = cls.__mro__[1] if cls.__name__ == "SmoothPPO" else cls
+    sb3_class = cls.__base__ if algo in EXTRA_MODEL_KEYS else cls  # SmoothPPO -> PPO's own arguments
     params = set(inspect.signature(sb3_class.__init__).parameters) | set(EXTRA_MODEL_KEYS.get(algo, ()))
     for key in kwargs:
         if key in ("env", "seed", "tensorboard_log", "verbose", "device", "_init_setup_model"):
@@ -161,7 +165,7 @@ def _validate_model_kwargs(algo: str, kwargs: dict, origin: str) -> None:
             raise ConfigError(f"{origin}: unknown key 'model_kwargs.{key}' for {sb3_class.__name__}")
     smooth = kwargs.get("temporal_smoothness", 0.0)
     values = smooth if isinstance(smooth, list) else [smooth]
-    if not values or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and v >= 0 for v in values):
+    if not values or not all(_non_negative_number(v) for v in values):
         raise ConfigError(f"{origin}: model_kwargs.temporal_smoothness must be a number >= 0 or a list of them "
                           f"(one per action dimension), got {smooth!r}")
     if "policy" not in kwargs:
@@ -183,7 +187,7 @@ def _validate_model_kwargs(algo: str, kwargs: dict, origin: str) -> None:
         if isinstance(value, dict):
             ends = value.get("linear")
             if (set(value) != {"linear"} or not isinstance(ends, list) or len(ends) != 2
-                    or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and v >= 0 for v in ends)):
+                    or not all(_non_negative_number(v) for v in ends)):
                 raise ConfigError(f"{origin}: model_kwargs.{key} must be a number or {{linear: [start, end]}} "
                                   f"with start, end >= 0, got {value!r}")
     for key, value in kwargs.items():
