@@ -5,6 +5,7 @@ import pytest
 
 from vts_rl import analysis
 from vts_rl.params import DEFAULT_PARAMS as P
+from vts_rl.references import make_reference
 
 
 def test_paper_stiffness_values_at_2_hz():
@@ -114,3 +115,35 @@ def test_setting_power_is_small_falls_with_stiffness_and_dips_near_pendulum_freq
 def test_unknown_model_is_rejected():
     with pytest.raises(ValueError, match="model must be one of"):
         analysis.motion_power(2.0, 100.0, "rigid")
+
+
+MULTISINE = {"kind": "multisine", "amplitudes_deg": [7.0, 3.0], "frequencies_hz": [1.5, 2.7], "phases_rad": [0.0, 0.0]}
+CHIRP = {"kind": "chirp", "f_start_hz": 0.5, "f_end_hz": 3.5, "duration_s": 10.0, "amplitude_deg": 10.0}
+
+
+@pytest.mark.parametrize("spec", [{"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0}, MULTISINE, CHIRP])
+def test_best_constant_stiffness_for_a_reference_is_the_minimum_of_a_brute_force_grid(spec):
+    ref = make_reference(spec)
+    k, e = analysis.best_constant_stiffness(ref)
+    brute = np.linspace(P.stiffness_min_nm_per_rad, P.stiffness_max_nm_per_rad, 30001)  # 0.01 Nm/rad
+    e_brute = np.concatenate([analysis.reference_motion_energy(ref, chunk) for chunk in np.array_split(brute, 300)])
+    assert e <= e_brute.min() * (1 + 1e-6)
+    assert abs(k - brute[np.argmin(e_brute)]) < 0.05
+    assert e == pytest.approx(float(analysis.reference_motion_energy(ref, k)))
+
+
+def test_reference_motion_energy_of_a_sine_equals_the_steady_sine_power():
+    ref = make_reference({"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0})
+    for k in (60.0, 123.6, 300.0):
+        assert float(analysis.reference_motion_energy(ref, k, duration_s=10.0)) == pytest.approx(
+            10.0 * float(analysis.motion_power(2.0, k, n_phase=4096)), rel=1e-3)
+
+
+def test_the_oracle_grid_no_longer_misses_the_antiresonance_valley():
+    # 141 points (2.1 Nm/rad apart) returned the second-mode valley at 2 Hz (0.052 W); the valley
+    # at 123.59 Nm/rad needs 0.0107 W
+    k, p = analysis.optimal_stiffness(2.0, n_grid=1201)
+    assert abs(k - 123.59) < 0.05 and p < 0.011
+    k_sine, _ = analysis.best_constant_stiffness(make_reference({"kind": "sine", "frequency_hz": 2.0,
+                                                                 "amplitude_deg": 10.0}))
+    assert abs(k_sine - k) < 0.05

@@ -6,14 +6,14 @@ import pytest
 
 import vts_rl  # noqa: F401
 from vts_rl import analysis
-from vts_rl.baselines import (AntiresonanceLaw, ConstantStiffness, FeedbackLinearizationPolicy, OracleStiffness,
+from vts_rl.baselines import (AntiresonanceLaw, ConstantStiffness, DominantSineStiffness, FeedbackLinearizationPolicy,
                               PolynomialSchedule, SecondModeLaw, make_stiffness_policy)
 from vts_rl.controller import FRICTION_MODES, compensate_friction, fl_torque
 from vts_rl.evaluation import run_episode
 from vts_rl.figures import period_mean, stiffness_transition_run
 from vts_rl.mechanism import length_of, stiffness_of
 from vts_rl.params import DEFAULT_PARAMS as P
-from vts_rl.references import Sine
+from vts_rl.references import Sine, make_reference
 from vts_rl.sim import control_step
 
 SINE_2HZ = {"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0}
@@ -52,11 +52,12 @@ def test_steady_state_energy_at_the_laws_below_five_percent_of_160():
     e_160 = energy_j(episode(160.0, k0=160.0))
     for law, k0 in (("antiresonance", K_A), ("second_mode", K_02)):
         assert energy_j(episode(law, k0=k0)) < 0.05 * e_160, law
-    # The inverse-dynamics oracle sits in the second-mode valley at 2 Hz (its open-loop optimum),
-    # so in closed loop it does as well as that law, not better than the antiresonance law.
-    oracle = energy_j(episode("oracle", k0=K_02))
+    # The oracle (best constant stiffness for this reference by inverse dynamics) sits in the
+    # antiresonance valley at 2 Hz, 0.18 Nm/rad above k_a (the pendulum's sin nonlinearity), and in
+    # closed loop spends about what the antiresonance law spends.
+    oracle = energy_j(episode("oracle", k0=K_A))
     assert oracle < 0.05 * e_160
-    assert oracle == pytest.approx(energy_j(episode("second_mode", k0=K_02)), rel=0.25)
+    assert oracle == pytest.approx(energy_j(episode("antiresonance", k0=K_A)), rel=0.25)
 
 
 def test_stiffness_transition_error_grows_then_decays_and_power_dips_at_the_laws():
@@ -180,7 +181,7 @@ def test_policy_predicts_batches_through_the_vector_env():
 def test_stiffness_policies_respect_the_admissible_range():
     f = np.array([0.3, 0.7, 1.0, 2.0, 3.0, 4.0, 6.0])
     t = np.zeros_like(f)
-    for pol in (AntiresonanceLaw(), SecondModeLaw(), OracleStiffness(), ConstantStiffness(1000.0),
+    for pol in (AntiresonanceLaw(), SecondModeLaw(), DominantSineStiffness(), ConstantStiffness(1000.0),
                 PolynomialSchedule(400.0, 10.0, 0.0, 1.0)):
         k = pol(t, f, P)
         assert np.all((k >= P.stiffness_min_nm_per_rad) & (k <= P.stiffness_max_nm_per_rad)), pol
@@ -198,3 +199,13 @@ def test_bad_stiffness_specs_are_named(spec, fragment):
 def test_policy_needs_a_vts_env():
     with pytest.raises(ValueError, match="needs a vts_rl environment"):
         FeedbackLinearizationPolicy(gym.make("Pendulum-v1"))
+
+
+def test_the_oracle_knows_the_whole_reference_and_beats_the_dominant_sine_on_a_multisine():
+    multisine = {"kind": "multisine", "amplitudes_deg": [7.0, 3.0], "frequencies_hz": [1.5, 2.7],
+                 "phases_rad": [0.0, 0.0]}
+    oracle = episode("oracle", reference=multisine)
+    dominant = episode("dominant_sine", reference=multisine)
+    k_best, _ = analysis.best_constant_stiffness(make_reference(multisine))
+    assert oracle.info["stiffness_nm_per_rad"][-1] == pytest.approx(k_best, abs=0.5)
+    assert energy_j(oracle) < 0.25 * energy_j(dominant)

@@ -12,6 +12,7 @@ from vts_rl.benchmark import load_suite, run_suite, validate_suite, write_report
 from vts_rl.benchmark.metrics import METRIC_NAMES, episode_metrics, iqm, iqm_stratified_ci, mean_ci
 from vts_rl.cli import main
 from vts_rl.evaluation import run_episode
+from vts_rl.optimal.batch import tolerance_deg
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = {
@@ -45,9 +46,10 @@ def test_shipped_suites_validate_and_hold_out_the_plant_not_the_references():
 
 def test_report_on_a_tiny_suite_has_every_column_and_plot(tmp_path):
     suite = validate_suite(TINY)
-    rows, traces, methods = run_suite(suite, root=ROOT)
+    result = run_suite(suite, root=ROOT)
+    rows = result.rows
     assert len(rows) == 5 * 2 * 3 * 2
-    report = write_report(tmp_path, suite, rows, traces, methods, command="test")
+    report = write_report(tmp_path, suite, result, command="test")
     text = report.read_text()
     for label in ("The honest answer", "RMS tracking error [deg]", "total energy [J]", "mean input power [W]",
                   "peak abs torque tau_i [Nm]", "max abs tracking error", "steps at the torque limit", "terminated early", "setting energy",
@@ -65,8 +67,8 @@ def test_report_on_a_tiny_suite_has_every_column_and_plot(tmp_path):
 
 def test_report_is_deterministic_under_its_seeds(tmp_path):
     suite = validate_suite({**TINY, "agents": [], "scenarios": ["noise"], "seeds": [3]})
-    a = run_suite(suite, root=ROOT)[0]
-    b = run_suite(suite, root=ROOT)[0]
+    a = run_suite(suite, root=ROOT).rows
+    b = run_suite(suite, root=ROOT).rows
     assert a == b
 
 
@@ -74,7 +76,7 @@ def test_benchmark_baseline_rows_equal_the_baseline_loop():
     suite = validate_suite({**TINY, "agents": [], "baselines": ["antiresonance"], "scenarios": ["nominal"],
                             "seeds": [0], "episode_steps": 1000,
                             "references": [{"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0}]})
-    row = run_suite(suite, root=ROOT)[0][0]
+    row = run_suite(suite, root=ROOT).rows[0]
     env = gym.make("vts_rl/VTS-v0", reference={"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0})
     ep = run_episode(env, FeedbackLinearizationPolicy(env, stiffness="antiresonance"), seed=0)
     direct = episode_metrics(ep, env.unwrapped.params.torque_limit_nm)
@@ -114,8 +116,35 @@ def test_iqm_over_three_training_seeds(tmp_path):
         shutil.copytree(ROOT / "agents" / "ppo_stiffness", tmp_path / "grp" / f"seed_{seed}")
     suite = validate_suite({**TINY, "agents": [], "baselines": ["antiresonance"], "scenarios": ["nominal"],
                             "seeds": [0], "references": TINY["references"][:2]})
-    rows, traces, methods = run_suite(suite, extra_agents=[tmp_path / "grp" / f"seed_{s}" for s in range(3)],
-                                      root=ROOT)
-    assert {m.name for m in methods} >= {"grp/seed_0", "grp/seed_1", "grp/seed_2"}
-    text = write_report(tmp_path / "rep", suite, rows, traces, methods).read_text()
+    result = run_suite(suite, extra_agents=[tmp_path / "grp" / f"seed_{s}" for s in range(3)], root=ROOT)
+    assert {m.name for m in result.methods} >= {"grp/seed_0", "grp/seed_1", "grp/seed_2"}
+    text = write_report(tmp_path / "rep", suite, result).read_text()
     assert "Over training seeds (IQM" in text and "| grp | 3 | rms_error_deg |" in text
+
+
+def test_the_optimal_method_is_replayed_bounded_by_the_baseline_and_reported(tmp_path, monkeypatch):
+    suite = validate_suite({"version": 1, "seeds": [0], "episode_steps": 150, "scenarios": ["nominal", "friction"],
+                            "references": [{"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0}],
+                            "baselines": ["antiresonance", "oracle", "optimal"], "agents": [],
+                            "optimal": {"front_rms_deg": [0.3, 1.0]}})
+    result = run_suite(suite, root=ROOT, optimal_cache=tmp_path / "cache", jobs=1, solve_progress=False)
+    for scenario in ("nominal", "friction"):
+        law = [r for r in result.rows if r["method"] == "antiresonance" and r["scenario"] == scenario][0]
+        opt = [r for r in result.rows if r["method"] == "optimal" and r["scenario"] == scenario][0]
+        assert opt["rms_error_deg"] <= tolerance_deg(law["rms_error_deg"]) + 1e-6
+        assert opt["total_energy_j"] < law["total_energy_j"]
+        assert opt["energy_x_optimal"] == 1.0 and law["energy_x_optimal"] > 1.0
+    assert all(r["converged"] for r in result.optimal + result.fronts) and len(result.fronts) == 2
+    text = write_report(tmp_path / "rep", suite, result).read_text()
+    assert "x optimal" in text and "How far from the least energy" in text and "Optimal-control checks" in text
+    assert (tmp_path / "rep" / "fronts.png").stat().st_size > 10_000 and "(fronts.png)" in text
+    assert json.loads((tmp_path / "rep" / "optimal.json").read_text())["episodes"][0]["converged"]
+    # a second run reads every solution from the cache: the solver is never called
+    import vts_rl.optimal.batch as batch
+
+    def no_solve(*args):
+        raise AssertionError("solved again despite the cache")
+
+    monkeypatch.setattr(batch, "_solve_and_save", no_solve)
+    again = run_suite(suite, root=ROOT, optimal_cache=tmp_path / "cache", jobs=1, solve_progress=False)
+    assert [r for r in again.rows if r["method"] == "optimal"] == [r for r in result.rows if r["method"] == "optimal"]

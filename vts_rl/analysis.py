@@ -112,17 +112,88 @@ def inverse_dynamics(freq_hz, stiffness, model="extended", amplitude_rad=DEFAULT
     p = resolve(params)
     q, dq, ddq, d3q, d4q = _sinusoid(freq_hz, amplitude_rad, n_phase)
     k = np.asarray(stiffness, dtype=float)[..., None]
-    link_torque = p.I_rp * ddq + p.mgla * np.sin(q) + 0.0 * k  # broadcast over stiffness too
+    link_torque, d_link_torque, dd_link_torque = link_torque_derivatives(q, dq, ddq, d3q, d4q, p.I_rp, p.mgla)
+    link_torque = link_torque + 0.0 * k  # broadcast over stiffness too
     if model == "stiff":
         return link_torque, dq + 0.0 * k, link_torque
-    d_link_torque = p.I_rp * d3q + p.mgla * np.cos(q) * dq
     dq_i = dq + d_link_torque / k
     if model == "basic":
         return link_torque, dq_i, link_torque
-    dd_link_torque = p.I_rp * d4q + p.mgla * (np.cos(q) * ddq - np.sin(q) * dq ** 2)
     ddq_i = ddq + dd_link_torque / k
     tau = p.I_rm * ddq_i + link_torque
     return tau, dq_i, link_torque
+
+
+def link_torque_derivatives(q, dq, ddq, d3q, d4q, inertia_kg_m2, mgla_nm):
+    """The spring torque that keeps the link on q(t), tau_o = I_rp q'' + mgla sin q [Nm], and its
+    first two time derivatives [Nm/s, Nm/s^2] (eq. 4 solved for the torsion torque)."""
+    tau_o = inertia_kg_m2 * ddq + mgla_nm * np.sin(q)
+    d_tau_o = inertia_kg_m2 * d3q + mgla_nm * np.cos(q) * dq
+    dd_tau_o = inertia_kg_m2 * d4q + mgla_nm * (np.cos(q) * ddq - np.sin(q) * dq ** 2)
+    return tau_o, d_tau_o, dd_tau_o
+
+
+def reference_motion_energy(reference, stiffness, duration_s=10.0, params: VTSParams | None = None,
+                            friction=False, dt_s=1e-3):
+    """Motion energy integral |tau_i dq_i| dt [J] of following `reference` exactly for duration_s [s]
+    at a constant stiffness [Nm/rad] (broadcasts), by exact inverse dynamics of eq. (4)/(5).
+
+    With q_o = q_d the spring must deliver tau_o(t); at compliance c = 1/k the drive then sits at
+    q_i = q_d + c tau_o and needs tau_i = I_rm q_i'' + tau_o (+ the drive friction a tanh(dq_i / v_eps)
+    + b dq_i if `friction`). Midpoint rule on steps of dt_s; a constant stiffness costs no setting
+    energy or stiffness-change work.
+    """
+    p = resolve(params)
+    n = max(1, int(round(duration_s / dt_s)))
+    t = (np.arange(n) + 0.5) * (duration_s / n)
+    r = reference.sample(t)
+    q, dq, ddq, d3q, d4q = (r[:, j] for j in range(5))
+    tau_o, d_tau_o, dd_tau_o = link_torque_derivatives(q, dq, ddq, d3q, d4q, p.I_rp, p.mgla)
+    c = 1.0 / np.asarray(stiffness, dtype=float)[..., None]
+    dq_i = dq + c * d_tau_o
+    tau_i = p.I_rm * (ddq + c * dd_tau_o) + tau_o
+    if friction:
+        tau_i = (tau_i + p.viscous_friction_nm_s_per_rad * dq_i
+                 + p.coulomb_friction_nm * np.tanh(dq_i / p.friction_velocity_scale_rad_per_s))
+    return np.sum(np.abs(tau_i * dq_i), axis=-1) * (duration_s / n)
+
+
+def best_constant_stiffness(reference, duration_s=10.0, params: VTSParams | None = None, friction=False,
+                            n_grid=1201, n_refine=60, dt_s=1e-3):
+    """The constant stiffness in [k_min, k_max] of least `reference_motion_energy` for this reference.
+
+    A grid of n_grid stiffness values (0.25 Nm/rad apart by default: the antiresonance valley of a
+    10 deg sine is about 1 Nm/rad wide), then golden-section refinement in the bracket around the
+    best grid point. Returns (stiffness [Nm/rad], energy [J]).
+    """
+    p = resolve(params)
+    grid = np.linspace(p.stiffness_min_nm_per_rad, p.stiffness_max_nm_per_rad, n_grid)
+
+    def cost(k):
+        return float(reference_motion_energy(reference, k, duration_s, p, friction, dt_s))
+
+    # in chunks of about 100 stiffness values: memory stays ~ 100 x the time samples
+    energies = np.concatenate([reference_motion_energy(reference, chunk, duration_s, p, friction, dt_s)
+                               for chunk in np.array_split(grid, max(1, n_grid // 100))])
+    best = int(np.argmin(energies))
+    lo, hi = grid[max(best - 1, 0)], grid[min(best + 1, n_grid - 1)]
+    ratio = (math.sqrt(5.0) - 1.0) / 2.0
+    a, b = hi - ratio * (hi - lo), lo + ratio * (hi - lo)
+    fa, fb = cost(a), cost(b)
+    for _ in range(n_refine):
+        if fa < fb:
+            hi, b, fb = b, a, fa
+            a = hi - ratio * (hi - lo)
+            fa = cost(a)
+        else:
+            lo, a, fa = a, b, fb
+            b = lo + ratio * (hi - lo)
+            fb = cost(b)
+    k_best = 0.5 * (lo + hi)
+    e_best = cost(k_best)
+    if energies[best] < e_best:  # the grid point itself (refinement stays within its bracket)
+        return float(grid[best]), float(energies[best])
+    return float(k_best), e_best
 
 
 def motion_power(freq_hz, stiffness, model="extended", amplitude_rad=DEFAULT_AMPLITUDE_RAD,

@@ -58,32 +58,56 @@ class SecondModeLaw:
         return analysis.clamp_stiffness(analysis.second_mode_stiffness(freq_hz, params), params)
 
 
-_ORACLE_STEP_HZ = 0.005
-_oracle_cache: dict = {}
+_SINE_STEP_HZ = 0.005
+_sine_cache: dict = {}
 
 
-def _oracle_lookup(params: VTSParams, amplitude_rad: float, freq_hz) -> np.ndarray:
-    """Optimal constant stiffness on a 0.005 Hz grid, computed lazily for the grid points needed."""
-    table = _oracle_cache.setdefault((params, amplitude_rad), {})
-    keys = np.rint(np.asarray(freq_hz, dtype=float) / _ORACLE_STEP_HZ).astype(np.int64)
+def _dominant_sine_lookup(params: VTSParams, amplitude_rad: float, freq_hz) -> np.ndarray:
+    """Best constant stiffness of a steady sine on a 0.005 Hz grid, computed lazily for the points needed."""
+    table = _sine_cache.setdefault((params, amplitude_rad), {})
+    keys = np.rint(np.asarray(freq_hz, dtype=float) / _SINE_STEP_HZ).astype(np.int64)
     missing = sorted(set(np.unique(keys).tolist()) - table.keys())
     if missing:
-        grid = np.maximum(np.array(missing) * _ORACLE_STEP_HZ, _ORACLE_STEP_HZ)
-        k, _ = analysis.optimal_stiffness(grid, amplitude_rad=amplitude_rad, params=params, n_grid=141)
+        grid = np.maximum(np.array(missing) * _SINE_STEP_HZ, _SINE_STEP_HZ)
+        # 1201 points (0.25 Nm/rad): a coarser grid misses the ~1 Nm/rad wide antiresonance valley
+        k, _ = analysis.optimal_stiffness(grid, amplitude_rad=amplitude_rad, params=params, n_grid=1201)
         table.update(zip(missing, np.atleast_1d(k).tolist()))
     return np.array([table[key] for key in keys.reshape(-1)]).reshape(keys.shape)
 
 
 @dataclass(frozen=True)
-class OracleStiffness:
-    """The inverse-dynamics optimum: the constant stiffness of least motion power for a steady sine
-    at the current dominant frequency (amplitude_rad, default 10 deg), on a 0.005 Hz grid (nearest
-    point: the optimum jumps between the two valleys, so it is not interpolated)."""
+class DominantSineStiffness:
+    """Not an oracle: the constant stiffness of least motion power for a steady sine at the current
+    *dominant* frequency (amplitude_rad, default 10 deg), looked up on a 0.005 Hz grid (nearest point:
+    the optimum jumps between the two valleys, so it is not interpolated). It ignores the rest of the
+    reference (other components of a multi-sine, the sweep of a chirp); kept to reproduce v1 reports."""
 
     amplitude_rad: float = math.radians(10.0)
 
     def __call__(self, time_s, freq_hz, params: VTSParams):
-        return _oracle_lookup(params, float(self.amplitude_rad), freq_hz)
+        return _dominant_sine_lookup(params, float(self.amplitude_rad), freq_hz)
+
+
+_oracle_cache: dict = {}
+
+
+@dataclass(frozen=True)
+class OracleStiffness:
+    """The best constant stiffness for the episode's actual reference: least motion energy of exact
+    tracking over the episode horizon by inverse dynamics of the nominal model (with the identified
+    drive friction where the plant has friction), `analysis.best_constant_stiffness`. Computed once
+    per (reference, horizon, model) and held for the whole episode."""
+
+    needs_reference = True
+
+    def __call__(self, time_s, freq_hz, params: VTSParams, references=(), duration_s=10.0, friction=False):
+        out = []
+        for ref in references:
+            key = (ref, float(duration_s), params, bool(friction))
+            if key not in _oracle_cache:
+                _oracle_cache[key] = analysis.best_constant_stiffness(ref, duration_s, params, friction)[0]
+            out.append(_oracle_cache[key])
+        return np.asarray(out, dtype=float).reshape(np.shape(time_s))
 
 
 @dataclass(frozen=True)
@@ -103,11 +127,12 @@ class PolynomialSchedule:
         return analysis.clamp_stiffness(k, params)
 
 
-STIFFNESS_POLICIES = {"antiresonance": AntiresonanceLaw, "second_mode": SecondModeLaw, "oracle": OracleStiffness}
+STIFFNESS_POLICIES = {"antiresonance": AntiresonanceLaw, "second_mode": SecondModeLaw, "oracle": OracleStiffness,
+                      "dominant_sine": DominantSineStiffness}
 
 
 def make_stiffness_policy(spec):
-    """'antiresonance' | 'second_mode' | 'oracle' | a number [Nm/rad] | a schedule dict or object."""
+    """'antiresonance' | 'second_mode' | 'oracle' | 'dominant_sine' | a number [Nm/rad] | a schedule."""
     if isinstance(spec, str):
         if spec not in STIFFNESS_POLICIES:
             raise ValueError(f"stiffness must be one of {sorted(STIFFNESS_POLICIES)}, a number or a "
@@ -147,7 +172,9 @@ class FeedbackLinearizationPolicy:
     """Feedback linearization + stiffness law, with SB3's `predict` signature.
 
     stiffness: "antiresonance" (eq. 14), "second_mode" (eq. 15), "oracle"
-        (inverse-dynamics optimum), a number [Nm/rad], or a schedule
+        (best constant stiffness for the episode's reference by inverse dynamics),
+        "dominant_sine" (best constant for a sine at the dominant frequency; v1's
+        "oracle"), a number [Nm/rad], or a schedule
         (e.g. `PolynomialSchedule`).
     friction_compensation: "auto" (the env's choice: sampled where the plant
         has friction, else none), "none", "measured" (the paper's), "sampled".
@@ -175,7 +202,27 @@ class FeedbackLinearizationPolicy:
     def stiffness_command(self) -> np.ndarray:
         """(N,) stiffness the policy asks for now [Nm/rad]."""
         b = self.batch
+        if getattr(self.stiffness_policy, "needs_reference", False):
+            return self.stiffness_policy(b.time_s(), b.current_frequency_hz(), self.params,
+                                         references=b.references, duration_s=self.horizon_s,
+                                         friction=self.config.friction)
         return self.stiffness_policy(b.time_s(), b.current_frequency_hz(), self.params)
+
+    @property
+    def horizon_s(self) -> float:
+        """The episode length [s]: the time limit of the wrapped env, else the registered 1000 steps."""
+        from .envs import MAX_EPISODE_STEPS
+
+        steps = None
+        seen = self.env
+        for _ in range(20):
+            steps = getattr(seen, "_max_episode_steps", None)
+            if steps is not None:
+                break
+            seen = getattr(seen, "env", None)
+            if seen is None:
+                break
+        return float(steps or MAX_EPISODE_STEPS) * self.config.period_s
 
     def _stiffness_rates(self, k_cmd):
         b = self.batch

@@ -111,11 +111,35 @@ def _benchmark(args) -> None:
         if not args.quiet:
             print(f"\r  {done}/{total} episodes", end="", file=sys.stderr, flush=True)
 
-    rows, traces, methods = run_suite(suite, extra_agents=args.agents or (), root=root, progress=progress)
+    result = run_suite(suite, extra_agents=args.agents or (), root=root, progress=progress,
+                       optimal_cache=args.optimal_cache, jobs=args.jobs, solve_progress=not args.quiet)
     if not args.quiet:
         print(file=sys.stderr)
     command = "vts-rl " + " ".join(shlex.quote(a) for a in (args.argv or []))
-    print(write_report(args.out, suite, rows, traces, methods, command=command))
+    print(write_report(args.out, suite, result, command=command))
+
+
+def _optimal(args) -> None:
+    """Solve (and cache) the optimal-control problems of a suite; print a summary table."""
+    from pathlib import Path
+
+    from .benchmark import load_suite, run_suite
+    from .benchmark.suite import OPTIMAL
+
+    suite = load_suite(Path(args.suite))
+    if OPTIMAL not in suite["baselines"]:
+        raise UserError(f"{args.suite}: baselines does not list {OPTIMAL!r}; nothing to solve")
+    keep = {OPTIMAL, suite["optimal"]["tolerance"]}
+    suite["baselines"] = [b for b in suite["baselines"] if b in keep]
+    suite["agents"] = []
+    result = run_suite(suite, optimal_cache=Path(args.out), jobs=args.jobs, solve_progress=True)
+    print(f"{'purpose':8} {'scenario':10} {'reference':28} {'seed':>4} {'RMS bound':>10} {'energy [J]':>11} "
+          f"{'replayed':>11} {'time [s]':>8}  status")
+    for r in result.optimal + result.fronts:
+        print(f"{r['purpose']:8} {r['scenario']:10} {r['reference']:28} {r['seed']:>4} {r['tolerance_rms_deg']:>10.4f} "
+              f"{r['optimizer_energy_j']:>11.4f} {r['replay_energy_j']:>11.4f} {r['solve_time_s']:>8.1f}  "
+              f"{r['solver_status']}")
+    print(args.out)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -141,7 +165,16 @@ def build_parser() -> argparse.ArgumentParser:
     bm.add_argument("--no-shipped-agents", action="store_true", help="skip the suite's own agents")
     bm.add_argument("--out", required=True, help="report folder")
     bm.add_argument("--quiet", action="store_true")
+    bm.add_argument("--optimal-cache", default=None, metavar="DIR",
+                    help="folder for optimal-control solutions the shipped ones lack "
+                         "(default $VTS_RL_OPTIMAL_CACHE or ~/.cache/vts_rl/optimal)")
+    bm.add_argument("--jobs", type=int, default=None, help="worker processes for missing solves (default: cores)")
     bm.set_defaults(run=_benchmark)
+    op = sub.add_parser("optimal", help="solve and cache the optimal-control problems of a suite")
+    op.add_argument("--suite", default=DEFAULT_SUITE, help=f"suite YAML (default {DEFAULT_SUITE})")
+    op.add_argument("--out", required=True, help="solution folder (a cache: solved cases are skipped)")
+    op.add_argument("--jobs", type=int, default=None, help="worker processes (default: cores)")
+    op.set_defaults(run=_optimal)
     return parser
 
 

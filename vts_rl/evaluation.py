@@ -36,12 +36,12 @@ class Episode:
         return self.time_s >= t_from_s - 1e-12
 
 
-def run_episode(env, policy, seed=None, deterministic=True, max_steps=None) -> Episode:
-    """Roll out `policy.predict` on a single gymnasium env until it ends."""
+def run_episode(env, policy, seed=None, deterministic=True, max_steps=None, reset_options=None) -> Episode:
+    """Roll out `policy.predict` on a single gymnasium env until it ends (`reset_options`: see VTSEnv.reset)."""
     from .baselines import find_batch
 
     batch = find_batch(env)
-    obs, _ = env.reset(seed=seed)
+    obs, _ = env.reset(seed=seed, options=reset_options)
     records = {key: [] for key in INFO_FIELDS}
     rewards, times, refs, q_o, q_i = [], [], [], [], []
     state, start = None, np.ones((1,), dtype=bool)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import math
 import re
 from pathlib import Path
 
@@ -16,7 +17,9 @@ from .metrics import EPISODE_METRICS, METRIC_NAMES, iqm_stratified_ci, mean_ci
 from .run import by, column
 
 ROW_KEYS = ("method", "kind", "env_id", "scenario", "reference", "frequency_hz", "seed", "training_seed", "steps")
+EXTRA_KEYS = ("energy_x_optimal",)  # total energy over the optimal method's on the same episode
 LAWS = ("antiresonance", "second_mode")
+MODEL_BASED = ("antiresonance", "second_mode", "stiff", "oracle", "dominant_sine")
 
 
 def _fmt(x, digits=3):
@@ -87,28 +90,100 @@ def _table(header, body):
     return "\n".join(out)
 
 
-def write_report(out_dir, suite, rows, traces, methods, command=None, suite_path=None):
+def geometric_mean(values) -> float:
+    x = np.asarray(values, dtype=float)
+    return float(np.exp(np.mean(np.log(x))))
+
+
+def energy_multiples(rows, methods, scenarios):
+    """{(method, scenario): (geometric mean, min, max, n)} of energy_x_optimal over the episodes."""
+    out = {}
+    for m in methods:
+        for sc in scenarios:
+            x = [r["energy_x_optimal"] for r in by(rows, method=m.name, scenario=sc)
+                 if r.get("energy_x_optimal") is not None]
+            if x:
+                out[(m.name, sc)] = (geometric_mean(x), float(min(x)), float(max(x)), len(x))
+    return out
+
+
+def distance_to_optimum(methods, scenarios, multiples):
+    """Sentences: how far the best law and the best agent are from the optimum, per scenario."""
+    if not multiples:
+        return []
+    lines = []
+    for sc in scenarios:
+        parts = []
+        for label, group in (("best model-based law", [m.name for m in methods if m.name in MODEL_BASED]),
+                             ("best agent", [m.name for m in methods if m.kind == "agent"])):
+            group = [name for name in group if (name, sc) in multiples]
+            if not group:
+                continue
+            best = min(group, key=lambda name: multiples[(name, sc)][0])
+            g, lo, hi, n = multiples[(best, sc)]
+            parts.append(f"{label} {best} {_fmt(g)}x optimal ({n} episodes, {_fmt(lo)}x-{_fmt(hi)}x)")
+        if parts:
+            lines.append(f"`{sc}`: " + "; ".join(parts) + " (geometric mean of the per-episode energy "
+                         "over the optimum's)")
+    return lines
+
+
+def optimal_checks(records):
+    """Lines on the optimal method's own solves: convergence, replay agreement, solve times."""
+    if not records:
+        return []
+    conv = [r for r in records if r["converged"]]
+    rel = [abs(r["replay_energy_j"] - r["optimizer_energy_j"]) / max(r["optimizer_energy_j"], 1e-12) for r in records]
+    times = [r["solve_time_s"] for r in records]
+    lines = [f"{len(conv)} of {len(records)} solves converged (IPOPT `Solve_Succeeded` or acceptable level from "
+             "at least one start); the rest are listed below and their rows are the last iterate's replay.",
+             f"Replayed open loop in the env, energy agrees with the optimizer's within {100 * max(rel):.2g} % "
+             f"(largest relative difference), RMS error at most {_fmt(max(r['replay_rms_error_deg'] for r in records))}"
+             f" deg; {sum(r['replay_terminated'] for r in records)} replays terminated early.",
+             f"Solve time per case (all starts): median {np.median(times):.0f} s, max {max(times):.0f} s."]
+    for r in records:
+        if not r["converged"]:
+            lines.append(f"not converged: {r['purpose']} {r['scenario']} / {r['reference']} / seed {r['seed']}: "
+                         f"{r['solver_status']}")
+    return lines
+
+
+def write_report(out_dir, suite, result, command=None, suite_path=None):
+    rows, traces, methods = result.rows, result.traces, result.methods
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     scenarios = suite["scenarios"]
     summary = summarize(rows, methods, scenarios)
+    multiples = energy_multiples(rows, methods, scenarios)
     # --- episodes as CSV and JSON
     buf = io.StringIO()
-    writer = csv.DictWriter(buf, fieldnames=list(ROW_KEYS) + list(METRIC_NAMES), lineterminator="\n")
+    extra = [k for k in EXTRA_KEYS if any(k in r for r in rows)]
+    writer = csv.DictWriter(buf, fieldnames=list(ROW_KEYS) + list(METRIC_NAMES) + extra, lineterminator="\n")
     writer.writeheader()
     for r in rows:
-        writer.writerow({k: ("" if r[k] is None else r[k]) for k in writer.fieldnames})
+        writer.writerow({k: ("" if r.get(k) is None else r[k]) for k in writer.fieldnames})
     write_text(out / "episodes.csv", buf.getvalue())
     write_text(out / "episodes.json", json.dumps(rows, indent=1) + "\n")
     write_text(out / "summary.json", json.dumps(
         [{"method": m, "scenario": s, **{k: {"mean": v[0], "ci95": [v[1], v[2]]} for k, v in d.items()}}
          for (m, s), d in summary.items()], indent=1) + "\n")
+    if result.optimal:
+        write_text(out / "optimal.json", json.dumps({"episodes": result.optimal, "fronts": result.fronts},
+                                                    indent=1) + "\n")
     plots = _plots(out, rows, traces, methods, summary)
+    if result.fronts:
+        plots.append(_front_plot(out, rows, methods, result.fronts, scenarios[0], suite["seeds"][0]))
     # --- report.md
     md = [f"# vts_rl benchmark report (suite v{suite['version']})", ""]
     if command:
         md += [f"Produced by: `{command}`", ""]
     md += ["## The honest answer", ""] + [f"- {line}" for line in honest_answer(rows, methods, scenarios, summary)]
+    distance = distance_to_optimum(methods, scenarios, multiples)
+    if distance:
+        md += ["", "How far from the least energy the hardware allows (the `optimal` method: trajectory "
+               "optimization with the episode's true plant and start, at an RMS error no larger than the "
+               f"{suite['optimal']['tolerance']} baseline's on the same episode):", ""]
+        md += [f"- {line}" for line in distance]
     md += ["", f"{len(rows)} episodes: {len(methods)} methods x {len(scenarios)} scenarios x "
            f"{len(suite['references'])} references x {len(suite['seeds'])} seeds ({suite['episode_steps']} steps each). "
            "Means with 95 % bootstrap intervals over the episodes of a scenario.", "", "## Methods", ""]
@@ -126,18 +201,24 @@ def write_report(out_dir, suite, rows, traces, methods, command=None, suite_path
                 mean, lo, hi = d[k]
                 cells.append(f"{_fmt(mean)} [{_fmt(lo)}, {_fmt(hi)}]" if k in ("rms_error_deg", "total_energy_j")
                              else _fmt(mean))
+            if multiples:
+                g = multiples.get((m.name, sc))
+                cells.append(f"{_fmt(g[0])} [{_fmt(g[1])}, {_fmt(g[2])}]" if g else "-")
             body.append(cells)
-        md.append(_table(["method"] + [label for _, label in EPISODE_METRICS], body))
+        header = ["method"] + [label for _, label in EPISODE_METRICS]
+        md.append(_table(header + (["x optimal: geometric mean [min, max]"] if multiples else []), body))
     md += ["", f"## Per reference (scenario `{scenarios[0]}`, mean over seeds): RMS error [deg] / total energy [J] "
-           "/ mean stiffness [Nm/rad]", ""]
+           "/ mean stiffness [Nm/rad]" + (" / x optimal (geometric mean)" if multiples else ""), ""]
     refs = list(dict.fromkeys(r["reference"] for r in rows))
     body = []
     for m in methods:
         cells = [m.name]
         for ref in refs:
             sel = by(rows, method=m.name, scenario=scenarios[0], reference=ref)
+            ratio = [r["energy_x_optimal"] for r in sel if r.get("energy_x_optimal") is not None]
             cells.append(f"{_fmt(column(sel, 'rms_error_deg').mean())} / {_fmt(column(sel, 'total_energy_j').mean())}"
-                         f" / {_fmt(column(sel, 'mean_stiffness_nm_per_rad').mean())}" if sel else "-")
+                         f" / {_fmt(column(sel, 'mean_stiffness_nm_per_rad').mean())}"
+                         + (f" / {_fmt(geometric_mean(ratio))}x" if ratio else "") if sel else "-")
         body.append(cells)
     md.append(_table(["method"] + refs, body))
     groups = seed_groups(methods)
@@ -152,6 +233,21 @@ def write_report(out_dir, suite, rows, traces, methods, command=None, suite_path
                 v, lo, hi = iqm_stratified_ci(scores)
                 body.append([name, len(members), key, f"{_fmt(v)} [{_fmt(lo)}, {_fmt(hi)}]"])
         md.append(_table(["agent", "seeds", "metric", "IQM [95 % CI]"], body))
+    if result.fronts:
+        md += ["", f"## The optimizer's energy-vs-error front (scenario `{scenarios[0]}`, seed {suite['seeds'][0]}, "
+               "episode start): least energy [J] at each RMS-error bound, replayed in the env", ""]
+        bounds = sorted({f["tolerance_rms_deg"] for f in result.fronts})
+        body = []
+        for ref in dict.fromkeys(f["reference"] for f in result.fronts):
+            cells = [ref]
+            for b in bounds:
+                f = [x for x in result.fronts if x["reference"] == ref and x["tolerance_rms_deg"] == b][0]
+                cells.append(f"{_fmt(f['replay_energy_j'])}" + ("" if f["converged"] else " (not converged)"))
+            body.append(cells)
+        md.append(_table(["reference"] + [f"RMS <= {b:g} deg" for b in bounds], body))
+    checks = optimal_checks(result.optimal + result.fronts)
+    if checks:
+        md += ["", "## Optimal-control checks", ""] + [f"- {line}" for line in checks]
     k_a = float(analysis.antiresonance_stiffness(2.0))
     k_02 = float(analysis.second_mode_stiffness(2.0))
     p_stiff = float(analysis.motion_power(2.0, 0.0, "stiff"))
@@ -160,9 +256,48 @@ def write_report(out_dir, suite, rows, traces, methods, command=None, suite_path
            f"- antiresonance stiffness k_a(2 Hz) = {k_a:.3f} Nm/rad (paper: 123.41), second-mode stiffness "
            f"k_02(2 Hz) = {k_02:.3f} Nm/rad (paper: 73.59)",
            "", "## Plots", ""] + [f"![{p.stem}]({p.name})" for p in plots]
-    md += ["", "Files: `episodes.csv`, `episodes.json` (one row per episode), `summary.json` (means and intervals)."]
+    md += ["", "Files: `episodes.csv`, `episodes.json` (one row per episode), `summary.json` (means and intervals)"
+           + (", `optimal.json` (the optimal method's solves: status, starts, times, replay agreement)."
+              if result.optimal else ".")]
     write_text(out / "report.md", "\n".join(md) + "\n")
     return out / "report.md"
+
+
+def _front_plot(out, rows, methods, fronts, scenario, seed):
+    """Per reference: the optimizer's energy-vs-RMS-error front and every method's point on it."""
+    plt = _pyplot()
+    refs = list(dict.fromkeys(f["reference"] for f in fronts))
+    ncol = min(5, len(refs))
+    nrow = int(math.ceil(len(refs) / ncol))
+    fig, axes = plt.subplots(nrow, ncol, figsize=(3.4 * ncol, 3.0 * nrow), squeeze=False)
+    markers = "osD^v<>px*h"
+    for ax, ref in zip(axes.ravel(), refs):
+        pts = sorted((f["replay_rms_error_deg"], f["replay_energy_j"]) for f in fronts if f["reference"] == ref)
+        ax.plot(*zip(*pts), "k-", lw=1.2, marker=".", label="optimal front")
+        for i, m in enumerate(methods):
+            sel = by(rows, method=m.name, scenario=scenario, reference=ref, seed=seed)
+            if sel:
+                ax.scatter(sel[0]["rms_error_deg"], sel[0]["total_energy_j"], marker=markers[i % len(markers)],
+                           s=30, label=m.name, zorder=3)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_title(ref, fontsize=9)
+        ax.grid(alpha=0.3, which="both")
+        ax.tick_params(labelsize=7)
+    for ax in axes.ravel()[len(refs):]:
+        ax.axis("off")
+    for ax in axes[-1]:
+        ax.set_xlabel("RMS error [deg]", fontsize=8)
+    for ax in axes[:, 0]:
+        ax.set_ylabel("total energy [J]", fontsize=8)
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 6), fontsize=8)
+    fig.suptitle(f"least energy at a bounded RMS error (optimizer, replayed) and each method; {scenario}, seed {seed}")
+    fig.tight_layout(rect=(0, 0.07, 1, 0.96))
+    path = out / "fronts.png"
+    save_figure(fig, path, dpi=100)
+    plt.close(fig)
+    return path
 
 
 def _pyplot():

@@ -2,18 +2,34 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import gymnasium as gym
 import numpy as np
 
 from ..evaluation import run_episode
 from .metrics import episode_metrics
-from .suite import methods_for, reference_label
+from .suite import OPTIMAL, methods_for, reference_label
 
 TRACE_CASE = ("nominal", "sine 2 Hz", 0)  # the example time traces of the report
 
 
-def run_suite(suite: dict, extra_agents=(), root=None, progress=None):
-    """Returns (rows, traces, methods): one row per episode, example traces per method."""
+@dataclass
+class SuiteResult:
+    """What a suite run produced: one row per episode, example traces per method, the methods, and
+    for the optimal method its per-episode solver records and the energy-vs-error fronts."""
+
+    rows: list
+    traces: dict
+    methods: list
+    optimal: list = field(default_factory=list)
+    fronts: list = field(default_factory=list)
+
+
+def run_suite(suite: dict, extra_agents=(), root=None, progress=None, optimal_cache=None, jobs=None,
+              solve_progress=True) -> SuiteResult:
+    """Run every method of `suite`; solutions of the optimal method come from the caches (the shipped
+    ones and `optimal_cache`) or are solved into `optimal_cache` in `jobs` worker processes."""
     import torch
 
     # One torch thread: a 128x128 MLP predicts 40x faster on this 2-core machine than with two
@@ -21,12 +37,27 @@ def run_suite(suite: dict, extra_agents=(), root=None, progress=None):
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     try:
-        return _run_suite(suite, extra_agents, root, progress)
+        return _run_suite(suite, extra_agents, root, progress, optimal_cache, jobs, solve_progress)
     finally:
         torch.set_num_threads(threads)
 
 
-def _run_suite(suite, extra_agents, root, progress):
+def _row(method, scenario, ref, seed, ep, metrics):
+    row = {"method": method.name, "kind": method.kind, "env_id": method.env_id, "scenario": scenario,
+           "reference": reference_label(ref), "frequency_hz": float(ref["frequency_hz"]) if ref["kind"] == "sine" else None,
+           "seed": seed, "training_seed": method.training_seed, "steps": ep.steps}
+    row.update(metrics)
+    return row
+
+
+def _trace(ep):
+    return {"time_s": ep.time_s.tolist(), "reference_rad": ep.reference_rad.tolist(),
+            "link_angle_rad": ep.link_angle_rad.tolist(),
+            "stiffness_nm_per_rad": ep.info["stiffness_nm_per_rad"].tolist(),
+            "power_w": (ep.info["motion_energy_j"] / ep.period_s).tolist()}
+
+
+def _run_suite(suite, extra_agents, root, progress, optimal_cache, jobs, solve_progress):
     methods = methods_for(suite, extra_agents, root)
     rows, traces = [], {}
     cases = [(scenario, ref, seed) for scenario in suite["scenarios"] for ref in suite["references"]
@@ -34,29 +65,67 @@ def _run_suite(suite, extra_agents, root, progress):
     total = len(cases) * len(methods)
     done = 0
     for method in methods:
+        if method.kind == OPTIMAL:
+            continue
         for scenario, ref, seed in cases:
             env = gym.make(method.env_id, scenario=scenario, reference=ref,
                            max_episode_steps=suite["episode_steps"])
             policy = method.policy(env)
             ep = run_episode(env, policy, seed=seed)
-            label = reference_label(ref)
-            row = {"method": method.name, "kind": method.kind, "env_id": method.env_id, "scenario": scenario,
-                   "reference": label, "frequency_hz": float(ref["frequency_hz"]) if ref["kind"] == "sine" else None,
-                   "seed": seed, "training_seed": method.training_seed, "steps": ep.steps}
-            row.update(episode_metrics(ep, env.unwrapped.params.torque_limit_nm))
-            rows.append(row)
-            if (scenario, label, seed) == TRACE_CASE:
-                traces[method.name] = {
-                    "time_s": ep.time_s.tolist(), "reference_rad": ep.reference_rad.tolist(),
-                    "link_angle_rad": ep.link_angle_rad.tolist(),
-                    "stiffness_nm_per_rad": ep.info["stiffness_nm_per_rad"].tolist(),
-                    "power_w": (ep.info["motion_energy_j"] / ep.period_s).tolist(),
-                }
+            rows.append(_row(method, scenario, ref, seed, ep,
+                             episode_metrics(ep, env.unwrapped.params.torque_limit_nm)))
+            if (scenario, reference_label(ref), seed) == TRACE_CASE:
+                traces[method.name] = _trace(ep)
             env.close()
             done += 1
             if progress is not None:
                 progress(done, total)
-    return rows, traces, methods
+    result = SuiteResult(rows, traces, methods)
+    optimal = [m for m in methods if m.kind == OPTIMAL]
+    if optimal:
+        _run_optimal(suite, optimal[0], result, optimal_cache, jobs, solve_progress)
+        _add_energy_multiples(result.rows)
+    return result
+
+
+def _run_optimal(suite, method, result, optimal_cache, jobs, solve_progress):
+    """Replay the optimal solution of every episode (solving the missing ones) and of every front point."""
+    from ..optimal import cache, replay
+    from ..optimal.batch import solve_all, suite_problems
+
+    tol_name = suite["optimal"]["tolerance"]
+    tolerance = {(r["scenario"], r["reference"], r["seed"]): r["rms_error_deg"]
+                 for r in by(result.rows, method=tol_name)}
+    problems = suite_problems(suite, tolerance)
+    folder = optimal_cache if optimal_cache is not None else cache.default_cache_dir()
+    solutions = solve_all([p for _, p in problems], folder, jobs=jobs, progress=solve_progress)
+    refs = {reference_label(ref): ref for ref in suite["references"]}
+    for purpose, prob in problems:
+        sol = solutions[cache.problem_key(prob)]
+        ep, metrics = replay(sol)
+        label = reference_label(prob["reference"])
+        scenario, seed = prob["env_kwargs"]["scenario"], prob["seed"]
+        record = {"purpose": purpose, "scenario": scenario, "reference": label, "seed": seed,
+                  "tolerance_rms_deg": prob["tracking"]["rms_deg"], "solver_status": sol.solver_status,
+                  "converged": sol.converged, "start": sol.start, "solve_time_s": sol.solve_time_s,
+                  "optimizer_energy_j": sol.total_energy_j, "replay_energy_j": metrics["total_energy_j"],
+                  "replay_rms_error_deg": metrics["rms_error_deg"], "replay_terminated": metrics["terminated"],
+                  "attempts": sol.attempts}
+        if purpose == "front":
+            result.fronts.append(record)
+            continue
+        result.optimal.append(record)
+        result.rows.append(_row(method, scenario, refs[label], seed, ep, metrics))
+        if (scenario, label, seed) == TRACE_CASE:
+            result.traces[method.name] = _trace(ep)
+
+
+def _add_energy_multiples(rows):
+    """energy_x_optimal: each episode's total energy over the optimal method's on the same episode."""
+    best = {(r["scenario"], r["reference"], r["seed"]): r["total_energy_j"] for r in rows if r["kind"] == OPTIMAL}
+    for r in rows:
+        e_opt = best.get((r["scenario"], r["reference"], r["seed"]))
+        r["energy_x_optimal"] = None if not e_opt else r["total_energy_j"] / e_opt
 
 
 def by(rows, **match):

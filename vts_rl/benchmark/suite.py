@@ -11,13 +11,20 @@ from ..envs.config import SCENARIOS
 from ..references import make_reference
 from ..yaml_files import read_yaml
 
-SUITE_KEYS = ("version", "seeds", "episode_steps", "scenarios", "references", "baselines", "agents")
+SUITE_KEYS = ("version", "seeds", "episode_steps", "scenarios", "references", "baselines", "agents", "optimal")
+OPTIMAL_KEYS = ("tolerance", "front_rms_deg")
+OPTIMAL = "optimal"
 BASELINES = {
     # name: (stiffness policy of FeedbackLinearizationPolicy, description)
     "antiresonance": ("antiresonance", "feedback linearization + antiresonance law (eq. 14)"),
     "second_mode": ("second_mode", "feedback linearization + second-mode law (eq. 15)"),
     "stiff": ("k_max", "feedback linearization, stiffness held at k_max (stiffest admissible)"),
-    "oracle": ("oracle", "feedback linearization + best constant stiffness by inverse dynamics"),
+    "oracle": ("oracle", "feedback linearization + best constant stiffness for the episode's reference "
+                         "(inverse dynamics, nominal model)"),
+    "dominant_sine": ("dominant_sine", "feedback linearization + best constant stiffness for a sine at the "
+                                       "dominant frequency (v1's 'oracle')"),
+    OPTIMAL: (None, "trajectory-optimal torque and stiffness for the episode's true plant and start "
+                    "(CasADi/IPOPT), replayed open loop; RMS error bounded by the tolerance baseline's"),
 }
 
 
@@ -57,6 +64,8 @@ def validate_suite(suite, origin="suite") -> dict:
     for name in suite["baselines"]:
         if name not in BASELINES:
             raise ValueError(f"{origin}: unknown baseline {name!r}; known: {', '.join(BASELINES)}")
+    if OPTIMAL in suite["baselines"]:
+        suite["optimal"] = _validate_optimal(suite.get("optimal"), suite["baselines"], origin)
     seeds = suite["seeds"]
     if not isinstance(seeds, list) or not seeds or not all(isinstance(s, int) and not isinstance(s, bool) for s in seeds):
         raise ValueError(f"{origin}: seeds must be a non-empty list of integers, got {seeds!r}")
@@ -66,6 +75,24 @@ def validate_suite(suite, origin="suite") -> dict:
     if not isinstance(suite["agents"], list):
         raise ValueError(f"{origin}: agents must be a list of paths")
     return suite
+
+
+def _validate_optimal(opt, baselines, origin) -> dict:
+    """The suite's `optimal` section with its defaults: tolerance baseline and front tolerances."""
+    from ..optimal.batch import DEFAULT_FRONT_RMS_DEG
+
+    opt = {"tolerance": "antiresonance", "front_rms_deg": list(DEFAULT_FRONT_RMS_DEG), **(opt or {})}
+    for key in opt:
+        if key not in OPTIMAL_KEYS:
+            raise ValueError(f"{origin}: optimal: unknown key {key!r}; known: {', '.join(OPTIMAL_KEYS)}")
+    tol = opt["tolerance"]
+    if tol not in baselines or tol == OPTIMAL:
+        raise ValueError(f"{origin}: optimal.tolerance must name another baseline of the suite, got {tol!r}")
+    front = opt["front_rms_deg"]
+    if not isinstance(front, list) or not all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) and 0 < v < 90 for v in front):
+        raise ValueError(f"{origin}: optimal.front_rms_deg must be a list of RMS errors in (0, 90) deg, got {front!r}")
+    return opt
 
 
 @dataclass(frozen=True)
@@ -82,6 +109,9 @@ class Method:
     def policy(self, env):
         from ..baselines import FeedbackLinearizationPolicy
 
+        if self.kind == OPTIMAL:
+            raise ValueError("the optimal method has no feedback policy: its episodes are replays "
+                             "(vts_rl.benchmark.run)")
         if self.kind == "baseline":
             stiffness = BASELINES[self.name][0]
             if stiffness == "k_max":
@@ -105,7 +135,8 @@ def methods_for(suite: dict, extra_agents=(), root=None) -> list:
     """Baselines of the suite, then its agents and any extra agent paths."""
     from ..agents import load_agent
 
-    out = [Method(name, "baseline", "vts_rl/VTS-v0", BASELINES[name][1]) for name in suite["baselines"]]
+    out = [Method(name, OPTIMAL if name == OPTIMAL else "baseline", "vts_rl/VTS-v0", BASELINES[name][1])
+           for name in suite["baselines"]]
     root = Path(root) if root is not None else Path.cwd()
     for raw in list(suite["agents"]) + list(extra_agents):
         path = Path(raw)

@@ -147,6 +147,27 @@ class VTSBatch:
                      self.tab_start, self.steps, self.config.preview_steps, self.config.preview_stride,
                      self.cfg[1], self.cfg[2])
 
+    def set_start(self, i: int, state=None, bearing_position_m=None) -> None:
+        """Replace copy i's drawn start: state (q_o, dq_o, q_i, dq_i) [rad, rad/s] and/or the bearing
+        position [m] (within the active-length range). The reference, plant and noise draws are kept;
+        used to replay an optimal-control solution whose start the optimizer chose."""
+        p = self.config.params
+        if bearing_position_m is not None:
+            x = float(bearing_position_m)
+            if not (math.isfinite(x) and p.active_length_min_m <= x <= p.active_length_max_m):
+                raise ValueError(f"VTS env: bearing_position_m must lie in [{p.active_length_min_m}, "
+                                 f"{p.active_length_max_m}] m, got {bearing_position_m!r}")
+            self.xs[i] = x
+        if state is not None:
+            s = np.asarray(state, dtype=float)
+            if s.shape != (4,) or not np.all(np.isfinite(s)):
+                raise ValueError(f"VTS env: state must be 4 finite numbers (q_o, dq_o, q_i, dq_i), got {state!r}")
+            self.states[i] = s
+        self.meas[i] = self.states[i] + self.noise_tab[i, self.steps[i] - self.tab_start[i]]
+        observe_rows(np.array([i]), self.obs, self.meas, self.xs, self.nominal_mech, self.ref_tab,
+                     self.tab_start, self.steps, self.config.preview_steps, self.config.preview_stride,
+                     self.cfg[1], self.cfg[2])
+
     def _fill_tables(self, i: int) -> None:
         """Reference samples and sensor noise for steps tab_start[i] .. tab_start[i] + table_len."""
         period = self.config.period_s

@@ -98,6 +98,10 @@ class VTSEnv(gym.Env):
     in [k_min, k_max] unless `initial_stiffness_nm_per_rad` is given); both
     angles are then perturbed uniformly by +-`initial_perturbation_rad`
     (0.5 deg). `initial_state="rest"` starts hanging at rest.
+    `reset(options={"state": (q_o, dq_o, q_i, dq_i), "bearing_position_m": x})`
+    replaces the drawn start (either key alone works; the reference, plant and
+    noise draws stay those of the seed): `vts_rl.optimal` replays solutions
+    whose start the optimizer chose this way.
 
     ## Episode End
 
@@ -157,6 +161,12 @@ class VTSEnv(gym.Env):
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
         self.batch.reset_one(0, self.np_random)
+        if options:
+            unknown = set(options) - {"state", "bearing_position_m"}
+            if unknown:
+                raise ValueError(f"VTSEnv.reset: unknown option {sorted(unknown)[0]!r}; known: "
+                                 "bearing_position_m, state")
+            self.batch.set_start(0, options.get("state"), options.get("bearing_position_m"))
         self._has_reset = True
         return self.batch.obs[0].copy(), {}
 

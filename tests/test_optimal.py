@@ -1,0 +1,119 @@
+"""The optimal-control oracle, checked without trusting the optimizer.
+
+Horizons are 2 s (200 control periods) so that the suite stays fast; the 10 s numbers of the shipped
+suite are in docs/optimal.md, produced by `vts-rl optimal`.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from vts_rl import analysis, optimal
+from vts_rl.optimal import cache
+from vts_rl.baselines import find_batch
+from vts_rl.optimal.batch import tolerance_deg
+from vts_rl.optimal.solver import make_env
+from vts_rl.params import DEFAULT_PARAMS as P
+from vts_rl.references import make_reference
+
+SINE = {"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0}
+MULTISINE = {"kind": "multisine", "amplitudes_deg": [7.0, 3.0], "frequencies_hz": [1.5, 2.7], "phases_rad": [0.0, 0.0]}
+HORIZON_S = 2.0
+
+
+@pytest.fixture(scope="module")
+def sine_free():
+    return optimal.solve(SINE, duration_s=HORIZON_S, tracking="exact", initial_state="free")
+
+
+@pytest.fixture(scope="module")
+def sine_constant():
+    return optimal.solve(SINE, duration_s=HORIZON_S, tracking="exact", initial_state="free", stiffness="constant")
+
+
+def test_steady_sine_optimum_is_at_or_below_the_best_constant_stiffness_and_stays_near_it(sine_free, sine_constant):
+    assert sine_free.converged and sine_constant.converged
+    assert sine_free.total_energy_j <= sine_constant.total_energy_j * (1 + 1e-6)
+    k_best, e_flat = analysis.best_constant_stiffness(make_reference(SINE), duration_s=HORIZON_S)
+    assert np.all(np.abs(sine_free.stiffness_nm_per_rad - k_best) < 1.0)
+    assert np.all(np.abs(sine_constant.stiffness_nm_per_rad - k_best) < 1.0)
+    # the env's held torque costs a little more than the continuous inverse dynamics, not orders more
+    assert e_flat < sine_constant.total_energy_j < 1.1 * e_flat
+
+
+def test_solution_replays_in_the_env_and_an_independent_integrator_tracks_the_reference(sine_free):
+    episode, metrics = optimal.replay(sine_free)
+    assert not metrics["terminated"] and episode.steps == len(sine_free.input_torque_nm)
+    assert metrics["total_energy_j"] == pytest.approx(sine_free.total_energy_j, rel=0.01)
+    assert metrics["rms_error_deg"] < 1e-6
+    link = optimal.integrate_independently(sine_free)
+    assert np.degrees(np.max(np.abs(link - sine_free.reference_rad[1:]))) < 1e-3
+
+
+def test_every_constraint_holds_and_energies_are_non_negative(sine_free):
+    s = sine_free
+    for key in ("motion_energy_j", "setting_energy_j", "stiffness_work_j"):
+        assert getattr(s, key) >= 0.0
+    assert s.total_energy_j == pytest.approx(s.motion_energy_j + s.setting_energy_j + s.stiffness_work_j)
+    assert np.all(np.abs(s.input_torque_nm) <= P.torque_limit_nm + 1e-9)
+    assert np.all((s.bearing_position_m >= P.active_length_min_m - 1e-12)
+                  & (s.bearing_position_m <= P.active_length_max_m + 1e-12))
+    speed = np.abs(np.diff(s.bearing_position_m)) / 0.01
+    assert np.all(speed <= P.bearing_speed_max_m_per_s * (1 + 1e-9))
+    assert s.max_error_deg < 1e-6
+
+
+def test_time_varying_optimum_is_never_worse_than_the_best_constant_on_a_multisine():
+    free = optimal.solve(MULTISINE, duration_s=HORIZON_S, tracking={"rms_deg": 0.05})
+    constant = optimal.solve(MULTISINE, duration_s=HORIZON_S, tracking={"rms_deg": 0.05}, stiffness="constant")
+    assert free.converged and constant.converged
+    assert free.total_energy_j <= constant.total_energy_j * (1 + 1e-6)
+    assert free.rms_error_deg <= 0.05 * (1 + 1e-6)
+    _, metrics = optimal.replay(free)
+    assert metrics["total_energy_j"] == pytest.approx(free.total_energy_j, rel=0.01)
+    assert metrics["rms_error_deg"] == pytest.approx(free.rms_error_deg, abs=1e-4)
+
+
+def test_episode_start_with_model_mismatch_uses_the_episodes_true_plant():
+    sol = optimal.solve(SINE, duration_s=1.0, tracking={"rms_deg": 0.3}, initial_state="episode",
+                        env_kwargs={"scenario": "mismatch"}, seed=3, starts=("antiresonance",))
+    assert sol.converged
+    episode, metrics = optimal.replay(sol)
+    assert metrics["total_energy_j"] == pytest.approx(sol.total_energy_j, rel=0.01)
+    assert metrics["rms_error_deg"] <= 0.3 + 1e-6
+    # the start is the episode's own, not the optimizer's choice
+    env = make_env(SINE, 1.0, 100.0, {"scenario": "mismatch"}, None)
+    env.reset(seed=3)
+    np.testing.assert_array_equal(find_batch(env).states[0], sol.state[0])
+
+
+def test_an_infeasible_problem_is_reported_not_returned_as_a_number():
+    # 0.5 deg of start perturbation cannot be removed within one 10 ms period
+    sol = optimal.solve(SINE, duration_s=0.3, tracking={"max_deg": 1e-3}, initial_state="episode", seed=0,
+                        starts=("antiresonance",))
+    assert not sol.converged
+    assert sol.solver_status not in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+
+
+@pytest.mark.parametrize("tracking, fragment", [("tight", "tracking must be"), ({"rms_deg": -1}, "tracking must be"),
+                                                ({"rms_deg": 1, "max_deg": 1}, "tracking must be")])
+def test_bad_arguments_are_named(tracking, fragment):
+    with pytest.raises(ValueError, match=fragment):
+        optimal.solve(SINE, tracking=tracking)
+    with pytest.raises(ValueError, match="initial_state"):
+        optimal.solve(SINE, initial_state="rest")
+
+
+def test_cache_round_trip_and_keys(tmp_path, sine_free):
+    key = cache.problem_key(sine_free.problem)
+    assert cache.lookup(key, [tmp_path]) is None
+    cache.save(tmp_path, key, sine_free)
+    back = cache.lookup(key, [tmp_path])
+    np.testing.assert_array_equal(back.input_torque_nm, sine_free.input_torque_nm)
+    np.testing.assert_array_equal(back.state, sine_free.state)
+    assert back.total_energy_j == sine_free.total_energy_j and back.problem == sine_free.problem
+    other = {**sine_free.problem, "seed": 1}
+    assert cache.problem_key(other) != key
+    assert tolerance_deg(0.2921234) == pytest.approx(0.292124) and tolerance_deg(0.3) == 0.3
+    assert math.isclose(tolerance_deg(0.1234561), 0.123457)

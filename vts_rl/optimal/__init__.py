@@ -1,0 +1,11 @@
+"""Optimal control of the VTS drive: the least energy any controller could spend on an episode.
+
+`solve(...)` optimizes torque and bearing motion over the env's own discrete plant with CasADi and
+IPOPT; `replay(...)` and `integrate_independently(...)` check a solution without trusting the
+optimizer. See `solve` for the formulation and `docs/optimal.md` for the measured numbers.
+"""
+
+from .replay import OpenLoopPolicy, integrate_independently, replay
+from .solver import STARTS, OptimalSolution, solve
+
+__all__ = ["solve", "replay", "integrate_independently", "OptimalSolution", "OpenLoopPolicy", "STARTS"]

@@ -1,0 +1,111 @@
+"""The optimal-control problems of a benchmark suite, solved in parallel worker processes and cached.
+
+For every (scenario, reference, seed) episode of the suite: the least energy from the episode's own
+start with the episode's true plant, at the suite's tracking tolerance (default: RMS error no larger
+than the antiresonance baseline's on that episode). For every reference, on the first scenario and
+seed: the energy-versus-RMS-error front at the suite's `front_rms_deg` tolerances.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from concurrent.futures import ProcessPoolExecutor, as_completed
+
+from . import cache
+from .solver import solve
+
+DEFAULT_FRONT_RMS_DEG = (0.1, 0.2, 0.5, 1.0)
+TOLERANCE_DIGITS = 6  # tolerances from measured errors are rounded up to 1e-6 deg (stable cache keys)
+# Suite solves start from the two rollouts that carry information about the reference (the law and
+# the best constant stiffness); the mid-range constant start of `solve` is left out for compute:
+# a 10 s episode problem takes minutes per start here (docs/optimal.md).
+SUITE_STARTS = ("oracle", "antiresonance")
+
+
+def tolerance_deg(measured_rms_deg: float) -> float:
+    """A measured RMS error rounded *up* to 1e-6 deg: never tighter than the baseline's own error."""
+    scale = 10 ** TOLERANCE_DIGITS
+    return math.ceil(measured_rms_deg * scale) / scale
+
+
+def problem(reference, scenario, seed, tracking, episode_steps, control_hz=100.0, initial_state="episode"):
+    """The keyword arguments of `solve` for one suite case (also the cache key's content)."""
+    return {"reference": reference, "duration_s": episode_steps / control_hz, "control_hz": control_hz,
+            "tracking": tracking, "initial_state": initial_state, "env_kwargs": {"scenario": scenario},
+            "seed": seed, "params": None, "stiffness": "free", "starts": list(SUITE_STARTS)}
+
+
+def suite_problems(suite: dict, tolerance_rms_deg: dict) -> list:
+    """[(purpose, problem)]: the `optimal` method's episodes, then the fronts.
+
+    tolerance_rms_deg: {(scenario, reference label, seed): RMS error [deg] of the tolerance baseline}.
+    """
+    from ..benchmark.suite import reference_label
+
+    opt = suite["optimal"]
+    steps = suite["episode_steps"]
+    out = []
+    for scenario in suite["scenarios"]:
+        for ref in suite["references"]:
+            for seed in suite["seeds"]:
+                tol = tolerance_deg(tolerance_rms_deg[(scenario, reference_label(ref), seed)])
+                out.append(("episode", problem(ref, scenario, seed, {"rms_deg": tol}, steps)))
+    for ref in suite["references"]:
+        for tol in opt["front_rms_deg"]:
+            out.append(("front", problem(ref, suite["scenarios"][0], suite["seeds"][0], {"rms_deg": float(tol)},
+                                         steps)))
+    return out
+
+
+def _solve_and_save(prob: dict, folder: str):
+    key = cache.problem_key(prob)
+    solution = solve(**prob)
+    cache.save(folder, key, solution)
+    return key, solution
+
+
+def solve_all(problems, folder, jobs=None, progress=True, read_folders=()):
+    """{key: solution} for every problem: cached ones loaded, the rest solved in `jobs` worker
+    processes (default: the machine's cores) and saved into `folder` as each finishes, so an
+    interrupted run resumes where it stopped."""
+    from tqdm import tqdm
+
+    found, missing = {}, {}
+    for prob in problems:
+        key = cache.problem_key(prob)
+        sol = cache.lookup(key, [folder, *read_folders])
+        if sol is not None:
+            found[key] = sol
+        else:
+            missing.setdefault(key, prob)
+    if not missing:
+        return found
+    jobs = max(1, min(jobs or os.cpu_count() or 1, len(missing)))
+    bar = tqdm(total=len(missing), desc="optimal-control solves", unit="solve", disable=not progress)
+    if jobs == 1:
+        for prob in missing.values():
+            key, sol = _solve_and_save(prob, str(folder))
+            found[key] = sol
+            bar.update()
+    else:
+        # One thread per worker: the workers share the cores (numba, BLAS).
+        saved = {k: os.environ.get(k) for k in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS")}
+        os.environ.update({k: "1" for k in saved})
+        try:
+            import multiprocessing
+
+            with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+                futures = [pool.submit(_solve_and_save, prob, str(folder)) for prob in missing.values()]
+                for fut in as_completed(futures):
+                    key, sol = fut.result()
+                    found[key] = sol
+                    bar.update()
+        finally:
+            for k, v in saved.items():
+                if v is None:
+                    os.environ.pop(k, None)
+                else:
+                    os.environ[k] = v
+    bar.close()
+    return found

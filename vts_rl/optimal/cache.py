@@ -1,0 +1,84 @@
+"""Solutions on disk, keyed by everything they depend on.
+
+The key is the SHA-256 of the canonical JSON of the problem (reference, duration, control rate,
+tracking and its tolerance, start, env arguments with the scenario, seed, params, stiffness mode,
+starts), the package version and FORMULATION (bumped whenever the transcription changes). A
+solution is one `.npz` (float64 arrays, so that a replay reproduces it to rounding) plus its
+scalars and problem as JSON inside it, written atomically.
+
+Lookup order: the folders given, then the solutions shipped with the package
+(`vts_rl/data/optimal`, those of configs/benchmark_suite.yaml).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from .. import __version__
+from ..atomic import atomic_path
+from .solver import OptimalSolution
+
+FORMULATION = 1
+SHIPPED = Path(__file__).resolve().parent.parent / "data" / "optimal"
+USER_CACHE_ENV = "VTS_RL_OPTIMAL_CACHE"
+
+
+def default_cache_dir() -> Path:
+    """Where computed solutions go: $VTS_RL_OPTIMAL_CACHE, else ~/.cache/vts_rl/optimal."""
+    env = os.environ.get(USER_CACHE_ENV)
+    return Path(env) if env else Path.home() / ".cache" / "vts_rl" / "optimal"
+
+
+def problem_key(problem: dict) -> str:
+    """Hex key of a problem dict (the keyword arguments of `solve`)."""
+    blob = json.dumps({"problem": problem, "version": __version__, "formulation": FORMULATION},
+                      sort_keys=True, separators=(",", ":"), default=_jsonable)
+    return hashlib.sha256(blob.encode()).hexdigest()
+
+
+def _jsonable(value):
+    if isinstance(value, (np.floating, np.integer)):
+        return value.item()
+    if isinstance(value, tuple):
+        return list(value)
+    raise TypeError(f"not JSON serializable: {value!r}")
+
+
+def _path(folder: Path, key: str) -> Path:
+    return Path(folder) / key[:2] / f"{key}.npz"
+
+
+def save(folder, key: str, solution: OptimalSolution) -> Path:
+    path = _path(Path(folder), key)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    meta = {"scalars": solution.scalars(), "attempts": solution.attempts, "problem": solution.problem}
+    arrays = {name: np.asarray(getattr(solution, name), dtype=np.float64) for name in OptimalSolution.ARRAYS
+              if name not in ("time_s", "link_angle_rad")}
+    with atomic_path(path) as tmp:
+        with open(tmp, "wb") as fh:
+            np.savez_compressed(fh, meta=np.array(json.dumps(meta, default=_jsonable)), **arrays)
+    return path
+
+
+def load(path) -> OptimalSolution:
+    with np.load(path, allow_pickle=False) as data:
+        meta = json.loads(str(data["meta"]))
+        arrays = {name: data[name] for name in data.files if name != "meta"}
+    steps = len(arrays["input_torque_nm"])
+    period = 1.0 / meta["problem"]["control_hz"]
+    return OptimalSolution(time_s=np.arange(steps) * period, link_angle_rad=arrays["state"][:, 0], **arrays,
+                           **meta["scalars"], attempts=meta["attempts"], problem=meta["problem"])
+
+
+def lookup(key: str, folders=()) -> OptimalSolution | None:
+    """The cached solution of `key` in `folders` or the shipped ones, else None."""
+    for folder in [*folders, SHIPPED]:
+        path = _path(Path(folder), key)
+        if path.is_file():
+            return load(path)
+    return None

@@ -1,0 +1,92 @@
+"""Checks that do not trust the optimizer: replay in the env, and an independent integrator.
+
+`replay(solution)` commands the solution's torques and bearing targets open loop in the env it was
+solved for (same scenario, same seed; the optimizer's start where it chose one) and measures the
+episode with the benchmark's own metrics. `integrate_independently(solution)` integrates the
+continuous drive-train equations with scipy's DOP853 at tight tolerances under the same held
+torque and the same bearing positions, substep by substep, and returns the link angle at the
+period ends.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..evaluation import run_episode
+from .solver import OptimalSolution, make_env
+
+
+class OpenLoopPolicy:
+    """SB3's `predict` over a fixed action sequence (restarts at every episode start)."""
+
+    def __init__(self, actions: np.ndarray):
+        self.actions = np.asarray(actions, dtype=np.float64)
+        self._n = 0
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        if episode_start is not None and np.any(episode_start):
+            self._n = 0
+        action = self.actions[min(self._n, len(self.actions) - 1)]
+        self._n += 1
+        return action, state
+
+
+def replay_env(solution: OptimalSolution):
+    pr = solution.problem
+    return make_env(pr["reference"], pr["duration_s"], pr["control_hz"], pr["env_kwargs"], pr["params"])
+
+
+def reset_options(solution: OptimalSolution):
+    """The start to impose on the env: the optimizer's, where it chose the start."""
+    if solution.problem["initial_state"] != "free":
+        return None
+    return {"state": solution.state[0].tolist(), "bearing_position_m": float(solution.bearing_position_m[0])}
+
+
+def replay(solution: OptimalSolution):
+    """(episode, metrics) of the solution's controls replayed open loop in its env."""
+    from ..benchmark.metrics import episode_metrics
+
+    env = replay_env(solution)
+    params = env.unwrapped.params
+    episode = run_episode(env, OpenLoopPolicy(solution.actions(params)), seed=solution.problem["seed"],
+                          reset_options=reset_options(solution))
+    env.close()
+    return episode, episode_metrics(episode, params.torque_limit_nm)
+
+
+def integrate_independently(solution: OptimalSolution, rtol=1e-10, atol=1e-12) -> np.ndarray:
+    """Link angle [rad] at the period ends 1..N by `scipy.integrate.solve_ivp` (DOP853).
+
+    The plant, the held torque and the stiffness of each substep (the bearing moves at substep
+    starts, as in the env) are those of the solution's episode; no RK4 and no CasADi involved.
+    """
+    from scipy.integrate import solve_ivp
+
+    from ..baselines import find_batch
+    from ..dynamics import accelerations
+
+    env = replay_env(solution)
+    batch = find_batch(env)
+    env.reset(seed=solution.problem["seed"])
+    plant, mech = batch.plants[0].copy(), batch.mechs[0].copy()
+    n_sub, h = batch.config.n_substeps, batch.config.dt_sub_s
+    env.close()
+    reach = mech[4] * h
+    state = solution.state[0].astype(float).copy()
+    x = float(solution.bearing_position_m[0])
+    out = np.empty(len(solution.input_torque_nm))
+    for n, tau in enumerate(solution.input_torque_nm):
+        dx = solution.bearing_target_m[n] - x
+        x_start = x
+        for j in range(n_sub):
+            x = x_start + float(np.clip(dx, -(j + 1) * reach, (j + 1) * reach))
+            k = mech[0] / (x + mech[1])
+
+            def rhs(_t, s, tau=float(tau), k=k):
+                ddq_o, ddq_i = accelerations(s[0], s[1], s[2], s[3], tau, k, plant)
+                return [s[1], ddq_o, s[3], ddq_i]
+
+            state = solve_ivp(rhs, (0.0, h), state, method="DOP853", rtol=rtol, atol=atol).y[:, -1]
+        out[n] = state[0]
+    return out

@@ -1,0 +1,297 @@
+"""`solve`: the least energy any controller could spend on one episode, by trajectory optimization.
+
+The problem is the env's own discrete plant (`transcription.PeriodNLP`): torque held for each
+control period, the counter bearing within its speed limit and its range, the torque limit, the
+three energy terms the env reports with their absolute values split exactly. Tracking is a
+constraint on the link angle at the period ends, where the env measures its error:
+
+- ``tracking="exact"``: q_o = q_d at every period end;
+- ``{"rms_deg": x}``: RMS error over the episode at most x;
+- ``{"max_deg": x}``: every error at most x.
+
+Why not the flat reduction of the continuous model for ``exact`` (q_o = q_d exactly, everything a
+function of the compliance c(t)): its torque is continuous, the env holds torque for 10 ms and the
+plant has no damping, so a continuous solution does not replay. Measured for the 2 Hz sine at its
+best constant stiffness (0.107 J by inverse dynamics): sampled at the period starts and replayed
+open loop it spends 6.7 J at 0.55 deg RMS error, sampled at the period middles 0.171 J (+59 %) at
+0.009 deg. Exact tracking at the period ends of the env's own map replays to rounding. The flat
+inverse dynamics is what `analysis.best_constant_stiffness` (the oracle, one of the starts) uses.
+
+Each start is solved in two stages. The env moves the bearing at full speed until it reaches its
+target, so where it is after each 1 ms substep has corners where a move fills whole substeps;
+IPOPT stalls on them. Stage one spreads each period's move evenly over its substeps (smooth);
+stage two imposes the env's exact motion with the number of full substeps of each move fixed
+from stage one, and widens that pattern wherever a move presses on its bounds (`PATTERN_ROUNDS`).
+Only stage-two solutions are returned: they are the env's dynamics exactly.
+
+The problem is not convex (the antiresonance and second-mode valleys): it is solved from several
+starts, rollouts of the feedback-linearization baseline in the same env with the antiresonance
+law, the best constant stiffness for this reference and a mid-range constant, and the best
+converged solution is kept. A solve where IPOPT converged from no start says so in
+`solver_status` / `converged`; its numbers are the last iterate's, never reported as optimal.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..params import M_VMAX, VTSParams
+from .model import model_vector, term_groups
+from .transcription import max_bearing_move_m, period_nlp
+
+ENV_ID = "vts_rl/VTS-v0"
+MID_RANGE = "mid_range"
+STARTS = ("antiresonance", "oracle", MID_RANGE)  # rollouts the NLP is started from
+SAME_START_NM_PER_RAD = 1.0  # two starts whose stiffness stays this close are one start
+PATTERN_ROUNDS = 4  # re-solves that let moves fill one more (or one fewer) substep
+CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+
+
+@dataclass
+class OptimalSolution:
+    """An optimal-control solution for one episode, in physical units.
+
+    Per control period n = 0..N-1 (arrays of N): `time_s` (start of the period [s]),
+    `input_torque_nm` [Nm] and `bearing_target_m` [m] (what the env is commanded). At the period
+    boundaries (arrays of N + 1): `state` (q_o, dq_o, q_i, dq_i) [rad, rad/s], `link_angle_rad`,
+    `bearing_position_m` [m] and `stiffness_nm_per_rad` (true mechanism) [Nm/rad]. Energies [J]
+    over the episode as the optimizer computes them; `rms_error_deg` / `max_error_deg` over the
+    period ends 1..N, as the benchmark measures them.
+    """
+
+    time_s: np.ndarray
+    input_torque_nm: np.ndarray
+    bearing_target_m: np.ndarray
+    state: np.ndarray
+    link_angle_rad: np.ndarray
+    bearing_position_m: np.ndarray
+    stiffness_nm_per_rad: np.ndarray
+    reference_rad: np.ndarray
+    motion_energy_j: float
+    setting_energy_j: float
+    stiffness_work_j: float
+    total_energy_j: float
+    rms_error_deg: float
+    max_error_deg: float
+    solver_status: str
+    converged: bool
+    solve_time_s: float
+    start: str
+    attempts: list = field(default_factory=list)
+    problem: dict = field(default_factory=dict)
+
+    def actions(self, params: VTSParams) -> np.ndarray:
+        """(N, 2) float64 actions of `vts_rl/VTS-v0` that command this solution (nominal mechanism)."""
+        p = params
+        k_cmd = p.torsional_rigidity_nm2 / (self.bearing_target_m + p.length_offset_m)
+        span = p.stiffness_max_nm_per_rad - p.stiffness_min_nm_per_rad
+        a_k = np.clip(2.0 * (k_cmd - p.stiffness_min_nm_per_rad) / span - 1.0, -1.0, 1.0)
+        a_tau = np.clip(self.input_torque_nm / p.torque_limit_nm, -1.0, 1.0)
+        return np.stack([a_tau, a_k], axis=-1)
+
+    ARRAYS = ("time_s", "input_torque_nm", "bearing_target_m", "state", "link_angle_rad",
+              "bearing_position_m", "stiffness_nm_per_rad", "reference_rad")
+
+    def scalars(self) -> dict:
+        return {k: getattr(self, k) for k in ("motion_energy_j", "setting_energy_j", "stiffness_work_j",
+                                              "total_energy_j", "rms_error_deg", "max_error_deg",
+                                              "solver_status", "converged", "solve_time_s", "start")}
+
+
+def tracking_spec(tracking) -> tuple:
+    """('exact', 0.0) | ('rms', tol [rad]) | ('max', tol [rad]) from the public `tracking` argument."""
+    if tracking == "exact":
+        return "exact", 0.0
+    if isinstance(tracking, dict) and len(tracking) == 1:
+        (key, value), = tracking.items()
+        if key in ("rms_deg", "max_deg") and not isinstance(value, bool) and isinstance(value, (int, float)) \
+                and math.isfinite(value) and value > 0:
+            return key[:3], math.radians(float(value))
+    raise ValueError(f"optimal: tracking must be 'exact', {{'rms_deg': x}} or {{'max_deg': x}} with x > 0, "
+                     f"got {tracking!r}")
+
+
+def make_env(reference, duration_s, control_hz, env_kwargs, params, **extra):
+    """The `vts_rl/VTS-v0` env of this problem (the plant the solution is replayed in)."""
+    import gymnasium as gym
+
+    import vts_rl  # noqa: F401  (registers the ids)
+
+    kwargs = dict(env_kwargs or {})
+    if params is not None:
+        kwargs["params"] = params
+    kwargs.update(extra)
+    steps = int(round(duration_s * control_hz))
+    return gym.make(ENV_ID, reference=reference, control_hz=control_hz, max_episode_steps=steps, **kwargs)
+
+
+def _rollout(env, stiffness, seed, steps):
+    """The baseline in `env` from its seeded start: (states, xs, taus, dxs) of the true plant."""
+    from ..baselines import FeedbackLinearizationPolicy, find_batch
+
+    policy = FeedbackLinearizationPolicy(env, stiffness=stiffness)
+    batch = find_batch(env)
+    obs, _ = env.reset(seed=seed)
+    states, xs, taus = [batch.states[0].copy()], [batch.xs[0]], []
+    for _ in range(steps):
+        action, _ = policy.predict(obs)
+        obs, _, terminated, _, info = env.step(action)
+        taus.append(info["input_torque_nm"])
+        states.append(batch.states[0].copy())
+        xs.append(batch.xs[0])
+        if terminated:
+            break
+    n = len(taus)
+    states, xs, taus = np.array(states), np.array(xs), np.array(taus)
+    if n < steps:  # a start must span the horizon: hold the last state (the solver repairs it)
+        states = np.vstack([states, np.repeat(states[-1:], steps - n, axis=0)])
+        xs = np.concatenate([xs, np.repeat(xs[-1], steps - n)])
+        taus = np.concatenate([taus, np.zeros(steps - n)])
+    return states, xs, taus, np.diff(xs)
+
+
+def solve(reference, duration_s=10.0, control_hz=100.0, tracking="exact", initial_state="free",
+          env_kwargs=None, seed=None, params=None, stiffness="free", starts=STARTS) -> OptimalSolution:
+    """Least-energy controls for one episode of `vts_rl/VTS-v0`.
+
+    :param reference: a reference spec dict (`references.make_reference`) or object.
+    :param duration_s: episode length [s].
+    :param control_hz: control rate [Hz] (torque held for 1 / control_hz).
+    :param tracking: "exact", {"rms_deg": x} or {"max_deg": x} (error at the period ends).
+    :param initial_state: "free" (the optimizer chooses the start: steady operation, the least energy
+        the reference needs) or "episode" (the env's start for `seed`).
+    :param env_kwargs: further env arguments (e.g. {"scenario": "friction"}); the optimizer knows the
+        episode's true plant (mismatch draws included) and the env's friction model exactly.
+    :param seed: the env seed (start, mismatch draw).
+    :param params: `VTSParams` or a dict of fields (nominal model of the env).
+    :param stiffness: "free" (any trajectory within the bearing's limits) or "constant" (no bearing
+        motion: the best constant stiffness in the same discretization).
+    :param starts: which baseline rollouts to start from (subset of STARTS).
+    """
+    from ..baselines import find_batch
+
+    kind, tol = tracking_spec(tracking)
+    if initial_state not in ("free", "episode"):
+        raise ValueError(f"optimal: initial_state must be 'free' or 'episode', got {initial_state!r}")
+    if stiffness not in ("free", "constant"):
+        raise ValueError(f"optimal: stiffness must be 'free' or 'constant', got {stiffness!r}")
+    env = make_env(reference, duration_s, control_hz, env_kwargs, params)
+    batch = find_batch(env)
+    env.reset(seed=seed)
+    config = batch.config
+    p = config.params
+    steps = int(round(duration_s * control_hz))
+    model = model_vector(batch.plants[0], batch.mechs[0])
+    ref = batch.references[0]
+    q_d_all = ref.sample(np.arange(steps + 1) * config.period_s)[:, 0]
+    s0 = batch.states[0].copy() if initial_state == "episode" else None
+    x0 = float(batch.xs[0]) if initial_state == "episode" else None
+    nlp = period_nlp(steps, config.n_substeps, config.dt_sub_s, kind == "rms")
+    reach = batch.mechs[0][M_VMAX] * config.dt_sub_s  # bearing travel of one substep [m]
+    dx_max = 0.0 if stiffness == "constant" else max_bearing_move_m(
+        config.n_substeps, config.dt_sub_s, batch.mechs[0][M_VMAX])
+    bounds = nlp.bounds(q_d=q_d_all[1:], tau_max=p.torque_limit_nm,
+                        x_range=(p.active_length_min_m, p.active_length_max_m), dx_max=dx_max,
+                        tracking=kind, tolerance_rad=tol, s0=s0, x0=x0,
+                        max_link_angle=config.max_link_angle_rad, max_velocity=config.max_velocity_rad_per_s)
+    env.close()
+    attempts, best, seen = [], None, []
+    t_start = time.perf_counter()
+    for name in starts:
+        stiff = 0.5 * (p.stiffness_min_nm_per_rad + p.stiffness_max_nm_per_rad) if name == MID_RANGE else name
+        extra = {}
+        if initial_state == "free":  # start the rollout on the reference at its own stiffness
+            from ..baselines import make_stiffness_policy
+
+            k_first = float(np.ravel(_first_stiffness(make_stiffness_policy(stiff), ref, p, duration_s,
+                                                      config.friction))[0])
+            extra = {"initial_stiffness_nm_per_rad": k_first, "initial_perturbation_rad": 0.0}
+        roll_env = make_env(reference, duration_s, control_hz, env_kwargs, params, **extra)
+        states, xs, taus, dxs = _rollout(roll_env, stiff, seed, steps)
+        roll_env.close()
+        k_path = p.torsional_rigidity_nm2 / (xs + p.length_offset_m)
+        if any(np.max(np.abs(k_path - other)) < SAME_START_NM_PER_RAD for other in seen):
+            continue
+        seen.append(k_path)
+        t0 = time.perf_counter()
+        w, f, status, iterations, rounds, pattern = _solve_from(nlp, model, q_d_all[1:], bounds,
+                                                                (states, xs, taus, dxs), reach, dx_max,
+                                                                tol if kind == "rms" else 1.0)
+        ok = status in CONVERGED
+        attempts.append({"start": name, "solver_status": status, "converged": ok, "total_energy_j": f,
+                         "iterations": iterations, "pattern_rounds": rounds, "solve_time_s": time.perf_counter() - t0})
+        if best is None or (ok, -f) > (best[0], -best[1]):
+            best = (ok, f, w, name, status, pattern)
+    ok, f, w, name, status, pattern = best
+    states, xs, taus, dxs = nlp.unpack(w)
+    terms = nlp.signed_terms(w, model, pattern)
+    energies = {key: float(np.abs(terms[sl]).sum()) for key, sl in term_groups(config.n_substeps).items()}
+    err = q_d_all[1:] - states[1:, 0]
+    return OptimalSolution(
+        time_s=np.arange(steps) * config.period_s, input_torque_nm=taus, bearing_target_m=xs[:-1] + dxs,
+        state=states, link_angle_rad=states[:, 0], bearing_position_m=xs,
+        stiffness_nm_per_rad=model[6] / (xs + model[7]), reference_rad=q_d_all,
+        total_energy_j=sum(energies.values()), **energies,
+        rms_error_deg=math.degrees(float(np.sqrt(np.mean(err ** 2)))),
+        max_error_deg=math.degrees(float(np.max(np.abs(err)))),
+        solver_status=status, converged=ok, solve_time_s=time.perf_counter() - t_start, start=name,
+        attempts=attempts,
+        problem={"reference": reference if isinstance(reference, dict) else repr(reference),
+                 "duration_s": duration_s, "control_hz": control_hz, "tracking": tracking,
+                 "initial_state": initial_state, "env_kwargs": dict(env_kwargs or {}), "seed": seed,
+                 "params": _params_dict(params), "stiffness": stiffness})
+
+
+def _solve_from(nlp, model, q_d, bounds, start, reach, dx_max, rms_bound):
+    """Solve from a rollout: first with the bearing's move spread evenly over each period (smooth),
+    then with the env's exact front-loaded motion, whose pattern (how many substeps each move
+    fills) is taken from the previous solution and widened where a move presses on its pattern's
+    bounds. Returns (w, energy, status, iterations, rounds, pattern)."""
+    from .model import front_loaded_pattern
+
+    w = nlp.pack(*start, model, uniform=True)
+    w, f, stats, lam = nlp.solve(w, model, q_d, bounds, uniform=True, rms_bound_rad=rms_bound)
+    iterations = int(stats["iter_count"])
+    idx = nlp.dx_indices()
+    pattern = front_loaded_pattern(w[idx], reach, nlp.n_sub)
+    rounds = 0
+    for rounds in range(1, PATTERN_ROUNDS + 1):
+        patterned = nlp.with_pattern(bounds, pattern, reach, dx_max)
+        states, xs, taus, dxs = nlp.unpack(w)
+        dxs = np.clip(dxs, patterned[0][idx], patterned[1][idx])
+        w = nlp.pack(states, xs, taus, dxs, model, pattern, uniform=False)
+        # a cold start: IPOPT warm-started from the smooth stage's multipliers took 3x longer (measured)
+        w, f, stats, lam = nlp.solve(w, model, q_d, patterned, pattern=pattern, rms_bound_rad=rms_bound)
+        iterations += int(stats["iter_count"])
+        dx = w[idx]
+        tol = 1e-9 * reach
+        at_low = (np.abs(dx - patterned[0][idx]) < tol) & (patterned[0][idx] > bounds[0][idx] + tol)
+        at_high = (np.abs(dx - patterned[1][idx]) < tol) & (patterned[1][idx] < bounds[1][idx] - tol)
+        if not (np.any(at_low) or np.any(at_high)):
+            break
+        # let a pressing move fill one more substep in its direction (or one fewer)
+        pattern = front_loaded_pattern(dx + np.where(at_high, 0.5, 0.0) * reach - np.where(at_low, 0.5, 0.0) * reach,
+                                       reach, nlp.n_sub)
+    return w, f, str(stats["return_status"]), iterations, rounds, pattern
+
+
+def _first_stiffness(policy, ref, params, duration_s, friction):
+    t0 = np.zeros(1)
+    f0 = ref.sample(t0)[:, 5]
+    if getattr(policy, "needs_reference", False):
+        return policy(t0, f0, params, references=[ref], duration_s=duration_s, friction=friction)
+    return policy(t0, f0, params)
+
+
+def _params_dict(params):
+    if params is None:
+        return None
+    if isinstance(params, VTSParams):
+        import dataclasses
+
+        return {f.name: getattr(params, f.name) for f in dataclasses.fields(params)}
+    return dict(params)

@@ -1,0 +1,225 @@
+"""Multiple shooting over control periods with the env's own period map (`model.period_function`).
+
+Decision variables, one block per control period n = 0..N-1:
+    state s_n (4), bearing position x_n [m], torque tau_n [Nm], bearing move dx_n [m],
+    and the positive and negative parts (p, m >= 0) of every signed energy term of the period,
+then the final state s_N and x_N. Each absolute value |term| is p + m with term = p - m; at a
+minimum of sum(p + m) one of the two is zero, so the objective is the env's total energy
+exactly (no smoothing). The split parts are scaled by TERM_SCALE_J for the solver.
+
+Tracking enters as bounds on the link angle at the period ends (exact: equal to q_d; max: within
++-tol) or as one constraint on the sum of squared errors (rms). The plant is a parameter, so one
+compiled problem serves every scenario; what changes between solves is bounds and parameters.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from .model import N_MODEL, TERMS_PER_SUBSTEP, period_function
+
+TERM_SCALE_J = 1e-4
+IPOPT_OPTIONS = {"tol": 1e-9, "acceptable_tol": 1e-7, "max_iter": 600, "mu_strategy": "adaptive",
+                 "print_level": 0, "sb": "yes"}
+# Re-solves from a previous solution can start from its multipliers near the end of the barrier
+# path; measured slower here than a cold start (the exact pattern moves the trajectory), so
+# `solve` uses it only when given multipliers.
+WARM_OPTIONS = {**IPOPT_OPTIONS, "warm_start_init_point": "yes", "mu_init": 1e-6, "warm_start_bound_push": 1e-9,
+                "warm_start_slack_bound_push": 1e-9, "warm_start_mult_bound_push": 1e-9}
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Where each quantity sits in the decision vector."""
+
+    n_periods: int
+    n_terms: int
+
+    @property
+    def block(self) -> int:
+        return 7 + 2 * self.n_terms
+
+    @property
+    def size(self) -> int:
+        return self.n_periods * self.block + 5
+
+    def state(self, n: int) -> slice:
+        return slice(n * self.block, n * self.block + 4)
+
+    def index(self, n: int, field: str) -> int:
+        """Index of x (bearing), tau or dx in block n (x only for n = N)."""
+        return n * self.block + {"q_o": 0, "dq_o": 1, "q_i": 2, "dq_i": 3, "x": 4, "tau": 5, "dx": 6}[field]
+
+    def parts(self, n: int) -> tuple:
+        start = n * self.block + 7
+        return slice(start, start + self.n_terms), slice(start + self.n_terms, start + 2 * self.n_terms)
+
+
+class PeriodNLP:
+    """The compiled trajectory-optimization problem for n_periods control periods."""
+
+    def __init__(self, n_periods: int, n_sub: int, dt_sub_s: float, rms_constraint: bool):
+        self.n_periods = n_periods
+        self.n_sub = n_sub
+        self.dt_sub_s = dt_sub_s
+        self.rms_constraint = rms_constraint
+        n_terms = TERMS_PER_SUBSTEP * n_sub
+        self.layout = lay = Layout(n_periods, n_terms)
+        self.period = period_function(n_sub, dt_sub_s)
+        w = ca.MX.sym("w", lay.size)
+        # model constants, the uniform-bearing flag, the RMS bound [rad], q_d at the period ends 1..N,
+        # the bearing pattern
+        p = ca.MX.sym("p", N_MODEL + 2 + n_periods + n_sub * n_periods)
+        model = p[:N_MODEL]
+        uniform = p[N_MODEL]
+        rms_bound = p[N_MODEL + 1]
+        q_d = p[N_MODEL + 2:N_MODEL + 2 + n_periods]
+        pattern = ca.reshape(p[N_MODEL + 2 + n_periods:], n_sub, n_periods)
+        body = ca.reshape(w[:n_periods * lay.block], lay.block, n_periods)
+        last = w[n_periods * lay.block:]
+        states = body[0:4, :]
+        xs = body[4, :]
+        taus = body[5, :]
+        dxs = body[6, :]
+        pos = body[7:7 + n_terms, :]
+        neg = body[7 + n_terms:, :]
+        nxt_states = ca.horzcat(states[:, 1:], last[0:4])
+        nxt_x = ca.horzcat(xs[:, 1:], last[4])
+        mapped = self.period.map(n_periods, "serial")
+        s_new, x_new, terms = mapped(states, xs, taus, dxs, ca.repmat(model, 1, n_periods), pattern,
+                                     ca.repmat(uniform, 1, n_periods))
+        g = [ca.vec(s_new - nxt_states), ca.vec(x_new - nxt_x), ca.vec(terms / TERM_SCALE_J - (pos - neg))]
+        if rms_constraint:
+            link = ca.horzcat(states[0, 1:], last[0])
+            # (RMS / bound)^2 <= 1: of order one whatever the bound (IPOPT's feasibility tolerance is absolute)
+            g.append(ca.sumsqr(link.T - q_d) / (n_periods * rms_bound ** 2))
+        self._n_eq = sum(int(gi.numel()) for gi in g[:3])
+        objective = TERM_SCALE_J * (ca.sum1(ca.sum2(pos)) + ca.sum1(ca.sum2(neg)))
+        nlp = {"x": w, "p": p, "f": objective, "g": ca.vertcat(*g)}
+        # expanded to scalar expressions: the constraint Jacobian evaluates 2x faster (measured)
+        opts = {"print_time": False, "expand": True}
+        self.solver = ca.nlpsol("vts_optimal", "ipopt", nlp, {"ipopt": dict(IPOPT_OPTIONS), **opts})
+        self.warm_solver = ca.nlpsol("vts_optimal_warm", "ipopt", nlp, {"ipopt": dict(WARM_OPTIONS), **opts})
+        self._terms = ca.Function("terms", [w, p], [terms])
+
+    def bounds(self, *, q_d, tau_max, x_range, dx_max, tracking, tolerance_rad, s0=None, x0=None,
+               max_link_angle=1.0, max_velocity=50.0):
+        """(lbx, ubx, lbg, ubg) for one solve. q_d: (N,) link reference at the period ends 1..N."""
+        lay = self.layout
+        lbx = np.full(lay.size, -np.inf)
+        ubx = np.full(lay.size, np.inf)
+        blocks = np.arange(lay.n_periods + 1) * lay.block
+        for off, lim in ((0, max_link_angle), (1, max_velocity), (3, max_velocity)):
+            lbx[blocks + off], ubx[blocks + off] = -lim, lim
+        lbx[blocks + 4], ubx[blocks + 4] = x_range
+        body = blocks[:-1]
+        lbx[body + 5], ubx[body + 5] = -tau_max, tau_max
+        lbx[body + 6], ubx[body + 6] = -dx_max, dx_max
+        for n in range(lay.n_periods):
+            pos, neg = lay.parts(n)
+            lbx[pos], ubx[pos] = 0.0, np.inf
+            lbx[neg], ubx[neg] = 0.0, np.inf
+        ends = blocks[1:]  # link angle at the period ends
+        if tracking == "exact":
+            lbx[ends], ubx[ends] = q_d, q_d
+        elif tracking == "max":
+            lbx[ends] = np.maximum(q_d - tolerance_rad, -max_link_angle)
+            ubx[ends] = np.minimum(q_d + tolerance_rad, max_link_angle)
+        if s0 is not None:
+            lbx[0:4], ubx[0:4] = s0, s0
+            lbx[4], ubx[4] = x0, x0
+        lbg = np.zeros(self._n_eq + (1 if self.rms_constraint else 0))
+        ubg = lbg.copy()
+        if self.rms_constraint:
+            lbg[-1] = 0.0
+            ubg[-1] = 1.0
+        return lbx, ubx, lbg, ubg
+
+    def pack(self, states, xs, taus, dxs, model, pattern=None, uniform=True) -> np.ndarray:
+        """A decision vector from a trajectory: states (N+1, 4), xs (N+1,), taus (N,), dxs (N,), with the
+        split energy parts of that trajectory under the given bearing model."""
+        lay = self.layout
+        w = np.zeros(lay.size)
+        body = np.zeros((lay.block, lay.n_periods))
+        body[0:4] = np.asarray(states[:-1]).T
+        body[4] = xs[:-1]
+        body[5] = taus
+        body[6] = dxs
+        w[:lay.n_periods * lay.block] = body.T.reshape(-1)
+        w[lay.n_periods * lay.block:] = np.concatenate([states[-1], [xs[-1]]])
+        terms = self.signed_terms(w, model, pattern, uniform)
+        body[7:7 + lay.n_terms] = np.maximum(terms, 0.0) / TERM_SCALE_J
+        body[7 + lay.n_terms:] = np.maximum(-terms, 0.0) / TERM_SCALE_J
+        w[:lay.n_periods * lay.block] = body.T.reshape(-1)
+        return w
+
+    def unpack(self, w):
+        """(states (N+1, 4), xs (N+1,), taus (N,), dxs (N,)) from a decision vector."""
+        lay = self.layout
+        body = np.asarray(w[:lay.n_periods * lay.block]).reshape(lay.n_periods, lay.block).T
+        last = np.asarray(w[lay.n_periods * lay.block:])
+        states = np.vstack([body[0:4].T, last[0:4]])
+        xs = np.concatenate([body[4], [last[4]]])
+        return states, xs, body[5].copy(), body[6].copy()
+
+    def parameters(self, model, q_d, pattern, uniform, rms_bound_rad=1.0) -> np.ndarray:
+        pattern = np.zeros((self.n_sub, self.n_periods)) if pattern is None else np.asarray(pattern, dtype=float)
+        q_d = np.zeros(self.n_periods) if q_d is None else q_d
+        return np.concatenate([model, [1.0 if uniform else 0.0, rms_bound_rad], q_d, pattern.T.reshape(-1)])
+
+    def signed_terms(self, w, model, pattern=None, uniform=False) -> np.ndarray:
+        """(n_terms, N) signed energy terms [J] of a decision vector."""
+        return np.array(self._terms(w, self.parameters(model, None, pattern, uniform)))
+
+    def solve(self, w0, model, q_d, bounds, pattern=None, uniform=False, multipliers=None, rms_bound_rad=1.0):
+        """One IPOPT solve from w0, with the bearing moving by `pattern` or uniformly; with
+        `multipliers` (lam_x, lam_g of a previous solve) a warm start. Returns (w, f, stats, multipliers)."""
+        lbx, ubx, lbg, ubg = bounds
+        w0 = np.clip(w0, lbx, ubx)
+        args = dict(x0=w0, p=self.parameters(model, q_d, pattern, uniform, rms_bound_rad), lbx=lbx, ubx=ubx,
+                    lbg=lbg, ubg=ubg)
+        solver = self.solver
+        if multipliers is not None:
+            solver = self.warm_solver
+            args.update(lam_x0=multipliers[0], lam_g0=multipliers[1])
+        res = solver(**args)
+        stats = solver.stats()
+        return (np.array(res["x"]).ravel(), float(res["f"]), stats,
+                (np.array(res["lam_x"]).ravel(), np.array(res["lam_g"]).ravel()))
+
+    def dx_indices(self) -> np.ndarray:
+        return np.arange(self.n_periods) * self.layout.block + 6
+
+    def with_pattern(self, bounds, pattern, reach, dx_max):
+        """Bounds that keep every move inside its pattern: m full substeps, then the remainder,
+        m reach <= |dx| <= (m + 1) reach (and the period's largest move)."""
+        lbx, ubx, lbg, ubg = (b.copy() for b in bounds)
+        idx = self.dx_indices()
+        full = np.abs(pattern).sum(axis=0)
+        sign = pattern.sum(axis=0) / np.maximum(full, 1)
+        lo = np.minimum(full * reach, dx_max)
+        hi = np.minimum((full + 1) * reach, dx_max)
+        lbx[idx] = np.where(full == 0, -hi, np.where(sign > 0, lo, -hi))
+        ubx[idx] = np.where(full == 0, hi, np.where(sign > 0, hi, -lo))
+        lbx[idx] = np.maximum(lbx[idx], bounds[0][idx])
+        ubx[idx] = np.minimum(ubx[idx], bounds[1][idx])
+        return lbx, ubx, lbg, ubg
+
+
+_CACHE: dict = {}
+
+
+def period_nlp(n_periods: int, n_sub: int, dt_sub_s: float, rms_constraint: bool) -> PeriodNLP:
+    """The compiled problem, built once per process for each shape."""
+    key = (n_periods, n_sub, round(dt_sub_s, 15), rms_constraint)
+    if key not in _CACHE:
+        _CACHE[key] = PeriodNLP(n_periods, n_sub, dt_sub_s, rms_constraint)
+    return _CACHE[key]
+
+
+def max_bearing_move_m(n_sub: int, dt_sub_s: float, v_max: float) -> float:
+    """The largest bearing move of one control period [m]."""
+    return n_sub * v_max * dt_sub_s
