@@ -53,11 +53,11 @@ def test_steady_state_energy_at_the_laws_below_five_percent_of_160():
     for law, k0 in (("antiresonance", K_A), ("second_mode", K_02)):
         assert energy_j(episode(law, k0=k0)) < 0.05 * e_160, law
     # The oracle (best constant stiffness for this reference by inverse dynamics) sits in the
-    # antiresonance valley at 2 Hz, 0.18 Nm/rad above k_a (the pendulum's sin nonlinearity), and in
-    # closed loop spends about what the antiresonance law spends.
+    # antiresonance valley at 2 Hz, 0.18 Nm/rad above k_a (the pendulum's sin nonlinearity moves the
+    # valley's floor), and in closed loop spends less than the law (0.10 vs 0.18 J after 2 s).
     oracle = energy_j(episode("oracle", k0=K_A))
     assert oracle < 0.05 * e_160
-    assert oracle == pytest.approx(energy_j(episode("antiresonance", k0=K_A)), rel=0.25)
+    assert oracle < 0.75 * energy_j(episode("antiresonance", k0=K_A))
 
 
 def test_stiffness_transition_error_grows_then_decays_and_power_dips_at_the_laws():

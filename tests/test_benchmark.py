@@ -131,7 +131,8 @@ def test_the_optimal_method_is_replayed_bounded_by_the_baseline_and_reported(tmp
     for scenario in ("nominal", "friction"):
         law = [r for r in result.rows if r["method"] == "antiresonance" and r["scenario"] == scenario][0]
         opt = [r for r in result.rows if r["method"] == "optimal" and r["scenario"] == scenario][0]
-        assert opt["rms_error_deg"] <= tolerance_deg(law["rms_error_deg"]) + 1e-6
+        # met to IPOPT's feasibility tolerance: 1e-4 on (RMS / bound)^2, i.e. 5e-5 of the bound
+        assert opt["rms_error_deg"] <= tolerance_deg(law["rms_error_deg"]) * (1 + 5e-5)
         assert opt["total_energy_j"] < law["total_energy_j"]
         assert opt["energy_x_optimal"] == 1.0 and law["energy_x_optimal"] > 1.0
     assert all(r["converged"] for r in result.optimal + result.fronts) and len(result.fronts) == 2

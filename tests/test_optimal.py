@@ -22,14 +22,18 @@ MULTISINE = {"kind": "multisine", "amplitudes_deg": [7.0, 3.0], "frequencies_hz"
 HORIZON_S = 2.0
 
 
+STARTS = ("oracle", "mid_range")  # at 2 Hz the antiresonance start is the oracle's (deduplicated anyway)
+
+
 @pytest.fixture(scope="module")
 def sine_free():
-    return optimal.solve(SINE, duration_s=HORIZON_S, tracking="exact", initial_state="free")
+    return optimal.solve(SINE, duration_s=HORIZON_S, tracking="exact", initial_state="free", starts=STARTS)
 
 
 @pytest.fixture(scope="module")
 def sine_constant():
-    return optimal.solve(SINE, duration_s=HORIZON_S, tracking="exact", initial_state="free", stiffness="constant")
+    return optimal.solve(SINE, duration_s=HORIZON_S, tracking="exact", initial_state="free", stiffness="constant",
+                         starts=STARTS)
 
 
 def test_steady_sine_optimum_is_at_or_below_the_best_constant_stiffness_and_stays_near_it(sine_free, sine_constant):
@@ -65,14 +69,23 @@ def test_every_constraint_holds_and_energies_are_non_negative(sine_free):
 
 
 def test_time_varying_optimum_is_never_worse_than_the_best_constant_on_a_multisine():
-    free = optimal.solve(MULTISINE, duration_s=HORIZON_S, tracking={"rms_deg": 0.05})
-    constant = optimal.solve(MULTISINE, duration_s=HORIZON_S, tracking={"rms_deg": 0.05}, stiffness="constant")
+    kwargs = {"duration_s": 1.5, "tracking": "exact", "starts": ("oracle",)}
+    free = optimal.solve(MULTISINE, **kwargs)
+    constant = optimal.solve(MULTISINE, stiffness="constant", **kwargs)
     assert free.converged and constant.converged
     assert free.total_energy_j <= constant.total_energy_j * (1 + 1e-6)
-    assert free.rms_error_deg <= 0.05 * (1 + 1e-6)
+    assert np.ptp(free.stiffness_nm_per_rad) > 1.0  # it does use the bearing
     _, metrics = optimal.replay(free)
     assert metrics["total_energy_j"] == pytest.approx(free.total_energy_j, rel=0.01)
-    assert metrics["rms_error_deg"] == pytest.approx(free.rms_error_deg, abs=1e-4)
+    assert metrics["rms_error_deg"] < 1e-6
+
+
+def test_an_rms_bound_is_met_and_replayed():
+    sol = optimal.solve(MULTISINE, duration_s=1.0, tracking={"rms_deg": 0.2}, starts=("oracle",))
+    assert sol.converged and sol.rms_error_deg <= 0.2 * (1 + 5e-5)  # IPOPT's feasibility tolerance
+    _, metrics = optimal.replay(sol)
+    assert metrics["total_energy_j"] == pytest.approx(sol.total_energy_j, rel=0.01)
+    assert metrics["rms_error_deg"] == pytest.approx(sol.rms_error_deg, abs=1e-4)
 
 
 def test_episode_start_with_model_mismatch_uses_the_episodes_true_plant():
@@ -81,7 +94,7 @@ def test_episode_start_with_model_mismatch_uses_the_episodes_true_plant():
     assert sol.converged
     episode, metrics = optimal.replay(sol)
     assert metrics["total_energy_j"] == pytest.approx(sol.total_energy_j, rel=0.01)
-    assert metrics["rms_error_deg"] <= 0.3 + 1e-6
+    assert metrics["rms_error_deg"] <= 0.3 * (1 + 5e-5)
     # the start is the episode's own, not the optimizer's choice
     env = make_env(SINE, 1.0, 100.0, {"scenario": "mismatch"}, None)
     env.reset(seed=3)

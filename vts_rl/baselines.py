@@ -13,7 +13,9 @@ What it reads from the environment (privileged, documented):
   the current step, and the current time;
 - the bearing position, turned into stiffness with the *nominal* mechanism;
 - the nominal `VTSParams` (model mismatch is not known to it) and, for
-  friction compensation, Table I's identified a, b.
+  friction compensation, Table I's identified a, b;
+- for the "oracle" stiffness only: the episode's whole reference (its
+  definition) and the episode length, to pick the best constant stiffness.
 The observation argument fixes the batch shape only.
 """
 

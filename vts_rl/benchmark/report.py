@@ -18,7 +18,6 @@ from .run import by, column
 
 ROW_KEYS = ("method", "kind", "env_id", "scenario", "reference", "frequency_hz", "seed", "training_seed", "steps")
 EXTRA_KEYS = ("energy_x_optimal",)  # total energy over the optimal method's on the same episode
-LAWS = ("antiresonance", "second_mode")
 MODEL_BASED = ("antiresonance", "second_mode", "stiff", "oracle", "dominant_sine")
 
 
@@ -56,13 +55,17 @@ def seed_groups(methods):
 
 
 def honest_answer(rows, methods, scenarios, summary):
-    """Sentences comparing each agent with the better analytic law, computed from the rows."""
+    """Sentences comparing each agent with the strongest model-based baseline, computed from the rows.
+
+    Per scenario the competitor is the model-based baseline (every method of kind "baseline": the
+    laws, the stiffest spring, the oracle) with the least mean energy, whichever it is.
+    """
     agents = [m for m in methods if m.kind == "agent"]
-    laws = [m.name for m in methods if m.name in LAWS]
+    baselines = [m.name for m in methods if m.kind == "baseline"]
     if not agents:
         return ["No trained agents were evaluated: this report compares the baselines only."]
-    if not laws:
-        return ["No analytic stiffness law was evaluated, so agents are not compared with one."]
+    if not baselines:
+        return ["No model-based baseline was evaluated, so agents are not compared with one."]
     lines = []
     for a in agents:
         parts = []
@@ -70,17 +73,17 @@ def honest_answer(rows, methods, scenarios, summary):
         for sc in scenarios:
             if (a.name, sc) not in summary:
                 continue
-            best = min(laws, key=lambda law: summary[(law, sc)]["total_energy_j"][0])
+            best = min(baselines, key=lambda name: summary[(name, sc)]["total_energy_j"][0])
             ae, be = summary[(a.name, sc)]["total_energy_j"][0], summary[(best, sc)]["total_energy_j"][0]
             at, bt = summary[(a.name, sc)]["rms_error_deg"][0], summary[(best, sc)]["rms_error_deg"][0]
             wins_track += at < bt
             wins_energy += ae < be
-            parts.append(f"{sc}: RMS error {_fmt(at)} vs {_fmt(bt)} deg, energy {_fmt(ae)} vs {_fmt(be)} J "
+            parts.append(f"{sc} (vs {best}): RMS error {_fmt(at)} vs {_fmt(bt)} deg, energy {_fmt(ae)} vs {_fmt(be)} J "
                          f"({'+' if ae >= be else ''}{100 * (ae - be) / max(be, 1e-12):.0f} %)")
         n = len(parts)
-        lines.append(f"**{a.name}** ({a.description}) against the better analytic law (lower energy of "
-                     f"{' / '.join(laws)} per scenario): better tracking in {wins_track} of {n} scenarios, "
-                     f"lower energy in {wins_energy} of {n}. " + "; ".join(parts) + ".")
+        lines.append(f"**{a.name}** ({a.description}) against the model-based baseline with the least energy "
+                     f"in each scenario (of {' / '.join(baselines)}): better tracking in {wins_track} of {n} "
+                     f"scenarios, lower energy in {wins_energy} of {n}. " + "; ".join(parts) + ".")
     return lines
 
 
