@@ -42,6 +42,18 @@ def test_shipped_suites_validate_and_hold_out_the_plant_not_the_references():
         assert not held_out & set([scenario] if isinstance(scenario, str) else scenario), agent
     quick = load_suite(ROOT / "configs" / "benchmark_nominal.yaml")
     assert quick["references"] == suite["references"] and quick["scenarios"] == ["nominal"]
+    with_optimal = load_suite(ROOT / "configs" / "benchmark_optimal.yaml")
+    assert with_optimal["references"] == suite["references"] and "optimal" in with_optimal["baselines"]
+    assert with_optimal["optimal"]["tolerance"] == "antiresonance"
+
+
+def test_a_suite_with_optimal_needs_its_tolerance_baseline():
+    with pytest.raises(ValueError, match="optimal.tolerance must name another baseline"):
+        validate_suite({**TINY, "baselines": ["optimal"]})
+    with pytest.raises(ValueError, match="optimal: unknown key"):
+        validate_suite({**TINY, "baselines": ["antiresonance", "optimal"], "optimal": {"tol": 1}})
+    with pytest.raises(ValueError, match="front_rms_deg"):
+        validate_suite({**TINY, "baselines": ["antiresonance", "optimal"], "optimal": {"front_rms_deg": [0]}})
 
 
 def test_report_on_a_tiny_suite_has_every_column_and_plot(tmp_path):

@@ -117,7 +117,7 @@ def distance_to_optimum(methods, scenarios, multiples):
     lines = []
     for sc in scenarios:
         parts = []
-        for label, group in (("best model-based law", [m.name for m in methods if m.name in MODEL_BASED]),
+        for label, group in (("best model-based baseline", [m.name for m in methods if m.name in MODEL_BASED]),
                              ("best agent", [m.name for m in methods if m.kind == "agent"])):
             group = [name for name in group if (name, sc) in multiples]
             if not group:

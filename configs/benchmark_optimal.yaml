@@ -1,0 +1,26 @@
+# The quick suite (nominal, seed 0, the ten references of benchmark_suite.yaml) with the
+# optimal-control method: per episode the least energy from that episode's start at an RMS error
+# no larger than the antiresonance baseline's (vts_rl.optimal). Solutions ship in
+# vts_rl/data/optimal for the seven sines and the multi-sine; the chirp's and the steps' are
+# solved on first use (tens of minutes on two cores) or ahead of time with
+#   vts-rl optimal --suite configs/benchmark_optimal.yaml --out vts_rl/data/optimal
+version: 1
+seeds: [0]
+episode_steps: 1000
+scenarios: [nominal]
+references:
+  - {kind: sine, frequency_hz: 0.5, amplitude_deg: 10.0}
+  - {kind: sine, frequency_hz: 1.0, amplitude_deg: 10.0}
+  - {kind: sine, frequency_hz: 1.5, amplitude_deg: 10.0}
+  - {kind: sine, frequency_hz: 2.0, amplitude_deg: 10.0}
+  - {kind: sine, frequency_hz: 2.5, amplitude_deg: 10.0}
+  - {kind: sine, frequency_hz: 3.0, amplitude_deg: 10.0}
+  - {kind: sine, frequency_hz: 3.5, amplitude_deg: 10.0}
+  - {kind: chirp, f_start_hz: 0.5, f_end_hz: 3.5, duration_s: 10.0, amplitude_deg: 10.0}
+  - {kind: multisine, amplitudes_deg: [7.0, 3.0], frequencies_hz: [1.5, 2.7], phases_rad: [0.0, 0.0]}
+  - {kind: steps, frequencies_hz: [1.5, 2.5, 2.0], hold_s: 3.0, transition_s: 0.5, amplitude_deg: 10.0}
+baselines: [antiresonance, second_mode, oracle, optimal]
+optimal:
+  tolerance: antiresonance
+  front_rms_deg: []
+agents: []
