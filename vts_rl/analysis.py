@@ -170,26 +170,14 @@ def best_constant_stiffness(reference, duration_s=10.0, params: VTSParams | None
     grid = np.linspace(p.stiffness_min_nm_per_rad, p.stiffness_max_nm_per_rad, n_grid)
 
     def cost(k):
-        return float(reference_motion_energy(reference, k, duration_s, p, friction, dt_s))
+        return float(reference_motion_energy(reference, float(k), duration_s, p, friction, dt_s))
 
     # in chunks of about 100 stiffness values: memory stays ~ 100 x the time samples
     energies = np.concatenate([reference_motion_energy(reference, chunk, duration_s, p, friction, dt_s)
                                for chunk in np.array_split(grid, max(1, n_grid // 100))])
     best = int(np.argmin(energies))
     lo, hi = grid[max(best - 1, 0)], grid[min(best + 1, n_grid - 1)]
-    ratio = (math.sqrt(5.0) - 1.0) / 2.0
-    a, b = hi - ratio * (hi - lo), lo + ratio * (hi - lo)
-    fa, fb = cost(a), cost(b)
-    for _ in range(n_refine):
-        if fa < fb:
-            hi, b, fb = b, a, fa
-            a = hi - ratio * (hi - lo)
-            fa = cost(a)
-        else:
-            lo, a, fa = a, b, fb
-            b = lo + ratio * (hi - lo)
-            fb = cost(b)
-    k_best = 0.5 * (lo + hi)
+    k_best = float(golden_section(cost, lo, hi, n_refine))
     e_best = cost(k_best)
     if energies[best] < e_best:  # the grid point itself (refinement stays within its bracket)
         return float(grid[best]), float(energies[best])
@@ -240,11 +228,18 @@ def optimal_stiffness(freq_hz, model="extended", amplitude_rad=DEFAULT_AMPLITUDE
     step = grid[1] - grid[0]
     lo = np.maximum(grid[best] - step, grid[0])
     hi = np.minimum(grid[best] + step, grid[-1])
-    ratio = (math.sqrt(5.0) - 1.0) / 2.0
 
     def cost(k):
         return motion_power(f, k, model, amplitude_rad, p)
 
+    k_best = golden_section(cost, lo, hi, n_refine)
+    return k_best, cost(k_best)
+
+
+def golden_section(cost, lo, hi, n_refine):
+    """Midpoint of the bracket [lo, hi] after n_refine golden-section steps on `cost` (elementwise
+    over arrays of brackets: `cost` maps an array of stiffness values to an array of costs)."""
+    ratio = (math.sqrt(5.0) - 1.0) / 2.0
     a = hi - ratio * (hi - lo)
     b = lo + ratio * (hi - lo)
     fa, fb = cost(a), cost(b)
@@ -256,5 +251,4 @@ def optimal_stiffness(freq_hz, model="extended", amplitude_rad=DEFAULT_AMPLITUDE
         new_b = lo + ratio * (hi - lo)
         a, b = np.where(left, new_a, b), np.where(left, a, new_b)
         fa, fb = np.where(left, cost(a), fb), np.where(left, fa, cost(b))
-    k_best = 0.5 * (lo + hi)
-    return k_best, cost(k_best)
+    return 0.5 * (lo + hi)

@@ -133,6 +133,14 @@ STIFFNESS_POLICIES = {"antiresonance": AntiresonanceLaw, "second_mode": SecondMo
                       "dominant_sine": DominantSineStiffness}
 
 
+def command_stiffness(policy, time_s, freq_hz, params: VTSParams, references, duration_s, friction):
+    """(N,) stiffness [Nm/rad] a stiffness policy asks for; the episode's references, horizon [s] and
+    plant friction go only to policies that need them (`needs_reference`, the oracle)."""
+    if getattr(policy, "needs_reference", False):
+        return policy(time_s, freq_hz, params, references=references, duration_s=duration_s, friction=friction)
+    return policy(time_s, freq_hz, params)
+
+
 def make_stiffness_policy(spec):
     """'antiresonance' | 'second_mode' | 'oracle' | 'dominant_sine' | a number [Nm/rad] | a schedule."""
     if isinstance(spec, str):
@@ -204,11 +212,8 @@ class FeedbackLinearizationPolicy:
     def stiffness_command(self) -> np.ndarray:
         """(N,) stiffness the policy asks for now [Nm/rad]."""
         b = self.batch
-        if getattr(self.stiffness_policy, "needs_reference", False):
-            return self.stiffness_policy(b.time_s(), b.current_frequency_hz(), self.params,
-                                         references=b.references, duration_s=self.horizon_s,
-                                         friction=self.config.friction)
-        return self.stiffness_policy(b.time_s(), b.current_frequency_hz(), self.params)
+        return command_stiffness(self.stiffness_policy, b.time_s(), b.current_frequency_hz(), self.params,
+                                 b.references, self.horizon_s, self.config.friction)
 
     @property
     def horizon_s(self) -> float:

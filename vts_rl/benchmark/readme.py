@@ -22,7 +22,7 @@ def results_block(report_text: str, report_link: str) -> str:
     count = next((ln for ln in lines if " episodes: " in ln and "methods x" in ln), "")
     i = lines.index("## The honest answer")
     j = next(k for k in range(i + 1, len(lines)) if lines[k].startswith("## ") or lines[k] == count)
-    answer = [ln for ln in lines[i + 1:j]]
+    answer = lines[i + 1:j]
     out = ["## Results: where trained agents stand against the model-based side", "",
            f"Generated from [`{report_link}`]({report_link}) by `python -m vts_rl.benchmark.readme`; "
            f"{command[0].lower() + command[1:] if command else ''}", "", count, ""]

@@ -18,7 +18,6 @@ from .run import by, column
 
 ROW_KEYS = ("method", "kind", "env_id", "scenario", "reference", "frequency_hz", "seed", "training_seed", "steps")
 EXTRA_KEYS = ("energy_x_optimal",)  # total energy over the optimal method's on the same episode
-MODEL_BASED = ("antiresonance", "second_mode", "stiff", "oracle", "dominant_sine")
 
 
 def _fmt(x, digits=3):
@@ -117,7 +116,7 @@ def distance_to_optimum(methods, scenarios, multiples):
     lines = []
     for sc in scenarios:
         parts = []
-        for label, group in (("best model-based baseline", [m.name for m in methods if m.name in MODEL_BASED]),
+        for label, group in (("best model-based baseline", [m.name for m in methods if m.kind == "baseline"]),
                              ("best agent", [m.name for m in methods if m.kind == "agent"])):
             group = [name for name in group if (name, sc) in multiples]
             if not group:

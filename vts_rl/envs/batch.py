@@ -142,10 +142,7 @@ class VTSBatch:
             state = np.zeros(4)
         self.states[i] = state
         self.delay_buf[i] = 0.0
-        self.meas[i] = state + self.noise_tab[i, 0]
-        observe_rows(np.array([i]), self.obs, self.meas, self.xs, self.nominal_mech, self.ref_tab,
-                     self.tab_start, self.steps, self.config.preview_steps, self.config.preview_stride,
-                     self.cfg[1], self.cfg[2])
+        self._measure_and_observe(i)
 
     def set_start(self, i: int, state=None, bearing_position_m=None) -> None:
         """Replace copy i's drawn start: state (q_o, dq_o, q_i, dq_i) [rad, rad/s] and/or the bearing
@@ -163,6 +160,10 @@ class VTSBatch:
             if s.shape != (4,) or not np.all(np.isfinite(s)):
                 raise ValueError(f"VTS env: state must be 4 finite numbers (q_o, dq_o, q_i, dq_i), got {state!r}")
             self.states[i] = s
+        self._measure_and_observe(i)
+
+    def _measure_and_observe(self, i: int) -> None:
+        """Copy i's measurement (state + this step's sensor noise) and its observation."""
         self.meas[i] = self.states[i] + self.noise_tab[i, self.steps[i] - self.tab_start[i]]
         observe_rows(np.array([i]), self.obs, self.meas, self.xs, self.nominal_mech, self.ref_tab,
                      self.tab_start, self.steps, self.config.preview_steps, self.config.preview_stride,

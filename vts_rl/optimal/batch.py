@@ -65,7 +65,7 @@ def _solve_and_save(prob: dict, folder: str):
     return key, solution
 
 
-def solve_all(problems, folder, jobs=None, progress=True, read_folders=()):
+def solve_all(problems, folder, jobs=None, progress=True):
     """{key: solution} for every problem: cached ones loaded, the rest solved in `jobs` worker
     processes (default: the machine's cores) and saved into `folder` as each finishes, so an
     interrupted run resumes where it stopped."""
@@ -74,7 +74,7 @@ def solve_all(problems, folder, jobs=None, progress=True, read_folders=()):
     found, missing = {}, {}
     for prob in problems:
         key = cache.problem_key(prob)
-        sol = cache.lookup(key, [folder, *read_folders])
+        sol = cache.lookup(key, [folder])
         if sol is not None:
             found[key] = sol
         else:

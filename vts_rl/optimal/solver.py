@@ -205,10 +205,11 @@ def solve(reference, duration_s=10.0, control_hz=100.0, tracking="exact", initia
         stiff = 0.5 * (p.stiffness_min_nm_per_rad + p.stiffness_max_nm_per_rad) if name == MID_RANGE else name
         extra = {}
         if initial_state == "free":  # start the rollout on the reference at its own stiffness
-            from ..baselines import make_stiffness_policy
+            from ..baselines import command_stiffness, make_stiffness_policy
 
-            k_first = float(np.ravel(_first_stiffness(make_stiffness_policy(stiff), ref, p, duration_s,
-                                                      config.friction))[0])
+            t_zero = np.zeros(1)
+            k_first = float(command_stiffness(make_stiffness_policy(stiff), t_zero, ref.sample(t_zero)[:, 5], p, [ref],
+                                              duration_s, config.friction)[0])
             extra = {"initial_stiffness_nm_per_rad": k_first, "initial_perturbation_rad": 0.0}
         roll_env = make_env(reference, duration_s, control_hz, env_kwargs, params, **extra)
         states, xs, taus, dxs = _rollout(roll_env, stiff, seed, steps)
@@ -254,7 +255,7 @@ def _solve_from(nlp, model, q_d, bounds, start, reach, dx_max, rms_bound):
     from .model import front_loaded_pattern
 
     w = nlp.pack(*start, model, uniform=True)
-    w, f, stats, lam = nlp.solve(w, model, q_d, bounds, uniform=True, rms_bound_rad=rms_bound)
+    w, f, stats = nlp.solve(w, model, q_d, bounds, uniform=True, rms_bound_rad=rms_bound)
     iterations = int(stats["iter_count"])
     idx = nlp.dx_indices()
     pattern = front_loaded_pattern(w[idx], reach, nlp.n_sub)
@@ -265,7 +266,7 @@ def _solve_from(nlp, model, q_d, bounds, start, reach, dx_max, rms_bound):
         dxs = np.clip(dxs, patterned[0][idx], patterned[1][idx])
         w = nlp.pack(states, xs, taus, dxs, model, pattern, uniform=False)
         # a cold start: IPOPT warm-started from the smooth stage's multipliers took 3x longer (measured)
-        w, f, stats, lam = nlp.solve(w, model, q_d, patterned, pattern=pattern, rms_bound_rad=rms_bound)
+        w, f, stats = nlp.solve(w, model, q_d, patterned, pattern=pattern, rms_bound_rad=rms_bound)
         iterations += int(stats["iter_count"])
         dx = w[idx]
         tol = 1e-9 * reach
@@ -277,14 +278,6 @@ def _solve_from(nlp, model, q_d, bounds, start, reach, dx_max, rms_bound):
         pattern = front_loaded_pattern(dx + np.where(at_high, 0.5, 0.0) * reach - np.where(at_low, 0.5, 0.0) * reach,
                                        reach, nlp.n_sub)
     return w, f, str(stats["return_status"]), iterations, rounds, pattern
-
-
-def _first_stiffness(policy, ref, params, duration_s, friction):
-    t0 = np.zeros(1)
-    f0 = ref.sample(t0)[:, 5]
-    if getattr(policy, "needs_reference", False):
-        return policy(t0, f0, params, references=[ref], duration_s=duration_s, friction=friction)
-    return policy(t0, f0, params)
 
 
 def _params_dict(params):

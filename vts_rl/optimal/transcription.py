@@ -24,11 +24,6 @@ from .model import N_MODEL, TERMS_PER_SUBSTEP, period_function
 TERM_SCALE_J = 1e-4
 IPOPT_OPTIONS = {"tol": 1e-9, "acceptable_tol": 1e-7, "max_iter": 600, "mu_strategy": "adaptive",
                  "print_level": 0, "sb": "yes"}
-# Re-solves from a previous solution can start from its multipliers near the end of the barrier
-# path; measured slower here than a cold start (the exact pattern moves the trajectory), so
-# `solve` uses it only when given multipliers.
-WARM_OPTIONS = {**IPOPT_OPTIONS, "warm_start_init_point": "yes", "mu_init": 1e-6, "warm_start_bound_push": 1e-9,
-                "warm_start_slack_bound_push": 1e-9, "warm_start_mult_bound_push": 1e-9}
 
 
 @dataclass(frozen=True)
@@ -45,13 +40,6 @@ class Layout:
     @property
     def size(self) -> int:
         return self.n_periods * self.block + 5
-
-    def state(self, n: int) -> slice:
-        return slice(n * self.block, n * self.block + 4)
-
-    def index(self, n: int, field: str) -> int:
-        """Index of x (bearing), tau or dx in block n (x only for n = N)."""
-        return n * self.block + {"q_o": 0, "dq_o": 1, "q_i": 2, "dq_i": 3, "x": 4, "tau": 5, "dx": 6}[field]
 
     def parts(self, n: int) -> tuple:
         start = n * self.block + 7
@@ -102,7 +90,6 @@ class PeriodNLP:
         # expanded to scalar expressions: the constraint Jacobian evaluates 2x faster (measured)
         opts = {"print_time": False, "expand": True}
         self.solver = ca.nlpsol("vts_optimal", "ipopt", nlp, {"ipopt": dict(IPOPT_OPTIONS), **opts})
-        self.warm_solver = ca.nlpsol("vts_optimal_warm", "ipopt", nlp, {"ipopt": dict(WARM_OPTIONS), **opts})
         self._terms = ca.Function("terms", [w, p], [terms])
 
     def bounds(self, *, q_d, tau_max, x_range, dx_max, tracking, tolerance_rad, s0=None, x0=None,
@@ -174,21 +161,13 @@ class PeriodNLP:
         """(n_terms, N) signed energy terms [J] of a decision vector."""
         return np.array(self._terms(w, self.parameters(model, None, pattern, uniform)))
 
-    def solve(self, w0, model, q_d, bounds, pattern=None, uniform=False, multipliers=None, rms_bound_rad=1.0):
-        """One IPOPT solve from w0, with the bearing moving by `pattern` or uniformly; with
-        `multipliers` (lam_x, lam_g of a previous solve) a warm start. Returns (w, f, stats, multipliers)."""
+    def solve(self, w0, model, q_d, bounds, pattern=None, uniform=False, rms_bound_rad=1.0):
+        """One IPOPT solve from w0, with the bearing moving by `pattern` or uniformly. Returns (w, f, stats)."""
         lbx, ubx, lbg, ubg = bounds
         w0 = np.clip(w0, lbx, ubx)
-        args = dict(x0=w0, p=self.parameters(model, q_d, pattern, uniform, rms_bound_rad), lbx=lbx, ubx=ubx,
-                    lbg=lbg, ubg=ubg)
-        solver = self.solver
-        if multipliers is not None:
-            solver = self.warm_solver
-            args.update(lam_x0=multipliers[0], lam_g0=multipliers[1])
-        res = solver(**args)
-        stats = solver.stats()
-        return (np.array(res["x"]).ravel(), float(res["f"]), stats,
-                (np.array(res["lam_x"]).ravel(), np.array(res["lam_g"]).ravel()))
+        res = self.solver(x0=w0, p=self.parameters(model, q_d, pattern, uniform, rms_bound_rad), lbx=lbx,
+                          ubx=ubx, lbg=lbg, ubg=ubg)
+        return np.array(res["x"]).ravel(), float(res["f"]), self.solver.stats()
 
     def dx_indices(self) -> np.ndarray:
         return np.arange(self.n_periods) * self.layout.block + 6
