@@ -68,3 +68,55 @@ def test_make_reference_from_dict_converts_degrees():
 def test_bad_reference_specs_are_named(spec, fragment):
     with pytest.raises(ValueError, match=fragment):
         make_reference(spec)
+
+
+def test_the_angle_only_evaluator_agrees_with_the_full_row_to_the_bit():
+    from numba import njit
+
+    from vts_rl.references import packed_angle
+
+    @njit
+    def angles(R, t):
+        out = np.empty(t.shape[0])
+        for m in range(t.shape[0]):
+            out[m] = packed_angle(R.amplitude_rad, R.n_segments, R.breaks_s, R.coeffs, R.theta0_rad, R.n_terms,
+                                  R.n_components, 0, t[m])
+        return out
+
+    t = np.arange(0.0, 25.0, 0.0137)
+    for ref in REFERENCES + [MultiSine((0.1, 0.05, 0.02), (0.7, 1.9, 3.1), (0.3, 1.0, -2.0))]:
+        np.testing.assert_array_equal(angles(ref.packed, t), ref.sample(t)[:, R_Q])
+
+
+def test_family_draws_are_the_kinds_and_ranges_the_family_names():
+    from vts_rl.references import ReferenceFamily
+
+    fam = ReferenceFamily(("sine", "chirp", "steps", "multisine"), (0.5, 3.5), (5.0, 15.0))
+    rng = np.random.default_rng(0)
+    seen = set()
+    for _ in range(200):
+        ref = fam.draw(rng)
+        seen.add(type(ref).__name__)
+        if isinstance(ref, Chirp):
+            freqs = (ref.f_start_hz, ref.f_end_hz)
+        elif isinstance(ref, Sine):
+            freqs = (ref.frequency_hz,)
+        else:
+            freqs = ref.frequencies_hz
+        assert all(0.5 <= f <= 3.5 for f in freqs)
+        amp = sum(ref.amplitudes_rad) if isinstance(ref, MultiSine) else ref.amplitude_rad
+        assert math.radians(5.0) <= amp <= math.radians(15.0) + 1e-15
+    assert seen == {"Sine", "Chirp", "FrequencySteps", "MultiSine"}
+
+
+def test_an_env_reset_draws_the_family_reference_of_its_seed():
+    import gymnasium as gym
+    from gymnasium.utils import seeding
+
+    from vts_rl.references import ReferenceFamily
+
+    env = gym.make("vts_rl/VTS-v0", scenario="wide_band").unwrapped
+    fam = ReferenceFamily.from_mapping(env.config.reference_family)
+    for seed in range(20):
+        env.reset(seed=seed)
+        assert env.batch.references[0] == fam.draw(seeding.np_random(seed)[0])

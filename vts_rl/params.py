@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 # Layout of the plant vector that the compiled kernels take instead of the
 # dataclass (numba cannot read dataclasses). Written once, reused everywhere.
@@ -22,6 +23,18 @@ P_IRP, P_IRM, P_MGLA, P_COULOMB, P_VISCOUS, P_VEPS = range(len(PLANT_FIELDS))
 MECH_FIELDS = ("torsional_rigidity", "length_offset_m", "x_min_m", "x_max_m",
                "bearing_speed_m_per_s", "bearing_friction_coeff", "bearing_radius_m")
 M_GIT, M_X0, M_XMIN, M_XMAX, M_VMAX, M_MU, M_R = range(len(MECH_FIELDS))
+
+
+@njit(cache=True)
+def link_inertia_kg_m2(mass_kg, lever_sq_m2, inertia_kg_m2):
+    """Link-side inertia I_rp = m_p (alpha_p l_p)^2 + I_p [kg m^2] (the lever squared given)."""
+    return mass_kg * lever_sq_m2 + inertia_kg_m2
+
+
+@njit(cache=True)
+def gravity_torque_nm(mass_kg, gravity_m_per_s2, length_m, com_ratio):
+    """Gravity torque amplitude m_p g l_p alpha_p [Nm]."""
+    return mass_kg * gravity_m_per_s2 * length_m * com_ratio
 
 
 @dataclass(frozen=True)
@@ -130,8 +143,12 @@ class VTSParams:
     @property
     def I_rp(self) -> float:
         """Link-side inertia I_rp = m_p (alpha_p l_p)^2 + I_p [kg m^2]."""
-        lever = self.pendulum_com_ratio * self.pendulum_length_m
-        return self.pendulum_mass_kg * lever ** 2 + self.pendulum_inertia_kg_m2
+        return link_inertia_kg_m2(self.pendulum_mass_kg, self.lever_sq_m2, self.pendulum_inertia_kg_m2)
+
+    @property
+    def lever_sq_m2(self) -> float:
+        """(alpha_p l_p)^2 [m^2]: the squared distance of the pendulum's centre of mass."""
+        return (self.pendulum_com_ratio * self.pendulum_length_m) ** 2
 
     @property
     def I_rm(self) -> float:
@@ -141,7 +158,8 @@ class VTSParams:
     @property
     def mgla(self) -> float:
         """Gravity torque amplitude m_p g l_p alpha_p [Nm]."""
-        return self.pendulum_mass_kg * self.gravity_m_per_s2 * self.pendulum_length_m * self.pendulum_com_ratio
+        return gravity_torque_nm(self.pendulum_mass_kg, self.gravity_m_per_s2, self.pendulum_length_m,
+                                 self.pendulum_com_ratio)
 
     @property
     def torsional_rigidity_nm2(self) -> float:

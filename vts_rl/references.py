@@ -8,13 +8,16 @@ feedback linearization needs the 4th), and the current dominant frequency
 Sine, chirp and smooth frequency steps are all q_d = A sin(theta(t)) with a
 piecewise-polynomial frequency profile f(t), theta = 2 pi int f dt; the
 derivatives follow from Faa di Bruno's formula with theta', ..., theta''''.
-A multi-sine is a sum of fixed sines.
+A multi-sine is a sum of fixed sines. Every kind is held in one packed form
+(`ReferenceArrays`) that the Python `sample` and the env's compiled kernel
+evaluate with the same code; `ReferenceFamily` draws training references.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -26,85 +29,316 @@ R_Q, R_DQ, R_DDQ, R_D3Q, R_D4Q, R_FREQ = range(len(REF_FIELDS))
 TWO_PI = 2.0 * math.pi
 
 
-@njit(cache=True)
-def _profile_sine_table(t, breaks, coeffs, theta0, amplitude):
-    """(n, 6) table of A sin(theta) and derivatives 1-4 plus f, for a piecewise-polynomial f.
+# ----- packed form: what the compiled kernel evaluates -----
+# A reference is a sum of components A_c sin(theta_c(t)); the frequency of each is piecewise
+# polynomial in local time (segment s starts at breaks_s[s], coefficients lowest order first).
+# Every kind packs into these arrays, so the env kernel evaluates any reference at any step
+# without tables (a reset costs a few coefficients, not a 1000-row table).
+MAX_POLY_TERMS = 6  # a quintic smoothstep
 
-    Compiled: the environments build a table of ~1000 samples at every reset.
-    Derivatives by Faa di Bruno with theta^(j) = 2 pi f^(j-1).
+
+class ReferenceArrays(NamedTuple):
+    """Packed references for N slots (leading axis): component amplitudes [rad], segment counts,
+    segment starts [s], frequency coefficients [Hz/s^k], phases at segment starts [rad], the number
+    of components, and the component whose frequency is reported as R_FREQ."""
+
+    amplitude_rad: np.ndarray   # (N, C)
+    n_segments: np.ndarray      # (N, C) int64
+    breaks_s: np.ndarray        # (N, C, S)
+    coeffs: np.ndarray          # (N, C, S, MAX_POLY_TERMS)
+    theta0_rad: np.ndarray      # (N, C, S)
+    n_terms: np.ndarray         # (N, C, S) int64 non-zero-padded coefficients of each segment
+    n_components: np.ndarray    # (N,) int64
+    dominant: np.ndarray        # (N,) int64
+
+
+def empty_reference_arrays(n: int, components: int, segments: int) -> ReferenceArrays:
+    """Zeroed packed storage for n references of up to `components` x `segments`."""
+    return ReferenceArrays(np.zeros((n, components)), np.ones((n, components), dtype=np.int64),
+                           np.zeros((n, components, segments)),
+                           np.zeros((n, components, segments, MAX_POLY_TERMS)),
+                           np.zeros((n, components, segments)), np.ones((n, components, segments), dtype=np.int64),
+                           np.ones(n, dtype=np.int64),
+                           np.zeros(n, dtype=np.int64))
+
+
+# The evaluators take the arrays of a ReferenceArrays one by one, so that the env kernel can call
+# them from its loop compiled without reference counting. `packed_angle` is `packed_row`'s q_d
+# column with the derivatives left out (tests/test_references.py checks they agree to the bit).
+@njit(cache=True, inline="always")
+def _segment(n_segments, breaks_s, i, c, t):
+    """(index of the segment of component c that holds t [s] (the first before t = 0), t - its start)."""
+    seg = 0
+    for s in range(1, n_segments[i, c]):
+        if breaks_s[i, c, s] <= t:
+            seg = s
+    return seg, t - breaks_s[i, c, seg]
+
+
+@njit(cache=True, inline="always")
+def packed_angle(amplitude_rad, n_segments, breaks_s, coeffs, theta0_rad, n_terms, n_components, i, t):
+    """q_d(t) [rad] of packed reference i (the fields of ReferenceArrays, one by one)."""
+    q = 0.0
+    n = n_components[i]
+    for c in range(n):
+        seg, tau = _segment(n_segments, breaks_s, i, c, t)
+        integ = 0.0
+        p = 1.0  # tau ** k
+        for k in range(n_terms[i, c, seg]):  # the zero padding would add exact zeros
+            integ += coeffs[i, c, seg, k] * p * tau / (k + 1)
+            p *= tau
+        value = amplitude_rad[i, c] * math.sin(theta0_rad[i, c, seg] + TWO_PI * integ)
+        q = value if n == 1 else q + value  # a multi-sine sums from 0.0, as numpy's sum of its parts did
+    return q
+
+
+@njit(cache=True, inline="always")
+def packed_row(amplitude_rad, n_segments, breaks_s, coeffs, theta0_rad, n_terms, n_components, dominant, i, t, out,
+               row):
+    """out[row, :] = the REF_FIELDS of packed reference i at time t [s] (fields one by one).
+
+    Each component is A sin(theta) with theta' = 2 pi f; derivatives by Faa di Bruno with
+    theta^(j) = 2 pi f^(j-1).
     """
-    n = t.shape[0]
-    n_seg, deg = coeffs.shape
-    out = np.empty((n, 6))
-    for m in range(n):
-        seg = np.searchsorted(breaks, t[m], side="right") - 1
-        seg = min(max(seg, 0), n_seg - 1)
-        tau = t[m] - breaks[seg]
+    n = n_components[i]
+    for c in range(n):
+        seg, tau = _segment(n_segments, breaks_s, i, c, t)
         f = 0.0
         df = 0.0
         ddf = 0.0
         d3f = 0.0
         integ = 0.0
         p = 1.0  # tau ** k
-        for k in range(deg):
-            a = coeffs[seg, k]
+        terms = n_terms[i, c, seg]  # the zero padding would add exact zeros
+        for k in range(terms):
+            a = coeffs[i, c, seg, k]
             integ += a * p * tau / (k + 1)
             f += a * p
-            if k + 1 < deg:
-                df += (k + 1) * coeffs[seg, k + 1] * p
-            if k + 2 < deg:
-                ddf += (k + 2) * (k + 1) * coeffs[seg, k + 2] * p
-            if k + 3 < deg:
-                d3f += (k + 3) * (k + 2) * (k + 1) * coeffs[seg, k + 3] * p
+            if k + 1 < terms:
+                df += (k + 1) * coeffs[i, c, seg, k + 1] * p
+            if k + 2 < terms:
+                ddf += (k + 2) * (k + 1) * coeffs[i, c, seg, k + 2] * p
+            if k + 3 < terms:
+                d3f += (k + 3) * (k + 2) * (k + 1) * coeffs[i, c, seg, k + 3] * p
             p *= tau
-        theta = theta0[seg] + TWO_PI * integ
+        theta = theta0_rad[i, c, seg] + TWO_PI * integ
         th1 = TWO_PI * f
         th2 = TWO_PI * df
         th3 = TWO_PI * ddf
         th4 = TWO_PI * d3f
         sn = math.sin(theta)
         cs = math.cos(theta)
-        out[m, 0] = amplitude * sn
-        out[m, 1] = amplitude * cs * th1
-        out[m, 2] = amplitude * (-sn * th1 * th1 + cs * th2)
-        out[m, 3] = amplitude * (-cs * th1 ** 3 - 3.0 * sn * th1 * th2 + cs * th3)
-        out[m, 4] = amplitude * (sn * th1 ** 4 - 6.0 * cs * th1 * th1 * th2 - 3.0 * sn * th2 * th2
-                                 - 4.0 * sn * th1 * th3 + cs * th4)
-        out[m, 5] = f
+        amplitude = amplitude_rad[i, c]
+        v0 = amplitude * sn
+        v1 = amplitude * cs * th1
+        v2 = amplitude * (-sn * th1 * th1 + cs * th2)
+        v3 = amplitude * (-cs * th1 ** 3 - 3.0 * sn * th1 * th2 + cs * th3)
+        v4 = amplitude * (sn * th1 ** 4 - 6.0 * cs * th1 * th1 * th2 - 3.0 * sn * th2 * th2
+                          - 4.0 * sn * th1 * th3 + cs * th4)
+        if n == 1:
+            out[row, 0] = v0
+            out[row, 1] = v1
+            out[row, 2] = v2
+            out[row, 3] = v3
+            out[row, 4] = v4
+        else:  # a multi-sine sums from 0.0, as numpy's sum of its parts did
+            if c == 0:
+                out[row, 0] = 0.0
+                out[row, 1] = 0.0
+                out[row, 2] = 0.0
+                out[row, 3] = 0.0
+                out[row, 4] = 0.0
+            out[row, 0] += v0
+            out[row, 1] += v1
+            out[row, 2] += v2
+            out[row, 3] += v3
+            out[row, 4] += v4
+        if c == dominant[i]:
+            out[row, 5] = f
+
+
+@njit(cache=True)
+def reference_row(R, i, t, out, row):
+    """out[row, :] = the REF_FIELDS of packed reference i at time t [s]."""
+    packed_row(R.amplitude_rad, R.n_segments, R.breaks_s, R.coeffs, R.theta0_rad, R.n_terms, R.n_components,
+               R.dominant, i, t, out, row)
+
+
+@njit(cache=True)
+def sample_packed(R, i, t):
+    """(len(t), 6) table of REF_FIELDS of packed reference i at the times t [s]."""
+    amplitude_rad, n_segments, breaks_s, coeffs, theta0_rad, n_terms, n_components, dominant = R
+    out = np.empty((t.shape[0], 6))
+    for m in range(t.shape[0]):
+        packed_row(amplitude_rad, n_segments, breaks_s, coeffs, theta0_rad, n_terms, n_components, dominant, i, t[m],
+                   out, m)
     return out
 
 
-class _ProfileSine:
-    """A sin(2 pi int_0^t f + phase) with f piecewise polynomial in local time."""
+# ----- builders: the one place each kind's segments and phases are computed -----
+@njit(cache=True)
+def _finish_component(R, i, c, amplitude_rad, phase_rad, n_segments):
+    """Set amplitude and segment count; phases at the segment starts by integrating f."""
+    R.amplitude_rad[i, c] = amplitude_rad
+    R.n_segments[i, c] = n_segments
+    R.theta0_rad[i, c, 0] = phase_rad
+    for j in range(1, n_segments):
+        span = R.breaks_s[i, c, j] - R.breaks_s[i, c, j - 1]
+        integral = 0.0
+        for k in range(MAX_POLY_TERMS):
+            integral += R.coeffs[i, c, j - 1, k] * math.pow(span, k + 1.0) / (k + 1)
+        R.theta0_rad[i, c, j] = R.theta0_rad[i, c, j - 1] + TWO_PI * integral
 
-    def _build(self, amplitude_rad, breaks_s, freq_polys, phase_rad=0.0):
-        # freq_polys[j]: coefficients of f on segment j in local time, lowest order first.
-        deg = max(len(p) for p in freq_polys)
-        coeffs = np.zeros((len(freq_polys), deg))
-        for j, p in enumerate(freq_polys):
-            coeffs[j, :len(p)] = p
-        breaks = np.asarray(breaks_s, dtype=float)
-        theta0 = np.zeros(len(freq_polys))
-        theta0[0] = phase_rad
-        for j in range(1, len(freq_polys)):
-            span = breaks[j] - breaks[j - 1]
-            integral = sum(coeffs[j - 1, n] * span ** (n + 1) / (n + 1) for n in range(deg))
-            theta0[j] = theta0[j - 1] + TWO_PI * integral
-        # The subclasses are frozen dataclasses: set the derived tables directly.
-        object.__setattr__(self, "_amplitude", float(amplitude_rad))
-        object.__setattr__(self, "_breaks", breaks)
-        object.__setattr__(self, "_coeffs", coeffs)
-        object.__setattr__(self, "_theta0", theta0)
+
+@njit(cache=True)
+def _constant_segment(R, i, c, s, start_s, frequency_hz):
+    R.breaks_s[i, c, s] = start_s
+    for k in range(MAX_POLY_TERMS):
+        R.coeffs[i, c, s, k] = 0.0
+    R.coeffs[i, c, s, 0] = frequency_hz
+    R.n_terms[i, c, s] = 1
+
+
+@njit(cache=True)
+def _smoothstep_segment(R, i, c, s, start_s, f_from, f_to, span_s):
+    """f = f_from + d (10u^3 - 15u^4 + 6u^5), u = (t - start)/span: f, f', f'' continuous at both ends."""
+    d = f_to - f_from
+    R.breaks_s[i, c, s] = start_s
+    R.coeffs[i, c, s, 0] = f_from
+    R.coeffs[i, c, s, 1] = 0.0
+    R.coeffs[i, c, s, 2] = 0.0
+    R.coeffs[i, c, s, 3] = 10.0 * d / math.pow(span_s, 3.0)
+    R.coeffs[i, c, s, 4] = -15.0 * d / math.pow(span_s, 4.0)
+    R.coeffs[i, c, s, 5] = 6.0 * d / math.pow(span_s, 5.0)
+    R.n_terms[i, c, s] = MAX_POLY_TERMS
+
+
+@njit(cache=True)
+def pack_sine(R, i, amplitude_rad, frequency_hz, phase_rad):
+    _constant_segment(R, i, 0, 0, 0.0, frequency_hz)
+    _finish_component(R, i, 0, amplitude_rad, phase_rad, 1)
+    R.n_components[i] = 1
+    R.dominant[i] = 0
+
+
+@njit(cache=True)
+def pack_chirp(R, i, amplitude_rad, f_start_hz, f_end_hz, duration_s):
+    _smoothstep_segment(R, i, 0, 0, 0.0, f_start_hz, f_end_hz, duration_s)
+    _constant_segment(R, i, 0, 1, duration_s, f_end_hz)
+    _finish_component(R, i, 0, amplitude_rad, 0.0, 2)
+    R.n_components[i] = 1
+    R.dominant[i] = 0
+
+
+@njit(cache=True)
+def pack_steps(R, i, amplitude_rad, frequencies_hz, hold_s, transition_s):
+    t = 0.0
+    s = 0
+    for j in range(frequencies_hz.shape[0]):
+        _constant_segment(R, i, 0, s, t, frequencies_hz[j])
+        s += 1
+        t += hold_s
+        if j + 1 < frequencies_hz.shape[0]:
+            _smoothstep_segment(R, i, 0, s, t, frequencies_hz[j], frequencies_hz[j + 1], transition_s)
+            s += 1
+            t += transition_s
+    _finish_component(R, i, 0, amplitude_rad, 0.0, s)
+    R.n_components[i] = 1
+    R.dominant[i] = 0
+
+
+@njit(cache=True)
+def pack_multisine(R, i, amplitudes_rad, frequencies_hz, phases_rad):
+    for c in range(amplitudes_rad.shape[0]):
+        _constant_segment(R, i, c, 0, 0.0, frequencies_hz[c])
+        _finish_component(R, i, c, amplitudes_rad[c], phases_rad[c], 1)
+    R.n_components[i] = amplitudes_rad.shape[0]
+    R.dominant[i] = np.argmax(amplitudes_rad)
+
+
+# ----- the training family: kinds and ranges drawn at every reset -----
+KIND_CODES = {"sine": 0, "chirp": 1, "steps": 2, "multisine": 3}
+K_SINE, K_CHIRP, K_STEPS, K_MULTISINE = range(4)
+# Shapes of the drawn non-sine kinds (the ranges are the family's, these are fixed).
+FAMILY_CHIRP_DURATION_S = 10.0
+FAMILY_STEPS_HOLD_S = 3.0
+FAMILY_STEPS_TRANSITION_S = 0.5
+FAMILY_STEPS_COUNT = 3
+FAMILY_MULTISINE_SHARES = (0.7, 0.3)  # the dominant component carries 70 % of the amplitude
+# Uniforms a draw takes per kind: amplitude, frequency, then the kind's own (phase; end frequency;
+# three step frequencies; second frequency and two phases).
+FAMILY_UNIFORMS = (3, 3, 2 + FAMILY_STEPS_COUNT, 5)
+FAMILY_PARAMS = 6  # length of the parameter row a draw writes (see ReferenceFamily.reference)
+
+
+@njit(cache=True)
+def _uniform(lo, hi, u):
+    """lo + (hi - lo) u: numpy's Generator.uniform(lo, hi) from its next double u."""
+    return lo + (hi - lo) * u
+
+
+@njit(cache=True)
+def family_pack(R, i, kind, u, f_lo, f_hi, a_lo, a_hi, params):
+    """Pack the family reference of kind code `kind` drawn from the uniforms u into slot i.
+
+    Writes its parameters to params (amplitude [rad], frequency [Hz], then the kind's own) and
+    returns how many uniforms it used (FAMILY_UNIFORMS[kind]).
+    """
+    amp = math.radians(_uniform(a_lo, a_hi, u[0]))
+    f = _uniform(f_lo, f_hi, u[1])
+    params[0] = amp
+    params[1] = f
+    if kind == K_SINE:
+        params[2] = _uniform(0.0, TWO_PI, u[2])
+        pack_sine(R, i, amp, f, params[2])
+        return 3
+    if kind == K_CHIRP:
+        params[2] = _uniform(f_lo, f_hi, u[2])
+        pack_chirp(R, i, amp, f, params[2], FAMILY_CHIRP_DURATION_S)
+        return 3
+    if kind == K_STEPS:
+        for j in range(FAMILY_STEPS_COUNT):
+            params[2 + j] = _uniform(f_lo, f_hi, u[2 + j])
+        pack_steps(R, i, amp, params[2:2 + FAMILY_STEPS_COUNT], FAMILY_STEPS_HOLD_S, FAMILY_STEPS_TRANSITION_S)
+        return 2 + FAMILY_STEPS_COUNT
+    params[2] = _uniform(f_lo, f_hi, u[2])
+    params[3] = _uniform(0.0, TWO_PI, u[3])
+    params[4] = _uniform(0.0, TWO_PI, u[4])
+    amps = np.empty(2)
+    amps[0] = FAMILY_MULTISINE_SHARES[0] * amp
+    amps[1] = FAMILY_MULTISINE_SHARES[1] * amp
+    freqs = np.empty(2)
+    freqs[0] = f
+    freqs[1] = params[2]
+    pack_multisine(R, i, amps, freqs, params[3:5])
+    return 5
+
+
+def steps_segments(n_frequencies: int) -> int:
+    """Segments of a FrequencySteps with n frequencies (holds and transitions)."""
+    return 2 * n_frequencies - 1
+
+
+class _Packed:
+    """A reference held in packed form (one slot); sample(t_s) -> (n, 6) REF_FIELDS."""
+
+    def _pack(self, components, segments):
+        arrays = empty_reference_arrays(1, components, segments)
+        object.__setattr__(self, "_arrays", arrays)  # the subclasses are frozen dataclasses
+        return arrays
+
+    @property
+    def packed(self) -> ReferenceArrays:
+        return self._arrays
+
+    @property
+    def _breaks(self) -> np.ndarray:
+        """Segment starts [s] of the first component (where derivatives of f may jump)."""
+        return self._arrays.breaks_s[0, 0, :self._arrays.n_segments[0, 0]]
 
     def sample(self, t_s) -> np.ndarray:
         t = np.ascontiguousarray(np.atleast_1d(np.asarray(t_s, dtype=float)))
-        return _profile_sine_table(t, self._breaks, self._coeffs, self._theta0, self._amplitude)
-
-
-def _smoothstep_poly(f_from, f_to, span_s):
-    """Coefficients (lowest first, local time) of f_from + d (10u^3 - 15u^4 + 6u^5), u = t/span."""
-    d, T = f_to - f_from, span_s
-    return [f_from, 0.0, 0.0, 10 * d / T ** 3, -15 * d / T ** 4, 6 * d / T ** 5]
+        return sample_packed(self._arrays, 0, t)
 
 
 def _check(name, value, low=None, positive=False):
@@ -117,7 +351,7 @@ def _check(name, value, low=None, positive=False):
 
 
 @dataclass(frozen=True)
-class Sine(_ProfileSine):
+class Sine(_Packed):
     """q_d = A sin(2 pi f t + phase). amplitude_rad [rad], frequency_hz [Hz], phase_rad [rad]."""
 
     amplitude_rad: float = math.radians(10.0)
@@ -128,11 +362,11 @@ class Sine(_ProfileSine):
         _check("amplitude_rad", self.amplitude_rad, low=0.0)
         _check("frequency_hz", self.frequency_hz, positive=True)
         _check("phase_rad", self.phase_rad)
-        self._build(self.amplitude_rad, [0.0], [[self.frequency_hz]], self.phase_rad)
+        pack_sine(self._pack(1, 1), 0, float(self.amplitude_rad), float(self.frequency_hz), float(self.phase_rad))
 
 
 @dataclass(frozen=True)
-class Chirp(_ProfileSine):
+class Chirp(_Packed):
     """Sweep from f_start_hz to f_end_hz over duration_s [s], then held at f_end_hz.
 
     The frequency follows a quintic smoothstep rather than a straight line so
@@ -151,12 +385,12 @@ class Chirp(_ProfileSine):
         _check("f_start_hz", self.f_start_hz, positive=True)
         _check("f_end_hz", self.f_end_hz, positive=True)
         _check("duration_s", self.duration_s, positive=True)
-        self._build(self.amplitude_rad, [0.0, self.duration_s],
-                    [_smoothstep_poly(self.f_start_hz, self.f_end_hz, self.duration_s), [self.f_end_hz]])
+        pack_chirp(self._pack(1, 2), 0, float(self.amplitude_rad), float(self.f_start_hz), float(self.f_end_hz),
+                   float(self.duration_s))
 
 
 @dataclass(frozen=True)
-class FrequencySteps(_ProfileSine):
+class FrequencySteps(_Packed):
     """Sine whose frequency holds each of frequencies_hz for hold_s [s], then moves to
     the next by a quintic smoothstep over transition_s [s] (f, f', f'' continuous)."""
 
@@ -175,21 +409,12 @@ class FrequencySteps(_ProfileSine):
         for f in freqs:
             _check("frequencies_hz entry", f, positive=True)
         object.__setattr__(self, "frequencies_hz", freqs)
-        breaks, polys, t = [], [], 0.0
-        T = self.transition_s
-        for j, f in enumerate(freqs):
-            breaks.append(t)
-            polys.append([f])
-            t += self.hold_s
-            if j + 1 < len(freqs):
-                breaks.append(t)
-                polys.append(_smoothstep_poly(f, freqs[j + 1], T))
-                t += T
-        self._build(self.amplitude_rad, breaks, polys)
+        pack_steps(self._pack(1, steps_segments(len(freqs))), 0, float(self.amplitude_rad),
+                   np.array(freqs, dtype=float), float(self.hold_s), float(self.transition_s))
 
 
 @dataclass(frozen=True)
-class MultiSine:
+class MultiSine(_Packed):
     """Sum of sines A_j sin(2 pi f_j t + phase_j); dominant frequency = that of the largest A_j."""
 
     amplitudes_rad: tuple = (math.radians(7.0), math.radians(3.0))
@@ -209,12 +434,8 @@ class MultiSine:
         object.__setattr__(self, "amplitudes_rad", amps)
         object.__setattr__(self, "frequencies_hz", freqs)
         object.__setattr__(self, "phases_rad", phases)
-        object.__setattr__(self, "_parts", tuple(Sine(a, f, p) for a, f, p in zip(amps, freqs, phases)))
-
-    def sample(self, t_s) -> np.ndarray:
-        out = sum(part.sample(t_s) for part in self._parts)
-        out[:, R_FREQ] = self.frequencies_hz[int(np.argmax(self.amplitudes_rad))]
-        return out
+        pack_multisine(self._pack(len(amps), 1), 0, np.array(amps, dtype=float), np.array(freqs, dtype=float),
+                       np.array(phases, dtype=float))
 
 
 REFERENCE_KINDS = {"sine": Sine, "chirp": Chirp, "steps": FrequencySteps, "multisine": MultiSine}
@@ -248,3 +469,67 @@ def make_reference(spec):
         if key not in fields:
             raise ValueError(f"reference kind {kind!r} has no key {key!r}; known: {', '.join(sorted(fields))}")
     return cls(**kwargs)
+
+
+@dataclass(frozen=True)
+class ReferenceFamily:
+    """The training references: a kind uniform over `kinds`, amplitude uniform in amplitude_deg [deg],
+    frequencies uniform in frequency_hz [Hz]; sines get a uniform phase, chirps sweep between two
+    drawn frequencies over FAMILY_CHIRP_DURATION_S, steps hold three drawn frequencies, multi-sines
+    add a second frequency with 30 % of the amplitude (FAMILY_MULTISINE_SHARES), random phases.
+
+    A draw takes `rng.integers(len(kinds))` and then `rng.random(FAMILY_UNIFORMS[kind])`; the env
+    draws the same way and packs the reference in its compiled reset (`family_pack`).
+    """
+
+    kinds: tuple = ("sine",)
+    frequency_hz: tuple = (1.0, 3.0)
+    amplitude_deg: tuple = (10.0, 10.0)
+
+    @classmethod
+    def from_mapping(cls, mapping: dict) -> "ReferenceFamily":
+        """From the env's `reference_family` argument (validated by `EnvConfig`)."""
+        return cls(tuple(mapping.get("kinds", cls.kinds)), tuple(float(v) for v in mapping.get("frequency_hz", cls.frequency_hz)),
+                   tuple(float(v) for v in mapping.get("amplitude_deg", cls.amplitude_deg)))
+
+    @property
+    def kind_codes(self) -> np.ndarray:
+        return np.array([KIND_CODES[k] for k in self.kinds], dtype=np.int64)
+
+    @property
+    def components(self) -> int:
+        """Most components a drawn reference has."""
+        return len(FAMILY_MULTISINE_SHARES) if "multisine" in self.kinds else 1
+
+    @property
+    def segments(self) -> int:
+        """Most frequency segments a drawn reference has."""
+        return max(steps_segments(FAMILY_STEPS_COUNT) if "steps" in self.kinds else 1, 2 if "chirp" in self.kinds else 1)
+
+    def uniforms(self, kind_index: int) -> int:
+        """Uniforms a draw of self.kinds[kind_index] takes."""
+        return FAMILY_UNIFORMS[KIND_CODES[self.kinds[kind_index]]]
+
+    def reference(self, kind_index: int, params) -> "Sine | Chirp | FrequencySteps | MultiSine":
+        """The reference object of a draw: kind index and the parameter row `family_pack` wrote."""
+        kind = self.kinds[kind_index]
+        amp, f = float(params[0]), float(params[1])
+        if kind == "sine":
+            return Sine(amp, f, float(params[2]))
+        if kind == "chirp":
+            return Chirp(amp, f, float(params[2]), FAMILY_CHIRP_DURATION_S)
+        if kind == "steps":
+            return FrequencySteps(amp, tuple(float(v) for v in params[2:2 + FAMILY_STEPS_COUNT]),
+                                  FAMILY_STEPS_HOLD_S, FAMILY_STEPS_TRANSITION_S)
+        return MultiSine(tuple(s * amp for s in FAMILY_MULTISINE_SHARES), (f, float(params[2])),
+                         (float(params[3]), float(params[4])))
+
+    def draw(self, rng: np.random.Generator):
+        """One reference drawn with rng, exactly as an env reset draws it."""
+        kind_index = int(rng.integers(len(self.kinds)))
+        u = rng.random(self.uniforms(kind_index))
+        scratch = empty_reference_arrays(1, self.components, self.segments)
+        params = np.zeros(FAMILY_PARAMS)
+        family_pack(scratch, 0, self.kind_codes[kind_index], u, self.frequency_hz[0], self.frequency_hz[1],
+                    self.amplitude_deg[0], self.amplitude_deg[1], params)
+        return self.reference(kind_index, params)

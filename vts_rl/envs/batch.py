@@ -1,9 +1,16 @@
-"""N copies of the VTS environment held as arrays: reset draws, reference tables, stepping.
+"""N copies of the VTS environment held as arrays: draws, compiled reset and step.
 
 Both the single `VTSEnv` (N = 1) and the native vector envs hold one
 `VTSBatch`. Each copy draws from its own `numpy.random.Generator`, in the
 same order whether it is stepped alone or in a batch, so N copies stepped
 together equal N single envs with the same seeds.
+
+A reset takes, per copy, only the generator calls (a kind index, one block of
+uniforms, the sensor-noise table if there is noise, two uniforms for the
+start perturbation); everything else (reference, plant mismatch, stiffness,
+start state by inverse dynamics, observation) is the compiled
+`kernel.reset_copies`. The uniforms are numpy's `Generator.uniform` draws of
+the earlier Python reset, in the same order, so the streams are unchanged.
 """
 
 from __future__ import annotations
@@ -11,43 +18,24 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import typeof
 
 from ..controller import FRICTION_MODES
 from ..mechanism import length_from_stiffness, stiffness_from_length
-from ..params import P_IRM, P_IRP, P_MGLA, M_GIT
-from ..references import REFERENCE_KINDS, R_FREQ, make_reference
-from .config import EnvConfig, config_vector
-from .kernel import INFO_FIELDS, observe_rows, step_parallel, step_serial
+from ..references import (FAMILY_PARAMS, R_FREQ, ReferenceFamily, empty_reference_arrays, make_reference)
+from .config import MISMATCH_KEYS, EnvConfig, config_vector
+from .kernel import INFO_FIELDS, Constants, CopyArrays, ResetSpec, observe, reset_copies, step_parallel, step_range
 
-# Reference/noise tables hold this many steps (then slide). Fixed, not taken from the time limit:
+# Sensor-noise tables hold this many steps (then slide). Fixed, not taken from the time limit:
 # gym.make gives the limit to its wrapper, not to the env, and single and batched copies must
 # draw the same noise sequence.
 TABLE_STEPS = 1000
+MAX_UNIFORMS = 5 + len(MISMATCH_KEYS) + 1  # reference, mismatch factors, initial stiffness
 
 
-def draw_reference(config: EnvConfig, rng: np.random.Generator):
-    """The fixed reference, or one drawn from `config.reference_family` with `rng`."""
-    if config.reference is not None:
-        return make_reference(config.reference)
-    fam = config.reference_family
-    kinds = list(fam.get("kinds", ["sine"]))
-    f_lo, f_hi = fam.get("frequency_hz", [1.0, 3.0])
-    a_lo, a_hi = fam.get("amplitude_deg", [10.0, 10.0])
-    kind = kinds[int(rng.integers(len(kinds)))]
-    amp = math.radians(rng.uniform(a_lo, a_hi))
-    f = rng.uniform(f_lo, f_hi)
-    if kind == "sine":
-        return REFERENCE_KINDS["sine"](amp, f, rng.uniform(0.0, 2 * math.pi))
-    if kind == "chirp":
-        f2 = rng.uniform(f_lo, f_hi)
-        return REFERENCE_KINDS["chirp"](amp, f, f2, 10.0)
-    if kind == "steps":
-        freqs = tuple(rng.uniform(f_lo, f_hi, size=3))
-        return REFERENCE_KINDS["steps"](amp, freqs, 3.0, 0.5)
-    # multisine: the dominant component carries 70 % of the amplitude
-    f2 = rng.uniform(f_lo, f_hi)
-    return REFERENCE_KINDS["multisine"]((0.7 * amp, 0.3 * amp), (f, f2),
-                                        tuple(rng.uniform(0.0, 2 * math.pi, size=2)))
+def _fixed_reference_size(reference) -> tuple[int, int]:
+    arrays = reference.packed
+    return arrays.amplitude_rad.shape[1], arrays.breaks_s.shape[2]
 
 
 class VTSBatch:
@@ -57,40 +45,77 @@ class VTSBatch:
         if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
         self.config = config
-        self.n = num_envs
+        self.n = n = num_envs
         p = config.params
         self.nominal_plant = p.plant_vector(friction=False)
         self.nominal_mech = p.mechanism_vector()
-        # the baseline's friction model: identified a, b (Table I) even if the plant has none
-        self.friction_plant = p.plant_vector(friction=True)
-        self.friction_mode = FRICTION_MODES.index(config.friction_mode)
-        self.law = 0 if config.baseline_stiffness == "antiresonance" else 1
-        self.dk_terms = 1 if config.baseline_dk_terms else 0
         self.gains = np.array(p.control_gains, dtype=np.float64)
         self.cfg = config_vector(config)
-        self.margin = (config.preview_steps + 1) * config.preview_stride + 2
-        self.table_len = TABLE_STEPS + self.margin
-        n, L = num_envs, self.table_len
-        self.states = np.zeros((n, 4))
-        self.xs = np.full(n, length_from_stiffness(p.stiffness_max_nm_per_rad, self.nominal_mech))
-        self.plants = np.tile(p.plant_vector(friction=config.friction), (n, 1))
-        self.mechs = np.tile(self.nominal_mech, (n, 1))
-        self.ref_tab = np.zeros((n, L, 6))
-        self.noise_tab = np.zeros((n, L, 4))
-        self.tab_start = np.zeros(n, dtype=np.int64)
-        self.steps = np.zeros(n, dtype=np.int64)
-        self.meas = np.zeros((n, 4))
-        self.delay_buf = np.zeros((n, config.action_delay_steps, 2))
-        self.obs = np.zeros((n, config.obs_dim), dtype=np.float32)
-        self.rewards = np.zeros(n)
-        self.terminated = np.zeros(n, dtype=np.bool_)
-        self.info = np.zeros((n, len(INFO_FIELDS)))
-        self.references = [None] * n
+        self.constants = Constants(
+            self.cfg, self.nominal_plant, self.nominal_mech,
+            p.plant_vector(friction=True),  # the baseline's friction model: identified a, b even if the plant has none
+            self.gains, config.mode_index, 0 if config.baseline_stiffness == "antiresonance" else 1,
+            FRICTION_MODES.index(config.friction_mode), bool(config.baseline_dk_terms), config.preview_steps,
+            config.preview_stride, self._noise_std().any())
+        # references: a fixed one packed once into every slot, or the family drawn at each reset
+        self.fixed_reference = None if config.reference is None else make_reference(config.reference)
+        self.family = None if self.fixed_reference is not None else ReferenceFamily.from_mapping(config.reference_family)
+        if self.fixed_reference is not None:
+            components, segments = _fixed_reference_size(self.fixed_reference)
+            self.refs = empty_reference_arrays(n, components, segments)
+            for name, value in zip(self.refs._fields, self.fixed_reference.packed):
+                getattr(self.refs, name)[:] = value[0]
+        else:
+            self.refs = empty_reference_arrays(n, self.family.components, self.family.segments)
+        self.ref_kind = np.zeros(n, dtype=np.int64)
+        self.ref_params = np.zeros((n, FAMILY_PARAMS))
+        self._reference_objects = [self.fixed_reference] * n
+        noise_len = TABLE_STEPS + (config.preview_steps + 1) * config.preview_stride + 2 if self.constants.has_noise else 1
+        k_max = p.stiffness_max_nm_per_rad
+        self.arrays = CopyArrays(
+            states=np.zeros((n, 4)), xs=np.full(n, length_from_stiffness(k_max, self.nominal_mech)),
+            plants=np.tile(p.plant_vector(friction=config.friction), (n, 1)), mechs=np.tile(self.nominal_mech, (n, 1)),
+            steps=np.zeros(n, dtype=np.int64), meas=np.zeros((n, 4)), ref_now=np.zeros((n, 6)),
+            delay_buf=np.zeros((n, config.action_delay_steps, 2)), noise_tab=np.zeros((n, noise_len, 4)),
+            noise_start=np.zeros(n, dtype=np.int64), obs=np.zeros((n, config.obs_dim), dtype=np.float32),
+            rewards=np.zeros(n), terminated=np.zeros(n, dtype=np.bool_), info=np.zeros((n, len(INFO_FIELDS))))
+        mm = config.mismatch
+        k0 = config.initial_stiffness_nm_per_rad
+        self.reset_spec = ResetSpec(
+            family_kinds=(self.family.kind_codes if self.family is not None else np.zeros(0, dtype=np.int64)),
+            frequency_hz=np.array(self.family.frequency_hz if self.family else (0.0, 0.0), dtype=float),
+            amplitude_deg=np.array(self.family.amplitude_deg if self.family else (0.0, 0.0), dtype=float),
+            mismatch=np.array([float(mm.get(key, 0.0)) for key in MISMATCH_KEYS]), has_mismatch=bool(mm),
+            pendulum=np.array([p.pendulum_mass_kg, p.lever_sq_m2, p.pendulum_inertia_kg_m2, p.gravity_m_per_s2,
+                               p.pendulum_length_m, p.pendulum_com_ratio], dtype=float),
+            draw_stiffness=k0 is None, fixed_stiffness=float(k0) if k0 is not None else 0.0,
+            on_reference=config.initial_state == "reference",
+            perturbation_rad=float(config.initial_perturbation_rad))
+        self._kinds = np.zeros(n, dtype=np.int64)
+        self._uniforms = np.zeros((n, MAX_UNIFORMS))
+        self._perturbations = np.zeros((n, 2))
         self.rngs = [None] * n
-        self._noise_std = np.array([config.sensor_noise.get("angle_rad", 0.0),
-                                    config.sensor_noise.get("velocity_rad_per_s", 0.0)] * 2)
-        self._step = step_parallel if num_envs > 1 else step_serial
-        self._safe_steps = 0  # steps that certainly fit in every table before the next check
+        self._actions = np.zeros((n, 2))
+        self._noisy = bool(self.constants.has_noise)
+        self._bind_step()
+        self._safe_steps = 0  # steps that certainly fit in every noise table before the next check
+
+    def _noise_std(self) -> np.ndarray:
+        noise = self.config.sensor_noise
+        return np.array([noise.get("angle_rad", 0.0), noise.get("velocity_rad_per_s", 0.0)] * 2)
+
+    # ----- views of the copy arrays under their old names -----
+    states = property(lambda self: self.arrays.states)
+    xs = property(lambda self: self.arrays.xs)
+    plants = property(lambda self: self.arrays.plants)
+    mechs = property(lambda self: self.arrays.mechs)
+    steps = property(lambda self: self.arrays.steps)
+    meas = property(lambda self: self.arrays.meas)
+    obs = property(lambda self: self.arrays.obs)
+    rewards = property(lambda self: self.arrays.rewards)
+    terminated = property(lambda self: self.arrays.terminated)
+    info = property(lambda self: self.arrays.info)
+    friction_plant = property(lambda self: self.constants.friction_plant)
 
     # ----- pickling (checkpoints): the compiled step is looked up again on load -----
     def __getstate__(self):
@@ -100,49 +125,51 @@ class VTSBatch:
 
     def __setstate__(self, state):
         self.__dict__.update(state)
-        self._step = step_parallel if self.n > 1 else step_serial
+        self._bind_step()
+
+    def _bind_step(self) -> None:
+        """The compiled step for these arrays, called without numba's per-call type dispatch (which
+        costs more than a single copy's step: it types every array of the tuples at every call).
+        Safe because the batch owns every argument and `step` passes actions as float64 (N, 2)."""
+        if self.n > 1:
+            args = (self._actions, self.arrays, self.constants, self.refs)
+            entry = step_parallel.compile(tuple(typeof(a) for a in args))
+            self._step = lambda: entry(self._actions, self.arrays, self.constants, self.refs)
+        else:
+            args = (self._actions, self.arrays, self.constants, self.refs, 0, 1)
+            entry = step_range.compile(tuple(typeof(a) for a in args))
+            self._step = lambda: entry(self._actions, self.arrays, self.constants, self.refs, 0, 1)
 
     # ----- reset -----
     def reset_one(self, i: int, rng: np.random.Generator) -> None:
-        """Draw a new episode for copy i: reference, plant mismatch, stiffness, start state."""
-        c, p = self.config, self.config.params
+        """Draw a new episode for copy i with rng (kept as the copy's generator)."""
         self.rngs[i] = rng
-        ref = draw_reference(c, rng)
-        self.references[i] = ref
-        plant = p.plant_vector(friction=c.friction)
-        mech = self.nominal_mech.copy()
-        mm = c.mismatch
-        if mm:
-            factor = {key: rng.uniform(1.0 - mm.get(key, 0.0), 1.0 + mm.get(key, 0.0))
-                      for key in ("pendulum_mass", "pendulum_inertia", "spring_stiffness", "drive_inertia")}
-            true = p.replace(pendulum_mass_kg=p.pendulum_mass_kg * factor["pendulum_mass"],
-                             pendulum_inertia_kg_m2=p.pendulum_inertia_kg_m2 * factor["pendulum_inertia"])
-            plant[P_IRP] = true.I_rp
-            plant[P_MGLA] = true.mgla
-            plant[P_IRM] = p.I_rm * factor["drive_inertia"]
-            mech[M_GIT] = self.nominal_mech[M_GIT] * factor["spring_stiffness"]
-        self.plants[i] = plant
-        self.mechs[i] = mech
-        k0 = c.initial_stiffness_nm_per_rad
-        if k0 is None:
-            k0 = rng.uniform(p.stiffness_min_nm_per_rad, p.stiffness_max_nm_per_rad)
-        self.xs[i] = length_from_stiffness(float(k0), self.nominal_mech)
-        self.tab_start[i] = 0
-        self.steps[i] = 0
-        self._fill_tables(i)
-        if c.initial_state == "reference":
-            r = self.ref_tab[i, 0]
-            k_true = stiffness_from_length(self.xs[i], mech)
-            link_torque = plant[P_IRP] * r[2] + plant[P_MGLA] * math.sin(r[0])
-            d_link_torque = plant[P_IRP] * r[3] + plant[P_MGLA] * math.cos(r[0]) * r[1]
-            state = np.array([r[0], r[1], r[0] + link_torque / k_true, r[1] + d_link_torque / k_true])
-            pert = rng.uniform(-c.initial_perturbation_rad, c.initial_perturbation_rad, size=2)
-            state[[0, 2]] += pert
-        else:
-            state = np.zeros(4)
-        self.states[i] = state
-        self.delay_buf[i] = 0.0
-        self._measure_and_observe(i)
+        self.reset(np.array([i], dtype=np.int64))
+
+    def reset(self, indices: np.ndarray) -> None:
+        """Draw new episodes for the copies in `indices`, each with its own generator `rngs[i]`:
+        reference, plant mismatch, initial stiffness, sensor noise, start perturbation."""
+        spec, family = self.reset_spec, self.family
+        extra = (len(MISMATCH_KEYS) if spec.has_mismatch else 0) + (1 if spec.draw_stiffness else 0)
+        noise_std = self._noise_std() if self.constants.has_noise else None
+        for i in indices:
+            rng = self.rngs[i]
+            used = 0
+            if family is not None:
+                kind = int(rng.integers(len(family.kinds)))
+                self._kinds[i] = kind
+                used = family.uniforms(kind)
+                self._reference_objects[i] = None  # built on demand from ref_params
+            if used + extra:
+                rng.random(out=self._uniforms[i, :used + extra])
+            if noise_std is not None:
+                table = self.arrays.noise_tab[i]
+                rng.standard_normal(out=table)
+                table *= noise_std
+            if spec.on_reference:
+                rng.random(out=self._perturbations[i])
+        reset_copies(indices, self._kinds, self._uniforms, self._perturbations, self.arrays, self.constants,
+                     self.refs, spec, self.ref_params)
 
     def set_start(self, i: int, state=None, bearing_position_m=None) -> None:
         """Replace copy i's drawn start: state (q_o, dq_o, q_i, dq_i) [rad, rad/s] and/or the bearing
@@ -160,52 +187,60 @@ class VTSBatch:
             if s.shape != (4,) or not np.all(np.isfinite(s)):
                 raise ValueError(f"VTS env: state must be 4 finite numbers (q_o, dq_o, q_i, dq_i), got {state!r}")
             self.states[i] = s
-        self._measure_and_observe(i)
+        observe(np.array([i], dtype=np.int64), self.arrays, self.constants, self.refs)
 
-    def _measure_and_observe(self, i: int) -> None:
-        """Copy i's measurement (state + this step's sensor noise) and its observation."""
-        self.meas[i] = self.states[i] + self.noise_tab[i, self.steps[i] - self.tab_start[i]]
-        observe_rows(np.array([i]), self.obs, self.meas, self.xs, self.nominal_mech, self.ref_tab,
-                     self.tab_start, self.steps, self.config.preview_steps, self.config.preview_stride,
-                     self.cfg[1], self.cfg[2])
-
-    def _fill_tables(self, i: int) -> None:
-        """Reference samples and sensor noise for steps tab_start[i] .. tab_start[i] + table_len."""
-        period = self.config.period_s
-        t = (self.tab_start[i] + np.arange(self.table_len)) * period
-        self.ref_tab[i] = self.references[i].sample(t)
-        if np.any(self._noise_std > 0):
-            self.noise_tab[i] = self.rngs[i].normal(size=(self.table_len, 4)) * self._noise_std
-        else:
-            self.noise_tab[i] = 0.0
-
-    def _extend_tables(self) -> None:
-        """Slide the tables of copies that run past them (no time limit, or a long one)."""
+    def _extend_noise(self) -> None:
+        """Slide the noise tables of copies that run past them (no time limit, or a long one)."""
         self._safe_steps -= 1
         if self._safe_steps > 0:
             return
-        used = self.steps - self.tab_start
-        for i in np.nonzero(used + self.margin >= self.table_len)[0]:
-            keep = self.noise_tab[i, used[i]].copy()
-            self.tab_start[i] = self.steps[i]
-            self._fill_tables(i)
-            self.noise_tab[i, 0] = keep  # the current measurement was already taken
-        self._safe_steps = int(self.table_len - self.margin - (self.steps - self.tab_start).max())
+        a = self.arrays
+        length = a.noise_tab.shape[1]
+        margin = length - TABLE_STEPS
+        used = a.steps - a.noise_start
+        noise_std = self._noise_std()
+        for i in np.nonzero(used + margin >= length)[0]:
+            keep = a.noise_tab[i, used[i]].copy()  # the current measurement was already taken
+            a.noise_start[i] = a.steps[i]
+            a.noise_tab[i] = self.rngs[i].normal(size=(length, 4)) * noise_std
+            a.noise_tab[i, 0] = keep
+        self._safe_steps = int(length - margin - (a.steps - a.noise_start).max())
 
     # ----- step -----
     def step(self, actions: np.ndarray) -> None:
         """Advance every copy one control period with actions (N, action_dim) in [-1, 1]."""
-        self._extend_tables()
-        self._step(self.config.mode_index, actions, self.delay_buf, self.states, self.xs, self.plants,
-                   self.mechs, self.nominal_plant, self.nominal_mech, self.friction_plant, self.gains,
-                   self.friction_mode, self.law, self.dk_terms, self.ref_tab, self.tab_start, self.steps, self.noise_tab,
-                   self.meas, self.cfg, self.config.preview_steps, self.config.preview_stride, self.obs,
-                   self.rewards, self.terminated, self.info)
+        a = np.asarray(actions, dtype=np.float64)
+        if a.ndim != 2 or a.shape[0] != self.n or not 1 <= a.shape[1] <= 2:
+            raise ValueError(f"VTSBatch.step: actions must have shape ({self.n}, 1 or 2), got {a.shape}")
+        self._actions[:, :a.shape[1]] = a
+        if a.shape[1] == 1:
+            self._actions[:, 1] = a[:, 0]
+        self.advance()
 
-    # ----- privileged reads for the model-based baseline -----
+    @property
+    def actions(self) -> np.ndarray:
+        """(N, 2) float64 buffer the next `advance` acts on (stiffness mode reads column 0 only)."""
+        return self._actions
+
+    def advance(self) -> None:
+        """Advance every copy one control period with the actions already in `actions`, unchecked
+        (the single env's path, which checks its action as scalars)."""
+        if self._noisy:
+            self._extend_noise()
+        self._step()
+
+    # ----- what the model-based baseline reads -----
+    @property
+    def references(self) -> list:
+        """The reference object of each copy's episode."""
+        for i, ref in enumerate(self._reference_objects):
+            if ref is None:
+                self._reference_objects[i] = self.family.reference(int(self._kinds[i]), self.ref_params[i])
+        return list(self._reference_objects)
+
     def reference_now(self) -> np.ndarray:
         """(N, 6) reference rows (REF_FIELDS) at the current step of each copy."""
-        return self.ref_tab[np.arange(self.n), self.steps - self.tab_start]
+        return self.arrays.ref_now.copy()
 
     def nominal_stiffness(self) -> np.ndarray:
         """(N,) stiffness [Nm/rad] from the bearing position and the nominal mechanism."""
@@ -215,4 +250,4 @@ class VTSBatch:
         return self.steps * self.config.period_s
 
     def current_frequency_hz(self) -> np.ndarray:
-        return self.reference_now()[:, R_FREQ]
+        return self.arrays.ref_now[:, R_FREQ].copy()

@@ -1,36 +1,96 @@
-"""Compiled step of N environment copies: actuation, plant, reward, termination, observation.
+"""Compiled step and reset of N environment copies.
 
-One function serves the single env (N = 1, serial) and the native vector env
-(parallel over copies), so both step identical arithmetic. It reads as the
-pipeline of one control period:
+One kernel serves the single env (N = 1, serial) and the native vector env
+(parallel over copies), so both step identical arithmetic. A step is the
+pipeline of one control period, each stage a small inline function:
 
-    action -> (delay) -> torque and stiffness command (agent or baseline)
-           -> plant (bearing + RK4 substeps, three energy terms)
-           -> tracking error and reward -> termination -> measurement -> observation
+    action (+ delay) -> commands (agent or baseline: torque [Nm], bearing target [m])
+      -> plant (bearing + RK4 substeps, three energy terms)
+      -> reward -> termination -> measurement -> observation
+
+A reset turns the uniforms a copy drew from its own generator into a
+reference (`references.ReferenceFamily`), a plant (mismatch), a stiffness and
+a start state on the reference by inverse dynamics; see `VTSBatch.reset`.
 """
 
 from __future__ import annotations
 
 import math
-import types
+from typing import NamedTuple
 
+import numpy as np
 from numba import njit, prange
 
 from ..controller import antiresonance_law, compensate_friction, fl_torque, second_mode_law
+from ..dynamics import drive_state_on_reference
 from ..mechanism import length_from_stiffness, stiffness_from_length, stiffness_rates
+from ..params import M_GIT, P_IRM, P_IRP, P_MGLA, gravity_torque_nm, link_inertia_kg_m2
+from ..references import family_pack, packed_angle, packed_row, reference_row
 from ..sim import control_step_scalar
-from .config import (C_DT_SUB, C_ENERGY_SCALE, C_K_MAX, C_K_MIN, C_LOG_REWARD, C_MAX_ANGLE, C_MAX_TORSION,
-                     C_MAX_VEL, C_PENALTY, C_PERIOD, C_RES_K, C_RES_TAU, C_TAU_MAX, C_TRACK_SCALE, C_W_ENERGY,
-                     C_W_TRACK, ERROR_SCALE_RAD, FREQ_OFFSET_HZ, FREQ_SCALE_HZ, MODE_FULL,
-                     MODE_RESIDUAL, MODE_STIFFNESS, O_PREVIEW, OBS_CLIP, REF_SCALES, ANGLE_SCALE_RAD,
-                     VELOCITY_SCALE_RAD_PER_S)
+from .config import (ANGLE_SCALE_RAD, C_DT_SUB, C_ENERGY_SCALE, C_K_MAX, C_K_MIN, C_LOG_REWARD, C_MAX_ANGLE,
+                     C_MAX_TORSION, C_MAX_VEL, C_PENALTY, C_PERIOD, C_RES_K, C_RES_TAU, C_TAU_MAX, C_TRACK_SCALE,
+                     C_W_ENERGY, C_W_TRACK, ERROR_SCALE_RAD, FREQ_OFFSET_HZ, FREQ_SCALE_HZ, MODE_FULL,
+                     MODE_STIFFNESS, O_DQ_I, O_DQ_O, O_ERR, O_K, O_PREVIEW, O_Q_I, O_Q_O, O_REF, OBS_CLIP,
+                     REF_SCALES, VELOCITY_SCALE_RAD_PER_S)
 
 # Per-step info columns, written once (raw figures, SI units).
 INFO_FIELDS = ("tracking_error_rad", "motion_energy_j", "setting_energy_j", "stiffness_work_j",
                "stiffness_nm_per_rad", "input_torque_nm")
 I_ERR, I_EMOTION, I_ESET, I_WORK, I_K, I_TAU = range(len(INFO_FIELDS))
 
-_RS0, _RS1, _RS2, _RS3, _RS4 = REF_SCALES
+# q_d and derivatives 1-4 of the observation, each over its scale
+REF_SCALE_Q, REF_SCALE_DQ, REF_SCALE_DDQ, REF_SCALE_D3Q, REF_SCALE_D4Q = REF_SCALES
+
+
+class CopyArrays(NamedTuple):
+    """What each copy carries from step to step (leading axis: copy), mutated in place."""
+
+    states: np.ndarray        # (N, 4) q_o, dq_o, q_i, dq_i [rad, rad/s]
+    xs: np.ndarray            # (N,) bearing position [m]
+    plants: np.ndarray        # (N, P) true plant (PLANT_FIELDS)
+    mechs: np.ndarray         # (N, M) true mechanism (MECH_FIELDS)
+    steps: np.ndarray         # (N,) int64 steps since reset
+    meas: np.ndarray          # (N, 4) measured state
+    ref_now: np.ndarray       # (N, 6) reference row (REF_FIELDS) at the current step
+    delay_buf: np.ndarray     # (N, delay, 2) actions waiting to act
+    noise_tab: np.ndarray     # (N, L, 4) sensor noise of steps noise_start .. noise_start + L (L = 1 if none)
+    noise_start: np.ndarray   # (N,) int64
+    obs: np.ndarray           # (N, obs_dim) float32
+    rewards: np.ndarray       # (N,)
+    terminated: np.ndarray    # (N,) bool
+    info: np.ndarray          # (N, len(INFO_FIELDS))
+
+
+class Constants(NamedTuple):
+    """What every copy shares: config scalars (C_* of `config_vector`), nominal model, switches."""
+
+    cfg: np.ndarray
+    nominal_plant: np.ndarray
+    nominal_mech: np.ndarray
+    friction_plant: np.ndarray  # the baseline's friction model (identified a, b)
+    gains: np.ndarray           # eq. (22)
+    mode: int                   # MODE_*
+    law: int                    # residual mode's stiffness law: 0 antiresonance, 1 second mode
+    friction_mode: int          # FRICTION_MODES index of the baseline's compensation
+    dk_terms: bool
+    preview_steps: int
+    preview_stride: int
+    has_noise: bool
+
+
+class ResetSpec(NamedTuple):
+    """How a reset turns a copy's uniforms into an episode (see `VTSBatch.reset`)."""
+
+    family_kinds: np.ndarray      # (K,) int64 kind codes of the training family; empty for a fixed reference
+    frequency_hz: np.ndarray      # (2,) family range [Hz]
+    amplitude_deg: np.ndarray     # (2,) family range [deg]
+    mismatch: np.ndarray          # (4,) relative half-ranges: pendulum mass, inertia, spring, drive inertia
+    has_mismatch: bool
+    pendulum: np.ndarray          # (6,) nominal mass [kg], lever^2 [m^2], inertia [kg m^2], g, length [m], com ratio
+    draw_stiffness: bool          # initial stiffness uniform in [k_min, k_max], else fixed_stiffness
+    fixed_stiffness: float        # [Nm/rad]
+    on_reference: bool            # start on the reference by inverse dynamics (else at rest)
+    perturbation_rad: float       # half-range of the start perturbation of q_o and q_i [rad]
 
 
 @njit(cache=True, inline="always")
@@ -43,75 +103,139 @@ def _obs_value(v):
     return _clip(v, -OBS_CLIP, OBS_CLIP)
 
 
-@njit(cache=True)
-def observe_one(i, obs, meas, xs, nominal_mech, ref_tab, row, preview_steps, preview_stride, k_min, k_max):
-    """Fill obs[i] from the measured state and the reference table row `row`."""
-    # Scalar indexing only: array views inside the parallel loop cost atomic reference counts.
-    k = stiffness_from_length(xs[i], nominal_mech)
-    k_mid = 0.5 * (k_max + k_min)
-    k_half = 0.5 * (k_max - k_min)
-    obs[i, 0] = _obs_value(meas[i, 0] / ANGLE_SCALE_RAD)
-    obs[i, 1] = _obs_value(meas[i, 1] / VELOCITY_SCALE_RAD_PER_S)
-    obs[i, 2] = _obs_value(meas[i, 2] / ANGLE_SCALE_RAD)
-    obs[i, 3] = _obs_value(meas[i, 3] / VELOCITY_SCALE_RAD_PER_S)
-    obs[i, 4] = _obs_value((k - k_mid) / k_half)
-    obs[i, 5] = _obs_value((ref_tab[i, row, 0] - meas[i, 0]) / ERROR_SCALE_RAD)
-    obs[i, 6] = _obs_value(ref_tab[i, row, 0] / _RS0)
-    obs[i, 7] = _obs_value(ref_tab[i, row, 1] / _RS1)
-    obs[i, 8] = _obs_value(ref_tab[i, row, 2] / _RS2)
-    obs[i, 9] = _obs_value(ref_tab[i, row, 3] / _RS3)
-    obs[i, 10] = _obs_value(ref_tab[i, row, 4] / _RS4)
-    for j in range(preview_steps):
-        obs[i, O_PREVIEW + j] = _obs_value(ref_tab[i, row + (j + 1) * preview_stride, 0] / _RS0)
-    obs[i, O_PREVIEW + preview_steps] = _obs_value((ref_tab[i, row, 5] - FREQ_OFFSET_HZ) / FREQ_SCALE_HZ)
+@njit(cache=True, inline="always")
+def stiffness_from_action(a, k_min, k_max):
+    """Stiffness command [Nm/rad] of an action in [-1, 1] (the one place actions are decoded)."""
+    return k_min + 0.5 * (a + 1.0) * (k_max - k_min)
+
+
+# ----- step stages (inline; they take the arrays they use) -----
+@njit(cache=True, inline="always")
+def _delayed_action(actions, delay_buf, i):
+    """This step's action pair: the clipped new one, or the one `delay` steps old (FIFO)."""
+    a0 = _clip(actions[i, 0], -1.0, 1.0)
+    a1 = _clip(actions[i, actions.shape[1] - 1], -1.0, 1.0)
+    delay = delay_buf.shape[1]
+    if delay == 0:
+        return a0, a1
+    d0 = delay_buf[i, 0, 0]
+    d1 = delay_buf[i, 0, 1]
+    for j in range(delay - 1):
+        delay_buf[i, j, 0] = delay_buf[i, j + 1, 0]
+        delay_buf[i, j, 1] = delay_buf[i, j + 1, 1]
+    delay_buf[i, delay - 1, 0] = a0
+    delay_buf[i, delay - 1, 1] = a1
+    return d0, d1
 
 
 @njit(cache=True, inline="always")
-def baseline_torque(i, meas, k_nominal, ref_tab, row, nominal_plant, friction_plant, gains, friction_mode,
-                    period_s, dk_dt, d2k_dt2):
-    """Feedback-linearization torque from the measured state and the nominal model."""
-    u = fl_torque(meas[i, 0], meas[i, 1], meas[i, 2], meas[i, 3], k_nominal, ref_tab[i, row, 0],
-                  ref_tab[i, row, 1], ref_tab[i, row, 2], ref_tab[i, row, 3], ref_tab[i, row, 4], nominal_plant,
-                  gains[0], gains[1], gains[2], gains[3], dk_dt, d2k_dt2)
+def _stiffness_command(mode, law, cfg, nominal_plant, a0, a1, f_ref_hz):
+    """Stiffness command [Nm/rad]: the agent's action, or (residual) the law's plus an offset."""
+    k_min = cfg[C_K_MIN]
+    k_max = cfg[C_K_MAX]
+    if mode == MODE_FULL:
+        return stiffness_from_action(a1, k_min, k_max)
+    if mode == MODE_STIFFNESS:
+        return stiffness_from_action(a0, k_min, k_max)
+    k_law = antiresonance_law(f_ref_hz, nominal_plant) if law == 0 else second_mode_law(f_ref_hz, nominal_plant)
+    if k_law < k_min:
+        k_law = k_min
+    return _clip(k_law + a1 * cfg[C_RES_K], k_min, k_max)
+
+
+@njit(cache=True, inline="always")
+def _baseline_torque(meas, ref_now, i, k_nominal, nominal_plant, friction_plant, gains, friction_mode, period_s,
+                     dk_dt, d2k_dt2):
+    """Feedback-linearization torque [Nm] from the measured state and the nominal model."""
+    u = fl_torque(meas[i, 0], meas[i, 1], meas[i, 2], meas[i, 3], k_nominal, ref_now[i, 0], ref_now[i, 1],
+                  ref_now[i, 2], ref_now[i, 3], ref_now[i, 4], nominal_plant, gains[0], gains[1], gains[2],
+                  gains[3], dk_dt, d2k_dt2)
     return compensate_friction(u, meas[i, 0], meas[i, 2], meas[i, 3], k_nominal, friction_plant, friction_mode,
                                period_s)
 
 
-def _step(mode, actions, delay_buf, states, xs, plants, mechs, nominal_plant, nominal_mech, friction_plant,
-          gains, friction_mode, law, dk_terms, ref_tab, tab_start, steps, noise_tab, meas, cfg, preview_steps,
-          preview_stride, obs, rewards, terminated, info):
-    n = states.shape[0]
-    delay = delay_buf.shape[1]
-    n_sub = int(round(cfg[C_PERIOD] / cfg[C_DT_SUB]))
-    tau_max = cfg[C_TAU_MAX]
+@njit(cache=True, inline="always")
+def _reward(cfg, err, energy_j):
+    cost = cfg[C_W_TRACK] * (err / cfg[C_TRACK_SCALE]) ** 2 + cfg[C_W_ENERGY] * energy_j / cfg[C_ENERGY_SCALE]
+    return -math.log1p(cost) if cfg[C_LOG_REWARD] > 0.5 else -cost
+
+
+@njit(cache=True, inline="always")
+def _failed(cfg, q_o, dq_o, q_i, dq_i):
+    """Termination: link angle, torsion or a velocity out of bounds, or a non-finite state."""
+    return (abs(q_o) > cfg[C_MAX_ANGLE] or abs(q_o - q_i) > cfg[C_MAX_TORSION]
+            or abs(dq_o) > cfg[C_MAX_VEL] or abs(dq_i) > cfg[C_MAX_VEL]
+            or not (math.isfinite(q_o) and math.isfinite(dq_o) and math.isfinite(q_i) and math.isfinite(dq_i)))
+
+
+@njit(cache=True, inline="always")
+def _measure(states, noise_tab, noise_row, meas, i):
+    """Measured state = true state + this step's sensor noise."""
+    for j in range(4):
+        meas[i, j] = states[i, j] + noise_tab[i, noise_row, j]
+
+
+@njit(cache=True, inline="always")
+def _observe_state(obs, meas, ref_now, i, k_nominal, cfg):
+    """Observation entries of the measured state, stiffness, error and reference row (scaled, clipped)."""
+    # scalar indexing only: array views inside the parallel loop cost atomic reference counts
     k_min = cfg[C_K_MIN]
     k_max = cfg[C_K_MAX]
-    for i in prange(n):
-        # 1. action, optionally delayed by `delay` steps (FIFO)
-        a0 = _clip(actions[i, 0], -1.0, 1.0)
-        a1 = _clip(actions[i, actions.shape[1] - 1], -1.0, 1.0)
-        if delay > 0:
-            d0 = delay_buf[i, 0, 0]
-            d1 = delay_buf[i, 0, 1]
-            for j in range(delay - 1):
-                delay_buf[i, j, 0] = delay_buf[i, j + 1, 0]
-                delay_buf[i, j, 1] = delay_buf[i, j + 1, 1]
-            delay_buf[i, delay - 1, 0] = a0
-            delay_buf[i, delay - 1, 1] = a1
-            a0, a1 = d0, d1
-        # 2. torque and stiffness command
-        row = steps[i] - tab_start[i]
-        k_nominal = stiffness_from_length(xs[i], nominal_mech)
-        if mode == MODE_FULL:
-            k_cmd = k_min + 0.5 * (a1 + 1.0) * (k_max - k_min)
-        elif mode == MODE_STIFFNESS:
-            k_cmd = k_min + 0.5 * (a0 + 1.0) * (k_max - k_min)
-        else:  # MODE_RESIDUAL
-            f_ref = ref_tab[i, row, 5]
-            k_law = antiresonance_law(f_ref, nominal_plant) if law == 0 else second_mode_law(f_ref, nominal_plant)
-            if k_law < k_min:
-                k_law = k_min
-            k_cmd = _clip(k_law + a1 * cfg[C_RES_K], k_min, k_max)
+    obs[i, O_Q_O] = _obs_value(meas[i, 0] / ANGLE_SCALE_RAD)
+    obs[i, O_DQ_O] = _obs_value(meas[i, 1] / VELOCITY_SCALE_RAD_PER_S)
+    obs[i, O_Q_I] = _obs_value(meas[i, 2] / ANGLE_SCALE_RAD)
+    obs[i, O_DQ_I] = _obs_value(meas[i, 3] / VELOCITY_SCALE_RAD_PER_S)
+    obs[i, O_K] = _obs_value((k_nominal - 0.5 * (k_max + k_min)) / (0.5 * (k_max - k_min)))
+    obs[i, O_ERR] = _obs_value((ref_now[i, 0] - meas[i, 0]) / ERROR_SCALE_RAD)
+    obs[i, O_REF] = _obs_value(ref_now[i, 0] / REF_SCALE_Q)
+    obs[i, O_REF + 1] = _obs_value(ref_now[i, 1] / REF_SCALE_DQ)
+    obs[i, O_REF + 2] = _obs_value(ref_now[i, 2] / REF_SCALE_DDQ)
+    obs[i, O_REF + 3] = _obs_value(ref_now[i, 3] / REF_SCALE_D3Q)
+    obs[i, O_REF + 4] = _obs_value(ref_now[i, 4] / REF_SCALE_D4Q)
+
+
+@njit(cache=True, inline="always")
+def _observe_copy(i, states, xs, steps, meas, ref_now, noise_tab, noise_start, obs, cfg, nominal_mech,
+                  preview_steps, preview_stride, has_noise, r_amp, r_nseg, r_breaks, r_coeffs, r_theta0, r_terms, r_ncomp):
+    """Measurement and observation of copy i (ref_now must hold the current step's row)."""
+    period = cfg[C_PERIOD]
+    _measure(states, noise_tab, steps[i] - noise_start[i] if has_noise else 0, meas, i)
+    _observe_state(obs, meas, ref_now, i, stiffness_from_length(xs[i], nominal_mech), cfg)
+    for j in range(preview_steps):
+        t = (steps[i] + (j + 1) * preview_stride) * period
+        q_d = packed_angle(r_amp, r_nseg, r_breaks, r_coeffs, r_theta0, r_terms, r_ncomp, i, t)
+        obs[i, O_PREVIEW + j] = _obs_value(q_d / REF_SCALE_Q)
+    obs[i, O_PREVIEW + preview_steps] = _obs_value((ref_now[i, 5] - FREQ_OFFSET_HZ) / FREQ_SCALE_HZ)
+
+
+@njit(cache=True)
+def step_range(actions, S, K, R, start, stop):
+    """One control period of copies start .. stop - 1, in order."""
+    _step_loop(actions, S.states, S.xs, S.plants, S.mechs, S.steps, S.meas, S.ref_now, S.delay_buf, S.noise_tab,
+               S.noise_start, S.obs, S.rewards, S.terminated, S.info, K.cfg, K.nominal_plant, K.nominal_mech,
+               K.friction_plant, K.gains, K.mode, K.law, K.friction_mode, K.dk_terms, K.preview_steps,
+               K.preview_stride, K.has_noise, R.amplitude_rad, R.n_segments, R.breaks_s, R.coeffs, R.theta0_rad,
+               R.n_terms, R.n_components, R.dominant, start, stop)
+
+
+# The loop takes every array as its own argument and is compiled without numba's reference
+# counting (_nrt=False: it allocates nothing, and the batch owns every array it touches). With
+# counting, each inline stage that takes an array pays an atomic reference-count pair per copy:
+# that halved the step rate on one thread and contends between threads.
+@njit(cache=True, _nrt=False)
+def _step_loop(actions, states, xs, plants, mechs, steps, meas, ref_now, delay_buf, noise_tab, noise_start, obs,
+               rewards, terminated, info, cfg, nominal_plant, nominal_mech, friction_plant, gains, mode, law,
+               friction_mode, dk_terms, preview_steps, preview_stride, has_noise, r_amp, r_nseg, r_breaks, r_coeffs,
+               r_theta0, r_terms, r_ncomp, r_dom, start, stop):
+    """action (+ delay) -> commands -> plant -> reference -> reward -> termination -> info -> observation."""
+    period = cfg[C_PERIOD]
+    dt_sub = cfg[C_DT_SUB]
+    n_sub = int(round(period / dt_sub))
+    tau_max = cfg[C_TAU_MAX]
+    for i in range(start, stop):
+        # commands: torque [Nm] and bearing target [m]
+        a0, a1 = _delayed_action(actions, delay_buf, i)
+        k_cmd = _stiffness_command(mode, law, cfg, nominal_plant, a0, a1, ref_now[i, 5])
         x_cmd = length_from_stiffness(k_cmd, nominal_mech)
         if mode == MODE_FULL:
             tau = a0 * tau_max
@@ -119,31 +243,26 @@ def _step(mode, actions, delay_buf, states, xs, plants, mechs, nominal_plant, no
             dk = 0.0
             ddk = 0.0
             if dk_terms:  # stiffness rates from the bearing's motion toward its command
-                dk, ddk = stiffness_rates(xs[i], x_cmd, cfg[C_PERIOD], nominal_mech)
-            tau = baseline_torque(i, meas, k_nominal, ref_tab, row, nominal_plant, friction_plant, gains,
-                                  friction_mode, cfg[C_PERIOD], dk, ddk)
-            if mode == MODE_RESIDUAL:
+                dk, ddk = stiffness_rates(xs[i], x_cmd, period, nominal_mech)
+            tau = _baseline_torque(meas, ref_now, i, stiffness_from_length(xs[i], nominal_mech), nominal_plant,
+                                   friction_plant, gains, friction_mode, period, dk, ddk)
+            if mode != MODE_STIFFNESS:  # residual torque
                 tau += a0 * cfg[C_RES_TAU]
         tau = _clip(tau, -tau_max, tau_max)  # the actuator's limit binds agent and baseline alike
         if not math.isfinite(tau):  # a diverged baseline never poisons the state
             tau = 0.0
-        # 3. plant
+        # plant
         q_o, dq_o, q_i, dq_i, x, e_m, e_s, w_k = control_step_scalar(
-            states[i, 0], states[i, 1], states[i, 2], states[i, 3], xs[i], tau, x_cmd, plants[i], mechs[i], cfg[C_DT_SUB], n_sub)
+            states[i, 0], states[i, 1], states[i, 2], states[i, 3], xs[i], tau, x_cmd, plants[i], mechs[i],
+            dt_sub, n_sub)
         states[i, 0], states[i, 1], states[i, 2], states[i, 3] = q_o, dq_o, q_i, dq_i
         xs[i] = x
         steps[i] += 1
-        row += 1
-        # 4. tracking and reward (true state)
-        err = ref_tab[i, row, 0] - q_o
-        e_total = e_m + e_s + w_k
-        cost = (cfg[C_W_TRACK] * (err / cfg[C_TRACK_SCALE]) ** 2
-                + cfg[C_W_ENERGY] * e_total / cfg[C_ENERGY_SCALE])
-        reward = -math.log1p(cost) if cfg[C_LOG_REWARD] > 0.5 else -cost
-        # 5. termination
-        bad = (abs(q_o) > cfg[C_MAX_ANGLE] or abs(q_o - q_i) > cfg[C_MAX_TORSION]
-               or abs(dq_o) > cfg[C_MAX_VEL] or abs(dq_i) > cfg[C_MAX_VEL]
-               or not (math.isfinite(q_o) and math.isfinite(dq_o) and math.isfinite(q_i) and math.isfinite(dq_i)))
+        # reward and termination on the true state
+        packed_row(r_amp, r_nseg, r_breaks, r_coeffs, r_theta0, r_terms, r_ncomp, r_dom, i, steps[i] * period, ref_now, i)
+        err = ref_now[i, 0] - q_o
+        reward = _reward(cfg, err, e_m + e_s + w_k)
+        bad = _failed(cfg, q_o, dq_o, q_i, dq_i)
         if bad:
             reward -= cfg[C_PENALTY]
             if not math.isfinite(reward):
@@ -156,33 +275,84 @@ def _step(mode, actions, delay_buf, states, xs, plants, mechs, nominal_plant, no
         info[i, I_WORK] = w_k
         info[i, I_K] = stiffness_from_length(x, mechs[i])
         info[i, I_TAU] = tau
-        # 6. measurement and observation
-        meas[i, 0] = q_o + noise_tab[i, row, 0]
-        meas[i, 1] = dq_o + noise_tab[i, row, 1]
-        meas[i, 2] = q_i + noise_tab[i, row, 2]
-        meas[i, 3] = dq_i + noise_tab[i, row, 3]
-        observe_one(i, obs, meas, xs, nominal_mech, ref_tab, row, preview_steps, preview_stride, k_min, k_max)
+        _observe_copy(i, states, xs, steps, meas, ref_now, noise_tab, noise_start, obs, cfg, nominal_mech,
+                      preview_steps, preview_stride, has_noise, r_amp, r_nseg, r_breaks, r_coeffs, r_theta0, r_terms, r_ncomp)
 
 
-def _named_copy(fn, name):
-    """A copy of `fn` under another name: numba's on-disk cache is keyed by the function's
-    qualified name, and two dispatchers of one function would load each other's code."""
-    code = fn.__code__.replace(co_name=name)
-    if hasattr(code, "co_qualname"):  # Python >= 3.11
-        code = code.replace(co_qualname=name)
-    copy = types.FunctionType(code, fn.__globals__, name, fn.__defaults__, fn.__closure__)
-    copy.__qualname__ = name
-    return copy
+CHUNK = 32  # copies per task of the parallel step
 
 
-step_serial = njit(cache=True)(_named_copy(_step, "step_serial"))
-step_parallel = njit(cache=True, parallel=True)(_named_copy(_step, "step_parallel"))
+# The parallel step hands chunks to `step_range` as a function call, not inlined: numba 0.68 loses
+# writes made through a named tuple's arrays directly inside a prange body (tests/test_env.py
+# checks serial == parallel), and one call per chunk keeps the cost of passing the tuples small.
+@njit(cache=True, parallel=True)
+def step_parallel(actions, S, K, R):
+    """One control period of every copy, chunks of CHUNK copies on numba's threads."""
+    n = S.states.shape[0]
+    for c in prange((n + CHUNK - 1) // CHUNK):
+        step_range(actions, S, K, R, c * CHUNK, min(n, (c + 1) * CHUNK))
+
+
+# ----- reset -----
+@njit(cache=True)
+def _factor(half_range, u):
+    """Uniform in [1 - h, 1 + h] from u in [0, 1), as numpy's Generator.uniform computes it."""
+    lo = 1.0 - half_range
+    return lo + ((1.0 + half_range) - lo) * u
 
 
 @njit(cache=True)
-def observe_rows(indices, obs, meas, xs, nominal_mech, ref_tab, tab_start, steps, preview_steps,
-                 preview_stride, k_min, k_max):
-    """Fill obs for the given env indices (used after reset)."""
+def reset_copies(indices, kinds, uniforms, perturbations, S, K, R, G, ref_params):
+    """Start a new episode for each copy in `indices` from its draws.
+
+    kinds[i]: index into G.family_kinds (ignored for a fixed reference); uniforms[i]: the
+    reference's, then the mismatch factors' (4, if any), then the initial stiffness's (if drawn);
+    perturbations[i]: the start perturbation's two. `ref_params[i]` receives the drawn reference's
+    parameters (see `ReferenceFamily.reference`).
+    """
     for i in indices:
-        observe_one(i, obs, meas, xs, nominal_mech, ref_tab, steps[i] - tab_start[i], preview_steps,
-                    preview_stride, k_min, k_max)
+        u = 0
+        if G.family_kinds.shape[0] > 0:
+            u = family_pack(R, i, G.family_kinds[kinds[i]], uniforms[i], G.frequency_hz[0], G.frequency_hz[1],
+                            G.amplitude_deg[0], G.amplitude_deg[1], ref_params[i])
+        if G.has_mismatch:
+            mass = G.pendulum[0] * _factor(G.mismatch[0], uniforms[i, u])
+            inertia = G.pendulum[2] * _factor(G.mismatch[1], uniforms[i, u + 1])
+            S.plants[i, P_IRP] = link_inertia_kg_m2(mass, G.pendulum[1], inertia)
+            S.plants[i, P_MGLA] = gravity_torque_nm(mass, G.pendulum[3], G.pendulum[4], G.pendulum[5])
+            S.plants[i, P_IRM] = K.nominal_plant[P_IRM] * _factor(G.mismatch[3], uniforms[i, u + 3])
+            S.mechs[i, M_GIT] = K.nominal_mech[M_GIT] * _factor(G.mismatch[2], uniforms[i, u + 2])
+            u += 4
+        k0 = G.fixed_stiffness
+        if G.draw_stiffness:
+            k0 = K.cfg[C_K_MIN] + (K.cfg[C_K_MAX] - K.cfg[C_K_MIN]) * uniforms[i, u]
+        S.xs[i] = length_from_stiffness(k0, K.nominal_mech)
+        S.steps[i] = 0
+        S.noise_start[i] = 0
+        for j in range(S.delay_buf.shape[1]):
+            S.delay_buf[i, j, 0] = 0.0
+            S.delay_buf[i, j, 1] = 0.0
+        reference_row(R, i, 0.0, S.ref_now, i)
+        if G.on_reference:
+            q_i, dq_i = drive_state_on_reference(
+                S.ref_now[i, 0], S.ref_now[i, 1], S.ref_now[i, 2], S.ref_now[i, 3], S.plants[i, P_IRP],
+                S.plants[i, P_MGLA], stiffness_from_length(S.xs[i], S.mechs[i]))
+            lo = -G.perturbation_rad
+            span = G.perturbation_rad - lo
+            S.states[i, 0] = S.ref_now[i, 0] + (lo + span * perturbations[i, 0])
+            S.states[i, 1] = S.ref_now[i, 1]
+            S.states[i, 2] = q_i + (lo + span * perturbations[i, 1])
+            S.states[i, 3] = dq_i
+        else:
+            for j in range(4):
+                S.states[i, j] = 0.0
+    observe(indices, S, K, R)
+
+
+@njit(cache=True)
+def observe(indices, S, K, R):
+    """Measurement and observation of the given copies (after their state was set)."""
+    for i in indices:
+        _observe_copy(i, S.states, S.xs, S.steps, S.meas, S.ref_now, S.noise_tab, S.noise_start, S.obs, K.cfg,
+                      K.nominal_mech, K.preview_steps, K.preview_stride, K.has_noise, R.amplitude_rad,
+                      R.n_segments, R.breaks_s, R.coeffs, R.theta0_rad, R.n_terms, R.n_components)

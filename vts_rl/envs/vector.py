@@ -51,8 +51,7 @@ class _BatchCore:
             self.batch.rngs[i] = seeding.np_random(s)[0]
 
     def _reset_all(self):
-        for i in range(self.batch.n):
-            self.batch.reset_one(i, self.batch.rngs[i])
+        self.batch.reset(np.arange(self.batch.n, dtype=np.int64))
         self._has_reset = True
 
     def _checked_actions(self, actions):
@@ -115,10 +114,11 @@ class VTSVectorEnv(_BatchCore, VectorEnv):
             for j, key in enumerate(INFO_FIELDS):
                 final_info[key] = np.where(done, b.info[:, j], 0.0)
                 final_info["_" + key] = done
-            for i in np.nonzero(done)[0]:
+            ended = np.nonzero(done)[0]
+            for i in ended:
                 final_obs[i] = obs[i].copy()
-                b.reset_one(i, b.rngs[i])
-                obs[i] = b.obs[i]
+            b.reset(ended)
+            obs[ended] = b.obs[ended]
             info.update({"final_obs": final_obs, "_final_obs": done, "final_info": final_info,
                          "_final_info": done})
         return obs, b.rewards.copy(), terminated, truncated, info
@@ -157,16 +157,20 @@ class VTSSB3VecEnv(_BatchCore, _sb3_vec_env_base()):
         b = self.batch
         done = terminated | truncated
         obs = b.obs.copy()
+        rows = b.info.tolist()
         infos = []
         for i in range(b.n):
-            info = dict(zip(INFO_FIELDS, b.info[i].tolist()))
+            info = dict(zip(INFO_FIELDS, rows[i]))
             info["TimeLimit.truncated"] = bool(truncated[i])
             if done[i]:
                 info["terminal_observation"] = obs[i].copy()
-                b.reset_one(i, b.rngs[i])
-                obs[i] = b.obs[i]
             infos.append(info)
-        return obs, b.rewards.copy(), done, infos
+        rewards = b.rewards.copy()
+        if done.any():
+            ended = np.nonzero(done)[0]
+            b.reset(ended)
+            obs[ended] = b.obs[ended]
+        return obs, rewards, done, infos
 
     def close(self):
         pass

@@ -149,7 +149,6 @@ class VTSEnv(gym.Env):
         self.render_mode = self.config.render_mode
         self.action_space = spaces.Box(-1.0, 1.0, (self.config.action_dim,), np.float32)
         self.observation_space = spaces.Box(-OBS_CLIP, OBS_CLIP, (self.config.obs_dim,), np.float32)
-        self._action = np.zeros((1, 2))
         self._renderer = None
         self._has_reset = False
 
@@ -180,14 +179,14 @@ class VTSEnv(gym.Env):
             if len(values) != self.config.action_dim:
                 raise ValueError(f"VTSEnv: action must have {self.config.action_dim} entries, got shape "
                                  f"{np.shape(action)}")
-        act = self._action
+        b = self.batch
+        act = b.actions
         for j, value in enumerate(values):
             value = float(value)
             if not math.isfinite(value):
                 raise ValueError(f"VTSEnv: action must be finite, got {list(values)}")
             act[0, j] = value
-        b = self.batch
-        b.step(self._action)
+        b.advance()
         info = dict(zip(INFO_FIELDS, b.info[0].tolist()))
         if self.render_mode == "human":
             self.render()
