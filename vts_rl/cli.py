@@ -58,6 +58,8 @@ def _train(args) -> None:
         if args.seeds:
             _train_seeds(args, _seed_list(args.seeds))
             return
+        if args.backend == "ray":
+            raise UserError("--backend ray trains the seeds of --seeds as Ray tasks; give --seeds (e.g. --seeds 0-4)")
         if args.seed is not None:
             overrides.append(f"seed={args.seed}")
         config = load_config(args.config, overrides)
@@ -72,12 +74,21 @@ def _train(args) -> None:
 
 
 def _train_seeds(args, seeds) -> None:
-    """Train several seeds as parallel processes, one core's worth of threads each."""
+    """Train several seeds as parallel processes (or Ray tasks), one core's worth of threads each."""
     import os
     import subprocess
     from pathlib import Path
 
     base = Path(args.out) if args.out else Path("runs") / Path(args.config).stem
+    if args.backend == "ray":
+        from .training import load_config
+        from .training.distributed import train_seeds_ray
+
+        overrides = list(args.overrides) + ([f"total_timesteps={args.timesteps}"] if args.timesteps else [])
+        configs = [load_config(args.config, overrides + [f"seed={seed}"]) for seed in seeds]  # all checked first
+        for run_dir in train_seeds_ray(configs, base, command=sys.argv, address=args.address):
+            print(run_dir)
+        return
     env = {**os.environ, "NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
     procs = []
     for seed in seeds:
@@ -112,7 +123,8 @@ def _benchmark(args) -> None:
             print(f"\r  {done}/{total} episodes", end="", file=sys.stderr, flush=True)
 
     result = run_suite(suite, extra_agents=args.agents or (), root=root, progress=progress,
-                       optimal_cache=args.optimal_cache, jobs=args.jobs, solve_progress=not args.quiet)
+                       optimal_cache=args.optimal_cache, jobs=args.jobs, solve_progress=not args.quiet,
+                       backend=args.backend, address=args.address)
     if not args.quiet:
         print(file=sys.stderr)
     command = "vts-rl " + " ".join(shlex.quote(a) for a in (args.argv or []))
@@ -132,7 +144,8 @@ def _optimal(args) -> None:
     keep = {OPTIMAL, suite["optimal"]["tolerance"]}
     suite["baselines"] = [b for b in suite["baselines"] if b in keep]
     suite["agents"] = []
-    result = run_suite(suite, optimal_cache=Path(args.out), jobs=args.jobs, solve_progress=True)
+    result = run_suite(suite, optimal_cache=Path(args.out), jobs=args.jobs, solve_progress=True,
+                       backend=args.backend, address=args.address)
     print(f"{'purpose':8} {'scenario':10} {'reference':28} {'seed':>4} {'RMS bound':>10} {'energy [J]':>11} "
           f"{'replayed':>11} {'time [s]':>8}  status")
     for r in result.optimal + result.fronts:
@@ -140,6 +153,42 @@ def _optimal(args) -> None:
               f"{r['optimizer_energy_j']:>11.4f} {r['replay_energy_j']:>11.4f} {r['solve_time_s']:>8.1f}  "
               f"{r['solver_status']}")
     print(args.out)
+
+
+def _backend_arguments(parser, what: str) -> None:
+    parser.add_argument("--backend", choices=("local", "ray"), default="local",
+                        help=f"where the {what} run: local processes (default) or Ray tasks "
+                             "(pip install -e .[distributed])")
+    parser.add_argument("--address", default=None, help="with --backend ray: a running cluster (default: a local Ray "
+                                                        "on this machine's cores)")
+
+
+def _tune(args) -> None:
+    from pathlib import Path
+
+    from .training import load_config
+    from .training.quick_suite import load_quick_suite
+    from .training.tune import summary_table, tune
+
+    if args.trials < 1:
+        raise UserError(f"--trials must be >= 1, got {args.trials}")
+    if args.timesteps is not None and args.timesteps < 1:
+        raise UserError(f"--timesteps must be >= 1, got {args.timesteps}")
+    if args.check_freq < 1:
+        raise UserError(f"--check-freq must be >= 1, got {args.check_freq}")
+    base = load_config(args.config, args.overrides)
+    suite = load_quick_suite(args.suite) if args.suite else None
+    out = Path(args.out) if args.out else Path("runs") / f"tune_{Path(args.config).stem}"
+    if args.backend == "ray":
+        from .distributed import require_ray
+
+        require_ray()
+    study = tune(base, args.trials, out, storage=args.storage, study_name=args.study or Path(args.config).stem,
+                 timesteps=args.timesteps, check_freq=args.check_freq, suite=suite, sampler_seed=args.sampler_seed,
+                 backend=args.backend, address=args.address, progress=not args.no_progress)
+    print(summary_table(study))
+    best = out / "best_config.yaml"
+    print(best if best.exists() else f"{out}: no trial finished")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -158,6 +207,7 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--out", default=None, help="run directory (default runs/CONFIG_seedN)")
     tr.add_argument("--resume", default=None, metavar="RUN_DIR", help="continue an interrupted run")
     tr.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _backend_arguments(tr, "seeds of --seeds")
     tr.set_defaults(run=_train)
     bm = sub.add_parser("benchmark", help="compare agents and the baseline; write a report")
     bm.add_argument("--suite", default=DEFAULT_SUITE, help=f"suite YAML (default {DEFAULT_SUITE})")
@@ -169,12 +219,29 @@ def build_parser() -> argparse.ArgumentParser:
                     help="folder for optimal-control solutions the shipped ones lack "
                          "(default $VTS_RL_OPTIMAL_CACHE or ~/.cache/vts_rl/optimal)")
     bm.add_argument("--jobs", type=int, default=None, help="worker processes for missing solves (default: cores)")
+    _backend_arguments(bm, "episodes and solves")
     bm.set_defaults(run=_benchmark)
     op = sub.add_parser("optimal", help="solve and cache the optimal-control problems of a suite")
     op.add_argument("--suite", default=DEFAULT_SUITE, help=f"suite YAML (default {DEFAULT_SUITE})")
     op.add_argument("--out", required=True, help="solution folder (a cache: solved cases are skipped)")
     op.add_argument("--jobs", type=int, default=None, help="worker processes (default: cores)")
+    _backend_arguments(op, "solves")
     op.set_defaults(run=_optimal)
+    tu = sub.add_parser("tune", help="search hyperparameters with Optuna on the quick-suite score")
+    tu.add_argument("config", help="base YAML config; its algorithm's search space overrides model_kwargs")
+    tu.add_argument("overrides", nargs="*", help="key=value overrides of the base config")
+    tu.add_argument("--trials", type=int, required=True, help="trials this worker runs")
+    tu.add_argument("--storage", default=None,
+                    help="journal file (default OUT/study.journal) or RDB URL shared by workers on many machines")
+    tu.add_argument("--study", default=None, help="study name (default: the config's stem)")
+    tu.add_argument("--out", default=None, help="folder for trials and best_config.yaml (default runs/tune_CONFIG)")
+    tu.add_argument("--timesteps", type=int, default=None, help="training budget per trial (default: the config's)")
+    tu.add_argument("--check-freq", type=int, default=100_000, help="timesteps between quick-suite checks")
+    tu.add_argument("--suite", default=None, help="suite the checks run (default configs/benchmark_nominal.yaml)")
+    tu.add_argument("--sampler-seed", type=int, default=None, help="seed of the TPE sampler (one worker)")
+    tu.add_argument("--no-progress", action="store_true")
+    _backend_arguments(tu, "trials")
+    tu.set_defaults(run=_tune)
     return parser
 
 

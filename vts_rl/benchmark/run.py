@@ -27,9 +27,12 @@ class SuiteResult:
 
 
 def run_suite(suite: dict, extra_agents=(), root=None, progress=None, optimal_cache=None, jobs=None,
-              solve_progress=True) -> SuiteResult:
+              solve_progress=True, backend="local", address=None) -> SuiteResult:
     """Run every method of `suite`; solutions of the optimal method come from the caches (the shipped
-    ones and `optimal_cache`) or are solved into `optimal_cache` in `jobs` worker processes."""
+    ones and `optimal_cache`) or are solved into `optimal_cache` in `jobs` worker processes.
+
+    With backend "ray" the episodes and the missing solves are Ray tasks (`distributed.ray_map`;
+    `address`: a running cluster, default a local Ray); the result is the same as the local run's."""
     import torch
 
     # One torch thread: a 128x128 MLP predicts 40x faster on this 2-core machine than with two
@@ -37,7 +40,7 @@ def run_suite(suite: dict, extra_agents=(), root=None, progress=None, optimal_ca
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     try:
-        return _run_suite(suite, extra_agents, root, progress, optimal_cache, jobs, solve_progress)
+        return _run_suite(suite, extra_agents, root, progress, optimal_cache, jobs, solve_progress, backend, address)
     finally:
         torch.set_num_threads(threads)
 
@@ -57,38 +60,47 @@ def _trace(ep):
             "power_w": (ep.info["motion_energy_j"] / ep.period_s).tolist()}
 
 
-def _run_suite(suite, extra_agents, root, progress, optimal_cache, jobs, solve_progress):
+def _episode(method, scenario, ref, seed, episode_steps):
+    """One episode of one method: its row, and its time traces if it is the report's TRACE_CASE."""
+    env = gym.make(method.env_id, scenario=scenario, reference=ref, max_episode_steps=episode_steps)
+    try:
+        ep = run_episode(env, method.policy(env), seed=seed)
+        row = _row(method, scenario, ref, seed, ep, episode_metrics(ep, env.unwrapped.params.torque_limit_nm))
+    finally:
+        env.close()
+    return row, (_trace(ep) if (scenario, reference_label(ref), seed) == TRACE_CASE else None)
+
+
+def _run_suite(suite, extra_agents, root, progress, optimal_cache, jobs, solve_progress, backend, address):
     methods = methods_for(suite, extra_agents, root)
-    rows, traces = [], {}
     cases = [(scenario, ref, seed) for scenario in suite["scenarios"] for ref in suite["references"]
              for seed in suite["seeds"]]
-    total = len(cases) * len(methods)
-    done = 0
-    for method in methods:
-        if method.kind == OPTIMAL:
-            continue
-        for scenario, ref, seed in cases:
-            env = gym.make(method.env_id, scenario=scenario, reference=ref,
-                           max_episode_steps=suite["episode_steps"])
-            policy = method.policy(env)
-            ep = run_episode(env, policy, seed=seed)
-            rows.append(_row(method, scenario, ref, seed, ep,
-                             episode_metrics(ep, env.unwrapped.params.torque_limit_nm)))
-            if (scenario, reference_label(ref), seed) == TRACE_CASE:
-                traces[method.name] = _trace(ep)
-            env.close()
-            done += 1
+    tasks = [(method, scenario, ref, seed, suite["episode_steps"]) for method in methods if method.kind != OPTIMAL
+             for scenario, ref, seed in cases]
+    if backend == "ray":
+        from ..distributed import ray_map
+
+        results = ray_map(_episode, tasks, address=address, desc="episodes", progress=progress is not None)
+    else:
+        results = []
+        for task in tasks:
+            results.append(_episode(*task))
             if progress is not None:
-                progress(done, total)
+                progress(len(results), len(cases) * len(methods))
+    rows, traces = [], {}
+    for (method, *_), (row, trace) in zip(tasks, results):
+        rows.append(row)
+        if trace is not None:
+            traces[method.name] = trace
     result = SuiteResult(rows, traces, methods)
     optimal = [m for m in methods if m.kind == OPTIMAL]
     if optimal:
-        _run_optimal(suite, optimal[0], result, optimal_cache, jobs, solve_progress)
+        _run_optimal(suite, optimal[0], result, optimal_cache, jobs, solve_progress, backend, address)
         _add_energy_multiples(result.rows)
     return result
 
 
-def _run_optimal(suite, method, result, optimal_cache, jobs, solve_progress):
+def _run_optimal(suite, method, result, optimal_cache, jobs, solve_progress, backend="local", address=None):
     """Replay the optimal solution of every episode (solving the missing ones) and of every front point."""
     from ..optimal import cache, replay
     from ..optimal.batch import solve_all, suite_problems
@@ -98,7 +110,8 @@ def _run_optimal(suite, method, result, optimal_cache, jobs, solve_progress):
                  for r in by(result.rows, method=tol_name)}
     problems = suite_problems(suite, tolerance)
     folder = optimal_cache if optimal_cache is not None else cache.default_cache_dir()
-    solutions = solve_all([p for _, p in problems], folder, jobs=jobs, progress=solve_progress)
+    solutions = solve_all([p for _, p in problems], folder, jobs=jobs, progress=solve_progress, backend=backend,
+                          address=address)
     refs = {reference_label(ref): ref for ref in suite["references"]}
     for purpose, prob in problems:
         sol = solutions[cache.problem_key(prob)]

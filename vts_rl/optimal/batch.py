@@ -65,10 +65,15 @@ def _solve_and_save(prob: dict, folder: str):
     return key, solution
 
 
-def solve_all(problems, folder, jobs=None, progress=True):
+def _solve(prob: dict):
+    return cache.problem_key(prob), solve(**prob)
+
+
+def solve_all(problems, folder, jobs=None, progress=True, backend="local", address=None):
     """{key: solution} for every problem: cached ones loaded, the rest solved in `jobs` worker
     processes (default: the machine's cores) and saved into `folder` as each finishes, so an
-    interrupted run resumes where it stopped."""
+    interrupted run resumes where it stopped. With backend "ray" the solves are Ray tasks
+    (`address`: a running cluster, default a local Ray) and the driver saves their solutions."""
     from tqdm import tqdm
 
     found, missing = {}, {}
@@ -80,6 +85,14 @@ def solve_all(problems, folder, jobs=None, progress=True):
         else:
             missing.setdefault(key, prob)
     if not missing:
+        return found
+    if backend == "ray":
+        from ..distributed import ray_map
+
+        for key, sol in ray_map(_solve, [(p,) for p in missing.values()], address=address, desc="optimal-control solves",
+                                progress=progress):
+            cache.save(folder, key, sol)
+            found[key] = sol
         return found
     jobs = max(1, min(jobs or os.cpu_count() or 1, len(missing)))
     bar = tqdm(total=len(missing), desc="optimal-control solves", unit="solve", disable=not progress)

@@ -1,0 +1,179 @@
+"""Hyperparameter search with Optuna, the rl-baselines3-zoo way.
+
+    vts-rl tune CONFIG --trials N [--storage STORAGE] [--study NAME] [--timesteps T] [--backend ray]
+
+Each trial trains CONFIG with the algorithm's search space applied (`search_space.py`) for
+`--timesteps` and reports the quick-suite score (`quick_suite.py`) at every check; Optuna's TPE
+sampler proposes, its median pruner stops trials that score worse than the median of earlier
+trials at the same step. The study lives in STORAGE: a journal file (the default,
+OUT/study.journal; several processes on one machine may share it) or an RDB URL such as
+postgresql://user@host/db (one worker command per machine against the same study). Each trial
+writes OUT/trial_N/config.yaml (the config it trained: `vts-rl train` takes it unchanged) and
+OUT/trial_N/tb (TensorBoard); the best trial's config is copied to OUT/best_config.yaml.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import time
+from pathlib import Path
+
+import yaml
+
+from ..atomic import write_text
+from .config import apply_overrides, validate_config
+from .search_space import trial_overrides
+
+
+def open_storage(storage: str | None, out_dir: Path):
+    """An Optuna storage: an RDB URL as given, else a journal file (default OUT/study.journal)."""
+    from optuna.storages import JournalStorage
+    from optuna.storages.journal import JournalFileBackend
+
+    if storage is not None and "://" in storage:
+        return storage
+    path = Path(storage) if storage is not None else out_dir / "study.journal"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return JournalStorage(JournalFileBackend(str(path)))
+
+
+def open_study(storage, study_name: str, sampler_seed: int | None):
+    import optuna
+
+    return optuna.create_study(storage=storage, study_name=study_name, direction="minimize", load_if_exists=True,
+                               sampler=optuna.samplers.TPESampler(seed=sampler_seed, n_startup_trials=5),
+                               pruner=optuna.pruners.MedianPruner(n_startup_trials=2, n_warmup_steps=0))
+
+
+def trial_config(base: dict, trial, timesteps: int | None) -> tuple[dict, list[str]]:
+    """The base config with the trial's suggestions (and the trial budget) applied, validated."""
+    overrides = trial_overrides(trial, base["algo"])
+    if timesteps is not None:
+        overrides.append(f"total_timesteps={timesteps}")
+    config = validate_config(apply_overrides(base, overrides, origin=f"trial {trial.number}"),
+                             origin=f"trial {trial.number}")
+    return config, overrides
+
+
+def run_trial(config: dict, trial_dir: Path, check_freq: int, suite: dict | None, report) -> list:
+    """Train one trial's config with quick-suite checks; `report(check)` returns False to stop."""
+    import torch
+    from stable_baselines3.common.logger import configure
+    from stable_baselines3.common.utils import set_random_seed
+
+    from .config import algo_class, build_model_kwargs
+    from .quick_suite import quick_suite_callback
+    from .runner import make_envs
+
+    torch.set_num_threads(config["torch_threads"])
+    set_random_seed(config["seed"])
+    env, _ = make_envs(config, config["seed"])
+    model = algo_class(config["algo"])(env=env, seed=config["seed"], device="cpu", verbose=0,
+                                       **build_model_kwargs(config))
+    model.set_logger(configure(str(trial_dir / "tb"), ["tensorboard"]))
+    callback = quick_suite_callback(config["env_id"], check_freq, suite=suite, on_check=report)
+    model.learn(config["total_timesteps"], callback=callback, log_interval=1)
+    return callback.checks
+
+
+def make_objective(base: dict, out_dir: Path, timesteps: int | None, check_freq: int, suite: dict | None):
+    def objective(trial):
+        import optuna
+
+        config, overrides = trial_config(base, trial, timesteps)
+        trial_dir = out_dir / f"trial_{trial.number}"
+        trial_dir.mkdir(parents=True, exist_ok=True)
+        write_text(trial_dir / "config.yaml", yaml.safe_dump(config, sort_keys=False))
+        trial.set_user_attr("overrides", overrides)
+        trial.set_user_attr("config", str(trial_dir / "config.yaml"))
+        pruned = []
+
+        def report(check):
+            trial.report(check.score, check.timesteps)
+            trial.set_user_attr("last_check", check.as_dict())
+            if trial.should_prune():
+                pruned.append(check)
+                return False
+            return True
+
+        t0 = time.perf_counter()
+        checks = run_trial(config, trial_dir, check_freq, suite, report)
+        trial.set_user_attr("wall_s", time.perf_counter() - t0)
+        if pruned:
+            raise optuna.TrialPruned(f"score {pruned[0].score:.3f} at {pruned[0].timesteps} steps")
+        if not checks:
+            raise RuntimeError(f"trial {trial.number}: no quick-suite check ran; lower --check-freq "
+                               f"below total_timesteps {config['total_timesteps']}")
+        return checks[-1].score
+
+    return objective
+
+
+def _ray_worker(storage_arg, out_dir, study_name, sampler_seed, base, timesteps, check_freq, suite):
+    """One trial in a Ray task, against the shared study (one numba and torch thread)."""
+    import numba
+
+    numba.set_num_threads(1)
+    study = open_study(open_storage(storage_arg, Path(out_dir)), study_name, sampler_seed)
+    study.optimize(make_objective(base, Path(out_dir), timesteps, check_freq, suite), n_trials=1)
+
+
+def tune(base: dict, trials: int, out_dir, storage: str | None = None, study_name: str = "vts_rl",
+         timesteps: int | None = None, check_freq: int = 100_000, suite: dict | None = None,
+         sampler_seed: int | None = None, backend: str = "local", address: str | None = None,
+         progress: bool = True):
+    """Run `trials` trials of the study (adding to it if it exists); returns the study.
+
+    :param base: a validated training config (the search space overrides its model_kwargs)
+    :param trials: trials this call runs (other workers may add more to the same study)
+    :param out_dir: folder for trial configs, TensorBoard logs, the journal and best_config.yaml
+    :param storage: RDB URL or journal file path (default OUT/study.journal)
+    :param timesteps: training budget per trial (default: the config's total_timesteps)
+    :param check_freq: timesteps between quick-suite checks (the pruner's steps)
+    :param suite: the suite the checks run (default: the quick suite)
+    :param backend: "local" (trials one after another in this process) or "ray" (trials as tasks)
+    :param address: with backend "ray": a running cluster's address (default: a local Ray)
+    """
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    study = open_study(open_storage(storage, out_dir), study_name, sampler_seed)
+    if backend == "ray":
+        from ..distributed import ray_map
+
+        ray_map(_ray_worker, [(storage, str(out_dir), study_name, None if sampler_seed is None else sampler_seed + k,
+                               base, timesteps, check_freq, suite) for k in range(trials)], address=address)
+        study = open_study(open_storage(storage, out_dir), study_name, sampler_seed)
+    else:
+        study.optimize(make_objective(base, out_dir, timesteps, check_freq, suite), n_trials=trials,
+                       show_progress_bar=progress)
+    write_best(study, out_dir)
+    return study
+
+
+def write_best(study, out_dir: Path) -> Path | None:
+    """Copy the best finished trial's config to OUT/best_config.yaml (with a header saying where from)."""
+    import optuna
+
+    done = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
+    if not done:
+        return None
+    best = min(done, key=lambda t: t.value)
+    config = yaml.safe_load(Path(best.user_attrs["config"]).read_text())
+    header = (f"# Best trial {best.number} of study {study.study_name!r}: quick-suite score {best.value:.4f}\n"
+              f"# overrides: {json.dumps(best.user_attrs['overrides'])}\n")
+    path = out_dir / "best_config.yaml"
+    write_text(path, header + yaml.safe_dump(copy.deepcopy(config), sort_keys=False))
+    return path
+
+
+def summary_table(study) -> str:
+    """One line per trial: number, state, score, energy and RMS ratios to the law, steps, wall time."""
+    lines = [f"{'trial':>5} {'state':9} {'score':>8} {'energy x':>9} {'RMS x':>7} {'steps':>9} {'wall [s]':>8}  params"]
+    for t in study.trials:
+        check = t.user_attrs.get("last_check", {})
+        score = f"{t.value:.4f}" if t.value is not None else "-"
+        lines.append(f"{t.number:>5} {t.state.name:9} {score:>8} {check.get('energy_ratio', float('nan')):9.3f} "
+                     f"{check.get('rms_ratio', float('nan')):7.3f} {check.get('timesteps', 0):9d} "
+                     f"{t.user_attrs.get('wall_s', float('nan')):8.1f}  {json.dumps(t.params)}")
+    return "\n".join(lines)
