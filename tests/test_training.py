@@ -18,7 +18,7 @@ from vts_rl.evaluation import run_episode
 from vts_rl.training import ConfigError, load_config, train
 
 ROOT = Path(__file__).resolve().parents[1]
-CONFIGS = sorted(p for p in (ROOT / "configs").glob("*.yaml") if p.stem.split("_")[0] in ("ppo", "sac", "td3"))
+CONFIGS = sorted(p for p in (ROOT / "configs").glob("*.yaml") if p.stem.split("_")[0] in ("ppo", "sac", "td3", "tqc"))
 SMALL = ["n_envs=2", "env_kwargs.max_episode_steps=200", "eval.freq=400", "eval.episodes=1",
          "eval.env_kwargs.max_episode_steps=200", "checkpoint_freq=400"]
 
@@ -30,12 +30,13 @@ def small(algo):
 
 
 def test_every_shipped_config_validates():
-    assert len(CONFIGS) == 9
+    assert len(CONFIGS) == 10
     seen = set()
     for path in CONFIGS:
         cfg = load_config(path)
         seen.add((cfg["algo"], cfg["env_id"]))
-    assert len(seen) == 9
+    tasks = ("vts_rl/VTS-v0", "vts_rl/VTSStiffness-v0", "vts_rl/VTSResidual-v0")
+    assert seen == {(a, t) for a in ("ppo", "sac", "td3") for t in tasks} | {("tqc", "vts_rl/VTSStiffness-v0")}
 
 
 @pytest.mark.parametrize("algo", ["ppo", "sac", "td3"])
@@ -62,6 +63,20 @@ def test_short_training_writes_logs_checkpoints_and_a_model_that_acts(algo, tmp_
     ep = run_episode(env, agent, seed=0)
     assert ep.steps == 50 or ep.terminated
     assert np.all(np.isfinite(ep.info["input_torque_nm"]))
+
+
+def test_tqc_from_sb3_contrib_trains_checkpoints_and_loads_as_an_agent(tmp_path):
+    cfg = load_config(ROOT / "configs" / "tqc_stiffness.yaml", small("tqc") + ["total_timesteps=600"])
+    run = train(cfg, tmp_path / "run", command=["pytest"], progress_bar=False)
+    assert load_agent(run).algo == "tqc"
+    bare = tmp_path / "bare" / "model.zip"  # no config.yaml beside it: the algorithm is read from the zip
+    bare.parent.mkdir()
+    bare.write_bytes((run / "final_model.zip").read_bytes())
+    agent = load_agent(bare)
+    assert agent.algo == "tqc"
+    env = gym.make("vts_rl/VTSStiffness-v0", max_episode_steps=50)
+    ep = run_episode(env, agent, seed=0)
+    assert ep.steps == 50
 
 
 def test_config_errors_name_the_key_and_file(tmp_path):

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .training.config import ALGOS, algo_class
+from .training.config import ALGO_MODULES, ALGOS, algo_class
 
 
 @dataclass
@@ -99,6 +99,6 @@ def _algo_from_zip(model_file: Path) -> str | None:
     except (zipfile.BadZipFile, KeyError, OSError):
         raise ValueError(f"{model_file}: not an SB3 model file") from None
     for algo in ALGOS:
-        if f"stable_baselines3.{algo}." in data:
+        if f"{ALGO_MODULES[algo]}." in data:
             return algo
     return None

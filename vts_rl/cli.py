@@ -86,8 +86,9 @@ def _train_seeds(args, seeds) -> None:
 
         overrides = list(args.overrides) + ([f"total_timesteps={args.timesteps}"] if args.timesteps else [])
         configs = [load_config(args.config, overrides + [f"seed={seed}"]) for seed in seeds]  # all checked first
-        for run_dir in train_seeds_ray(configs, base, command=sys.argv, address=args.address):
-            print(run_dir)
+        train_seeds_ray(configs, base, command=sys.argv, address=args.address)
+        print(_seeds_table(base, seeds))
+        print(base)
         return
     env = {**os.environ, "NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
     procs = []
@@ -98,9 +99,22 @@ def _train_seeds(args, seeds) -> None:
             cmd += ["--timesteps", str(args.timesteps)]
         procs.append((seed, subprocess.Popen(cmd, env=env)))
     failed = [seed for seed, p in procs if p.wait() != 0]
+    print(_seeds_table(base, seeds))
     if failed:
         raise UserError(f"seeds {failed} failed; see their output above")
     print(base)
+
+
+def _seeds_table(base, seeds) -> str:
+    """One line per seed: state and timesteps (status.json) and the run directory."""
+    import json
+
+    lines = [f"{'seed':>5} {'state':12} {'timesteps':>11}  run"]
+    for seed in seeds:
+        run = base / f"seed_{seed}"
+        status = json.loads((run / "status.json").read_text()) if (run / "status.json").is_file() else {}
+        lines.append(f"{seed:>5} {status.get('state', 'missing'):12} {status.get('timesteps', 0):>11,d}  {run}")
+    return "\n".join(lines)
 
 
 DEFAULT_SUITE = "configs/benchmark_suite.yaml"

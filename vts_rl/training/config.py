@@ -5,7 +5,7 @@ keyword arguments, verbatim, with `policy_kwargs` nested as YAML):
 
     env_id: vts_rl/VTSStiffness-v0
     env_kwargs: {scenario: nominal}      # any VTSEnv argument
-    algo: ppo                            # ppo | sac | td3
+    algo: ppo                            # ppo | sac | td3 | tqc (sb3-contrib)
     n_envs: 8                            # copies in the native SB3 VecEnv
     total_timesteps: 200000
     seed: 0
@@ -34,7 +34,10 @@ import yaml
 
 from ..yaml_files import read_yaml
 
-ALGOS = ("ppo", "sac", "td3")
+ALGOS = ("ppo", "sac", "td3", "tqc")
+# where each algorithm's class lives (for configs, saved models and their detection)
+ALGO_MODULES = {"ppo": "stable_baselines3.ppo", "sac": "stable_baselines3.sac", "td3": "stable_baselines3.td3",
+                "tqc": "sb3_contrib.tqc"}
 TOP_LEVEL = {
     "env_id": str, "env_kwargs": dict, "algo": str, "n_envs": int, "total_timesteps": int, "seed": int,
     "normalize": (dict, bool), "eval": dict, "checkpoint_freq": int, "torch_threads": int, "model_kwargs": dict,
@@ -56,12 +59,13 @@ class ConfigError(ValueError):
 
 def algo_class(name: str):
     """The class that trains `algo`; PPO is `SmoothPPO`, which is SB3's PPO unless
-    `model_kwargs.temporal_smoothness` is set."""
+    `model_kwargs.temporal_smoothness` is set; TQC is sb3-contrib's."""
+    from sb3_contrib import TQC
     from stable_baselines3 import SAC, TD3
 
     from .smooth_ppo import SmoothPPO
 
-    return {"ppo": SmoothPPO, "sac": SAC, "td3": TD3}[name]
+    return {"ppo": SmoothPPO, "sac": SAC, "td3": TD3, "tqc": TQC}[name]
 
 
 # keys this package adds to an algorithm's SB3 constructor kwargs

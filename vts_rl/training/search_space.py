@@ -54,7 +54,13 @@ def sample_td3(trial) -> dict:
     return params
 
 
-SAMPLERS = {"ppo": sample_ppo, "sac": sample_sac, "td3": sample_td3}
+def sample_tqc(trial) -> dict:
+    params = _off_policy(trial)
+    params["model_kwargs.top_quantiles_to_drop_per_net"] = trial.suggest_categorical("top_quantiles_to_drop", [0, 2, 5])
+    return params
+
+
+SAMPLERS = {"ppo": sample_ppo, "sac": sample_sac, "td3": sample_td3, "tqc": sample_tqc}
 
 
 def trial_overrides(trial, algo: str) -> list[str]:

@@ -9,7 +9,8 @@ trials at the same step. The study lives in STORAGE: a journal file (the default
 OUT/study.journal; several processes on one machine may share it) or an RDB URL such as
 postgresql://user@host/db (one worker command per machine against the same study). Each trial
 writes OUT/trial_N/config.yaml (the config it trained: `vts-rl train` takes it unchanged) and
-OUT/trial_N/tb (TensorBoard); the best trial's config is copied to OUT/best_config.yaml.
+OUT/trial_N/tb (TensorBoard) on the machine that ran it; the study keeps each trial's config too,
+so the best one is written to OUT/best_config.yaml wherever the command runs.
 """
 
 from __future__ import annotations
@@ -84,9 +85,10 @@ def make_objective(base: dict, out_dir: Path, timesteps: int | None, check_freq:
         config, overrides = trial_config(base, trial, timesteps)
         trial_dir = out_dir / f"trial_{trial.number}"
         trial_dir.mkdir(parents=True, exist_ok=True)
-        write_text(trial_dir / "config.yaml", yaml.safe_dump(config, sort_keys=False))
+        text = yaml.safe_dump(config, sort_keys=False)
+        write_text(trial_dir / "config.yaml", text)
         trial.set_user_attr("overrides", overrides)
-        trial.set_user_attr("config", str(trial_dir / "config.yaml"))
+        trial.set_user_attr("config_yaml", text)  # in the study: a worker on another machine wrote the file
         pruned = []
 
         def report(check):
@@ -159,7 +161,7 @@ def write_best(study, out_dir: Path) -> Path | None:
     if not done:
         return None
     best = min(done, key=lambda t: t.value)
-    config = yaml.safe_load(Path(best.user_attrs["config"]).read_text())
+    config = yaml.safe_load(best.user_attrs["config_yaml"])
     header = (f"# Best trial {best.number} of study {study.study_name!r}: quick-suite score {best.value:.4f}\n"
               f"# overrides: {json.dumps(best.user_attrs['overrides'])}\n")
     path = out_dir / "best_config.yaml"

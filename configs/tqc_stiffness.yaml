@@ -1,0 +1,26 @@
+# TQC (sb3-contrib) on vts_rl/VTSStiffness-v0: the stronger off-policy method beside SAC and TD3.
+# Vectorized collection as configs/sac_stiffness.yaml (16 copies, 2 gradient steps per 16
+# transitions); two critics of 25 quantiles, 2 dropped per critic (sb3-contrib's default has 5
+# critics: 2.5x the cost of a gradient step here). Measured with benchmarks/bench_training.py.
+env_id: vts_rl/VTSStiffness-v0
+env_kwargs: {scenario: wide_band, reward_shape: log}
+algo: tqc
+n_envs: 16
+total_timesteps: 1000000
+seed: 0
+normalize: {norm_obs: true, norm_reward: false}
+eval: {freq: 50000, episodes: 3}
+checkpoint_freq: 50000
+torch_threads: 1
+model_kwargs:
+  policy: MlpPolicy
+  learning_rate: 0.0003
+  buffer_size: 500000
+  learning_starts: 10000
+  batch_size: 256
+  tau: 0.005
+  gamma: 0.99
+  train_freq: 1
+  gradient_steps: 2
+  top_quantiles_to_drop_per_net: 2
+  policy_kwargs: {net_arch: [128, 128], n_critics: 2, n_quantiles: 25}
