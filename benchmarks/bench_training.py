@@ -52,6 +52,22 @@ def pendulum_steps_per_s(config: dict, timesteps: int) -> float:
     return timesteps / (time.perf_counter() - t0)
 
 
+def vts_steps_per_s(config: dict, timesteps: int) -> float:
+    """Training steps/s of the config on its own env (native VecEnv), after the warm-up."""
+    from vts_rl.training.config import algo_class, build_model_kwargs
+    from vts_rl.training.runner import make_envs
+
+    env, _ = make_envs(config, config["seed"])
+    model = algo_class(config["algo"])(env=env, seed=config["seed"], device="cpu", verbose=0,
+                                       **build_model_kwargs(config))
+    warm = max(config["model_kwargs"].get("n_steps", 1) * config["n_envs"],
+               config["model_kwargs"].get("learning_starts", 0) + config["n_envs"])
+    model.learn(warm)
+    t0 = time.perf_counter()
+    model.learn(timesteps, reset_num_timesteps=False)
+    return timesteps / (time.perf_counter() - t0)
+
+
 def time_to_target(config: dict, budget_s: float, check_freq: int, save_dir: Path):
     """Train until the quick-suite target is met or the budget is spent; returns (checks, reached)."""
     from stable_baselines3.common.utils import set_random_seed
@@ -101,7 +117,8 @@ def confirm(save_dir: Path, config: dict) -> dict:
 
 def summary(folder: Path) -> str:
     """Markdown table of the bench_training_*.json files in folder, fastest first."""
-    rows = [json.loads(p.read_text()) for p in sorted(folder.glob("bench_training_*.json"))]
+    rows = [json.loads(p.read_text()) for p in sorted(folder.glob("bench_training_*.json"))
+            if p.name != "bench_training_speed.json"]
     rows.sort(key=lambda r: (not r["reached"], r["time_to_target_s"] or float("inf")))
     lines = ["| configuration | overrides | torch / numba threads | check every | time to target | steps to target "
              "| train steps/s | Pendulum-v1 steps/s (same config) | ratio |", "|---|---|---|---|---|---|---|---|---|"]
@@ -114,6 +131,15 @@ def summary(folder: Path) -> str:
                      f"{r['meta']['numba_threads']} | {every:,d} | {reached} | {steps} | "
                      f"{r['vts_train_steps_per_s']:,.0f} | {r['pendulum_train_steps_per_s']:,.0f} | "
                      f"{r['ratio_to_pendulum']:.2f} |")
+    speed_file = folder / "bench_training_speed.json"
+    if speed_file.exists():
+        lines += ["", "Training speed alone (`--speed-only`, same process, same config on both envs):", "",
+                  "| configuration | overrides | torch / numba threads | train steps/s | Pendulum-v1 steps/s | ratio |",
+                  "|---|---|---|---|---|---|"]
+        for r in sorted(json.loads(speed_file.read_text()), key=lambda r: -r["vts_train_steps_per_s"]):
+            lines.append(f"| {r['config']} | {' '.join(r['overrides']) or '-'} | {r['torch_threads']} / "
+                         f"{r['numba_threads']} | {r['vts_train_steps_per_s']:,.0f} | "
+                         f"{r['pendulum_train_steps_per_s']:,.0f} | {r['ratio_to_pendulum']:.2f} |")
     return "\n".join(lines)
 
 
@@ -150,6 +176,9 @@ def main():
     parser.add_argument("--check-freq", type=int, default=100_000, help="timesteps between quick-suite checks")
     parser.add_argument("--speed-steps", type=int, default=32_768, help="timed steps on Pendulum-v1")
     parser.add_argument("--label", default=None, help="name of this configuration in the JSON file")
+    parser.add_argument("--speed-only", action="store_true",
+                        help="no time to target: training steps/s on the VTS env and on Pendulum-v1 only "
+                             "(--speed-steps each), printed and appended to benchmarks/results/bench_training_speed.json")
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args()
 
@@ -167,6 +196,20 @@ def main():
     out = args.json or ROOT / "benchmarks" / "results" / f"bench_training_{label}.json"
     print(f"{label}: {config['algo']} on {config['env_id']}, {config['n_envs']} envs, torch threads "
           f"{torch.get_num_threads()}, numba threads {numba.get_num_threads()}", flush=True)
+    if args.speed_only:
+        vts, pendulum = vts_steps_per_s(config, args.speed_steps), pendulum_steps_per_s(config, args.speed_steps)
+        print(f"  {vts:,.0f} steps/s on {config['env_id']}, {pendulum:,.0f} on Pendulum-v1 (ratio {vts / pendulum:.2f})")
+        speed_file = args.json or ROOT / "benchmarks" / "results" / "bench_training_speed.json"
+        rows = json.loads(speed_file.read_text()) if speed_file.exists() else []
+        rows = [r for r in rows if r["label"] != label] + [{
+            "label": label, "config": str(args.config), "overrides": args.overrides, "steps": args.speed_steps,
+            "torch_threads": torch.get_num_threads(), "numba_threads": numba.get_num_threads(),
+            "vts_train_steps_per_s": vts, "pendulum_train_steps_per_s": pendulum, "ratio_to_pendulum": vts / pendulum}]
+        speed_file.parent.mkdir(parents=True, exist_ok=True)
+        tmp_out = speed_file.with_suffix(".json.tmp")
+        tmp_out.write_text(json.dumps(rows, indent=1) + "\n")
+        tmp_out.replace(speed_file)
+        return
     with tempfile.TemporaryDirectory() as tmp:
         checks, reached = time_to_target(config, args.budget_s, args.check_freq, Path(tmp))
         confirmed = confirm(Path(tmp), config) if reached else None

@@ -1,7 +1,8 @@
 # TQC (sb3-contrib) on vts_rl/VTSStiffness-v0: the stronger off-policy method beside SAC and TD3.
-# Vectorized collection as configs/sac_stiffness.yaml (16 copies, 2 gradient steps per 16
-# transitions); two critics of 25 quantiles, 2 dropped per critic (sb3-contrib's default has 5
-# critics: 2.5x the cost of a gradient step here). Measured with benchmarks/bench_training.py.
+# Vectorized collection (16 copies), 1 gradient step per 16 transitions, two critics of 10
+# quantiles with 1 dropped per critic: 1,770 env-steps/s on the 2-core machine, where 25 quantiles
+# and 2 gradient steps ran at 380 (benchmarks/bench_training.py --speed-only; README "Training at
+# scale"). sb3-contrib's default (5 critics of 25) costs more still.
 env_id: vts_rl/VTSStiffness-v0
 env_kwargs: {scenario: wide_band, reward_shape: log}
 algo: tqc
@@ -21,6 +22,6 @@ model_kwargs:
   tau: 0.005
   gamma: 0.99
   train_freq: 1
-  gradient_steps: 2
-  top_quantiles_to_drop_per_net: 2
-  policy_kwargs: {net_arch: [128, 128], n_critics: 2, n_quantiles: 25}
+  gradient_steps: 1
+  top_quantiles_to_drop_per_net: 1
+  policy_kwargs: {net_arch: [128, 128], n_critics: 2, n_quantiles: 10}

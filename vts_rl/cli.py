@@ -136,7 +136,7 @@ def _benchmark(args) -> None:
         if not args.quiet:
             print(f"\r  {done}/{total} episodes", end="", file=sys.stderr, flush=True)
 
-    result = run_suite(suite, extra_agents=args.agents or (), root=root, progress=progress,
+    result = run_suite(suite, extra_agents=args.agents or (), root=root, progress=None if args.quiet else progress,
                        optimal_cache=args.optimal_cache, jobs=args.jobs, solve_progress=not args.quiet,
                        backend=args.backend, address=args.address)
     if not args.quiet:
