@@ -372,3 +372,24 @@ def test_the_torque_limit_binds_the_internal_baseline(env_id):
         if terminated or truncated:
             break
     assert max(torques) == pytest.approx(5.0)  # the baseline asks for more and is clipped
+
+
+def test_the_docstring_lists_every_argument_with_its_type():
+    import dataclasses
+
+    from vts_rl.envs.config import EnvConfig
+    from vts_rl.envs.vts_env import VTSEnv
+
+    doc = VTSEnv.__doc__
+    table = doc[doc.index("## Arguments"):doc.index("## Version History")]
+    rows = [line.strip() for line in table.splitlines() if line.strip().startswith("| `")]
+    named = {row.split("|")[1].strip().strip("`") for row in rows}
+    assert named == {f.name for f in dataclasses.fields(EnvConfig)}
+    assert all(len([c for c in row.split("|") if c.strip()]) == 4 for row in rows)  # argument, type, default, meaning
+
+
+@pytest.mark.parametrize("control_hz", [50.0, 100.0, 200.0])
+def test_render_fps_is_the_control_rate(control_hz):
+    env = gym.make("vts_rl/VTS-v0", control_hz=control_hz, render_mode="rgb_array")
+    assert env.metadata["render_fps"] == control_hz
+    assert env.unwrapped.metadata["render_fps"] == control_hz

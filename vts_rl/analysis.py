@@ -38,6 +38,11 @@ def pendulum_frequency_hz(params: VTSParams | None = None) -> float:
     return math.sqrt(p.mgla / p.I_rp) / (2.0 * math.pi)
 
 
+# The paper's stiffness values at 2 Hz (Section V, Fig. 6), quoted beside the computed ones.
+PAPER_K_A_2HZ_NM_PER_RAD = 123.41
+PAPER_K_02_2HZ_NM_PER_RAD = 73.59
+
+
 def antiresonance_stiffness(freq_hz, params: VTSParams | None = None):
     """k_a [Nm/rad] that puts the drive-side antiresonance at freq_hz (eq. 14); NaN below f_p."""
     p = resolve(params)

@@ -29,7 +29,10 @@ import numpy as np
 from . import analysis
 from .controller import FRICTION_MODES, fl_torque_batch
 from .mechanism import length_from_stiffness, stiffness_rates
+from .envs.actions import action_from_stiffness, stiffness_from_action
 from .params import VTSParams
+from .references import smoothstep
+from .unwrap import find_layer
 
 
 # ----- stiffness policies: (time_s (N,), frequency_hz (N,)) -> stiffness command (N,) [Nm/rad] -----
@@ -124,8 +127,7 @@ class PolynomialSchedule:
 
     def __call__(self, time_s, freq_hz, params: VTSParams):
         u = np.clip((np.asarray(time_s, dtype=float) - self.t_start_s) / self.duration_s, 0.0, 1.0)
-        s = u ** 3 * (10.0 - 15.0 * u + 6.0 * u ** 2)
-        k = self.start_nm_per_rad + (self.end_nm_per_rad - self.start_nm_per_rad) * s
+        k = self.start_nm_per_rad + (self.end_nm_per_rad - self.start_nm_per_rad) * smoothstep(u)
         return analysis.clamp_stiffness(k, params)
 
 
@@ -163,18 +165,9 @@ def make_stiffness_policy(spec):
 
 def find_batch(env):
     """The `VTSBatch` behind a VTSEnv (wrapped or not), a native vector env or an SB3 VecEnv."""
-    seen = env
-    for _ in range(20):
-        batch = getattr(seen, "batch", None)
-        if batch is not None:
-            return batch
-        unwrapped = getattr(seen, "unwrapped", None)
-        if unwrapped is not None and unwrapped is not seen and getattr(unwrapped, "batch", None) is not None:
-            return unwrapped.batch
-        nxt = getattr(seen, "venv", None) or getattr(seen, "env", None)
-        if nxt is None:
-            break
-        seen = nxt
+    layer = find_layer(env, lambda e: getattr(e, "batch", None) is not None)
+    if layer is not None:
+        return layer.batch
     raise ValueError(f"FeedbackLinearizationPolicy needs a vts_rl environment, got {type(env).__name__}")
 
 
@@ -220,15 +213,8 @@ class FeedbackLinearizationPolicy:
         """The episode length [s]: the time limit of the wrapped env, else the registered 1000 steps."""
         from .envs import MAX_EPISODE_STEPS
 
-        steps = None
-        seen = self.env
-        for _ in range(20):
-            steps = getattr(seen, "_max_episode_steps", None)
-            if steps is not None:
-                break
-            seen = getattr(seen, "env", None)
-            if seen is None:
-                break
+        limited = find_layer(self.env, lambda e: getattr(e, "_max_episode_steps", None) is not None)
+        steps = limited._max_episode_steps if limited is not None else None
         return float(steps or MAX_EPISODE_STEPS) * self.config.period_s
 
     def _stiffness_rates(self, k_cmd):
@@ -250,10 +236,10 @@ class FeedbackLinearizationPolicy:
                              f"environment's {b.n} copies")
         p = self.params
         k_cmd = self.stiffness_command()
-        span = p.stiffness_max_nm_per_rad - p.stiffness_min_nm_per_rad
-        a_k = np.clip(2.0 * (k_cmd - p.stiffness_min_nm_per_rad) / span - 1.0, -1.0, 1.0).astype(np.float32)
+        k_min, k_max = p.stiffness_min_nm_per_rad, p.stiffness_max_nm_per_rad
+        a_k = action_from_stiffness(k_cmd, k_min, k_max).astype(np.float32)
         # the bearing follows the command as the env receives it (a float32 action)
-        k_sent = p.stiffness_min_nm_per_rad + 0.5 * (a_k.astype(np.float64) + 1.0) * span
+        k_sent = stiffness_from_action(a_k.astype(np.float64), k_min, k_max)
         dk, ddk = self._stiffness_rates(k_sent)
         tau = fl_torque_batch(b.meas, b.nominal_stiffness(), b.reference_now(), b.nominal_plant, b.friction_plant,
                               b.gains, self._friction_index, self.config.period_s, dk, ddk)

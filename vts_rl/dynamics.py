@@ -44,9 +44,10 @@ def accelerations(q_o, dq_o, q_i, dq_i, tau_nm, k_nm_per_rad, plant):
 @njit(cache=True, inline="always")
 def drive_state_on_reference(q_o, dq_o, ddq_o, d3q_o, inertia_kg_m2, mgla_nm, k_nm_per_rad):
     """(q_i [rad], dq_i [rad/s]) that keep the link on q_o(t) at stiffness k: by eq. (4) the spring
-    must deliver tau_o = I_rp q_o'' + mgla sin q_o, so q_i = q_o + tau_o / k (and its derivative)."""
-    link_torque = inertia_kg_m2 * ddq_o + mgla_nm * math.sin(q_o)
-    d_link_torque = inertia_kg_m2 * d3q_o + mgla_nm * math.cos(q_o) * dq_o
+    must deliver tau_o = I_rp q_o'' + mgla sin q_o, so q_i = q_o + tau_o / k (and its derivative).
+    Scalars (the env reset) or numpy arrays (figures); the one source of this formula."""
+    link_torque = inertia_kg_m2 * ddq_o + mgla_nm * np.sin(q_o)
+    d_link_torque = inertia_kg_m2 * d3q_o + mgla_nm * np.cos(q_o) * dq_o
     return q_o + link_torque / k_nm_per_rad, dq_o + d_link_torque / k_nm_per_rad
 
 

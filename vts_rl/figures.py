@@ -9,19 +9,12 @@ import numpy as np
 from . import analysis
 from .atomic import save_figure
 from .params import VTSParams, resolve
+from .dynamics import drive_state_on_reference
+from .plotting import pyplot
 
 # Grid of Fig. 3-5: the paper's extended ranges (Section III).
 FIG3_FREQ_HZ = np.linspace(0.1, 3.5, 69)
 FIG3_STIFFNESS = np.linspace(5.0, 350.0, 70)
-
-
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def power_grid(params: VTSParams | None = None, freq_hz=FIG3_FREQ_HZ, stiffness=FIG3_STIFFNESS):
@@ -40,7 +33,7 @@ def _surface(ax, f, k, power, title):
 
 def figure3(out_dir, params: VTSParams | None = None) -> Path:
     """Power of ideal stiff actuator, basic and extended model over f and k."""
-    plt = _pyplot()
+    plt = pyplot()
     grids = power_grid(params)
     f, k = np.meshgrid(FIG3_FREQ_HZ, FIG3_STIFFNESS, indexing="ij")
     fig = plt.figure(figsize=(13, 5.5))
@@ -61,7 +54,7 @@ def figure3(out_dir, params: VTSParams | None = None) -> Path:
 
 def figure4(out_dir, params: VTSParams | None = None) -> Path:
     """Setting power P_s over f and k (eq. 7, assumptions in analysis.setting_power)."""
-    plt = _pyplot()
+    plt = pyplot()
     f, k = np.meshgrid(FIG3_FREQ_HZ, FIG3_STIFFNESS, indexing="ij")
     ps = analysis.setting_power(f, k, params=params)
     fig = plt.figure(figsize=(7.5, 6))
@@ -80,7 +73,7 @@ def figure4(out_dir, params: VTSParams | None = None) -> Path:
 
 def figure5(out_dir, params: VTSParams | None = None) -> Path:
     """Natural frequencies and antiresonance over stiffness, on the extended power contour."""
-    plt = _pyplot()
+    plt = pyplot()
     # A finer grid than Fig. 3: the valleys are narrow and a contour needs to resolve them.
     freq = np.linspace(FIG3_FREQ_HZ[0], FIG3_FREQ_HZ[-1], 240)
     stiffness = np.linspace(FIG3_STIFFNESS[0], FIG3_STIFFNESS[-1], 240)
@@ -92,14 +85,17 @@ def figure5(out_dir, params: VTSParams | None = None) -> Path:
     fig.colorbar(cs, ax=ax, label="log10 mean |P_m,i| [W] (extended model)")
     k = np.linspace(FIG3_STIFFNESS[0], FIG3_STIFFNESS[-1], 400)
     f1, f2 = analysis.natural_frequencies(k, params)
-    ax.plot(k, f1, "w--", lw=2, label="first natural frequency f_0,e1")
+    # three curves in three colours and styles; the legend box is grey so a white curve would be
+    # lost on it, hence none is white
+    ax.plot(k, f1, color="tab:cyan", ls="--", lw=2, label="first natural frequency f_0,e1")
     ax.plot(k, f2, "r-", lw=2, label="second natural frequency f_0,e2")
-    ax.plot(k, analysis.antiresonance_frequency(k, params), "w-", lw=2, label="antiresonance f_a,e = f_0,b")
+    ax.plot(k, analysis.antiresonance_frequency(k, params), color="magenta", ls="-.", lw=2,
+            label="antiresonance f_a,e = f_0,b")
     ax.set_ylim(FIG3_FREQ_HZ[0], FIG3_FREQ_HZ[-1])
     ax.set_xlabel("stiffness k [Nm/rad]")
     ax.set_ylabel("frequency f [Hz]")
     ax.set_title("Fig. 5: linearized frequencies vs power contour")
-    ax.legend(loc="upper left", fontsize=8, framealpha=0.9)
+    ax.legend(loc="upper left", fontsize=8, framealpha=0.9, facecolor="0.85")
     path = Path(out_dir) / "fig5_frequencies.png"
     save_figure(fig, path, dpi=110)
     plt.close(fig)
@@ -135,7 +131,7 @@ def period_mean(values, steps_per_period):
 
 def figure6(out_dir, params: VTSParams | None = None) -> Path:
     """Positions, errors, stiffness trajectory and input power during the 160 -> 60 transition."""
-    plt = _pyplot()
+    plt = pyplot()
     p = resolve(params)
     ep, _ = stiffness_transition_run(p)
     t = ep.time_s
@@ -144,7 +140,7 @@ def figure6(out_dir, params: VTSParams | None = None) -> Path:
     from .references import make_reference
 
     r = make_reference(FIG6_REFERENCE).sample(t)
-    q_i_desired = r[:, 0] + (p.I_rp * r[:, 2] + p.mgla * np.sin(r[:, 0])) / k
+    q_i_desired, _ = drive_state_on_reference(r[:, 0], r[:, 1], r[:, 2], r[:, 3], p.I_rp, p.mgla, k)
     power = ep.info["motion_energy_j"] / ep.period_s
     steps_per_period = int(round(1.0 / (2.0 * ep.period_s)))
     k_a = float(analysis.antiresonance_stiffness(2.0, p))

@@ -199,17 +199,29 @@ def _constant_segment(R, i, c, s, start_s, frequency_hz):
     R.n_terms[i, c, s] = 1
 
 
+# The quintic smoothstep s(u) = 10 u^3 - 15 u^4 + 6 u^5 (s, s', s'' = 0, 0, 0 at u = 0 and 1, 0, 0 at 1):
+# the coefficients of u^3, u^4, u^5, written once (frequency transitions here, stiffness schedules
+# in `baselines.PolynomialSchedule`).
+SMOOTHSTEP_U3, SMOOTHSTEP_U4, SMOOTHSTEP_U5 = 10.0, -15.0, 6.0
+
+
+def smoothstep(u):
+    """s(u) = 10 u^3 - 15 u^4 + 6 u^5 for u in [0, 1] (numpy, broadcasts)."""
+    u = np.asarray(u, dtype=float)
+    return u ** 3 * (SMOOTHSTEP_U3 + SMOOTHSTEP_U4 * u + SMOOTHSTEP_U5 * u ** 2)
+
+
 @njit(cache=True)
 def _smoothstep_segment(R, i, c, s, start_s, f_from, f_to, span_s):
-    """f = f_from + d (10u^3 - 15u^4 + 6u^5), u = (t - start)/span: f, f', f'' continuous at both ends."""
+    """f = f_from + d s((t - start)/span): f, f', f'' continuous at both ends."""
     d = f_to - f_from
     R.breaks_s[i, c, s] = start_s
     R.coeffs[i, c, s, 0] = f_from
     R.coeffs[i, c, s, 1] = 0.0
     R.coeffs[i, c, s, 2] = 0.0
-    R.coeffs[i, c, s, 3] = 10.0 * d / math.pow(span_s, 3.0)
-    R.coeffs[i, c, s, 4] = -15.0 * d / math.pow(span_s, 4.0)
-    R.coeffs[i, c, s, 5] = 6.0 * d / math.pow(span_s, 5.0)
+    R.coeffs[i, c, s, 3] = SMOOTHSTEP_U3 * d / math.pow(span_s, 3.0)
+    R.coeffs[i, c, s, 4] = SMOOTHSTEP_U4 * d / math.pow(span_s, 4.0)
+    R.coeffs[i, c, s, 5] = SMOOTHSTEP_U5 * d / math.pow(span_s, 5.0)
     R.n_terms[i, c, s] = MAX_POLY_TERMS
 
 

@@ -13,6 +13,7 @@ import numpy as np
 
 from .. import analysis
 from ..atomic import save_figure, write_text
+from ..plotting import pyplot
 from .metrics import EPISODE_METRICS, METRIC_NAMES, iqm_stratified_ci, mean_ci
 from .run import by, column
 
@@ -255,8 +256,8 @@ def write_report(out_dir, suite, result, command=None, suite_path=None):
     p_stiff = float(analysis.motion_power(2.0, 0.0, "stiff"))
     md += ["", "## Paper reference points", "",
            f"- ideal stiff actuator, 10 deg at 2 Hz: {p_stiff:.2f} W (inverse dynamics, `analysis.motion_power`)",
-           f"- antiresonance stiffness k_a(2 Hz) = {k_a:.3f} Nm/rad (paper: 123.41), second-mode stiffness "
-           f"k_02(2 Hz) = {k_02:.3f} Nm/rad (paper: 73.59)",
+           f"- antiresonance stiffness k_a(2 Hz) = {k_a:.3f} Nm/rad (paper: {analysis.PAPER_K_A_2HZ_NM_PER_RAD:.2f}), "
+           f"second-mode stiffness k_02(2 Hz) = {k_02:.3f} Nm/rad (paper: {analysis.PAPER_K_02_2HZ_NM_PER_RAD:.2f})",
            "", "## Plots", ""] + [f"![{p.stem}]({p.name})" for p in plots]
     md += ["", "Files: `episodes.csv`, `episodes.json` (one row per episode), `summary.json` (means and intervals)"
            + (", `optimal.json` (the optimal method's solves: status, starts, times, replay agreement)."
@@ -267,7 +268,7 @@ def write_report(out_dir, suite, result, command=None, suite_path=None):
 
 def _front_plot(out, rows, methods, fronts, scenario, seed):
     """Per reference: the optimizer's energy-vs-RMS-error front and every method's point on it."""
-    plt = _pyplot()
+    plt = pyplot()
     refs = list(dict.fromkeys(f["reference"] for f in fronts))
     ncol = min(5, len(refs))
     nrow = int(math.ceil(len(refs) / ncol))
@@ -302,17 +303,8 @@ def _front_plot(out, rows, methods, fronts, scenario, seed):
     return path
 
 
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def _plots(out, rows, traces, methods, summary):
-    plt = _pyplot()
+    plt = pyplot()
     paths = []
     scenario = rows[0]["scenario"]
     sines = sorted({r["frequency_hz"] for r in rows if r["frequency_hz"] is not None})
@@ -369,8 +361,9 @@ def _plots(out, rows, traces, methods, summary):
             axes[1].plot(t, tr["stiffness_nm_per_rad"], label=name)
             p = np.convolve(tr["power_w"], np.ones(50) / 50, mode="same")
             axes[2].semilogy(t, np.maximum(p, 1e-4), label=name)
-        axes[1].axhline(analysis.antiresonance_stiffness(2.0), color="k", ls=":", label="k_a(2 Hz) = 123.41")
-        axes[1].axhline(analysis.second_mode_stiffness(2.0), color="k", ls="-.", label="k_02(2 Hz) = 73.59")
+        k_a, k_02 = float(analysis.antiresonance_stiffness(2.0)), float(analysis.second_mode_stiffness(2.0))
+        axes[1].axhline(k_a, color="k", ls=":", label=f"k_a(2 Hz) = {k_a:.2f}")
+        axes[1].axhline(k_02, color="k", ls="-.", label=f"k_02(2 Hz) = {k_02:.2f}")
         axes[2].axhline(analysis.motion_power(2.0, 0.0, "stiff"), color="k", ls="--", label="ideal stiff actuator")
         axes[0].set_ylabel("error q_d - q_o [deg]")
         axes[1].set_ylabel("stiffness [Nm/rad]")

@@ -11,7 +11,14 @@ from ..evaluation import run_episode
 from .metrics import episode_metrics
 from .suite import OPTIMAL, methods_for, reference_label
 
-TRACE_CASE = ("nominal", "sine 2 Hz", 0)  # the example time traces of the report
+# The report's example time traces: the nominal 2 Hz sine of seed 0.
+TRACE_SCENARIO, TRACE_SEED, TRACE_FREQUENCY_HZ = "nominal", 0, 2.0
+
+
+def is_trace_case(scenario: str, ref: dict, seed: int) -> bool:
+    """Whether an episode is the report's example (matched on the reference spec, not its label)."""
+    return (scenario == TRACE_SCENARIO and seed == TRACE_SEED and ref.get("kind") == "sine"
+            and float(ref.get("frequency_hz", -1.0)) == TRACE_FREQUENCY_HZ)
 
 
 @dataclass
@@ -61,14 +68,14 @@ def _trace(ep):
 
 
 def _episode(method, scenario, ref, seed, episode_steps):
-    """One episode of one method: its row, and its time traces if it is the report's TRACE_CASE."""
+    """One episode of one method: its row, and its time traces if it is the report's example case."""
     env = gym.make(method.env_id, scenario=scenario, reference=ref, max_episode_steps=episode_steps)
     try:
         ep = run_episode(env, method.policy(env), seed=seed)
         row = _row(method, scenario, ref, seed, ep, episode_metrics(ep, env.unwrapped.params.torque_limit_nm))
     finally:
         env.close()
-    return row, (_trace(ep) if (scenario, reference_label(ref), seed) == TRACE_CASE else None)
+    return row, (_trace(ep) if is_trace_case(scenario, ref, seed) else None)
 
 
 def _run_suite(suite, extra_agents, root, progress, optimal_cache, jobs, solve_progress, backend, address):
@@ -129,7 +136,7 @@ def _run_optimal(suite, method, result, optimal_cache, jobs, solve_progress, bac
             continue
         result.optimal.append(record)
         result.rows.append(_row(method, scenario, refs[label], seed, ep, metrics))
-        if (scenario, label, seed) == TRACE_CASE:
+        if is_trace_case(scenario, refs[label], seed):
             result.traces[method.name] = _trace(ep)
 
 

@@ -27,6 +27,7 @@ from ..mechanism import length_from_stiffness, stiffness_from_length, stiffness_
 from ..params import M_GIT, P_IRM, P_IRP, P_MGLA, gravity_torque_nm, link_inertia_kg_m2
 from ..references import family_pack, packed_angle, packed_row, reference_row
 from ..sim import control_step_scalar
+from .actions import stiffness_from_action
 from .config import (ANGLE_SCALE_RAD, C_DT_SUB, C_ENERGY_SCALE, C_K_MAX, C_K_MIN, C_LOG_REWARD, C_MAX_ANGLE,
                      C_MAX_TORSION, C_MAX_VEL, C_PENALTY, C_PERIOD, C_RES_K, C_RES_TAU, C_TAU_MAX, C_TRACK_SCALE,
                      C_W_ENERGY, C_W_TRACK, ERROR_SCALE_RAD, FREQ_OFFSET_HZ, FREQ_SCALE_HZ, MODE_FULL,
@@ -101,12 +102,6 @@ def _clip(v, lo, hi):
 @njit(cache=True, inline="always")
 def _obs_value(v):
     return _clip(v, -OBS_CLIP, OBS_CLIP)
-
-
-@njit(cache=True, inline="always")
-def stiffness_from_action(a, k_min, k_max):
-    """Stiffness command [Nm/rad] of an action in [-1, 1] (the one place actions are decoded)."""
-    return k_min + 0.5 * (a + 1.0) * (k_max - k_min)
 
 
 # ----- step stages (inline; they take the arrays they use) -----

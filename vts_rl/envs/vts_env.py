@@ -114,37 +114,54 @@ class VTSEnv(gym.Env):
 
     ## Arguments
 
-    | argument | default | meaning |
-    |----------|---------|---------|
-    | `scenario` | None | a preset name or list of names from `vts_rl.envs.SCENARIOS` (merged under explicit arguments) |
-    | `params` | Table I | dict of `VTSParams` overrides (torque limit, stiffness range, bearing speed, ...) |
-    | `control_hz` | 100 | control rate [Hz] (zero-order hold) |
-    | `substep_s` | 0.001 | RK4 substep [s] |
-    | `reference` | None | fixed reference, e.g. `{"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0}` |
-    | `reference_family` | sines, 1-3 Hz, 10 deg | `{"kinds": [...], "frequency_hz": [lo, hi], "amplitude_deg": [lo, hi]}` |
-    | `friction` | False | drive friction a, b of Table I in the plant |
-    | `mismatch` | {} | relative spread per episode of `pendulum_mass`, `pendulum_inertia`, `spring_stiffness`, `drive_inertia` (the baseline keeps the nominal model) |
-    | `sensor_noise` | {} | std of `angle_rad` [rad] and `velocity_rad_per_s` [rad/s] on the measurement |
-    | `action_delay_steps` | 0 | actions act this many steps late (zeros first) |
-    | `tracking_weight`, `energy_weight` | 1, 1 | reward weights |
-    | `tracking_scale_rad`, `energy_scale_w` | 1 deg, 15 W | reward normalization |
-    | `reward_shape` | quadratic | `quadratic` (r = -c) or `log` (r = -log(1 + c)) |
-    | `preview_steps`, `preview_stride` | 5, 2 | reference preview in the observation |
-    | `residual_torque_nm`, `residual_stiffness_nm_per_rad` | 20, 50 | residual ranges (`VTSResidual-v0`) |
-    | `baseline_stiffness` | antiresonance | law of the residual task's baseline stiffness |
-    | `baseline_friction_compensation` | auto | none, measured, sampled; auto = sampled with plant friction, else none |
-    | `baseline_dk_terms` | True | the internal baseline adds the dk/dt terms the paper neglects (rates predicted from the bearing's motion) |
-    | `render_mode` | None | `rgb_array` or `human` |
+    Every keyword of `gym.make(id, ...)`; unknown keys and bad values fail with one line naming them.
+
+    | argument | type | default | meaning |
+    |----------|------|---------|---------|
+    | `mode` | str | per id | `full`, `stiffness` or `residual` (set by the registered id) |
+    | `scenario` | str or list of str | None | preset names from `vts_rl.envs.SCENARIOS`, merged under explicit arguments |
+    | `params` | dict or VTSParams | Table I | `VTSParams` overrides (torque limit [Nm], stiffness range [Nm/rad], bearing speed [m/s], ...) |
+    | `control_hz` | float | 100 | control rate [Hz] (zero-order hold) |
+    | `substep_s` | float | 0.001 | RK4 substep [s] (rounded to a whole number per period) |
+    | `reference` | dict or reference | None | fixed reference, e.g. `{"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0}` |
+    | `reference_family` | dict | sines, 1-3 Hz, 10 deg | `{"kinds": [...], "frequency_hz": [lo, hi], "amplitude_deg": [lo, hi]}` (`references.ReferenceFamily`) |
+    | `friction` | bool | False | drive friction a [Nm], b [Nm s/rad] of Table I in the plant |
+    | `mismatch` | dict | {} | relative half-range [-] per episode of `pendulum_mass`, `pendulum_inertia`, `spring_stiffness`, `drive_inertia` (the baseline keeps the nominal model) |
+    | `sensor_noise` | dict | {} | std of `angle_rad` [rad] and `velocity_rad_per_s` [rad/s] on the measurement |
+    | `action_delay_steps` | int | 0 | actions act this many steps late (zeros first) |
+    | `initial_state` | str | reference | `reference` (on the reference by inverse dynamics) or `rest` |
+    | `initial_perturbation_rad` | float | 0.5 deg | half-range of the uniform start perturbation of q_o and q_i [rad] |
+    | `initial_stiffness_nm_per_rad` | float or None | None | start stiffness [Nm/rad]; None draws it uniformly in [k_min, k_max] |
+    | `tracking_weight` | float | 1 | reward weight of the tracking term [-] |
+    | `energy_weight` | float | 1 | reward weight of the energy term [-] |
+    | `tracking_scale_rad` | float | 1 deg | tracking error that costs 1 [rad] |
+    | `energy_scale_w` | float | 15 | mean power that costs 1 per step [W] |
+    | `reward_shape` | str | quadratic | `quadratic` (r = -c) or `log` (r = -log(1 + c)) |
+    | `max_link_angle_rad` | float | 1 | termination bound on abs(q_o) [rad] |
+    | `max_torsion_rad` | float | 1 | termination bound on abs(q_o - q_i) [rad] |
+    | `max_velocity_rad_per_s` | float | 50 | termination bound on abs(dq_o), abs(dq_i) [rad/s] |
+    | `termination_penalty` | float | 100 | reward penalty on termination [-] |
+    | `preview_steps` | int | 5 | future reference angles in the observation |
+    | `preview_stride` | int | 2 | steps between previewed angles |
+    | `residual_torque_nm` | float | 20 | residual torque range [Nm] (`VTSResidual-v0`) |
+    | `residual_stiffness_nm_per_rad` | float | 50 | residual stiffness range [Nm/rad] (`VTSResidual-v0`) |
+    | `baseline_stiffness` | str | antiresonance | law of the residual task's baseline stiffness (`antiresonance`, `second_mode`) |
+    | `baseline_friction_compensation` | str | auto | `none`, `measured`, `sampled`; auto = sampled with plant friction, else none |
+    | `baseline_dk_terms` | bool | True | the internal baseline adds the dk/dt terms the paper neglects (rates predicted from the bearing's motion) |
+    | `max_episode_steps` | int or None | None | time limit inside the env (the registry's 1000-step limit wraps it otherwise) |
+    | `render_mode` | str or None | None | `rgb_array` or `human`; frames at `render_fps` = `control_hz` |
 
     ## Version History
 
     * v0: initial version (`reward_shape` added later; its default keeps the original reward).
     """
 
-    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 50}
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 100}
 
     def __init__(self, **kwargs):
         self.config = EnvConfig.from_kwargs(**kwargs)
+        # one frame per control step: a recorded video plays in real time at any control rate
+        self.metadata = {**type(self).metadata, "render_fps": self.config.control_hz}
         self.batch = VTSBatch(self.config, 1)
         self.render_mode = self.config.render_mode
         self.action_space = spaces.Box(-1.0, 1.0, (self.config.action_dim,), np.float32)

@@ -110,9 +110,9 @@ def live_policy(model, env):
 
     from ..agents import AgentPolicy
 
-    norm = env
-    while norm is not None and not isinstance(norm, VecNormalize):
-        norm = getattr(norm, "venv", None)
+    from ..unwrap import find_layer
+
+    norm = find_layer(env, lambda e: isinstance(e, VecNormalize))
     if norm is None or not norm.norm_obs:
         return AgentPolicy("live", model)
     return AgentPolicy("live", model, copy.deepcopy(norm.obs_rms), float(norm.clip_obs), epsilon=float(norm.epsilon))

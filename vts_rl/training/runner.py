@@ -34,6 +34,7 @@ import numpy as np
 import yaml
 
 from ..atomic import atomic_path, write_text
+from ..unwrap import find_layer
 from .config import algo_class, build_model_kwargs
 from .metrics import EpisodeMetricsCallback
 
@@ -151,17 +152,13 @@ def _set_rng_state(model, rng) -> None:
 
 def _base_env(env):
     """The VTSSB3VecEnv under the VecMonitor / VecNormalize wrappers."""
-    while hasattr(env, "venv"):
-        env = env.venv
-    return env
+    return find_layer(env, lambda e: not hasattr(e, "venv"))
 
 
 def _monitor(env):
     from stable_baselines3.common.vec_env import VecMonitor
 
-    while not isinstance(env, VecMonitor):
-        env = env.venv
-    return env
+    return find_layer(env, lambda e: isinstance(e, VecMonitor))
 
 
 def _is_normalized(env) -> bool:

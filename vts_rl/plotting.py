@@ -1,0 +1,13 @@
+"""matplotlib's pyplot on the Agg backend (files only; no display needed)."""
+
+from __future__ import annotations
+
+
+def pyplot():
+    """matplotlib.pyplot with the Agg backend selected."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
