@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
+
 from vts_rl import analysis
 from vts_rl.figures import FIG3_FREQ_HZ, FIG3_STIFFNESS
-import numpy as np
 
 
 def best_of(fn, repeats=7):

@@ -6,8 +6,15 @@ import pytest
 
 import vts_rl  # noqa: F401
 from vts_rl import analysis
-from vts_rl.baselines import (AntiresonanceLaw, ConstantStiffness, DominantSineStiffness, FeedbackLinearizationPolicy,
-                              PolynomialSchedule, SecondModeLaw, make_stiffness_policy)
+from vts_rl.baselines import (
+    AntiresonanceLaw,
+    ConstantStiffness,
+    DominantSineStiffness,
+    FeedbackLinearizationPolicy,
+    PolynomialSchedule,
+    SecondModeLaw,
+    make_stiffness_policy,
+)
 from vts_rl.controller import FRICTION_MODES, compensate_friction, fl_torque
 from vts_rl.evaluation import run_episode
 from vts_rl.figures import period_mean, stiffness_transition_run

@@ -64,7 +64,8 @@ def test_report_on_a_tiny_suite_has_every_column_and_plot(tmp_path):
     report = write_report(tmp_path, suite, result, command="test")
     text = report.read_text()
     for label in ("The honest answer", "RMS tracking error [deg]", "total energy [J]", "mean input power [W]",
-                  "peak abs torque tau_i [Nm]", "max abs tracking error", "steps at the torque limit", "terminated early", "setting energy",
+                  "peak abs torque tau_i [Nm]", "max abs tracking error", "steps at the torque limit",
+                  "terminated early", "setting energy",
                   "stiffness-change work", "123.41", "73.59", "ppo_stiffness"):
         assert label in text, label
     for png in ("error_vs_frequency.png", "energy_vs_frequency.png", "pareto.png", "traces.png"):

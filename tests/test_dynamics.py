@@ -2,8 +2,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from vts_rl.dynamics import (DQ_I, Q_I, Q_O, STATE_DIM, integrate, mechanical_energy_j, rhs, rk4_step,
-                             rk4_step_batch)
+from vts_rl.dynamics import DQ_I, Q_I, Q_O, STATE_DIM, integrate, mechanical_energy_j, rhs, rk4_step, rk4_step_batch
 from vts_rl.params import DEFAULT_PARAMS as P
 from vts_rl.sim import control_step, control_step_batch
 

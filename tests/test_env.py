@@ -259,7 +259,8 @@ def test_sb3_learns_on_the_native_vec_env():
 def test_record_video_wrapper_writes_a_video(tmp_path):
     from gymnasium.wrappers import RecordVideo
 
-    env = RecordVideo(gym.make("vts_rl/VTS-v0", render_mode="rgb_array", max_episode_steps=30), str(tmp_path / "videos"),
+    env = RecordVideo(gym.make("vts_rl/VTS-v0", render_mode="rgb_array", max_episode_steps=30),
+                      str(tmp_path / "videos"),
                       episode_trigger=lambda e: True, disable_logger=True)
     env.reset(seed=0)
     done = False

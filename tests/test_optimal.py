@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from vts_rl import analysis, optimal
-from vts_rl.optimal import cache
 from vts_rl.baselines import find_batch
+from vts_rl.optimal import cache
 from vts_rl.optimal.batch import tolerance_deg
 from vts_rl.optimal.solver import make_env
 from vts_rl.params import DEFAULT_PARAMS as P

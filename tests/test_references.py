@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from vts_rl.references import (R_FREQ, R_Q, Chirp, FrequencySteps, MultiSine, Sine, make_reference)
+from vts_rl.references import R_FREQ, R_Q, Chirp, FrequencySteps, MultiSine, Sine, make_reference
 
 REFERENCES = [Sine(math.radians(10), 2.0), Sine(0.2, 0.7, 1.0), Chirp(), FrequencySteps(),
               MultiSine()]

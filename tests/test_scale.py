@@ -1,7 +1,6 @@
 """Training at scale: quick-suite checks, Optuna studies, the Ray backend (on a local Ray, 2 CPUs)."""
 
 import json
-import sys
 from pathlib import Path
 
 import numpy as np

@@ -106,7 +106,8 @@ def test_linear_schedules_anneal_from_start_to_end():
     from vts_rl.training.config import build_model_kwargs
 
     cfg = load_config(ROOT / "configs" / "ppo_vts.yaml",
-                      ["model_kwargs.learning_rate={linear: [0.001, 0.0001]}", "model_kwargs.clip_range={linear: [0.3, 0.1]}"])
+                      ["model_kwargs.learning_rate={linear: [0.001, 0.0001]}",
+                       "model_kwargs.clip_range={linear: [0.3, 0.1]}"])
     kwargs = build_model_kwargs(cfg)
     lr, clip = kwargs["learning_rate"], kwargs["clip_range"]
     assert lr(1.0) == pytest.approx(1e-3) and lr(0.5) == pytest.approx(5.5e-4) and lr(0.0) == pytest.approx(1e-4)

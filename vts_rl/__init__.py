@@ -3,7 +3,8 @@
 Importing the package registers its gymnasium environments.
 """
 
-from importlib.metadata import PackageNotFoundError, version as _version
+from importlib.metadata import PackageNotFoundError
+from importlib.metadata import version as _version
 
 from .params import DEFAULT_PARAMS, VTSParams
 

@@ -61,7 +61,7 @@ def load_agent(path, name=None, algo=None) -> AgentPolicy:
         raise FileNotFoundError(f"{path}: no such agent, run directory or model file")
     model_file = _model_file(path)
     folder = model_file.parent
-    config = {}
+    config: dict = {}
     if (folder / "config.yaml").is_file():
         config = yaml.safe_load((folder / "config.yaml").read_text()) or {}
     algo = algo or config.get("algo")

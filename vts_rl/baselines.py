@@ -28,12 +28,11 @@ import numpy as np
 
 from . import analysis
 from .controller import FRICTION_MODES, fl_torque_batch
-from .mechanism import length_from_stiffness, stiffness_rates
 from .envs.actions import action_from_stiffness, stiffness_from_action
+from .mechanism import length_from_stiffness, stiffness_rates
 from .params import VTSParams
 from .references import smoothstep
 from .unwrap import find_layer
-
 
 # ----- stiffness policies: (time_s (N,), frequency_hz (N,)) -> stiffness command (N,) [Nm/rad] -----
 

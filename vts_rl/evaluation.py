@@ -42,7 +42,7 @@ def run_episode(env, policy, seed=None, deterministic=True, max_steps=None, rese
 
     batch = find_batch(env)
     obs, _ = env.reset(seed=seed, options=reset_options)
-    records = {key: [] for key in INFO_FIELDS}
+    records: dict[str, list] = {key: [] for key in INFO_FIELDS}
     rewards, times, refs, q_o, q_i = [], [], [], [], []
     state, start = None, np.ones((1,), dtype=bool)
     terminated = truncated = False

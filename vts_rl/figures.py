@@ -8,8 +8,8 @@ import numpy as np
 
 from . import analysis
 from .atomic import save_figure
-from .params import VTSParams, resolve
 from .dynamics import drive_state_on_reference
+from .params import VTSParams, resolve
 from .plotting import pyplot
 
 # Grid of Fig. 3-5: the paper's extended ranges (Section III).

@@ -334,6 +334,8 @@ def steps_segments(n_frequencies: int) -> int:
 class _Packed:
     """A reference held in packed form (one slot); sample(t_s) -> (n, 6) REF_FIELDS."""
 
+    _arrays: ReferenceArrays
+
     def _pack(self, components, segments):
         arrays = empty_reference_arrays(1, components, segments)
         object.__setattr__(self, "_arrays", arrays)  # the subclasses are frozen dataclasses
@@ -501,7 +503,8 @@ class ReferenceFamily:
     @classmethod
     def from_mapping(cls, mapping: dict) -> "ReferenceFamily":
         """From the env's `reference_family` argument (validated by `EnvConfig`)."""
-        return cls(tuple(mapping.get("kinds", cls.kinds)), tuple(float(v) for v in mapping.get("frequency_hz", cls.frequency_hz)),
+        return cls(tuple(mapping.get("kinds", cls.kinds)),
+                   tuple(float(v) for v in mapping.get("frequency_hz", cls.frequency_hz)),
                    tuple(float(v) for v in mapping.get("amplitude_deg", cls.amplitude_deg)))
 
     @property
@@ -516,7 +519,8 @@ class ReferenceFamily:
     @property
     def segments(self) -> int:
         """Most frequency segments a drawn reference has."""
-        return max(steps_segments(FAMILY_STEPS_COUNT) if "steps" in self.kinds else 1, 2 if "chirp" in self.kinds else 1)
+        steps = steps_segments(FAMILY_STEPS_COUNT) if "steps" in self.kinds else 1
+        return max(steps, 2 if "chirp" in self.kinds else 1)
 
     def uniforms(self, kind_index: int) -> int:
         """Uniforms a draw of self.kinds[kind_index] takes."""

@@ -152,13 +152,36 @@ def optimal_checks(records):
 
 
 def write_report(out_dir, suite, result, command=None, suite_path=None):
-    rows, traces, methods = result.rows, result.traces, result.methods
+    """Write the episodes (CSV, JSON), the summary, the plots and report.md into out_dir."""
+    rows, methods = result.rows, result.methods
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     scenarios = suite["scenarios"]
     summary = summarize(rows, methods, scenarios)
     multiples = energy_multiples(rows, methods, scenarios)
-    # --- episodes as CSV and JSON
+    _write_data(out, rows, summary, result)
+    plots = _plots(out, rows, result.traces, methods, summary)
+    if result.fronts:
+        plots.append(_front_plot(out, rows, methods, result.fronts, scenarios[0], suite["seeds"][0]))
+    md = _md_head(suite, result, command, summary, multiples)
+    for sc in scenarios:
+        md += _md_scenario(sc, methods, summary, multiples)
+    md += _md_per_reference(rows, methods, scenarios[0], multiples)
+    md += _md_seed_groups(rows, methods)
+    md += _md_fronts(result.fronts, scenarios[0], suite["seeds"][0])
+    checks = optimal_checks(result.optimal + result.fronts)
+    if checks:
+        md += ["", "## Optimal-control checks", ""] + [f"- {line}" for line in checks]
+    md += _md_paper_points() + ["", "## Plots", ""] + [f"![{p.stem}]({p.name})" for p in plots]
+    md += ["", "Files: `episodes.csv`, `episodes.json` (one row per episode), `summary.json` (means and intervals)"
+           + (", `optimal.json` (the optimal method's solves: status, starts, times, replay agreement)."
+              if result.optimal else ".")]
+    write_text(out / "report.md", "\n".join(md) + "\n")
+    return out / "report.md"
+
+
+def _write_data(out, rows, summary, result) -> None:
+    """episodes.csv, episodes.json, summary.json and (with the optimal method) optimal.json."""
     buf = io.StringIO()
     extra = [k for k in EXTRA_KEYS if any(k in r for r in rows)]
     writer = csv.DictWriter(buf, fieldnames=list(ROW_KEYS) + list(METRIC_NAMES) + extra, lineterminator="\n")
@@ -173,10 +196,11 @@ def write_report(out_dir, suite, result, command=None, suite_path=None):
     if result.optimal:
         write_text(out / "optimal.json", json.dumps({"episodes": result.optimal, "fronts": result.fronts},
                                                     indent=1) + "\n")
-    plots = _plots(out, rows, traces, methods, summary)
-    if result.fronts:
-        plots.append(_front_plot(out, rows, methods, result.fronts, scenarios[0], suite["seeds"][0]))
-    # --- report.md
+
+
+def _md_head(suite, result, command, summary, multiples) -> list:
+    """Title, command, the honest answer, the distance to the optimum, the size and the methods."""
+    rows, methods, scenarios = result.rows, result.methods, suite["scenarios"]
     md = [f"# vts_rl benchmark report (suite v{suite['version']})", ""]
     if command:
         md += [f"Produced by: `{command}`", ""]
@@ -188,82 +212,98 @@ def write_report(out_dir, suite, result, command=None, suite_path=None):
                f"{suite['optimal']['tolerance']} baseline's on the same episode):", ""]
         md += [f"- {line}" for line in distance]
     md += ["", f"{len(rows)} episodes: {len(methods)} methods x {len(scenarios)} scenarios x "
-           f"{len(suite['references'])} references x {len(suite['seeds'])} seeds ({suite['episode_steps']} steps each). "
+           f"{len(suite['references'])} references x {len(suite['seeds'])} seeds "
+           f"({suite['episode_steps']} steps each). "
            "Means with 95 % bootstrap intervals over the episodes of a scenario.", "", "## Methods", ""]
     md.append(_table(["method", "kind", "env", "what it is"],
                      [[m.name, m.kind, m.env_id, m.description] for m in methods]))
-    for sc in scenarios:
-        md += ["", f"## Scenario `{sc}`", ""]
-        body = []
-        for m in methods:
-            d = summary.get((m.name, sc))
-            if d is None:
-                continue
-            cells = [m.name]
-            for k in METRIC_NAMES:
-                mean, lo, hi = d[k]
-                cells.append(f"{_fmt(mean)} [{_fmt(lo)}, {_fmt(hi)}]" if k in ("rms_error_deg", "total_energy_j")
-                             else _fmt(mean))
-            if multiples:
-                g = multiples.get((m.name, sc))
-                cells.append(f"{_fmt(g[0])} [{_fmt(g[1])}, {_fmt(g[2])}]" if g else "-")
-            body.append(cells)
-        header = ["method"] + [label for _, label in EPISODE_METRICS]
-        md.append(_table(header + (["x optimal: geometric mean [min, max]"] if multiples else []), body))
-    md += ["", f"## Per reference (scenario `{scenarios[0]}`, mean over seeds): RMS error [deg] / total energy [J] "
-           "/ mean stiffness [Nm/rad]" + (" / x optimal (geometric mean)" if multiples else ""), ""]
+    return md
+
+
+def _md_scenario(sc, methods, summary, multiples) -> list:
+    """The table of one scenario: every metric's mean (intervals for RMS error and energy)."""
+    body = []
+    for m in methods:
+        d = summary.get((m.name, sc))
+        if d is None:
+            continue
+        cells = [m.name]
+        for k in METRIC_NAMES:
+            mean, lo, hi = d[k]
+            cells.append(f"{_fmt(mean)} [{_fmt(lo)}, {_fmt(hi)}]" if k in ("rms_error_deg", "total_energy_j")
+                         else _fmt(mean))
+        if multiples:
+            g = multiples.get((m.name, sc))
+            cells.append(f"{_fmt(g[0])} [{_fmt(g[1])}, {_fmt(g[2])}]" if g else "-")
+        body.append(cells)
+    header = ["method"] + [label for _, label in EPISODE_METRICS]
+    return ["", f"## Scenario `{sc}`", "",
+            _table(header + (["x optimal: geometric mean [min, max]"] if multiples else []), body)]
+
+
+def _md_per_reference(rows, methods, scenario, multiples) -> list:
+    """RMS error / energy / mean stiffness (/ x optimal) per method and reference, first scenario."""
+    md = ["", f"## Per reference (scenario `{scenario}`, mean over seeds): RMS error [deg] / total energy [J] "
+          "/ mean stiffness [Nm/rad]" + (" / x optimal (geometric mean)" if multiples else ""), ""]
     refs = list(dict.fromkeys(r["reference"] for r in rows))
     body = []
     for m in methods:
         cells = [m.name]
         for ref in refs:
-            sel = by(rows, method=m.name, scenario=scenarios[0], reference=ref)
+            sel = by(rows, method=m.name, scenario=scenario, reference=ref)
             ratio = [r["energy_x_optimal"] for r in sel if r.get("energy_x_optimal") is not None]
             cells.append(f"{_fmt(column(sel, 'rms_error_deg').mean())} / {_fmt(column(sel, 'total_energy_j').mean())}"
                          f" / {_fmt(column(sel, 'mean_stiffness_nm_per_rad').mean())}"
                          + (f" / {_fmt(geometric_mean(ratio))}x" if ratio else "") if sel else "-")
         body.append(cells)
     md.append(_table(["method"] + refs, body))
+    return md
+
+
+def _md_seed_groups(rows, methods) -> list:
+    """IQM with stratified bootstrap intervals over the training seeds of each agent group."""
     groups = seed_groups(methods)
-    if groups:
-        md += ["", "## Over training seeds (IQM, stratified bootstrap 95 %)", ""]
-        body = []
-        for name, members in groups.items():
-            cases = sorted({(r["scenario"], r["reference"], r["seed"]) for r in rows if r["method"] in members})
-            for key in ("rms_error_deg", "total_energy_j"):
-                scores = [[by(rows, method=m, scenario=c[0], reference=c[1], seed=c[2])[0][key] for c in cases]
-                          for m in members]
-                v, lo, hi = iqm_stratified_ci(scores)
-                body.append([name, len(members), key, f"{_fmt(v)} [{_fmt(lo)}, {_fmt(hi)}]"])
-        md.append(_table(["agent", "seeds", "metric", "IQM [95 % CI]"], body))
-    if result.fronts:
-        md += ["", f"## The optimizer's energy-vs-error front (scenario `{scenarios[0]}`, seed {suite['seeds'][0]}, "
-               "episode start): least energy [J] at each RMS-error bound, replayed in the env", ""]
-        bounds = sorted({f["tolerance_rms_deg"] for f in result.fronts})
-        body = []
-        for ref in dict.fromkeys(f["reference"] for f in result.fronts):
-            cells = [ref]
-            for b in bounds:
-                f = [x for x in result.fronts if x["reference"] == ref and x["tolerance_rms_deg"] == b][0]
-                cells.append(f"{_fmt(f['replay_energy_j'])}" + ("" if f["converged"] else " (not converged)"))
-            body.append(cells)
-        md.append(_table(["reference"] + [f"RMS <= {b:g} deg" for b in bounds], body))
-    checks = optimal_checks(result.optimal + result.fronts)
-    if checks:
-        md += ["", "## Optimal-control checks", ""] + [f"- {line}" for line in checks]
+    if not groups:
+        return []
+    body = []
+    for name, members in groups.items():
+        cases = sorted({(r["scenario"], r["reference"], r["seed"]) for r in rows if r["method"] in members})
+        for key in ("rms_error_deg", "total_energy_j"):
+            scores = [[by(rows, method=m, scenario=c[0], reference=c[1], seed=c[2])[0][key] for c in cases]
+                      for m in members]
+            v, lo, hi = iqm_stratified_ci(scores)
+            body.append([name, len(members), key, f"{_fmt(v)} [{_fmt(lo)}, {_fmt(hi)}]"])
+    return ["", "## Over training seeds (IQM, stratified bootstrap 95 %)", "",
+            _table(["agent", "seeds", "metric", "IQM [95 % CI]"], body)]
+
+
+def _md_fronts(fronts, scenario, seed) -> list:
+    """The optimizer's least energy at each RMS-error bound, per reference."""
+    if not fronts:
+        return []
+    md = ["", f"## The optimizer's energy-vs-error front (scenario `{scenario}`, seed {seed}, "
+          "episode start): least energy [J] at each RMS-error bound, replayed in the env", ""]
+    bounds = sorted({f["tolerance_rms_deg"] for f in fronts})
+    body = []
+    for ref in dict.fromkeys(f["reference"] for f in fronts):
+        cells = [ref]
+        for b in bounds:
+            f = [x for x in fronts if x["reference"] == ref and x["tolerance_rms_deg"] == b][0]
+            cells.append(f"{_fmt(f['replay_energy_j'])}" + ("" if f["converged"] else " (not converged)"))
+        body.append(cells)
+    md.append(_table(["reference"] + [f"RMS <= {b:g} deg" for b in bounds], body))
+    return md
+
+
+def _md_paper_points() -> list:
+    """The paper's reference values beside the ones this package computes."""
     k_a = float(analysis.antiresonance_stiffness(2.0))
     k_02 = float(analysis.second_mode_stiffness(2.0))
     p_stiff = float(analysis.motion_power(2.0, 0.0, "stiff"))
-    md += ["", "## Paper reference points", "",
-           f"- ideal stiff actuator, 10 deg at 2 Hz: {p_stiff:.2f} W (inverse dynamics, `analysis.motion_power`)",
-           f"- antiresonance stiffness k_a(2 Hz) = {k_a:.3f} Nm/rad (paper: {analysis.PAPER_K_A_2HZ_NM_PER_RAD:.2f}), "
-           f"second-mode stiffness k_02(2 Hz) = {k_02:.3f} Nm/rad (paper: {analysis.PAPER_K_02_2HZ_NM_PER_RAD:.2f})",
-           "", "## Plots", ""] + [f"![{p.stem}]({p.name})" for p in plots]
-    md += ["", "Files: `episodes.csv`, `episodes.json` (one row per episode), `summary.json` (means and intervals)"
-           + (", `optimal.json` (the optimal method's solves: status, starts, times, replay agreement)."
-              if result.optimal else ".")]
-    write_text(out / "report.md", "\n".join(md) + "\n")
-    return out / "report.md"
+    return ["", "## Paper reference points", "",
+            f"- ideal stiff actuator, 10 deg at 2 Hz: {p_stiff:.2f} W (inverse dynamics, `analysis.motion_power`)",
+            f"- antiresonance stiffness k_a(2 Hz) = {k_a:.3f} Nm/rad (paper: {analysis.PAPER_K_A_2HZ_NM_PER_RAD:.2f}), "
+            f"second-mode stiffness k_02(2 Hz) = {k_02:.3f} Nm/rad (paper: {analysis.PAPER_K_02_2HZ_NM_PER_RAD:.2f})"]
 
 
 def _front_plot(out, rows, methods, fronts, scenario, seed):

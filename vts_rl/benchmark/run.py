@@ -54,7 +54,8 @@ def run_suite(suite: dict, extra_agents=(), root=None, progress=None, optimal_ca
 
 def _row(method, scenario, ref, seed, ep, metrics):
     row = {"method": method.name, "kind": method.kind, "env_id": method.env_id, "scenario": scenario,
-           "reference": reference_label(ref), "frequency_hz": float(ref["frequency_hz"]) if ref["kind"] == "sine" else None,
+           "reference": reference_label(ref),
+           "frequency_hz": float(ref["frequency_hz"]) if ref["kind"] == "sine" else None,
            "seed": seed, "training_seed": method.training_seed, "steps": ep.steps}
     row.update(metrics)
     return row

@@ -67,7 +67,8 @@ def validate_suite(suite, origin="suite") -> dict:
     if OPTIMAL in suite["baselines"]:
         suite["optimal"] = _validate_optimal(suite.get("optimal"), suite["baselines"], origin)
     seeds = suite["seeds"]
-    if not isinstance(seeds, list) or not seeds or not all(isinstance(s, int) and not isinstance(s, bool) for s in seeds):
+    integers = isinstance(seeds, list) and all(isinstance(s, int) and not isinstance(s, bool) for s in seeds)
+    if not seeds or not integers:
         raise ValueError(f"{origin}: seeds must be a non-empty list of integers, got {seeds!r}")
     steps = suite["episode_steps"]
     if not isinstance(steps, int) or isinstance(steps, bool) or steps < 1:
@@ -144,11 +145,11 @@ def methods_for(suite: dict, extra_agents=(), root=None) -> list:
             path = root / path
         agent = load_agent(path)
         env_id = agent.env_id or "vts_rl/VTS-v0"
-        folder = Path(agent.path).parent
+        folder = Path(str(agent.path)).parent
         seed = None
         if (folder / "meta.json").is_file():
             seed = json.loads((folder / "meta.json").read_text()).get("seed")
-        out.append(Method(agent.name, "agent", env_id, f"{agent.algo.upper()} agent on {env_id}",
+        out.append(Method(agent.name, "agent", env_id, f"{str(agent.algo).upper()} agent on {env_id}",
                           str(path), seed))
         _AGENTS[str(path)] = agent
     names = [m.name for m in out]

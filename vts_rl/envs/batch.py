@@ -16,13 +16,14 @@ the earlier Python reset, in the same order, so the streams are unchanged.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numba import typeof
 
 from ..controller import FRICTION_MODES
 from ..mechanism import length_from_stiffness, stiffness_from_length
-from ..references import (FAMILY_PARAMS, R_FREQ, ReferenceFamily, empty_reference_arrays, make_reference)
+from ..references import FAMILY_PARAMS, R_FREQ, ReferenceFamily, empty_reference_arrays, make_reference
 from .config import MISMATCH_KEYS, EnvConfig, config_vector
 from .kernel import INFO_FIELDS, Constants, CopyArrays, ResetSpec, observe, reset_copies, step_parallel, step_range
 
@@ -56,21 +57,24 @@ class VTSBatch:
             p.plant_vector(friction=True),  # the baseline's friction model: identified a, b even if the plant has none
             self.gains, config.mode_index, 0 if config.baseline_stiffness == "antiresonance" else 1,
             FRICTION_MODES.index(config.friction_mode), bool(config.baseline_dk_terms), config.preview_steps,
-            config.preview_stride, self._noise_std().any())
+            config.preview_stride, bool(self._noise_std().any()))
         # references: a fixed one packed once into every slot, or the family drawn at each reset
         self.fixed_reference = None if config.reference is None else make_reference(config.reference)
-        self.family = None if self.fixed_reference is not None else ReferenceFamily.from_mapping(config.reference_family)
+        self.family = (None if self.fixed_reference is not None
+                       else ReferenceFamily.from_mapping(config.reference_family))
         if self.fixed_reference is not None:
             components, segments = _fixed_reference_size(self.fixed_reference)
             self.refs = empty_reference_arrays(n, components, segments)
             for name, value in zip(self.refs._fields, self.fixed_reference.packed):
                 getattr(self.refs, name)[:] = value[0]
         else:
+            assert self.family is not None
             self.refs = empty_reference_arrays(n, self.family.components, self.family.segments)
         self.ref_kind = np.zeros(n, dtype=np.int64)
         self.ref_params = np.zeros((n, FAMILY_PARAMS))
         self._reference_objects = [self.fixed_reference] * n
-        noise_len = TABLE_STEPS + (config.preview_steps + 1) * config.preview_stride + 2 if self.constants.has_noise else 1
+        margin = (config.preview_steps + 1) * config.preview_stride + 2  # as the earlier reference tables had
+        noise_len = TABLE_STEPS + margin if self.constants.has_noise else 1
         k_max = p.stiffness_max_nm_per_rad
         self.arrays = CopyArrays(
             states=np.zeros((n, 4)), xs=np.full(n, length_from_stiffness(k_max, self.nominal_mech)),
@@ -80,7 +84,7 @@ class VTSBatch:
             noise_start=np.zeros(n, dtype=np.int64), obs=np.zeros((n, config.obs_dim), dtype=np.float32),
             rewards=np.zeros(n), terminated=np.zeros(n, dtype=np.bool_), info=np.zeros((n, len(INFO_FIELDS))))
         mm = config.mismatch
-        k0 = config.initial_stiffness_nm_per_rad
+        k0: Any = config.initial_stiffness_nm_per_rad
         self.reset_spec = ResetSpec(
             family_kinds=(self.family.kind_codes if self.family is not None else np.zeros(0, dtype=np.int64)),
             frequency_hz=np.array(self.family.frequency_hz if self.family else (0.0, 0.0), dtype=float),
@@ -94,7 +98,7 @@ class VTSBatch:
         self._kinds = np.zeros(n, dtype=np.int64)
         self._uniforms = np.zeros((n, MAX_UNIFORMS))
         self._perturbations = np.zeros((n, 2))
-        self.rngs = [None] * n
+        self.rngs: list[Any] = [None] * n
         self._actions = np.zeros((n, 2))
         self._noisy = bool(self.constants.has_noise)
         self._bind_step()
@@ -131,14 +135,13 @@ class VTSBatch:
         """The compiled step for these arrays, called without numba's per-call type dispatch (which
         costs more than a single copy's step: it types every array of the tuples at every call).
         Safe because the batch owns every argument and `step` passes actions as float64 (N, 2)."""
+        tuples = (self._actions, self.arrays, self.constants, self.refs)
         if self.n > 1:
-            args = (self._actions, self.arrays, self.constants, self.refs)
-            entry = step_parallel.compile(tuple(typeof(a) for a in args))
-            self._step = lambda: entry(self._actions, self.arrays, self.constants, self.refs)
+            parallel = step_parallel.compile(tuple(typeof(a) for a in tuples))
+            self._step = lambda: parallel(self._actions, self.arrays, self.constants, self.refs)
         else:
-            args = (self._actions, self.arrays, self.constants, self.refs, 0, 1)
-            entry = step_range.compile(tuple(typeof(a) for a in args))
-            self._step = lambda: entry(self._actions, self.arrays, self.constants, self.refs, 0, 1)
+            serial = step_range.compile(tuple(typeof(a) for a in (*tuples, 0, 1)))
+            self._step = lambda: serial(self._actions, self.arrays, self.constants, self.refs, 0, 1)
 
     # ----- reset -----
     def reset_one(self, i: int, rng: np.random.Generator) -> None:
@@ -235,6 +238,7 @@ class VTSBatch:
         """The reference object of each copy's episode."""
         for i, ref in enumerate(self._reference_objects):
             if ref is None:
+                assert self.family is not None  # only drawn references are built on demand
                 self._reference_objects[i] = self.family.reference(int(self._kinds[i]), self.ref_params[i])
         return list(self._reference_objects)
 

@@ -11,6 +11,7 @@ import copy
 import dataclasses
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -34,7 +35,7 @@ FREQ_OFFSET_HZ, FREQ_SCALE_HZ = 2.0, 2.0
 O_Q_O, O_DQ_O, O_Q_I, O_DQ_I, O_K, O_ERR, O_REF = 0, 1, 2, 3, 4, 5, 6  # O_REF..O_REF+4: q_d..d4q_d
 O_PREVIEW = 11
 
-SCENARIOS = {
+SCENARIOS: dict[str, dict[str, Any]] = {
     "nominal": {},
     "friction": {"friction": True},
     "mismatch": {"mismatch": {"pendulum_mass": 0.2, "pendulum_inertia": 0.2,
@@ -53,6 +54,25 @@ FAMILY_KEYS = ("kinds", "frequency_hz", "amplitude_deg")
 
 def _default_family():
     return {"kinds": ["sine"], "frequency_hz": [1.0, 3.0], "amplitude_deg": [10.0, 10.0]}
+
+
+def _fail(key: str, message: str):
+    raise ValueError(f"VTS env: {key} {message}")
+
+
+def _finite_number(value) -> bool:
+    return not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)
+
+
+# the wording of each choice's error, as the env has always written it
+_CHOICE_MESSAGES = {
+    "mode": "must be one of {allowed}, got {value!r}",
+    "reward_shape": "must be one of {allowed}, got {value!r}",
+    "initial_state": "must be 'reference' or 'rest', got {value!r}",
+    "baseline_stiffness": "must be 'antiresonance' or 'second_mode', got {value!r}",
+    "baseline_friction_compensation": "must be one of auto, none, measured, sampled, got {value!r}",
+    "render_mode": "must be None, 'rgb_array' or 'human', got {value!r}",
+}
 
 
 @dataclass(frozen=True)
@@ -131,7 +151,7 @@ class EnvConfig:
         for key in kwargs:
             if key not in known:
                 raise ValueError(f"VTS env: unknown argument {key!r}; known: {', '.join(sorted(known))}")
-        merged = {}
+        merged: dict[str, Any] = {}
         scenario = kwargs.get("scenario")
         for name in ([scenario] if isinstance(scenario, str) else list(scenario or [])):
             if name not in SCENARIOS:
@@ -158,63 +178,66 @@ class EnvConfig:
         return config
 
     def validate(self) -> None:
-        def fail(key, msg):
-            raise ValueError(f"VTS env: {key} {msg}")
-
-        if self.mode not in MODES:
-            fail("mode", f"must be one of {MODES}, got {self.mode!r}")
-        for key in ("control_hz", "substep_s", "tracking_scale_rad", "energy_scale_w", "max_link_angle_rad",
-                    "max_torsion_rad", "max_velocity_rad_per_s", "residual_torque_nm",
-                    "residual_stiffness_nm_per_rad"):
-            value = getattr(self, key)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-                fail(key, f"must be a finite number > 0, got {value!r}")
-        for key in ("tracking_weight", "energy_weight", "termination_penalty", "initial_perturbation_rad"):
-            value = getattr(self, key)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
-                fail(key, f"must be a finite number >= 0, got {value!r}")
-        if self.substep_s > self.period_s:
-            fail("substep_s", f"must not exceed the control period {self.period_s} s, got {self.substep_s!r}")
-        for key in ("action_delay_steps", "preview_steps", "preview_stride"):
-            value = getattr(self, key)
-            if isinstance(value, bool) or not isinstance(value, int) or value < (1 if key == "preview_stride" else 0):
-                fail(key, f"must be an integer >= {1 if key == 'preview_stride' else 0}, got {value!r}")
-        for key in ("friction", "baseline_dk_terms"):
-            if not isinstance(getattr(self, key), bool):
-                fail(key, f"must be true or false, got {getattr(self, key)!r}")
-        if self.reward_shape not in REWARD_SHAPES:
-            fail("reward_shape", f"must be one of {REWARD_SHAPES}, got {self.reward_shape!r}")
-        if self.initial_state not in ("reference", "rest"):
-            fail("initial_state", f"must be 'reference' or 'rest', got {self.initial_state!r}")
+        """Raise a one-line ValueError naming the first bad argument and its value."""
+        self._validate_numbers()
+        self._validate_choices()
         k0 = self.initial_stiffness_nm_per_rad
         p = self.params
         if k0 is not None and (isinstance(k0, bool) or not isinstance(k0, (int, float))
                                or not p.stiffness_min_nm_per_rad <= k0 <= p.stiffness_max_nm_per_rad):
-            fail("initial_stiffness_nm_per_rad", f"must be None or within [{p.stiffness_min_nm_per_rad}, "
-                 f"{p.stiffness_max_nm_per_rad}] Nm/rad, got {k0!r}")
+            _fail("initial_stiffness_nm_per_rad", f"must be None or within [{p.stiffness_min_nm_per_rad}, "
+                  f"{p.stiffness_max_nm_per_rad}] Nm/rad, got {k0!r}")
         if self.reference is not None:
             make_reference(self.reference)
         self._validate_family()
+        self._validate_tables()
+        mes = self.max_episode_steps
+        if mes is not None and (isinstance(mes, bool) or not isinstance(mes, int) or mes < 1):
+            _fail("max_episode_steps", f"must be None or a positive integer, got {mes!r}")
+
+    def _validate_numbers(self) -> None:
+        for key in ("control_hz", "substep_s", "tracking_scale_rad", "energy_scale_w", "max_link_angle_rad",
+                    "max_torsion_rad", "max_velocity_rad_per_s", "residual_torque_nm",
+                    "residual_stiffness_nm_per_rad"):
+            value = getattr(self, key)
+            if not _finite_number(value) or value <= 0:
+                _fail(key, f"must be a finite number > 0, got {value!r}")
+        for key in ("tracking_weight", "energy_weight", "termination_penalty", "initial_perturbation_rad"):
+            value = getattr(self, key)
+            if not _finite_number(value) or value < 0:
+                _fail(key, f"must be a finite number >= 0, got {value!r}")
+        if self.substep_s > self.period_s:
+            _fail("substep_s", f"must not exceed the control period {self.period_s} s, got {self.substep_s!r}")
+        for key in ("action_delay_steps", "preview_steps", "preview_stride"):
+            value = getattr(self, key)
+            low = 1 if key == "preview_stride" else 0
+            if isinstance(value, bool) or not isinstance(value, int) or value < low:
+                _fail(key, f"must be an integer >= {low}, got {value!r}")
+        for key in ("friction", "baseline_dk_terms"):
+            if not isinstance(getattr(self, key), bool):
+                _fail(key, f"must be true or false, got {getattr(self, key)!r}")
+
+    def _validate_choices(self) -> None:
+        choices = (("mode", MODES), ("reward_shape", REWARD_SHAPES), ("initial_state", ("reference", "rest")),
+                   ("baseline_stiffness", ("antiresonance", "second_mode")),
+                   ("baseline_friction_compensation", ("auto", "none", "measured", "sampled")),
+                   ("render_mode", (None, "rgb_array", "human")))
+        for key, allowed in choices:
+            value = getattr(self, key)
+            if value not in allowed:
+                _fail(key, _CHOICE_MESSAGES[key].format(allowed=allowed, value=value))
+
+    def _validate_tables(self) -> None:
         for key, allowed in (("mismatch", MISMATCH_KEYS), ("sensor_noise", NOISE_KEYS)):
             table = getattr(self, key)
             if not isinstance(table, dict):
-                fail(key, f"must be a mapping, got {table!r}")
+                _fail(key, f"must be a mapping, got {table!r}")
             for name, value in table.items():
                 if name not in allowed:
-                    fail(key, f"has no key {name!r}; known: {', '.join(allowed)}")
+                    _fail(key, f"has no key {name!r}; known: {', '.join(allowed)}")
                 limit = 0.9 if key == "mismatch" else math.inf
                 if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value <= limit:
-                    fail(f"{key}.{name}", f"must be a number in [0, {limit}], got {value!r}")
-        if self.baseline_stiffness not in ("antiresonance", "second_mode"):
-            fail("baseline_stiffness", f"must be 'antiresonance' or 'second_mode', got {self.baseline_stiffness!r}")
-        if self.baseline_friction_compensation not in ("auto", "none", "measured", "sampled"):
-            fail("baseline_friction_compensation",
-                 f"must be one of auto, none, measured, sampled, got {self.baseline_friction_compensation!r}")
-        mes = self.max_episode_steps
-        if mes is not None and (isinstance(mes, bool) or not isinstance(mes, int) or mes < 1):
-            fail("max_episode_steps", f"must be None or a positive integer, got {mes!r}")
-        if self.render_mode not in (None, "rgb_array", "human"):
-            fail("render_mode", f"must be None, 'rgb_array' or 'human', got {self.render_mode!r}")
+                    _fail(f"{key}.{name}", f"must be a number in [0, {limit}], got {value!r}")
 
     def _validate_family(self) -> None:
         fam = self.reference_family
@@ -232,7 +255,8 @@ class EnvConfig:
             if (not isinstance(rng, (list, tuple)) or len(rng) != 2
                     or not all(isinstance(v, (int, float)) and math.isfinite(v) and v > 0 for v in rng)
                     or rng[0] > rng[1]):
-                raise ValueError(f"VTS env: reference_family.{key} must be [low, high] with 0 < low <= high, got {rng!r}")
+                raise ValueError(f"VTS env: reference_family.{key} must be [low, high] with 0 < low <= high, "
+                                 f"got {rng!r}")
 
 
 def config_vector(config: EnvConfig) -> np.ndarray:

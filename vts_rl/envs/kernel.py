@@ -28,11 +28,41 @@ from ..params import M_GIT, P_IRM, P_IRP, P_MGLA, gravity_torque_nm, link_inerti
 from ..references import family_pack, packed_angle, packed_row, reference_row
 from ..sim import control_step_scalar
 from .actions import stiffness_from_action
-from .config import (ANGLE_SCALE_RAD, C_DT_SUB, C_ENERGY_SCALE, C_K_MAX, C_K_MIN, C_LOG_REWARD, C_MAX_ANGLE,
-                     C_MAX_TORSION, C_MAX_VEL, C_PENALTY, C_PERIOD, C_RES_K, C_RES_TAU, C_TAU_MAX, C_TRACK_SCALE,
-                     C_W_ENERGY, C_W_TRACK, ERROR_SCALE_RAD, FREQ_OFFSET_HZ, FREQ_SCALE_HZ, MODE_FULL,
-                     MODE_STIFFNESS, O_DQ_I, O_DQ_O, O_ERR, O_K, O_PREVIEW, O_Q_I, O_Q_O, O_REF, OBS_CLIP,
-                     REF_SCALES, VELOCITY_SCALE_RAD_PER_S)
+from .config import (
+    ANGLE_SCALE_RAD,
+    C_DT_SUB,
+    C_ENERGY_SCALE,
+    C_K_MAX,
+    C_K_MIN,
+    C_LOG_REWARD,
+    C_MAX_ANGLE,
+    C_MAX_TORSION,
+    C_MAX_VEL,
+    C_PENALTY,
+    C_PERIOD,
+    C_RES_K,
+    C_RES_TAU,
+    C_TAU_MAX,
+    C_TRACK_SCALE,
+    C_W_ENERGY,
+    C_W_TRACK,
+    ERROR_SCALE_RAD,
+    FREQ_OFFSET_HZ,
+    FREQ_SCALE_HZ,
+    MODE_FULL,
+    MODE_STIFFNESS,
+    O_DQ_I,
+    O_DQ_O,
+    O_ERR,
+    O_K,
+    O_PREVIEW,
+    O_Q_I,
+    O_Q_O,
+    O_REF,
+    OBS_CLIP,
+    REF_SCALES,
+    VELOCITY_SCALE_RAD_PER_S,
+)
 
 # Per-step info columns, written once (raw figures, SI units).
 INFO_FIELDS = ("tracking_error_rad", "motion_energy_j", "setting_energy_j", "stiffness_work_j",
@@ -191,7 +221,8 @@ def _observe_state(obs, meas, ref_now, i, k_nominal, cfg):
 
 @njit(cache=True, inline="always")
 def _observe_copy(i, states, xs, steps, meas, ref_now, noise_tab, noise_start, obs, cfg, nominal_mech,
-                  preview_steps, preview_stride, has_noise, r_amp, r_nseg, r_breaks, r_coeffs, r_theta0, r_terms, r_ncomp):
+                  preview_steps, preview_stride, has_noise, r_amp, r_nseg, r_breaks, r_coeffs, r_theta0, r_terms,
+                  r_ncomp):
     """Measurement and observation of copy i (ref_now must hold the current step's row)."""
     period = cfg[C_PERIOD]
     _measure(states, noise_tab, steps[i] - noise_start[i] if has_noise else 0, meas, i)
@@ -217,7 +248,7 @@ def step_range(actions, S, K, R, start, stop):
 # counting (_nrt=False: it allocates nothing, and the batch owns every array it touches). With
 # counting, each inline stage that takes an array pays an atomic reference-count pair per copy:
 # that halved the step rate on one thread and contends between threads.
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False)  # type: ignore[call-overload]  # numba's private option
 def _step_loop(actions, states, xs, plants, mechs, steps, meas, ref_now, delay_buf, noise_tab, noise_start, obs,
                rewards, terminated, info, cfg, nominal_plant, nominal_mech, friction_plant, gains, mode, law,
                friction_mode, dk_terms, preview_steps, preview_stride, has_noise, r_amp, r_nseg, r_breaks, r_coeffs,
@@ -254,7 +285,8 @@ def _step_loop(actions, states, xs, plants, mechs, steps, meas, ref_now, delay_b
         xs[i] = x
         steps[i] += 1
         # reward and termination on the true state
-        packed_row(r_amp, r_nseg, r_breaks, r_coeffs, r_theta0, r_terms, r_ncomp, r_dom, i, steps[i] * period, ref_now, i)
+        packed_row(r_amp, r_nseg, r_breaks, r_coeffs, r_theta0, r_terms, r_ncomp, r_dom, i, steps[i] * period,
+                   ref_now, i)
         err = ref_now[i, 0] - q_o
         reward = _reward(cfg, err, e_m + e_s + w_k)
         bad = _failed(cfg, q_o, dq_o, q_i, dq_i)
@@ -271,7 +303,8 @@ def _step_loop(actions, states, xs, plants, mechs, steps, meas, ref_now, delay_b
         info[i, I_K] = stiffness_from_length(x, mechs[i])
         info[i, I_TAU] = tau
         _observe_copy(i, states, xs, steps, meas, ref_now, noise_tab, noise_start, obs, cfg, nominal_mech,
-                      preview_steps, preview_stride, has_noise, r_amp, r_nseg, r_breaks, r_coeffs, r_theta0, r_terms, r_ncomp)
+                      preview_steps, preview_stride, has_noise, r_amp, r_nseg, r_breaks, r_coeffs, r_theta0, r_terms,
+                      r_ncomp)
 
 
 CHUNK = 32  # copies per task of the parallel step

@@ -26,7 +26,8 @@ class Renderer:
         pivot = (SIZE // 2, 120)
         length = 200
         # spring between the drive (left) and the link axis: colour from soft (blue) to stiff (red)
-        u = (stiffness_nm_per_rad - p.stiffness_min_nm_per_rad) / (p.stiffness_max_nm_per_rad - p.stiffness_min_nm_per_rad)
+        span = p.stiffness_max_nm_per_rad - p.stiffness_min_nm_per_rad
+        u = (stiffness_nm_per_rad - p.stiffness_min_nm_per_rad) / span
         u = min(max(u, 0.0), 1.0)
         colour = (int(40 + 200 * u), 60, int(240 - 200 * u))
         zig = [(60 + 10 * j, pivot[1] + (8 if j % 2 else -8)) for j in range(13)]

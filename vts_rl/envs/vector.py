@@ -130,7 +130,7 @@ def _sb3_vec_env_base():
     return VecEnv
 
 
-class VTSSB3VecEnv(_BatchCore, _sb3_vec_env_base()):
+class VTSSB3VecEnv(_BatchCore, _sb3_vec_env_base()):  # type: ignore[misc]  # SB3 imported lazily
     """stable-baselines3 VecEnv of N VTS copies. Use `make_sb3_vec_env(env_id, n, seed, **kwargs)`."""
 
     def __init__(self, num_envs: int = 1, max_episode_steps=None, **kwargs):

@@ -89,8 +89,8 @@ def solve_all(problems, folder, jobs=None, progress=True, backend="local", addre
     if backend == "ray":
         from ..distributed import ray_map
 
-        for key, sol in ray_map(_solve, [(p,) for p in missing.values()], address=address, desc="optimal-control solves",
-                                progress=progress):
+        tasks = [(p,) for p in missing.values()]
+        for key, sol in ray_map(_solve, tasks, address=address, desc="optimal-control solves", progress=progress):
             cache.save(folder, key, sol)
             found[key] = sol
         return found

@@ -16,6 +16,7 @@ import hashlib
 import json
 import os
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -57,8 +58,9 @@ def save(folder, key: str, solution: OptimalSolution) -> Path:
     path = _path(Path(folder), key)
     path.parent.mkdir(parents=True, exist_ok=True)
     meta = {"scalars": solution.scalars(), "attempts": solution.attempts, "problem": solution.problem}
-    arrays = {name: np.asarray(getattr(solution, name), dtype=np.float64) for name in OptimalSolution.ARRAYS
-              if name not in ("time_s", "link_angle_rad")}
+    arrays: dict[str, Any] = {
+        name: np.asarray(getattr(solution, name), dtype=np.float64) for name in OptimalSolution.ARRAYS
+        if name not in ("time_s", "link_angle_rad")}
     with atomic_path(path) as tmp:
         with open(tmp, "wb") as fh:
             np.savez_compressed(fh, meta=np.array(json.dumps(meta, default=_jsonable)), **arrays)

@@ -199,7 +199,9 @@ def solve(reference, duration_s=10.0, control_hz=100.0, tracking="exact", initia
                         tracking=kind, tolerance_rad=tol, s0=s0, x0=x0,
                         max_link_angle=config.max_link_angle_rad, max_velocity=config.max_velocity_rad_per_s)
     env.close()
-    attempts, best, seen = [], None, []
+    attempts: list = []
+    best = None
+    seen: list = []
     t_start = time.perf_counter()
     for name in starts:
         stiff = 0.5 * (p.stiffness_min_nm_per_rad + p.stiffness_max_nm_per_rad) if name == MID_RANGE else name
@@ -227,6 +229,7 @@ def solve(reference, duration_s=10.0, control_hz=100.0, tracking="exact", initia
                          "iterations": iterations, "pattern_rounds": rounds, "solve_time_s": time.perf_counter() - t0})
         if best is None or (ok, -f) > (best[0], -best[1]):
             best = (ok, f, w, name, status, pattern)
+    assert best is not None  # the first start is never a duplicate
     ok, f, w, name, status, pattern = best
     states, xs, taus, dxs = nlp.unpack(w)
     terms = nlp.signed_terms(w, model, pattern)

@@ -15,6 +15,7 @@ compiled problem serves every scenario; what changes between solves is bounds an
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -89,7 +90,8 @@ class PeriodNLP:
         nlp = {"x": w, "p": p, "f": objective, "g": ca.vertcat(*g)}
         # expanded to scalar expressions: the constraint Jacobian evaluates 2x faster (measured)
         opts = {"print_time": False, "expand": True}
-        self.solver = ca.nlpsol("vts_optimal", "ipopt", nlp, {"ipopt": dict(IPOPT_OPTIONS), **opts})
+        options: dict[str, Any] = {"ipopt": dict(IPOPT_OPTIONS), **opts}
+        self.solver = ca.nlpsol("vts_optimal", "ipopt", nlp, options)  # type: ignore[arg-type]  # casadi stubs
         self._terms = ca.Function("terms", [w, p], [terms])
 
     def bounds(self, *, q_d, tau_max, x_range, dx_max, tracking, tolerance_rad, s0=None, x0=None,

@@ -29,6 +29,7 @@ from __future__ import annotations
 import copy
 import inspect
 from pathlib import Path
+from typing import Any
 
 import yaml
 
@@ -38,11 +39,11 @@ ALGOS = ("ppo", "sac", "td3", "tqc")
 # where each algorithm's class lives (for configs, saved models and their detection)
 ALGO_MODULES = {"ppo": "stable_baselines3.ppo", "sac": "stable_baselines3.sac", "td3": "stable_baselines3.td3",
                 "tqc": "sb3_contrib.tqc"}
-TOP_LEVEL = {
+TOP_LEVEL: dict[str, Any] = {
     "env_id": str, "env_kwargs": dict, "algo": str, "n_envs": int, "total_timesteps": int, "seed": int,
     "normalize": (dict, bool), "eval": dict, "checkpoint_freq": int, "torch_threads": int, "model_kwargs": dict,
 }
-DEFAULTS = {"env_kwargs": {}, "n_envs": 1, "seed": 0, "normalize": False,
+DEFAULTS: dict[str, Any] = {"env_kwargs": {}, "n_envs": 1, "seed": 0, "normalize": False,
             "eval": {"freq": 10000, "episodes": 5, "env_kwargs": {}}, "checkpoint_freq": 10000,
             "torch_threads": 1}
 EVAL_KEYS = {"freq": int, "episodes": int, "env_kwargs": dict}
@@ -126,7 +127,7 @@ def validate_config(config: dict, origin="config") -> dict:
     for key in ("env_id", "algo", "total_timesteps", "model_kwargs"):
         if key not in config:
             raise ConfigError(f"{origin}: missing key {key!r}")
-    resolved = copy.deepcopy(DEFAULTS)
+    resolved: dict[str, Any] = copy.deepcopy(DEFAULTS)
     resolved.update(copy.deepcopy(config))
     for key, expected in TOP_LEVEL.items():
         _check_type(resolved[key], expected, key, origin)
@@ -135,7 +136,7 @@ def validate_config(config: dict, origin="config") -> dict:
     for key in ("n_envs", "total_timesteps", "checkpoint_freq", "torch_threads"):
         if resolved[key] < 1:
             raise ConfigError(f"{origin}: {key} must be >= 1, got {resolved[key]!r}")
-    ev = {**DEFAULTS["eval"], **resolved["eval"]}
+    ev: dict[str, Any] = {**DEFAULTS["eval"], **resolved["eval"]}
     for key, value in ev.items():
         if key not in EVAL_KEYS:
             raise ConfigError(f"{origin}: unknown key 'eval.{key}'; known: {', '.join(EVAL_KEYS)}")
@@ -235,9 +236,8 @@ def build_model_kwargs(resolved: dict) -> dict:
             kwargs[key] = LinearSchedule(float(start), float(end), 1.0)
     noise = kwargs.pop("action_noise", None)
     if noise is not None:
-        from stable_baselines3.common.noise import NormalActionNoise
-
         import gymnasium as gym
+        from stable_baselines3.common.noise import NormalActionNoise
 
         dim = 1 if gym.spec(resolved["env_id"]).kwargs.get("mode") == "stiffness" else 2
         kwargs["action_noise"] = NormalActionNoise(np.zeros(dim), np.full(dim, float(noise.get("sigma", 0.1))))

@@ -20,7 +20,7 @@ def _base():
     return BaseCallback
 
 
-class EpisodeMetricsCallback(_base()):
+class EpisodeMetricsCallback(_base()):  # type: ignore[misc]  # SB3 imported lazily
     def __init__(self, n_envs: int):
         super().__init__()
         self._sums = np.zeros((n_envs, len(FIELDS)))

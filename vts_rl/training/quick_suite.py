@@ -88,7 +88,8 @@ def suite_means(policy_for, env_id: str, suite: dict) -> SuiteMeans:
         for ref in suite["references"]:
             for seed in suite["seeds"]:
                 env = gym.make(env_id, scenario=scenario, reference=ref, max_episode_steps=suite["episode_steps"])
-                m = episode_metrics(run_episode(env, policy_for(env), seed=seed), env.unwrapped.params.torque_limit_nm)
+                torque_limit = env.unwrapped.get_wrapper_attr("params").torque_limit_nm
+                m = episode_metrics(run_episode(env, policy_for(env), seed=seed), torque_limit)
                 env.close()
                 energy.append(m["total_energy_j"])
                 rms.append(m["rms_error_deg"])
@@ -109,7 +110,6 @@ def live_policy(model, env):
     from stable_baselines3.common.vec_env import VecNormalize
 
     from ..agents import AgentPolicy
-
     from ..unwrap import find_layer
 
     norm = find_layer(env, lambda e: isinstance(e, VecNormalize))
@@ -130,7 +130,7 @@ def quick_suite_callback(env_id: str, check_freq: int, suite: dict | None = None
     """
     from stable_baselines3.common.callbacks import BaseCallback
 
-    suite = suite or load_quick_suite()
+    the_suite: dict = suite or load_quick_suite()
 
     class QuickSuiteCallback(BaseCallback):
         def __init__(self):
@@ -144,7 +144,7 @@ def quick_suite_callback(env_id: str, check_freq: int, suite: dict | None = None
 
         def _on_training_start(self) -> None:
             t0 = time.perf_counter()
-            self.law = law_means(suite)  # not part of the training time
+            self.law = law_means(the_suite)  # not part of the training time
             self._checking_s += time.perf_counter() - t0
             self._start = time.perf_counter() - self._checking_s
 
@@ -158,7 +158,7 @@ def quick_suite_callback(env_id: str, check_freq: int, suite: dict | None = None
                 self._next += check_freq
             t0 = time.perf_counter()
             train_wall = t0 - self._start - self._checking_s
-            means = suite_means(lambda env: live_policy(self.model, self.training_env), env_id, suite)
+            means = suite_means(lambda env: live_policy(self.model, self.training_env), env_id, the_suite)
             check_s = time.perf_counter() - t0
             self._checking_s += check_s
             check = QuickCheck(int(self.num_timesteps), train_wall, check_s, means.energy_j, means.rms_deg,

@@ -29,6 +29,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import yaml
@@ -64,9 +65,9 @@ def make_envs(config: dict, seed: int):
 
     from ..envs.vector import make_sb3_vec_env
 
-    env = VecMonitor(make_sb3_vec_env(config["env_id"], config["n_envs"], seed=seed, **config["env_kwargs"]))
+    env: Any = VecMonitor(make_sb3_vec_env(config["env_id"], config["n_envs"], seed=seed, **config["env_kwargs"]))
     eval_kwargs = {**config["env_kwargs"], **config["eval"]["env_kwargs"]}
-    eval_env = VecMonitor(make_sb3_vec_env(config["env_id"], 1, seed=seed + 10_000, **eval_kwargs))
+    eval_env: Any = VecMonitor(make_sb3_vec_env(config["env_id"], 1, seed=seed + 10_000, **eval_kwargs))
     norm = config["normalize"]
     if norm is not False:
         kwargs = dict(norm)

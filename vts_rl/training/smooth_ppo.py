@@ -35,7 +35,7 @@ class SmoothPPO(PPO):
                                  f"of shape {self.action_space.shape}") from None
 
     def _weights(self) -> th.Tensor:
-        dim = int(np.prod(self.action_space.shape))
+        dim = int(np.prod(self.action_space.shape or ()))
         w = np.broadcast_to(np.asarray(self.temporal_smoothness, dtype=np.float32), (dim,))
         return th.as_tensor(w.copy())
 
@@ -55,7 +55,8 @@ class SmoothPPO(PPO):
         pick = pairs[th.randint(len(pairs), (min(self.batch_size, len(pairs)),)).numpy()]
         obs = self.rollout_buffer.observations
         both = th.as_tensor(np.concatenate([obs[pick], obs[pick + 1]]), device=self.device)
-        latent_pi = self.policy.mlp_extractor.forward_actor(self.policy.extract_features(both))
+        features = self.policy.extract_features(both)  # one tensor: actor and critic share the extractor
+        latent_pi = self.policy.mlp_extractor.forward_actor(features)  # type: ignore[arg-type]
         mean = self.policy.action_net(latent_pi)
         now, nxt = mean[: len(pick)], mean[len(pick):]
         return ((nxt - now).abs() * weights).sum(dim=1).mean()
@@ -79,7 +80,7 @@ class SmoothPPO(PPO):
             losses.append(loss.item())
             return plain_step(*args, **kwargs)
 
-        optimizer.step = step_with_smoothness
+        optimizer.step = step_with_smoothness  # type: ignore[method-assign]
         try:
             super().train()
         finally:
