@@ -216,3 +216,41 @@ def test_the_oracle_knows_the_whole_reference_and_beats_the_dominant_sine_on_a_m
     k_best, _ = analysis.best_constant_stiffness(make_reference(multisine))
     assert oracle.info["stiffness_nm_per_rad"][-1] == pytest.approx(k_best, abs=0.5)
     assert energy_j(oracle) < 0.25 * energy_j(dominant)
+
+
+def test_a_controller_in_physical_units_runs_through_the_one_adapter():
+    from vts_rl.baselines import Controller, ControllerPolicy, FeedbackLinearizationController
+
+    class HoldStiffnessPD(Controller):
+        """A PD on the link error at a held stiffness: reads only ControllerInputs."""
+
+        def stiffness_command(self, inputs):
+            return np.full(len(inputs.time_s), 150.0)
+
+        def torque(self, inputs, stiffness_command_nm_per_rad):
+            err = inputs.reference[:, 0] - inputs.measured_state[:, 0]
+            return 40.0 * err - 1.0 * inputs.measured_state[:, 3]
+
+    env = gym.make("vts_rl/VTS-v0", reference={"kind": "sine", "frequency_hz": 1.0, "amplitude_deg": 5.0},
+                   max_episode_steps=200)
+    ep = run_episode(env, ControllerPolicy(env, HoldStiffnessPD()), seed=0)
+    assert ep.steps == 200
+    assert np.all(np.abs(ep.info["stiffness_nm_per_rad"][-50:] - 150.0) < 1e-3)  # the bearing reached it
+    inputs = env.unwrapped.controller_inputs()
+    b = env.unwrapped.batch
+    np.testing.assert_array_equal(inputs.measured_state, b.meas)
+    np.testing.assert_array_equal(inputs.reference, b.reference_now())
+    assert inputs.horizon_s == pytest.approx(10.0)  # the registry's 1000 steps (the env itself has no limit)
+    # the feedback-linearization controller through the adapter is the baseline policy
+    a = gym.make("vts_rl/VTS-v0", max_episode_steps=100)
+    c = gym.make("vts_rl/VTS-v0", max_episode_steps=100)
+    pa = FeedbackLinearizationPolicy(a)
+    pc = ControllerPolicy(c, FeedbackLinearizationController(c.unwrapped.params, 0.01, "antiresonance", "none"))
+    oa, _ = a.reset(seed=3)
+    oc, _ = c.reset(seed=3)
+    for _ in range(100):
+        xa, _ = pa.predict(oa)
+        xc, _ = pc.predict(oc)
+        np.testing.assert_array_equal(xa, xc)
+        oa, *_ = a.step(xa)
+        oc, *_ = c.step(xc)

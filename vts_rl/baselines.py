@@ -6,32 +6,37 @@ and acts through the environment's own action interface (same torque limit,
 same stiffness command and bearing rate limit), so agents and baseline share
 one evaluation loop.
 
-What it reads from the environment (privileged, documented):
+What it reads from the environment is the env's documented `controller_inputs()`
+(`envs.batch.ControllerInputs`), through the one adapter `ControllerPolicy`:
 - the measured state (q_o, dq_o, q_i, dq_i): exactly what the observation
   shows, unscaled and unclipped (sensor noise included where configured);
 - the reference's q_d and 1st-4th derivatives and its dominant frequency at
   the current step, and the current time;
-- the bearing position, turned into stiffness with the *nominal* mechanism;
+- the bearing position, and the stiffness it gives with the *nominal* mechanism;
 - the nominal `VTSParams` (model mismatch is not known to it) and, for
   friction compensation, Table I's identified a, b;
 - for the "oracle" stiffness only: the episode's whole reference (its
   definition) and the episode length, to pick the best constant stiffness.
-The observation argument fixes the batch shape only.
+The observation argument fixes the batch shape only. Other controllers in physical units
+implement `Controller` (stiffness command [Nm/rad], torque [Nm]) and run through
+`ControllerPolicy` the same way.
 """
 
 from __future__ import annotations
 
 import math
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
 import numpy as np
 
 from . import analysis
 from .controller import FRICTION_MODES, fl_torque_batch
-from .envs.actions import action_from_stiffness, stiffness_from_action
+from .envs.actions import action_from_stiffness, residual_stiffness_action, stiffness_from_action
+from .envs.batch import ControllerInputs
 from .mechanism import length_from_stiffness, stiffness_rates
 from .params import VTSParams
-from .references import smoothstep
+from .references import R_FREQ, smoothstep
 from .unwrap import find_layer
 
 # ----- stiffness policies: (time_s (N,), frequency_hz (N,)) -> stiffness command (N,) [Nm/rad] -----
@@ -170,7 +175,135 @@ def find_batch(env):
     raise ValueError(f"FeedbackLinearizationPolicy needs a vts_rl environment, got {type(env).__name__}")
 
 
-class FeedbackLinearizationPolicy:
+class Controller(ABC):
+    """A controller in physical units (the double_pendulum way): it reads `ControllerInputs` (the
+    env's `controller_inputs()`: measured state, reference row, stiffness, time, ...) and commands
+    a stiffness [Nm/rad] and a torque [Nm]. `ControllerPolicy` adapts any controller to SB3's
+    `predict`, so controllers and agents share one evaluation loop.
+
+    The torque is asked for the stiffness command as the env will receive it (actions are
+    float32), because a torque law may use the bearing's coming motion (the dk/dt terms)."""
+
+    @abstractmethod
+    def stiffness_command(self, inputs: ControllerInputs) -> np.ndarray:
+        """(N,) stiffness command [Nm/rad]."""
+
+    @abstractmethod
+    def torque(self, inputs: ControllerInputs, stiffness_command_nm_per_rad: np.ndarray) -> np.ndarray:
+        """(N,) input torque [Nm] for the given stiffness command (NaN or inf are sent as 0)."""
+
+
+class FeedbackLinearizationController(Controller):
+    """Feedback linearization (Section V.A) with a stiffness policy, on the nominal model.
+
+    :param params: the nominal `VTSParams`
+    :param period_s: the control period [s]
+    :param stiffness: a stiffness policy spec (see `make_stiffness_policy`)
+    :param friction_compensation: "none", "measured" or "sampled" (see `controller.compensate_friction`)
+    :param include_dk_terms: add the dk/dt terms, predicted from the bearing's motion toward the command
+    :param plant_friction: whether the plant has drive friction (the oracle's inverse dynamics includes it)
+    """
+
+    def __init__(self, params: VTSParams, period_s: float, stiffness="antiresonance",
+                 friction_compensation: str = "none", include_dk_terms: bool = True, plant_friction: bool = False):
+        if friction_compensation not in FRICTION_MODES:
+            raise ValueError(f"friction_compensation must be one of auto, {', '.join(FRICTION_MODES)}, "
+                             f"got {friction_compensation!r}")
+        self.params = params
+        self.period_s = float(period_s)
+        self.stiffness_policy = make_stiffness_policy(stiffness)
+        self.friction_compensation = friction_compensation
+        self._friction_index = FRICTION_MODES.index(friction_compensation)
+        self.include_dk_terms = bool(include_dk_terms)
+        self.plant_friction = bool(plant_friction)
+        self._nominal_plant = params.plant_vector(friction=False)
+        self._friction_plant = params.plant_vector(friction=True)  # the identified a, b (Table I)
+        self._mech = params.mechanism_vector()
+        self._gains = np.array(params.control_gains, dtype=np.float64)
+
+    def stiffness_command(self, inputs: ControllerInputs) -> np.ndarray:
+        return command_stiffness(self.stiffness_policy, inputs.time_s, inputs.reference[:, R_FREQ], self.params,
+                                 inputs.references, inputs.horizon_s, self.plant_friction)
+
+    def _stiffness_rates(self, inputs: ControllerInputs, k_cmd):
+        n = len(inputs.time_s)
+        if not self.include_dk_terms:
+            return np.zeros(n), np.zeros(n)
+        x_cmd = length_from_stiffness(k_cmd, self._mech)
+        rates = np.array([stiffness_rates(inputs.bearing_position_m[i], x_cmd[i], self.period_s, self._mech)
+                          for i in range(n)])
+        return rates[:, 0], rates[:, 1]
+
+    def torque(self, inputs: ControllerInputs, stiffness_command_nm_per_rad: np.ndarray) -> np.ndarray:
+        dk, ddk = self._stiffness_rates(inputs, stiffness_command_nm_per_rad)
+        tau = fl_torque_batch(inputs.measured_state, inputs.stiffness_nm_per_rad, inputs.reference,
+                              self._nominal_plant, self._friction_plant, self._gains, self._friction_index,
+                              self.period_s, dk, ddk)
+        return np.where(np.isfinite(tau), tau, 0.0)
+
+
+class ControllerPolicy:
+    """Any `Controller` with SB3's `predict`: the one place physical commands become the env's actions.
+
+    :param env: a vts_rl env (wrapped or not), native vector env or SB3 VecEnv
+    :param controller: the controller
+    The observation argument fixes the batch shape only: the controller reads the env's
+    `controller_inputs()`.
+    """
+
+    def __init__(self, env, controller: Controller):
+        self.env = env
+        self.batch = find_batch(env)
+        self.config = self.batch.config
+        self.params = self.config.params
+        self.controller = controller
+
+    @property
+    def horizon_s(self) -> float:
+        """The episode length [s]: the time limit of the wrapped env, else the registered 1000 steps."""
+        from .envs import MAX_EPISODE_STEPS
+
+        limited = find_layer(self.env, lambda e: getattr(e, "_max_episode_steps", None) is not None)
+        steps = limited._max_episode_steps if limited is not None else None
+        return float(steps or MAX_EPISODE_STEPS) * self.config.period_s
+
+    def inputs(self) -> ControllerInputs:
+        return self.batch.controller_inputs(self.horizon_s)
+
+    def stiffness_command(self) -> np.ndarray:
+        """(N,) stiffness the controller asks for now [Nm/rad]."""
+        return self.controller.stiffness_command(self.inputs())
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        obs = np.asarray(observation)
+        single = obs.ndim == 1
+        n = 1 if single else obs.shape[0]
+        if n != self.batch.n:
+            raise ValueError(f"{type(self).__name__}: observation batch of {n} does not match the "
+                             f"environment's {self.batch.n} copies")
+        p = self.params
+        inputs = self.inputs()
+        k_cmd = self.controller.stiffness_command(inputs)
+        k_min, k_max = p.stiffness_min_nm_per_rad, p.stiffness_max_nm_per_rad
+        a_k = action_from_stiffness(k_cmd, k_min, k_max).astype(np.float32)
+        # the bearing follows the command as the env receives it (a float32 action)
+        k_sent = stiffness_from_action(a_k.astype(np.float64), k_min, k_max)
+        tau = self.controller.torque(inputs, k_sent)
+        a_tau = np.clip(tau / p.torque_limit_nm, -1.0, 1.0)
+        mode = self.config.mode
+        if mode == "full":
+            action = np.stack([a_tau, a_k], axis=-1)
+        elif mode == "stiffness":
+            action = a_k[:, None]
+        else:  # residual: no residual torque (the env's baseline tracks); the offset from the env's law
+            offset = residual_stiffness_action(k_cmd, inputs.residual_law_nm_per_rad,
+                                               self.config.residual_stiffness_nm_per_rad)
+            action = np.stack([np.zeros(n), offset], axis=-1)
+        action = action.astype(np.float32)
+        return (action[0] if single else action), state
+
+
+class FeedbackLinearizationPolicy(ControllerPolicy):
     """Feedback linearization + stiffness law, with SB3's `predict` signature.
 
     stiffness: "antiresonance" (eq. 14), "second_mode" (eq. 15), "oracle"
@@ -186,75 +319,14 @@ class FeedbackLinearizationPolicy:
     """
 
     def __init__(self, env, stiffness="antiresonance", friction_compensation="auto", include_dk_terms=True):
-        self.env = env
-        self.batch = find_batch(env)
-        self.config = self.batch.config
-        self.params = self.config.params
-        self.stiffness_policy = make_stiffness_policy(stiffness)
-        self.stiffness = stiffness
+        batch = find_batch(env)
+        config = batch.config
         if friction_compensation == "auto":
-            friction_compensation = self.config.friction_mode
-        if friction_compensation not in FRICTION_MODES:
-            raise ValueError(f"friction_compensation must be one of auto, {', '.join(FRICTION_MODES)}, "
-                             f"got {friction_compensation!r}")
-        self.friction_compensation = friction_compensation
-        self._friction_index = FRICTION_MODES.index(friction_compensation)
-        self.include_dk_terms = bool(include_dk_terms)
-
-    def stiffness_command(self) -> np.ndarray:
-        """(N,) stiffness the policy asks for now [Nm/rad]."""
-        b = self.batch
-        return command_stiffness(self.stiffness_policy, b.time_s(), b.current_frequency_hz(), self.params,
-                                 b.references, self.horizon_s, self.config.friction)
-
-    @property
-    def horizon_s(self) -> float:
-        """The episode length [s]: the time limit of the wrapped env, else the registered 1000 steps."""
-        from .envs import MAX_EPISODE_STEPS
-
-        limited = find_layer(self.env, lambda e: getattr(e, "_max_episode_steps", None) is not None)
-        steps = limited._max_episode_steps if limited is not None else None
-        return float(steps or MAX_EPISODE_STEPS) * self.config.period_s
-
-    def _stiffness_rates(self, k_cmd):
-        b = self.batch
-        n = b.n
-        if not self.include_dk_terms:
-            return np.zeros(n), np.zeros(n)
-        x_cmd = length_from_stiffness(k_cmd, b.nominal_mech)
-        rates = np.array([stiffness_rates(b.xs[i], x_cmd[i], self.config.period_s, b.nominal_mech) for i in range(n)])
-        return rates[:, 0], rates[:, 1]
-
-    def predict(self, observation, state=None, episode_start=None, deterministic=True):
-        obs = np.asarray(observation)
-        single = obs.ndim == 1
-        n = 1 if single else obs.shape[0]
-        b = self.batch
-        if n != b.n:
-            raise ValueError(f"FeedbackLinearizationPolicy: observation batch of {n} does not match the "
-                             f"environment's {b.n} copies")
-        p = self.params
-        k_cmd = self.stiffness_command()
-        k_min, k_max = p.stiffness_min_nm_per_rad, p.stiffness_max_nm_per_rad
-        a_k = action_from_stiffness(k_cmd, k_min, k_max).astype(np.float32)
-        # the bearing follows the command as the env receives it (a float32 action)
-        k_sent = stiffness_from_action(a_k.astype(np.float64), k_min, k_max)
-        dk, ddk = self._stiffness_rates(k_sent)
-        tau = fl_torque_batch(b.meas, b.nominal_stiffness(), b.reference_now(), b.nominal_plant, b.friction_plant,
-                              b.gains, self._friction_index, self.config.period_s, dk, ddk)
-        tau = np.where(np.isfinite(tau), tau, 0.0)
-        a_tau = np.clip(tau / p.torque_limit_nm, -1.0, 1.0)
-        mode = self.config.mode
-        if mode == "full":
-            action = np.stack([a_tau, a_k], axis=-1)
-        elif mode == "stiffness":
-            action = a_k[:, None]
-        else:  # residual: no residual torque; the offset that turns the env's law into ours
-            law = (analysis.antiresonance_stiffness if self.config.baseline_stiffness == "antiresonance"
-                   else analysis.second_mode_stiffness)(b.current_frequency_hz(), p)
-            law = np.where(np.isnan(law), p.stiffness_min_nm_per_rad, law)
-            law = np.maximum(law, p.stiffness_min_nm_per_rad)
-            offset = np.clip((k_cmd - law) / self.config.residual_stiffness_nm_per_rad, -1.0, 1.0)
-            action = np.stack([np.zeros(n), offset], axis=-1)
-        action = action.astype(np.float32)
-        return (action[0] if single else action), state
+            friction_compensation = config.friction_mode
+        controller = FeedbackLinearizationController(config.params, config.period_s, stiffness, friction_compensation,
+                                                     include_dk_terms, plant_friction=config.friction)
+        super().__init__(env, controller)
+        self.stiffness = stiffness
+        self.stiffness_policy = controller.stiffness_policy
+        self.friction_compensation = controller.friction_compensation
+        self.include_dk_terms = controller.include_dk_terms

@@ -21,3 +21,11 @@ def action_from_stiffness(k_nm_per_rad, k_min, k_max):
     import numpy as np
 
     return np.clip(2.0 * (np.asarray(k_nm_per_rad, dtype=float) - k_min) / (k_max - k_min) - 1.0, -1.0, 1.0)
+
+
+def residual_stiffness_action(k_nm_per_rad, law_nm_per_rad, residual_range_nm_per_rad):
+    """The residual action that turns the env's law stiffness into k [Nm/rad] (clipped to [-1, 1]):
+    the inverse of the kernel's k = law + a * residual_stiffness_nm_per_rad."""
+    import numpy as np
+
+    return np.clip((np.asarray(k_nm_per_rad, dtype=float) - law_nm_per_rad) / residual_range_nm_per_rad, -1.0, 1.0)

@@ -16,16 +16,34 @@ the earlier Python reset, in the same order, so the streams are unchanged.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
-from numba import typeof
+from numba import njit, typeof
 
-from ..controller import FRICTION_MODES
+from ..controller import FRICTION_MODES, antiresonance_law, second_mode_law
 from ..mechanism import length_from_stiffness, stiffness_from_length
 from ..references import FAMILY_PARAMS, R_FREQ, ReferenceFamily, empty_reference_arrays, make_reference
 from .config import MISMATCH_KEYS, EnvConfig, config_vector
 from .kernel import INFO_FIELDS, Constants, CopyArrays, ResetSpec, observe, reset_copies, step_parallel, step_range
+
+
+class ControllerInputs(NamedTuple):
+    """What a controller may read at the current step of each copy (leading axis: copy), in SI units.
+    Everything here is what the baseline's design assumes known: the measured state, the reference
+    and its derivatives, the stiffness from the bearing position through the nominal mechanism, the
+    nominal model, and (for controllers that plan over the episode) the episode's reference and
+    horizon. The true plant (mismatch) is not in it."""
+
+    measured_state: np.ndarray        # (N, 4) q_o, dq_o, q_i, dq_i [rad, rad/s], sensor noise included
+    reference: np.ndarray             # (N, 6) REF_FIELDS: q_d [rad], its derivatives 1-4, frequency [Hz]
+    stiffness_nm_per_rad: np.ndarray  # (N,) nominal stiffness of the current bearing position
+    bearing_position_m: np.ndarray    # (N,) active length [m]
+    time_s: np.ndarray                # (N,) time since reset [s]
+    residual_law_nm_per_rad: np.ndarray  # (N,) the residual task's law at the current frequency (>= k_min)
+    references: list                  # the episode's reference object per copy
+    horizon_s: float                  # episode length [s]: the env's time limit (the registry's 1000 steps)
+
 
 # Sensor-noise tables hold this many steps (then slide). Fixed, not taken from the time limit:
 # gym.make gives the limit to its wrapper, not to the env, and single and batched copies must
@@ -242,6 +260,21 @@ class VTSBatch:
                 self._reference_objects[i] = self.family.reference(int(self._kinds[i]), self.ref_params[i])
         return list(self._reference_objects)
 
+    def controller_inputs(self, horizon_s: float | None = None) -> ControllerInputs:
+        """The documented view a controller acts on (copies of the arrays).
+
+        :param horizon_s: the episode length [s] if a wrapper limits it (default: the env's own
+            `max_episode_steps`, else the registry's 1000 steps)
+        """
+        from . import MAX_EPISODE_STEPS
+
+        if horizon_s is None:
+            horizon_s = float(self.config.max_episode_steps or MAX_EPISODE_STEPS) * self.config.period_s
+        law = _residual_law(self.arrays.ref_now[:, R_FREQ].copy(), self.nominal_plant, self.constants.law,
+                            self.config.params.stiffness_min_nm_per_rad)
+        return ControllerInputs(self.meas.copy(), self.reference_now(), self.nominal_stiffness(), self.xs.copy(),
+                                self.time_s(), law, self.references, float(horizon_s))
+
     def reference_now(self) -> np.ndarray:
         """(N, 6) reference rows (REF_FIELDS) at the current step of each copy."""
         return self.arrays.ref_now.copy()
@@ -255,3 +288,13 @@ class VTSBatch:
 
     def current_frequency_hz(self) -> np.ndarray:
         return self.arrays.ref_now[:, R_FREQ].copy()
+
+
+@njit(cache=True)
+def _residual_law(freq_hz, nominal_plant, law, k_min):
+    """The residual task's stiffness law [Nm/rad] per copy, as the kernel computes it (>= k_min)."""
+    out = np.empty(freq_hz.shape[0])
+    for i in range(freq_hz.shape[0]):
+        k = antiresonance_law(freq_hz[i], nominal_plant) if law == 0 else second_mode_law(freq_hz[i], nominal_plant)
+        out[i] = k_min if k < k_min else k  # as the kernel clamps it
+    return out

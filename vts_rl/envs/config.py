@@ -108,7 +108,7 @@ class EnvConfig:
     baseline_stiffness: str = "antiresonance"
     baseline_friction_compensation: str = "auto"
     baseline_dk_terms: bool = True
-    max_episode_steps: object = None
+    max_episode_steps: int | None = None
     render_mode: object = None
     scenario: object = None
 

@@ -67,6 +67,10 @@ class _BatchCore:
         self._actions[:, :dim] = a
         return self._actions
 
+    def controller_inputs(self):
+        """What a controller may read now, per copy (`envs.batch.ControllerInputs`)."""
+        return self.batch.controller_inputs()
+
     def _advance(self, actions):
         if not self._has_reset:
             raise RuntimeError("call reset() before step()")

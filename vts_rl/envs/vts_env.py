@@ -209,6 +209,12 @@ class VTSEnv(gym.Env):
             self.render()
         return b.obs[0].copy(), float(b.rewards[0]), bool(b.terminated[0]), False, info
 
+    def controller_inputs(self):
+        """What a controller may read now (`envs.batch.ControllerInputs`, one copy): measured state,
+        reference row, nominal stiffness, bearing position, time, the residual law, the episode's
+        reference and horizon. `baselines.ControllerPolicy` acts on it."""
+        return self.batch.controller_inputs()
+
     def render(self):
         if self.render_mode is None:
             gym.logger.warn("VTSEnv.render() called without render_mode; pass render_mode='rgb_array'")
