@@ -17,7 +17,7 @@ from vts_rl.baselines import (
 )
 from vts_rl.controller import FRICTION_MODES, compensate_friction, fl_torque
 from vts_rl.evaluation import run_episode
-from vts_rl.figures import period_mean, stiffness_transition_run
+from vts_rl.experiments import period_mean, stiffness_transition_run
 from vts_rl.mechanism import length_of, stiffness_of
 from vts_rl.params import DEFAULT_PARAMS as P
 from vts_rl.references import Sine, make_reference

@@ -27,7 +27,7 @@ TINY = {
 def test_shipped_suites_validate_and_hold_out_the_plant_not_the_references():
     import yaml
 
-    from vts_rl.envs.config import SCENARIOS
+    from vts_rl.envs.scenarios import SCENARIOS
 
     suite = load_suite(ROOT / "configs" / "benchmark_suite.yaml")
     held_out = {"friction", "mismatch", "noise"}

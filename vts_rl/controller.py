@@ -35,7 +35,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .params import P_COULOMB, P_IRM, P_IRP, P_MGLA, P_VEPS, P_VISCOUS
+from .layout import P_COULOMB, P_IRM, P_IRP, P_MGLA, P_VEPS, P_VISCOUS
 
 FRICTION_MODES = ("none", "measured", "sampled")
 FRICTION_NONE, FRICTION_MEASURED, FRICTION_SAMPLED = range(3)

@@ -20,7 +20,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .params import P_COULOMB, P_IRM, P_IRP, P_MGLA, P_VEPS, P_VISCOUS
+from .layout import P_COULOMB, P_IRM, P_IRP, P_MGLA, P_VEPS, P_VISCOUS
 
 # State order, eq. (16) of the paper. Written once, used everywhere.
 STATE_NAMES = ("q_o", "dq_o", "q_i", "dq_i")

@@ -9,6 +9,7 @@ import numpy as np
 from . import analysis
 from .atomic import save_figure
 from .dynamics import drive_state_on_reference
+from .experiments import FIG6_REFERENCE, period_mean, stiffness_transition_run
 from .params import VTSParams, resolve
 from .plotting import pyplot
 
@@ -100,33 +101,6 @@ def figure5(out_dir, params: VTSParams | None = None) -> Path:
     save_figure(fig, path, dpi=110)
     plt.close(fig)
     return path
-
-
-FIG6_REFERENCE = {"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0}
-
-
-def stiffness_transition_run(params: VTSParams | None = None, control_hz: float = 100.0):
-    """Fig. 6 data: baseline through VTS-v0, 2 Hz 10 deg sine, stiffness 160 -> 60 Nm/rad by a
-    fifth-order polynomial over t = 3-7 s. Returns (episode, schedule)."""
-    import gymnasium as gym
-
-    from .baselines import FeedbackLinearizationPolicy, PolynomialSchedule
-    from .evaluation import run_episode
-
-    p = resolve(params)
-    schedule = PolynomialSchedule(160.0, 60.0, 3.0, 4.0)
-    env = gym.make("vts_rl/VTS-v0", reference=FIG6_REFERENCE, params=p, control_hz=control_hz,
-                   initial_stiffness_nm_per_rad=160.0, initial_perturbation_rad=0.0,
-                   max_episode_steps=int(round(10.0 * control_hz)))
-    # the paper's controller: current stiffness, dk/dt terms neglected
-    policy = FeedbackLinearizationPolicy(env, stiffness=schedule, include_dk_terms=False)
-    return run_episode(env, policy, seed=0), schedule
-
-
-def period_mean(values, steps_per_period):
-    """Moving mean over one reference period (centred), to read power without its 2f ripple."""
-    kernel = np.ones(steps_per_period) / steps_per_period
-    return np.convolve(values, kernel, mode="same")
 
 
 def figure6(out_dir, params: VTSParams | None = None) -> Path:

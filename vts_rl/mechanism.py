@@ -22,7 +22,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .params import M_GIT, M_MU, M_R, M_VMAX, M_X0, M_XMAX, M_XMIN, VTSParams, resolve
+from .layout import M_GIT, M_MU, M_R, M_VMAX, M_X0, M_XMAX, M_XMIN
+from .params import VTSParams, resolve
 
 
 @njit(cache=True, inline="always")

@@ -7,7 +7,7 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..envs.config import SCENARIOS
+from ..envs.scenarios import SCENARIOS
 from ..references import make_reference
 from ..yaml_files import read_yaml
 

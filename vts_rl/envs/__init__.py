@@ -1,6 +1,7 @@
 """Gymnasium environments of the VTS benchmark and their registration."""
 
-from .config import MODES, SCENARIOS, EnvConfig
+from .config import MODES, EnvConfig
+from .scenarios import SCENARIOS
 from .vts_env import VTSEnv
 
 ENV_IDS = {"vts_rl/VTS-v0": "full", "vts_rl/VTSStiffness-v0": "stiffness", "vts_rl/VTSResidual-v0": "residual"}

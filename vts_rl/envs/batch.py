@@ -24,8 +24,10 @@ from numba import njit, typeof
 from ..controller import FRICTION_MODES, antiresonance_law, second_mode_law
 from ..mechanism import length_from_stiffness, stiffness_from_length
 from ..references import FAMILY_PARAMS, R_FREQ, ReferenceFamily, empty_reference_arrays, make_reference
-from .config import MISMATCH_KEYS, EnvConfig, config_vector
+from .config import EnvConfig
 from .kernel import INFO_FIELDS, Constants, CopyArrays, ResetSpec, observe, reset_copies, step_parallel, step_range
+from .packing import config_vector
+from .scenarios import MISMATCH_KEYS
 
 
 class ControllerInputs(NamedTuple):

@@ -1,8 +1,9 @@
-"""Environment configuration: validated keyword arguments, scenario presets, layouts.
+"""Environment arguments: the schema `EnvConfig`, validated with one-line errors.
 
 Every keyword of `gym.make("vts_rl/VTS-v0", ...)` is a field of `EnvConfig`;
-`EnvConfig.from_kwargs` rejects unknown keys and bad values with a one-line
-error that names them. Named scenarios are plain dicts of those keywords.
+`EnvConfig.from_kwargs` merges named scenarios (`scenarios.py`) under the explicit
+arguments and rejects unknown keys and bad values with a one-line error that names them.
+The observation layout is in `observation.py`, the kernel's packing in `packing.py`.
 """
 
 from __future__ import annotations
@@ -13,10 +14,10 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
-
 from ..params import DEFAULT_PARAMS, VTSParams
 from ..references import REFERENCE_KINDS, make_reference
+from .observation import O_PREVIEW
+from .scenarios import MISMATCH_KEYS, NOISE_KEYS, SCENARIOS
 
 MODES = ("full", "stiffness", "residual")
 # "quadratic": r = -cost; "log": r = -log(1 + cost), which keeps the small differences near the
@@ -24,31 +25,6 @@ MODES = ("full", "stiffness", "residual")
 REWARD_SHAPES = ("quadratic", "log")
 MODE_FULL, MODE_STIFFNESS, MODE_RESIDUAL = range(3)
 
-# Observation layout, written once: (name, unit, scale). obs = value / scale,
-# clipped to [-OBS_CLIP, OBS_CLIP]; the stiffness row is (k - k_mid) / k_half.
-OBS_CLIP = 10.0
-ANGLE_SCALE_RAD = 0.5
-VELOCITY_SCALE_RAD_PER_S = 5.0
-ERROR_SCALE_RAD = 0.05
-REF_SCALES = (0.5, 5.0, 50.0, 500.0, 5000.0)  # q_d and derivatives 1-4 [rad/s^n]
-FREQ_OFFSET_HZ, FREQ_SCALE_HZ = 2.0, 2.0
-O_Q_O, O_DQ_O, O_Q_I, O_DQ_I, O_K, O_ERR, O_REF = 0, 1, 2, 3, 4, 5, 6  # O_REF..O_REF+4: q_d..d4q_d
-O_PREVIEW = 11
-
-SCENARIOS: dict[str, dict[str, Any]] = {
-    "nominal": {},
-    "friction": {"friction": True},
-    "mismatch": {"mismatch": {"pendulum_mass": 0.2, "pendulum_inertia": 0.2,
-                              "spring_stiffness": 0.1, "drive_inertia": 0.1}},
-    "noise": {"sensor_noise": {"angle_rad": math.radians(0.05), "velocity_rad_per_s": 0.02}},
-    "delay": {"action_delay_steps": 1},
-    "weak_motor": {"params": {"torque_limit_nm": 60.0}},
-    "slow_bearing": {"params": {"bearing_speed_max_m_per_s": 0.02}},
-    "wide_band": {"reference_family": {"kinds": ["sine", "multisine", "chirp", "steps"],
-                                       "frequency_hz": [0.5, 3.5], "amplitude_deg": [5.0, 15.0]}},
-}
-MISMATCH_KEYS = ("pendulum_mass", "pendulum_inertia", "spring_stiffness", "drive_inertia")
-NOISE_KEYS = ("angle_rad", "velocity_rad_per_s")
 FAMILY_KEYS = ("kinds", "frequency_hz", "amplitude_deg")
 
 
@@ -257,20 +233,3 @@ class EnvConfig:
                     or rng[0] > rng[1]):
                 raise ValueError(f"VTS env: reference_family.{key} must be [low, high] with 0 < low <= high, "
                                  f"got {rng!r}")
-
-
-def config_vector(config: EnvConfig) -> np.ndarray:
-    """Scalars the step kernel reads, in C_* order."""
-    p = config.params
-    return np.array([
-        p.torque_limit_nm, p.stiffness_min_nm_per_rad, p.stiffness_max_nm_per_rad,
-        config.tracking_weight, config.energy_weight, config.tracking_scale_rad,
-        config.energy_scale_w * config.period_s, config.max_link_angle_rad, config.max_torsion_rad,
-        config.max_velocity_rad_per_s, config.termination_penalty, config.residual_torque_nm,
-        config.residual_stiffness_nm_per_rad, config.dt_sub_s, config.period_s,
-        float(REWARD_SHAPES.index(config.reward_shape)),
-    ], dtype=np.float64)
-
-
-(C_TAU_MAX, C_K_MIN, C_K_MAX, C_W_TRACK, C_W_ENERGY, C_TRACK_SCALE, C_ENERGY_SCALE, C_MAX_ANGLE,
- C_MAX_TORSION, C_MAX_VEL, C_PENALTY, C_RES_TAU, C_RES_K, C_DT_SUB, C_PERIOD, C_LOG_REWARD) = range(16)

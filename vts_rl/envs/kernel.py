@@ -23,13 +23,31 @@ from numba import njit, prange
 
 from ..controller import antiresonance_law, compensate_friction, fl_torque, second_mode_law
 from ..dynamics import drive_state_on_reference
+from ..layout import M_GIT, P_IRM, P_IRP, P_MGLA
 from ..mechanism import length_from_stiffness, stiffness_from_length, stiffness_rates
-from ..params import M_GIT, P_IRM, P_IRP, P_MGLA, gravity_torque_nm, link_inertia_kg_m2
+from ..params import gravity_torque_nm, link_inertia_kg_m2
 from ..references import family_pack, packed_angle, packed_row, reference_row
 from ..sim import control_step_scalar
 from .actions import stiffness_from_action
-from .config import (
+from .config import MODE_FULL, MODE_STIFFNESS
+from .observation import (
     ANGLE_SCALE_RAD,
+    ERROR_SCALE_RAD,
+    FREQ_OFFSET_HZ,
+    FREQ_SCALE_HZ,
+    O_DQ_I,
+    O_DQ_O,
+    O_ERR,
+    O_K,
+    O_PREVIEW,
+    O_Q_I,
+    O_Q_O,
+    O_REF,
+    OBS_CLIP,
+    REF_SCALES,
+    VELOCITY_SCALE_RAD_PER_S,
+)
+from .packing import (
     C_DT_SUB,
     C_ENERGY_SCALE,
     C_K_MAX,
@@ -46,22 +64,6 @@ from .config import (
     C_TRACK_SCALE,
     C_W_ENERGY,
     C_W_TRACK,
-    ERROR_SCALE_RAD,
-    FREQ_OFFSET_HZ,
-    FREQ_SCALE_HZ,
-    MODE_FULL,
-    MODE_STIFFNESS,
-    O_DQ_I,
-    O_DQ_O,
-    O_ERR,
-    O_K,
-    O_PREVIEW,
-    O_Q_I,
-    O_Q_O,
-    O_REF,
-    OBS_CLIP,
-    REF_SCALES,
-    VELOCITY_SCALE_RAD_PER_S,
 )
 
 # Per-step info columns, written once (raw figures, SI units).

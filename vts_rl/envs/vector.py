@@ -19,8 +19,9 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from .batch import VTSBatch
-from .config import OBS_CLIP, EnvConfig
+from .config import EnvConfig
 from .kernel import INFO_FIELDS
+from .observation import OBS_CLIP
 
 
 class _BatchCore:

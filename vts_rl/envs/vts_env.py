@@ -9,8 +9,9 @@ import numpy as np
 from gymnasium import spaces
 
 from .batch import VTSBatch
-from .config import OBS_CLIP, EnvConfig
+from .config import EnvConfig
 from .kernel import INFO_FIELDS
+from .observation import OBS_CLIP
 
 
 class VTSEnv(gym.Env):

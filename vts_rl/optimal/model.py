@@ -23,7 +23,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from ..params import M_GIT, M_MU, M_R, M_VMAX, M_X0, P_COULOMB, P_IRM, P_IRP, P_MGLA, P_VEPS, P_VISCOUS
+from ..layout import M_GIT, M_MU, M_R, M_VMAX, M_X0, P_COULOMB, P_IRM, P_IRP, P_MGLA, P_VEPS, P_VISCOUS
 
 MODEL_FIELDS = ("I_rp", "I_rm", "mgla", "coulomb_nm", "viscous_nm_s_per_rad", "friction_v_eps",
                 "torsional_rigidity", "length_offset_m", "bearing_speed_m_per_s", "bearing_friction_coeff",

@@ -39,7 +39,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..params import M_VMAX, VTSParams
+from ..layout import M_VMAX
+from ..params import VTSParams
 from .model import model_vector, term_groups
 from .transcription import max_bearing_move_m, period_nlp
 

@@ -1,0 +1,22 @@
+"""Named scenarios: presets of env arguments (plain dicts of `EnvConfig` keywords), merged under
+the explicit arguments by `EnvConfig.from_kwargs`."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+SCENARIOS: dict[str, dict[str, Any]] = {
+    "nominal": {},
+    "friction": {"friction": True},
+    "mismatch": {"mismatch": {"pendulum_mass": 0.2, "pendulum_inertia": 0.2,
+                              "spring_stiffness": 0.1, "drive_inertia": 0.1}},
+    "noise": {"sensor_noise": {"angle_rad": math.radians(0.05), "velocity_rad_per_s": 0.02}},
+    "delay": {"action_delay_steps": 1},
+    "weak_motor": {"params": {"torque_limit_nm": 60.0}},
+    "slow_bearing": {"params": {"bearing_speed_max_m_per_s": 0.02}},
+    "wide_band": {"reference_family": {"kinds": ["sine", "multisine", "chirp", "steps"],
+                                       "frequency_hz": [0.5, 3.5], "amplitude_deg": [5.0, 15.0]}},
+}
+MISMATCH_KEYS = ("pendulum_mass", "pendulum_inertia", "spring_stiffness", "drive_inertia")
+NOISE_KEYS = ("angle_rad", "velocity_rad_per_s")
