@@ -5,16 +5,15 @@ from __future__ import annotations
 import csv
 import io
 import json
-import math
 import re
 from pathlib import Path
 
 import numpy as np
 
 from .. import analysis
-from ..atomic import save_figure, write_text
-from ..plotting import pyplot
+from ..atomic import write_text
 from .metrics import EPISODE_METRICS, METRIC_NAMES, iqm_stratified_ci, mean_ci
+from .plots import front_plot, suite_plots
 from .run import by, column
 
 ROW_KEYS = ("method", "kind", "env_id", "scenario", "reference", "frequency_hz", "seed", "training_seed", "steps")
@@ -160,9 +159,9 @@ def write_report(out_dir, suite, result, command=None, suite_path=None):
     summary = summarize(rows, methods, scenarios)
     multiples = energy_multiples(rows, methods, scenarios)
     _write_data(out, rows, summary, result)
-    plots = _plots(out, rows, result.traces, methods, summary)
+    plots = suite_plots(out, rows, result.traces, methods, summary)
     if result.fronts:
-        plots.append(_front_plot(out, rows, methods, result.fronts, scenarios[0], suite["seeds"][0]))
+        plots.append(front_plot(out, rows, methods, result.fronts, scenarios[0], suite["seeds"][0]))
     md = _md_head(suite, result, command, summary, multiples)
     for sc in scenarios:
         md += _md_scenario(sc, methods, summary, multiples)
@@ -304,117 +303,3 @@ def _md_paper_points() -> list:
             f"- ideal stiff actuator, 10 deg at 2 Hz: {p_stiff:.2f} W (inverse dynamics, `analysis.motion_power`)",
             f"- antiresonance stiffness k_a(2 Hz) = {k_a:.3f} Nm/rad (paper: {analysis.PAPER_K_A_2HZ_NM_PER_RAD:.2f}), "
             f"second-mode stiffness k_02(2 Hz) = {k_02:.3f} Nm/rad (paper: {analysis.PAPER_K_02_2HZ_NM_PER_RAD:.2f})"]
-
-
-def _front_plot(out, rows, methods, fronts, scenario, seed):
-    """Per reference: the optimizer's energy-vs-RMS-error front and every method's point on it."""
-    plt = pyplot()
-    refs = list(dict.fromkeys(f["reference"] for f in fronts))
-    ncol = min(5, len(refs))
-    nrow = int(math.ceil(len(refs) / ncol))
-    fig, axes = plt.subplots(nrow, ncol, figsize=(3.4 * ncol, 3.0 * nrow), squeeze=False)
-    markers = "osD^v<>px*h"
-    for ax, ref in zip(axes.ravel(), refs):
-        pts = sorted((f["replay_rms_error_deg"], f["replay_energy_j"]) for f in fronts if f["reference"] == ref)
-        ax.plot(*zip(*pts), "k-", lw=1.2, marker=".", label="optimal front")
-        for i, m in enumerate(methods):
-            sel = by(rows, method=m.name, scenario=scenario, reference=ref, seed=seed)
-            if sel:
-                ax.scatter(sel[0]["rms_error_deg"], sel[0]["total_energy_j"], marker=markers[i % len(markers)],
-                           s=30, label=m.name, zorder=3)
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_title(ref, fontsize=9)
-        ax.grid(alpha=0.3, which="both")
-        ax.tick_params(labelsize=7)
-    for ax in axes.ravel()[len(refs):]:
-        ax.axis("off")
-    for ax in axes[-1]:
-        ax.set_xlabel("RMS error [deg]", fontsize=8)
-    for ax in axes[:, 0]:
-        ax.set_ylabel("total energy [J]", fontsize=8)
-    handles, labels = axes[0, 0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 6), fontsize=8)
-    fig.suptitle(f"least energy at a bounded RMS error (optimizer, replayed) and each method; {scenario}, seed {seed}")
-    fig.tight_layout(rect=(0, 0.07, 1, 0.96))
-    path = out / "fronts.png"
-    save_figure(fig, path, dpi=100)
-    plt.close(fig)
-    return path
-
-
-def _plots(out, rows, traces, methods, summary):
-    plt = pyplot()
-    paths = []
-    scenario = rows[0]["scenario"]
-    sines = sorted({r["frequency_hz"] for r in rows if r["frequency_hz"] is not None})
-    if sines:
-        for key, label, name in (("rms_error_deg", "RMS tracking error [deg]", "error_vs_frequency.png"),
-                                 ("mean_power_w", "mean input power [W]", "energy_vs_frequency.png")):
-            fig, ax = plt.subplots(figsize=(7.5, 5))
-            for m in methods:
-                ys = [column(by(rows, method=m.name, scenario=scenario, frequency_hz=f), key).mean() for f in sines]
-                ax.plot(sines, ys, "o-", label=m.name)
-            if key == "mean_power_w":
-                f = np.linspace(min(sines), max(sines), 100)
-                ax.plot(f, analysis.motion_power(f, 0.0, "stiff"), "k--", lw=1.5,
-                        label="ideal stiff actuator (paper, inverse dynamics)")
-                ax.set_yscale("log")
-            ax.set_xlabel("reference frequency [Hz]")
-            ax.set_ylabel(label)
-            ax.set_title(f"{label} vs frequency, scenario {scenario}, 10 deg sines")
-            ax.legend(fontsize=8)
-            ax.grid(alpha=0.3)
-            paths.append(out / name)
-            save_figure(fig, paths[-1], dpi=100)
-            plt.close(fig)
-    # Pareto front: energy against tracking, one point per method and scenario
-    fig, ax = plt.subplots(figsize=(7.5, 5))
-    markers = "osD^v<>px*h"
-    for i, m in enumerate(methods):
-        pts = [(summary[(m.name, sc)]["rms_error_deg"][0], summary[(m.name, sc)]["total_energy_j"][0])
-               for (name, sc) in summary if name == m.name]
-        xs, ys = zip(*pts)
-        ax.scatter(xs, ys, marker=markers[i % len(markers)], s=50, label=m.name)
-    allpts = sorted((v["rms_error_deg"][0], v["total_energy_j"][0]) for v in summary.values())
-    front, best = [], np.inf
-    for x, y in allpts:
-        if y < best:
-            front.append((x, y))
-            best = y
-    ax.plot(*zip(*front), "k:", lw=1, label="Pareto front")
-    ax.set_xlabel("RMS tracking error [deg]")
-    ax.set_ylabel("total energy per episode [J]")
-    ax.set_yscale("log")
-    ax.set_title("energy against tracking (each point: one method in one scenario)")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
-    paths.append(out / "pareto.png")
-    save_figure(fig, paths[-1], dpi=100)
-    plt.close(fig)
-    if traces:
-        fig, axes = plt.subplots(3, 1, figsize=(10, 9), sharex=True)
-        for name, tr in traces.items():
-            t = np.array(tr["time_s"])
-            axes[0].plot(t, np.degrees(np.array(tr["reference_rad"]) - np.array(tr["link_angle_rad"])), lw=0.8,
-                         label=name)
-            axes[1].plot(t, tr["stiffness_nm_per_rad"], label=name)
-            p = np.convolve(tr["power_w"], np.ones(50) / 50, mode="same")
-            axes[2].semilogy(t, np.maximum(p, 1e-4), label=name)
-        k_a, k_02 = float(analysis.antiresonance_stiffness(2.0)), float(analysis.second_mode_stiffness(2.0))
-        axes[1].axhline(k_a, color="k", ls=":", label=f"k_a(2 Hz) = {k_a:.2f}")
-        axes[1].axhline(k_02, color="k", ls="-.", label=f"k_02(2 Hz) = {k_02:.2f}")
-        axes[2].axhline(analysis.motion_power(2.0, 0.0, "stiff"), color="k", ls="--", label="ideal stiff actuator")
-        axes[0].set_ylabel("error q_d - q_o [deg]")
-        axes[1].set_ylabel("stiffness [Nm/rad]")
-        axes[2].set_ylabel("input power, 0.5 s mean [W]")
-        axes[2].set_xlabel("time [s]")
-        for ax in axes:
-            ax.legend(fontsize=7, loc="upper right")
-            ax.grid(alpha=0.3)
-        fig.suptitle("example traces: nominal, 10 deg sine at 2 Hz, seed 0")
-        fig.tight_layout()
-        paths.append(out / "traces.png")
-        save_figure(fig, paths[-1], dpi=100)
-        plt.close(fig)
-    return paths
