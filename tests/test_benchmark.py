@@ -56,6 +56,14 @@ def test_a_suite_with_optimal_needs_its_tolerance_baseline():
         validate_suite({**TINY, "baselines": ["antiresonance", "optimal"], "optimal": {"front_rms_deg": [0]}})
 
 
+def test_two_references_with_one_label_are_an_error_not_a_merged_column():
+    a = {"kind": "multisine", "amplitudes_deg": [7.0, 3.0], "frequencies_hz": [1.5, 2.7], "phases_rad": [0.0, 0.0]}
+    b = {**a, "amplitudes_deg": [3.0, 7.0]}  # other amplitudes, the same frequencies: the same label
+    with pytest.raises(ValueError, match="references 0 and 1 share the label 'multisine 1.5\\+2.7 Hz'"):
+        validate_suite({**TINY, "references": [a, b]})
+    validate_suite({**TINY, "references": [a, {**a, "frequencies_hz": [1.5, 2.9]}]})  # distinct labels pass
+
+
 def test_report_on_a_tiny_suite_has_every_column_and_plot(tmp_path):
     suite = validate_suite(TINY)
     result = run_suite(suite, root=ROOT)

@@ -43,6 +43,24 @@ def load_suite(path) -> dict:
     return validate_suite(read_yaml(path, "suite"), str(path))
 
 
+def _validate_references(refs, origin) -> None:
+    """Every reference builds, and no two share a label: the report groups episodes by label, so two
+    references with one label (say two multi-sines at the same frequencies) would merge silently."""
+    if not refs:
+        raise ValueError(f"{origin}: references must list at least one reference")
+    first: dict[str, int] = {}
+    for j, ref in enumerate(refs):
+        try:
+            make_reference(ref)
+        except ValueError as exc:
+            raise ValueError(f"{origin}: references: {exc}") from None
+        label = reference_label(ref)
+        if label in first:
+            raise ValueError(f"{origin}: references {first[label]} and {j} share the label {label!r} (the report "
+                             "groups by it); make them differ in kind or frequencies, or drop one")
+        first[label] = j
+
+
 def validate_suite(suite, origin="suite") -> dict:
     if not isinstance(suite, dict):
         raise ValueError(f"{origin}: a suite must be a mapping")
@@ -51,13 +69,7 @@ def validate_suite(suite, origin="suite") -> dict:
             raise ValueError(f"{origin}: unknown key {key!r}; known: {', '.join(SUITE_KEYS)}")
     suite = {"version": 1, "seeds": [0], "episode_steps": 1000, "scenarios": ["nominal"], "references": [],
              "baselines": list(BASELINES), "agents": [], **copy.deepcopy(suite)}
-    if not suite["references"]:
-        raise ValueError(f"{origin}: references must list at least one reference")
-    for ref in suite["references"]:
-        try:
-            make_reference(ref)
-        except ValueError as exc:
-            raise ValueError(f"{origin}: references: {exc}") from None
+    _validate_references(suite["references"], origin)
     for name in suite["scenarios"]:
         if name not in SCENARIOS:
             raise ValueError(f"{origin}: unknown scenario {name!r}; known: {', '.join(SCENARIOS)}")
