@@ -44,22 +44,20 @@ def pendulum_steps_per_s(config: dict, timesteps: int) -> float:
     kwargs.pop("temporal_smoothness", None)  # SmoothPPO's penalty: plain PPO on Pendulum-v1
     model = algo_class(config["algo"])(env=make_vec_env("Pendulum-v1", n_envs=config["n_envs"], seed=0), seed=0,
                                         device="cpu", verbose=0, **kwargs)
-    warm = max(config["model_kwargs"].get("n_steps", 1) * config["n_envs"],
-               config["model_kwargs"].get("learning_starts", 0) + config["n_envs"])
-    model.learn(warm)
-    t0 = time.perf_counter()
-    model.learn(timesteps, reset_num_timesteps=False)
-    return timesteps / (time.perf_counter() - t0)
+    return timed_learn(model, config, timesteps)
 
 
 def vts_steps_per_s(config: dict, timesteps: int) -> float:
     """Training steps/s of the config on its own env (native VecEnv), after the warm-up."""
-    from vts_rl.training.config import algo_class, build_model_kwargs
-    from vts_rl.training.runner import make_envs
+    from vts_rl.training.runner import make_envs, new_model
 
     env, _ = make_envs(config, config["seed"])
-    model = algo_class(config["algo"])(env=env, seed=config["seed"], device="cpu", verbose=0,
-                                       **build_model_kwargs(config))
+    return timed_learn(new_model(config, env), config, timesteps)
+
+
+def timed_learn(model, config: dict, timesteps: int) -> float:
+    """Steps/s of `model.learn(timesteps)` after a warm-up of one rollout (PPO) or the learning start
+    (off-policy): compilation, allocation and the fast pre-training steps are left out."""
     warm = max(config["model_kwargs"].get("n_steps", 1) * config["n_envs"],
                config["model_kwargs"].get("learning_starts", 0) + config["n_envs"])
     model.learn(warm)
@@ -72,14 +70,12 @@ def time_to_target(config: dict, budget_s: float, check_freq: int, save_dir: Pat
     """Train until the quick-suite target is met or the budget is spent; returns (checks, reached)."""
     from stable_baselines3.common.utils import set_random_seed
 
-    from vts_rl.training.config import algo_class, build_model_kwargs
     from vts_rl.training.quick_suite import quick_suite_callback
-    from vts_rl.training.runner import make_envs
+    from vts_rl.training.runner import make_envs, new_model
 
     set_random_seed(config["seed"])
     env, _ = make_envs(config, config["seed"])
-    model = algo_class(config["algo"])(env=env, seed=config["seed"], device="cpu", verbose=0,
-                                       **build_model_kwargs(config))
+    model = new_model(config, env)
     reached = []
 
     def on_check(check):
@@ -192,6 +188,8 @@ def main():
     if args.numba_threads:
         numba.set_num_threads(args.numba_threads)
     config = load_config(args.config, args.overrides)
+    # as recorded in the JSON files: relative to the project, so the command reruns on any checkout
+    result_config = str(args.config.relative_to(ROOT) if args.config.is_relative_to(ROOT) else args.config)
     torch.set_num_threads(config["torch_threads"])
     label = args.label or (args.config.stem + ("_" + "_".join(o.replace("=", "-") for o in args.overrides)
                                                if args.overrides else ""))
@@ -205,7 +203,7 @@ def main():
         speed_file = args.json or ROOT / "benchmarks" / "results" / "bench_training_speed.json"
         rows = json.loads(speed_file.read_text()) if speed_file.exists() else []
         rows = [r for r in rows if r["label"] != label] + [{
-            "label": label, "config": str(args.config), "overrides": args.overrides, "steps": args.speed_steps,
+            "label": label, "config": result_config, "overrides": args.overrides, "steps": args.speed_steps,
             "torch_threads": torch.get_num_threads(), "numba_threads": numba.get_num_threads(),
             "vts_train_steps_per_s": vts, "pendulum_train_steps_per_s": pendulum, "ratio_to_pendulum": vts / pendulum}]
         speed_file.parent.mkdir(parents=True, exist_ok=True)
@@ -221,7 +219,7 @@ def main():
     pendulum = pendulum_steps_per_s(config, args.speed_steps)
     result = {
         "label": label,
-        "config": str(args.config.relative_to(ROOT) if args.config.is_relative_to(ROOT) else args.config),
+        "config": result_config,
         "overrides": args.overrides, "target": "quick suite: mean energy < antiresonance law's at mean RMS <= law's",
         "reached": reached is not None,
         "time_to_target_s": reached.train_wall_s if reached else None,
@@ -234,7 +232,7 @@ def main():
         "meta": {"torch_threads": torch.get_num_threads(), "numba_threads": numba.get_num_threads(),
                  "cpu_count": os.cpu_count(), "python": platform.python_version(), "torch": torch.__version__,
                  "command": "python benchmarks/bench_training.py " + " ".join(
-                     [f"--config {args.config}"] + [f"--set {o}" for o in args.overrides]
+                     [f"--config {result_config}"] + [f"--set {o}" for o in args.overrides]
                      + ([f"--numba-threads {args.numba_threads}"] if args.numba_threads else []))},
     }
     if reached:

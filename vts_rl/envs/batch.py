@@ -68,14 +68,11 @@ class VTSBatch:
         self.config = config
         self.n = n = num_envs
         p = config.params
-        self.nominal_plant = p.plant_vector(friction=False)
-        self.nominal_mech = p.mechanism_vector()
-        self.gains = np.array(p.control_gains, dtype=np.float64)
-        self.cfg = config_vector(config)
         self.constants = Constants(
-            self.cfg, self.nominal_plant, self.nominal_mech,
+            config_vector(config), p.plant_vector(friction=False), p.mechanism_vector(),
             p.plant_vector(friction=True),  # the baseline's friction model: identified a, b even if the plant has none
-            self.gains, config.mode_index, 0 if config.baseline_stiffness == "antiresonance" else 1,
+            np.array(p.control_gains, dtype=np.float64), config.mode_index,
+            0 if config.baseline_stiffness == "antiresonance" else 1,
             FRICTION_MODES.index(config.friction_mode), bool(config.baseline_dk_terms), config.preview_steps,
             config.preview_stride, bool(self._noise_std().any()))
         # references: a fixed one packed once into every slot, or the family drawn at each reset
@@ -139,7 +136,8 @@ class VTSBatch:
     rewards = property(lambda self: self.arrays.rewards)
     terminated = property(lambda self: self.arrays.terminated)
     info = property(lambda self: self.arrays.info)
-    friction_plant = property(lambda self: self.constants.friction_plant)
+    nominal_plant = property(lambda self: self.constants.nominal_plant)
+    nominal_mech = property(lambda self: self.constants.nominal_mech)
 
     # ----- pickling (checkpoints): the compiled step is looked up again on load -----
     def __getstate__(self):

@@ -256,8 +256,7 @@ def train(config: dict, run_dir, command=None, resume=False, progress_bar=True) 
 
         set_random_seed(config["seed"])
         env, eval_env = make_envs(config, config["seed"])
-        model = algo_class(config["algo"])(env=env, seed=config["seed"], device="cpu", verbose=0,
-                                           **build_model_kwargs(config))
+        model = new_model(config, env)
         model.set_logger(_logger(run_dir))
         saved = None
     metrics = EpisodeMetricsCallback(config["n_envs"])
@@ -296,6 +295,12 @@ def train(config: dict, run_dir, command=None, resume=False, progress_bar=True) 
     save()
     _write_json(run_dir / "status.json", {"state": "done", "timesteps": int(model.num_timesteps)})
     return run_dir
+
+
+def new_model(config: dict, env):
+    """A fresh model of the config's algorithm on `env` (CPU, the config's seed and model_kwargs)."""
+    return algo_class(config["algo"])(env=env, seed=config["seed"], device="cpu", verbose=0,
+                                      **build_model_kwargs(config))
 
 
 def _logger(run_dir: Path):

@@ -63,15 +63,13 @@ def run_trial(config: dict, trial_dir: Path, check_freq: int, suite: dict | None
     from stable_baselines3.common.logger import configure
     from stable_baselines3.common.utils import set_random_seed
 
-    from .config import algo_class, build_model_kwargs
     from .quick_suite import quick_suite_callback
-    from .runner import make_envs
+    from .runner import make_envs, new_model
 
     torch.set_num_threads(config["torch_threads"])
     set_random_seed(config["seed"])
     env, _ = make_envs(config, config["seed"])
-    model = algo_class(config["algo"])(env=env, seed=config["seed"], device="cpu", verbose=0,
-                                       **build_model_kwargs(config))
+    model = new_model(config, env)
     model.set_logger(configure(str(trial_dir / "tb"), ["tensorboard"]))
     callback = quick_suite_callback(config["env_id"], check_freq, suite=suite, on_check=report)
     model.learn(config["total_timesteps"], callback=callback, log_interval=1)
