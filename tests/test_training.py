@@ -14,6 +14,7 @@ import pytest
 import torch
 
 from vts_rl.agents import load_agent
+from vts_rl.errors import UserError
 from vts_rl.evaluation import run_episode
 from vts_rl.training import ConfigError, load_config, train
 
@@ -72,7 +73,7 @@ def test_tqc_from_sb3_contrib_trains_checkpoints_and_loads_as_an_agent(tmp_path)
     bare = tmp_path / "bare" / "model.zip"  # no config.yaml beside it: the algorithm is read from the zip
     bare.parent.mkdir()
     bare.write_bytes((run / "final_model.zip").read_bytes())
-    agent = load_agent(bare)
+    agent = load_agent(bare, env_id="vts_rl/VTSStiffness-v0")  # a bare zip does not say its env
     assert agent.algo == "tqc"
     env = gym.make("vts_rl/VTSStiffness-v0", max_episode_steps=50)
     ep = run_episode(env, agent, seed=0)
@@ -120,7 +121,7 @@ def test_unreadable_model_files_are_one_line_errors(tmp_path):
     junk.write_bytes(b"not a zip")
     with pytest.raises(ValueError, match="junk.zip: not an SB3 model file"):
         load_agent(junk, algo="ppo")
-    with pytest.raises(FileNotFoundError, match="no such agent"):
+    with pytest.raises(UserError, match="no such agent"):
         load_agent(tmp_path / "nothing")
 
 
@@ -129,10 +130,15 @@ def _params(path):
         return torch.load(io.BytesIO(z.read("policy.pth")), map_location="cpu")
 
 
-def test_interrupted_run_resumes_to_the_same_result(tmp_path):
-    """SIGINT a real training process, resume it, and compare with an uninterrupted run."""
-    cfg = str(ROOT / "configs" / "ppo_stiffness.yaml")
-    args = small("ppo") + ["total_timesteps=6000", "checkpoint_freq=500"]
+@pytest.mark.parametrize("algo", ["ppo", "sac", "td3"])
+def test_interrupted_run_resumes_to_the_same_result(algo, tmp_path):
+    """SIGINT a real training process at a random moment after its first checkpoint, resume it, and
+    compare with an uninterrupted run parameter for parameter (SAC and TD3: replay buffer included)."""
+    import random
+
+    cfg = str(ROOT / "configs" / f"{algo}_stiffness.yaml")
+    total = 6000 if algo == "ppo" else 3000
+    args = small(algo) + [f"total_timesteps={total}", "checkpoint_freq=500"]
     cli = [sys.executable, "-m", "vts_rl.cli", "train", cfg, *args, "--no-progress"]
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     subprocess.run(cli + ["--out", str(tmp_path / "a")], check=True, env=env, capture_output=True)
@@ -141,24 +147,27 @@ def test_interrupted_run_resumes_to_the_same_result(tmp_path):
     latest = tmp_path / "b" / "checkpoints" / "latest.json"
     deadline = time.time() + 120
     while not latest.exists() and time.time() < deadline and proc.poll() is None:
-        time.sleep(0.05)
+        time.sleep(0.02)
+    delay_s = random.uniform(0.0, 0.5)  # a random point of training, said in any failure message
+    time.sleep(delay_s)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
-    assert proc.returncode == 130, err.decode()
+    assert proc.returncode == 130, (delay_s, err.decode())
     status = json.loads((tmp_path / "b" / "status.json").read_text())
-    assert status["state"] == "interrupted" and status["timesteps"] < 6000
+    assert status["state"] == "interrupted" and status["timesteps"] < total, delay_s
     assert b"--resume" in err
     subprocess.run([sys.executable, "-m", "vts_rl.cli", "train", "--resume", str(tmp_path / "b"), "--no-progress"],
                    check=True, env=env, capture_output=True)
     a, b = _params(tmp_path / "a" / "final_model.zip"), _params(tmp_path / "b" / "final_model.zip")
-    assert all(torch.equal(a[k], b[k]) for k in a)
-    assert json.loads((tmp_path / "b" / "status.json").read_text()) == {"state": "done", "timesteps": 6016}
+    assert all(torch.equal(a[k], b[k]) for k in a), (delay_s, status)
+    done = json.loads((tmp_path / "b" / "status.json").read_text())
+    assert done == json.loads((tmp_path / "a" / "status.json").read_text()) and done["state"] == "done"
 
 
 def test_new_run_refuses_to_overwrite_an_existing_one(tmp_path):
     cfg = load_config(ROOT / "configs" / "ppo_stiffness.yaml", small("ppo") + ["total_timesteps=128"])
     train(cfg, tmp_path / "r", progress_bar=False)
-    with pytest.raises(FileExistsError, match="already holds a run"):
+    with pytest.raises(UserError, match="already holds a run"):
         train(cfg, tmp_path / "r", progress_bar=False)
 
 

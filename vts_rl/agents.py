@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from .errors import UserError
 from .training.config import ALGO_MODULES, ALGOS, algo_class
 
 
@@ -33,6 +34,7 @@ class AgentPolicy:
     env_id: str | None = None
     algo: str | None = None
     path: str | None = None
+    normalization: str = "none"  # the statistics file used, or "none"
 
     def normalize(self, obs):
         if self.obs_rms is None:
@@ -45,51 +47,105 @@ class AgentPolicy:
                                   deterministic=deterministic)
 
 
+# the normalization statistics saved with each kind of model file (runner.py writes them)
+STATS_FILES = {"final_model.zip": "vecnormalize.pkl", "best_model.zip": "best_vecnormalize.pkl",
+               "model.zip": "vecnormalize.pkl"}
+
+
 def _model_file(path: Path) -> Path:
     if path.is_file():
         return path
     for name in ("final_model.zip", "best_model.zip", "model.zip"):
         if (path / name).is_file():
             return path / name
-    raise FileNotFoundError(f"{path}: no model file (final_model.zip, best_model.zip or model.zip)")
+    raise UserError(f"{path}: no model file (final_model.zip, best_model.zip or model.zip)")
 
 
-def load_agent(path, name=None, algo=None) -> AgentPolicy:
-    """Load an agent; errors are one line naming the file."""
+def _run_config(model_file: Path) -> tuple[dict, Path | None]:
+    """The training config of a model: config.yaml beside it, or the run's for a checkpoint's model."""
+    folder = model_file.parent
+    candidates = [folder / "config.yaml"]
+    if folder.parent.name == "checkpoints":
+        candidates.append(folder.parent.parent / "config.yaml")
+    for cfg in candidates:
+        if cfg.is_file():
+            try:
+                config = yaml.safe_load(cfg.read_text())
+            except yaml.YAMLError:
+                raise UserError(f"{cfg}: not valid YAML") from None
+            if not isinstance(config, dict):
+                raise UserError(f"{cfg}: a config must be a mapping of keys, got {config!r}")
+            return config, cfg
+    return {}, None
+
+
+def _trained_with_obs_normalization(config: dict) -> bool | None:
+    """True/False from the run's config; None when there is no config (a bare model file)."""
+    if not config:
+        return None
+    norm = config.get("normalize", False)
+    return norm is True or (isinstance(norm, dict) and norm.get("norm_obs", True))
+
+
+def _load_stats(norm_file: Path):
+    try:
+        with open(norm_file, "rb") as fh:
+            return pickle.load(fh)
+    except Exception as exc:
+        raise UserError(f"{norm_file}: unreadable normalization statistics ({type(exc).__name__})") from None
+
+
+def load_agent(path, name=None, algo=None, env_id=None) -> AgentPolicy:
+    """Load an agent; errors are one line naming the file.
+
+    :param path: a run directory, an agent directory or a model .zip
+    :param name: the name in reports (default: the folder's name)
+    :param algo: the algorithm of a bare .zip (default: from config.yaml or the zip's content)
+    :param env_id: the env id of a bare .zip (required when no config.yaml says it)
+    A model trained with observation normalization is never run without its statistics: they are
+    loaded from the file saved with it (`STATS_FILES`) or loading fails. A bare .zip without a config
+    uses a vecnormalize.pkl beside it if there is one, else runs on raw observations
+    (`AgentPolicy.normalization` says which).
+    """
     path = Path(path)
     if not path.exists():
-        raise FileNotFoundError(f"{path}: no such agent, run directory or model file")
+        raise UserError(f"{path}: no such agent, run directory or model file")
     model_file = _model_file(path)
     folder = model_file.parent
-    config: dict = {}
-    if (folder / "config.yaml").is_file():
-        config = yaml.safe_load((folder / "config.yaml").read_text()) or {}
+    config, config_file = _run_config(model_file)
     algo = algo or config.get("algo")
     if algo is None:
         algo = _algo_from_zip(model_file)
+    if algo is None:
+        raise UserError(f"{model_file}: no config.yaml beside it and the zip does not name a known algorithm; "
+                        f"pass --algo ({', '.join(ALGOS)}) and --env-id")
     if algo not in ALGOS:
-        raise ValueError(f"{model_file}: unknown algorithm {algo!r}; pass one of {', '.join(ALGOS)}")
+        raise UserError(f"{model_file}: unknown algorithm {algo!r}; pass one of {', '.join(ALGOS)} (--algo)")
     if not zipfile.is_zipfile(model_file):
-        raise ValueError(f"{model_file}: not an SB3 model file (not a zip archive)")
+        raise UserError(f"{model_file}: not an SB3 model file (not a zip archive)")
+    env_id = env_id or config.get("env_id")
+    if env_id is None:
+        raise UserError(f"{model_file}: no config.yaml says which env it acts in; pass --env-id "
+                        "(e.g. vts_rl/VTSStiffness-v0)")
     try:
         model = algo_class(algo).load(model_file, device="cpu")
     except Exception as exc:  # SB3 raises many kinds on a corrupt file: report one line
-        raise ValueError(f"{model_file}: cannot load as {algo.upper()} model ({type(exc).__name__}: "
-                         f"{str(exc).splitlines()[0] if str(exc) else ''})") from None
-    obs_rms, clip = None, 10.0
-    norm_file = folder / "vecnormalize.pkl"
-    if norm_file.is_file():
-        try:
-            with open(norm_file, "rb") as fh:
-                vn = pickle.load(fh)
-        except Exception as exc:
-            raise ValueError(f"{norm_file}: unreadable normalization statistics ({type(exc).__name__})") from None
+        raise UserError(f"{model_file}: cannot load as {algo.upper()} model ({type(exc).__name__}: "
+                        f"{str(exc).splitlines()[0] if str(exc) else ''})") from None
+    norm_file = folder / STATS_FILES.get(model_file.name, "vecnormalize.pkl")
+    needed = _trained_with_obs_normalization(config)
+    obs_rms, clip, normalization = None, 10.0, "none"
+    if norm_file.is_file() and needed is not False:
+        vn = _load_stats(norm_file)
         if getattr(vn, "norm_obs", True):
-            obs_rms, clip = vn.obs_rms, float(vn.clip_obs)
+            obs_rms, clip, normalization = vn.obs_rms, float(vn.clip_obs), norm_file.name
+    elif needed:
+        raise UserError(f"{model_file}: trained with observation normalization ({config_file}) but "
+                        f"{norm_file.name} is missing beside it; it cannot be evaluated without its statistics")
     if name is None:  # runs of `--seeds`: name them group/seed_N so that seeds of two groups differ
         name = f"{folder.parent.name}/{folder.name}" if re.fullmatch(r"seed_?\d+", folder.name) else folder.name
-    return AgentPolicy(name, model, obs_rms, clip, env_id=config.get("env_id"), algo=algo,
-                       path=str(model_file))
+    return AgentPolicy(name, model, obs_rms, clip, env_id=env_id, algo=algo, path=str(model_file),
+                       normalization=normalization)
 
 
 def _algo_from_zip(model_file: Path) -> str | None:
@@ -97,7 +153,7 @@ def _algo_from_zip(model_file: Path) -> str | None:
         with zipfile.ZipFile(model_file) as z:
             data = z.read("data").decode("utf-8", "replace")
     except (zipfile.BadZipFile, KeyError, OSError):
-        raise ValueError(f"{model_file}: not an SB3 model file") from None
+        raise UserError(f"{model_file}: not an SB3 model file") from None
     for algo in ALGOS:
         if f"{ALGO_MODULES[algo]}." in data:
             return algo

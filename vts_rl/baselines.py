@@ -239,7 +239,7 @@ class FeedbackLinearizationController(Controller):
         tau = fl_torque_batch(inputs.measured_state, inputs.stiffness_nm_per_rad, inputs.reference,
                               self._nominal_plant, self._friction_plant, self._gains, self._friction_index,
                               self.period_s, dk, ddk)
-        return np.where(np.isfinite(tau), tau, 0.0)
+        return tau  # a non-finite torque reaches the caller (the evaluation loop counts and zeroes it)
 
 
 class ControllerPolicy:

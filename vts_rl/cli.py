@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 import sys
 
-
-class UserError(Exception):
-    """An error caused by the user's input: printed as one line, exit status 2."""
+from .algos import ALGOS
+from .errors import UserError
+from .shipped import DEFAULT_SUITE, resolve_project_file
 
 
 def _figures(args) -> None:
@@ -38,16 +38,24 @@ def _seed_list(text: str):
 def _train(args) -> None:
     from pathlib import Path
 
-    import yaml
-
     from .training import Interrupted, load_config, train, validate_config
+    from .training.config import ConfigError
+    from .yaml_files import read_yaml
 
     if args.resume:
+        given = [flag for flag, value in (("CONFIG", args.config), ("--seed", args.seed), ("--seeds", args.seeds),
+                                           ("--timesteps", args.timesteps), ("--out", args.out)) if value is not None]
+        if given or args.overrides:
+            raise UserError(f"--resume continues a run as it was configured; drop {(given or ['overrides'])[0]} "
+                            "(start a new run to change it)")
         run_dir = Path(args.resume)
         cfg_path = run_dir / "config.yaml"
-        if not cfg_path.exists():
+        if not cfg_path.is_file():
             raise UserError(f"--resume {run_dir}: not a run directory (config.yaml missing)")
-        config = validate_config(yaml.safe_load(cfg_path.read_text()), origin=str(cfg_path))
+        raw = read_yaml(cfg_path, "config", error=ConfigError)
+        if not isinstance(raw, dict):
+            raise ConfigError(f"{cfg_path}: a config must be a mapping of keys, got {raw!r}")
+        config = validate_config(raw, origin=str(cfg_path))
         resume = True
     else:
         if args.config is None:
@@ -62,11 +70,12 @@ def _train(args) -> None:
             raise UserError("--backend ray trains the seeds of --seeds as Ray tasks; give --seeds (e.g. --seeds 0-4)")
         if args.seed is not None:
             overrides.append(f"seed={args.seed}")
-        config = load_config(args.config, overrides)
-        run_dir = Path(args.out) if args.out else Path("runs") / f"{Path(args.config).stem}_seed{config['seed']}"
+        config_path = resolve_project_file(args.config, "config")
+        config = load_config(config_path, overrides)
+        run_dir = Path(args.out) if args.out else Path("runs") / f"{config_path.stem}_seed{config['seed']}"
         resume = False
     try:
-        train(config, run_dir, command=sys.argv, resume=resume, progress_bar=not args.no_progress)
+        train(config, run_dir, command=["vts-rl", *args.argv], resume=resume, progress_bar=not args.no_progress)
     except Interrupted:
         print(f"vts-rl train: interrupted; resume with: vts-rl train --resume {run_dir}", file=sys.stderr)
         raise SystemExit(130) from None
@@ -79,21 +88,23 @@ def _train_seeds(args, seeds) -> None:
     import subprocess
     from pathlib import Path
 
-    base = Path(args.out) if args.out else Path("runs") / Path(args.config).stem
+    from .training import load_config
+
+    config_path = resolve_project_file(args.config, "config")
+    base = Path(args.out) if args.out else Path("runs") / config_path.stem
+    overrides = list(args.overrides) + ([f"total_timesteps={args.timesteps}"] if args.timesteps else [])
+    configs = [load_config(config_path, overrides + [f"seed={seed}"]) for seed in seeds]  # all checked first
     if args.backend == "ray":
-        from .training import load_config
         from .training.distributed import train_seeds_ray
 
-        overrides = list(args.overrides) + ([f"total_timesteps={args.timesteps}"] if args.timesteps else [])
-        configs = [load_config(args.config, overrides + [f"seed={seed}"]) for seed in seeds]  # all checked first
-        train_seeds_ray(configs, base, command=sys.argv, address=args.address)
+        train_seeds_ray(configs, base, command=["vts-rl", *args.argv], address=args.address)
         print(_seeds_table(base, seeds))
         print(base)
         return
     env = {**os.environ, "NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
     procs = []
     for seed in seeds:
-        cmd = [sys.executable, "-m", "vts_rl.cli", "train", args.config, *args.overrides, "--seed", str(seed),
+        cmd = [sys.executable, "-m", "vts_rl.cli", "train", str(config_path), *args.overrides, "--seed", str(seed),
                "--out", str(base / f"seed_{seed}"), "--no-progress"]
         if args.timesteps is not None:
             cmd += ["--timesteps", str(args.timesteps)]
@@ -117,17 +128,21 @@ def _seeds_table(base, seeds) -> str:
     return "\n".join(lines)
 
 
-DEFAULT_SUITE = "configs/benchmark_suite.yaml"
-
-
 def _benchmark(args) -> None:
     import shlex
-    from pathlib import Path
 
+    from .atomic import replaceable_folder
     from .benchmark import load_suite, run_suite, write_report
+    from .benchmark.report import REPORT_FILE
 
-    suite_path = Path(args.suite)
+    _check_jobs(args)
+    suite_path = resolve_project_file(args.suite, "suite")
     suite = load_suite(suite_path)
+    if not replaceable_folder(args.out, REPORT_FILE):
+        raise UserError(f"--out {args.out}: exists and is not a report folder (no {REPORT_FILE}, or it holds "
+                        "subfolders); give a new or empty folder")
+    if (args.algo is None) != (args.env_id is None):
+        raise UserError("--algo and --env-id go together (a bare SB3 zip needs both)")
     if args.no_shipped_agents:
         suite["agents"] = []
     root = suite_path.resolve().parent.parent  # agent paths in a suite are relative to the project root
@@ -138,7 +153,7 @@ def _benchmark(args) -> None:
 
     result = run_suite(suite, extra_agents=args.agents or (), root=root, progress=None if args.quiet else progress,
                        optimal_cache=args.optimal_cache, jobs=args.jobs, solve_progress=not args.quiet,
-                       backend=args.backend, address=args.address)
+                       backend=args.backend, address=args.address, agent_algo=args.algo, agent_env_id=args.env_id)
     if not args.quiet:
         print(file=sys.stderr)
     command = "vts-rl " + " ".join(shlex.quote(a) for a in (args.argv or []))
@@ -152,7 +167,8 @@ def _optimal(args) -> None:
     from .benchmark import load_suite, run_suite
     from .benchmark.suite import OPTIMAL
 
-    suite = load_suite(Path(args.suite))
+    _check_jobs(args)
+    suite = load_suite(resolve_project_file(args.suite, "suite"))
     if OPTIMAL not in suite["baselines"]:
         raise UserError(f"{args.suite}: baselines does not list {OPTIMAL!r}; nothing to solve")
     keep = {OPTIMAL, suite["optimal"]["tolerance"]}
@@ -167,6 +183,11 @@ def _optimal(args) -> None:
               f"{r['optimizer_energy_j']:>11.4f} {r['replay_energy_j']:>11.4f} {r['solve_time_s']:>8.1f}  "
               f"{r['solver_status']}")
     print(args.out)
+
+
+def _check_jobs(args) -> None:
+    if args.jobs is not None and args.jobs < 1:
+        raise UserError(f"--jobs must be >= 1, got {args.jobs}")
 
 
 def _backend_arguments(parser, what: str) -> None:
@@ -190,14 +211,15 @@ def _tune(args) -> None:
         raise UserError(f"--timesteps must be >= 1, got {args.timesteps}")
     if args.check_freq < 1:
         raise UserError(f"--check-freq must be >= 1, got {args.check_freq}")
-    base = load_config(args.config, args.overrides)
-    suite = load_quick_suite(args.suite) if args.suite else None
-    out = Path(args.out) if args.out else Path("runs") / f"tune_{Path(args.config).stem}"
+    config_path = resolve_project_file(args.config, "config")
+    base = load_config(config_path, args.overrides)
+    suite = load_quick_suite(resolve_project_file(args.suite, "suite")) if args.suite else None
+    out = Path(args.out) if args.out else Path("runs") / f"tune_{config_path.stem}"
     if args.backend == "ray":
         from .distributed import require_ray
 
         require_ray()
-    study = tune(base, args.trials, out, storage=args.storage, study_name=args.study or Path(args.config).stem,
+    study = tune(base, args.trials, out, storage=args.storage, study_name=args.study or config_path.stem,
                  timesteps=args.timesteps, check_freq=args.check_freq, suite=suite, sampler_seed=args.sampler_seed,
                  backend=args.backend, address=args.address, progress=not args.no_progress)
     print(summary_table(study))
@@ -226,6 +248,10 @@ def build_parser() -> argparse.ArgumentParser:
     bm = sub.add_parser("benchmark", help="compare agents and the baseline; write a report")
     bm.add_argument("--suite", default=DEFAULT_SUITE, help=f"suite YAML (default {DEFAULT_SUITE})")
     bm.add_argument("--agents", nargs="*", default=[], help="extra agents: run dirs, agent dirs or model .zip")
+    bm.add_argument("--algo", default=None, choices=ALGOS,
+                    help="algorithm of bare SB3 .zip files in --agents (with --env-id; runs carry a config.yaml)")
+    bm.add_argument("--env-id", default=None, help="env id of bare SB3 .zip files in --agents, e.g. "
+                                                   "vts_rl/VTSStiffness-v0")
     bm.add_argument("--no-shipped-agents", action="store_true", help="skip the suite's own agents")
     bm.add_argument("--out", required=True, help="report folder")
     bm.add_argument("--quiet", action="store_true")
@@ -265,7 +291,7 @@ def main(argv=None) -> int:
     args.argv = list(sys.argv[1:] if argv is None else argv)
     try:
         args.run(args)
-    except (UserError, ValueError, FileNotFoundError, FileExistsError, PermissionError) as exc:
+    except UserError as exc:  # bad input: one line; anything else is a bug and keeps its traceback
         print(f"vts-rl {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import os
 
+from .errors import UserError
+
 THREAD_ENV = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 
@@ -21,7 +23,7 @@ def require_ray():
     try:
         import ray
     except ImportError:
-        raise ValueError("--backend ray needs Ray: pip install -e .[distributed]") from None
+        raise UserError("--backend ray needs Ray: pip install -e .[distributed]") from None
     return ray
 
 

@@ -18,7 +18,7 @@ class Episode:
     """Per-step records of one episode (arrays of length `steps`)."""
 
     time_s: np.ndarray
-    info: dict            # INFO_FIELDS -> array
+    info: dict            # INFO_FIELDS and NONFINITE_ACTION -> array
     reward: np.ndarray
     terminated: bool
     truncated: bool
@@ -36,13 +36,26 @@ class Episode:
         return self.time_s >= t_from_s - 1e-12
 
 
+NONFINITE_ACTION = "nonfinite_action"  # Episode.info key: 1.0 on steps whose action had NaN/inf entries
+
+
+def finite_action(action):
+    """(action with non-finite entries set to 0, whether there were any): an agent or law that
+    diverges keeps the episode going at zero command, and the episode records each such step."""
+    a = np.asarray(action, dtype=np.float64)
+    ok = np.isfinite(a)
+    if ok.all():
+        return action, False
+    return np.where(ok, a, 0.0).astype(np.asarray(action).dtype), True
+
+
 def run_episode(env, policy, seed=None, deterministic=True, max_steps=None, reset_options=None) -> Episode:
     """Roll out `policy.predict` on a single gymnasium env until it ends (`reset_options`: see VTSEnv.reset)."""
     from .baselines import find_batch
 
     batch = find_batch(env)
     obs, _ = env.reset(seed=seed, options=reset_options)
-    records: dict[str, list] = {key: [] for key in INFO_FIELDS}
+    records: dict[str, list] = {key: [] for key in (*INFO_FIELDS, NONFINITE_ACTION)}
     rewards, times, refs, q_o, q_i = [], [], [], [], []
     state, start = None, np.ones((1,), dtype=bool)
     terminated = truncated = False
@@ -50,6 +63,8 @@ def run_episode(env, policy, seed=None, deterministic=True, max_steps=None, rese
     while not (terminated or truncated):
         action, state = policy.predict(obs, state=state, episode_start=start, deterministic=deterministic)
         start = np.zeros((1,), dtype=bool)
+        action, bad = finite_action(action)
+        records[NONFINITE_ACTION].append(float(bad))
         obs, reward, terminated, truncated, info = env.step(action)
         for key in INFO_FIELDS:
             records[key].append(info[key])

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from .errors import UserError
+
 # The vectors the compiled kernels take instead of the dataclass: `layout.py` (PLANT_FIELDS, MECH_FIELDS).
 
 
@@ -111,25 +113,25 @@ class VTSParams:
         for name in positive + non_negative:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ValueError(f"VTSParams.{name} must be a number, got {value!r}")
+                raise UserError(f"VTSParams.{name} must be a number, got {value!r}")
             if not math.isfinite(value):
-                raise ValueError(f"VTSParams.{name} must be finite, got {value!r}")
+                raise UserError(f"VTSParams.{name} must be finite, got {value!r}")
             if name in positive and value <= 0:
-                raise ValueError(f"VTSParams.{name} must be > 0, got {value!r}")
+                raise UserError(f"VTSParams.{name} must be > 0, got {value!r}")
             if value < 0:
-                raise ValueError(f"VTSParams.{name} must be >= 0, got {value!r}")
+                raise UserError(f"VTSParams.{name} must be >= 0, got {value!r}")
         if self.pendulum_com_ratio > 1:
-            raise ValueError(f"VTSParams.pendulum_com_ratio must be in (0, 1], got {self.pendulum_com_ratio!r}")
+            raise UserError(f"VTSParams.pendulum_com_ratio must be in (0, 1], got {self.pendulum_com_ratio!r}")
         if self.stiffness_min_nm_per_rad >= self.stiffness_max_nm_per_rad:
-            raise ValueError("VTSParams.stiffness_min_nm_per_rad must be < stiffness_max_nm_per_rad, "
+            raise UserError("VTSParams.stiffness_min_nm_per_rad must be < stiffness_max_nm_per_rad, "
                              f"got {self.stiffness_min_nm_per_rad!r} >= {self.stiffness_max_nm_per_rad!r}")
         if self.active_length_min_m >= self.active_length_max_m:
-            raise ValueError("VTSParams.active_length_min_m must be < active_length_max_m, "
+            raise UserError("VTSParams.active_length_min_m must be < active_length_max_m, "
                              f"got {self.active_length_min_m!r} >= {self.active_length_max_m!r}")
         gains = self.control_gains
         if (not isinstance(gains, tuple) or len(gains) != 4
                 or not all(isinstance(g, (int, float)) and math.isfinite(g) and g > 0 for g in gains)):
-            raise ValueError(f"VTSParams.control_gains must be a tuple of 4 positive numbers, got {gains!r}")
+            raise UserError(f"VTSParams.control_gains must be a tuple of 4 positive numbers, got {gains!r}")
 
     # ----- derived quantities (eq. 4/5) -----
     @property
@@ -185,7 +187,7 @@ class VTSParams:
         known = {f.name for f in dataclasses.fields(self)}
         for name in changes:
             if name not in known:
-                raise ValueError(f"VTSParams has no parameter {name!r}; known: {', '.join(sorted(known))}")
+                raise UserError(f"VTSParams has no parameter {name!r}; known: {', '.join(sorted(known))}")
         if "control_gains" in changes and isinstance(changes["control_gains"], list):
             changes["control_gains"] = tuple(changes["control_gains"])
         return dataclasses.replace(self, **changes)

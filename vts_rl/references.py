@@ -22,6 +22,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from .errors import UserError
+
 REF_FIELDS = ("q_d_rad", "dq_d_rad_per_s", "ddq_d_rad_per_s2", "d3q_d_rad_per_s3",
               "d4q_d_rad_per_s4", "frequency_hz")
 R_Q, R_DQ, R_DDQ, R_D3Q, R_D4Q, R_FREQ = range(len(REF_FIELDS))
@@ -357,11 +359,11 @@ class _Packed:
 
 def _check(name, value, low=None, positive=False):
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ValueError(f"reference {name} must be a finite number, got {value!r}")
+        raise UserError(f"reference {name} must be a finite number, got {value!r}")
     if positive and value <= 0:
-        raise ValueError(f"reference {name} must be > 0, got {value!r}")
+        raise UserError(f"reference {name} must be > 0, got {value!r}")
     if low is not None and value < low:
-        raise ValueError(f"reference {name} must be >= {low}, got {value!r}")
+        raise UserError(f"reference {name} must be >= {low}, got {value!r}")
 
 
 @dataclass(frozen=True)
@@ -419,7 +421,7 @@ class FrequencySteps(_Packed):
         _check("transition_s", self.transition_s, positive=True)
         freqs = tuple(self.frequencies_hz)
         if len(freqs) < 1:
-            raise ValueError("reference frequencies_hz must list at least one frequency")
+            raise UserError("reference frequencies_hz must list at least one frequency")
         for f in freqs:
             _check("frequencies_hz entry", f, positive=True)
         object.__setattr__(self, "frequencies_hz", freqs)
@@ -439,7 +441,7 @@ class MultiSine(_Packed):
         amps, freqs, phases = (tuple(self.amplitudes_rad), tuple(self.frequencies_hz),
                                tuple(self.phases_rad))
         if not (len(amps) == len(freqs) == len(phases) >= 1):
-            raise ValueError("reference amplitudes_rad, frequencies_hz and phases_rad must have "
+            raise UserError("reference amplitudes_rad, frequencies_hz and phases_rad must have "
                              f"the same non-zero length, got {len(amps)}, {len(freqs)}, {len(phases)}")
         for a, f, p in zip(amps, freqs, phases):
             _check("amplitudes_rad entry", a, low=0.0)
@@ -464,24 +466,31 @@ def make_reference(spec):
     if hasattr(spec, "sample"):
         return spec
     if not isinstance(spec, dict):
-        raise ValueError(f"reference must be a dict with a 'kind' key, got {spec!r}")
+        raise UserError(f"reference must be a dict with a 'kind' key, got {spec!r}")
     spec = dict(spec)
     kind = spec.pop("kind", None)
-    if kind not in REFERENCE_KINDS:
-        raise ValueError(f"reference kind must be one of {sorted(REFERENCE_KINDS)}, got {kind!r}")
+    if not isinstance(kind, str) or kind not in REFERENCE_KINDS:
+        raise UserError(f"reference kind must be one of {sorted(REFERENCE_KINDS)}, got {kind!r}")
     cls = REFERENCE_KINDS[kind]
     kwargs = {}
+    spec.pop("name", None)  # a suite's label for the reference, not part of its definition
     for key, value in spec.items():
+        values = value if isinstance(value, (list, tuple)) else [value]
+        for v in values:
+            _check(key + (" entry" if values is value else ""), v)
         if key.endswith("_deg"):
             key = key[:-4] + "_rad"
             value = tuple(math.radians(v) for v in value) if isinstance(value, (list, tuple)) else math.radians(value)
         elif isinstance(value, list):
             value = tuple(value)
         kwargs[key] = value
-    fields = set(cls.__dataclass_fields__)
-    for key in kwargs:
+    fields = cls.__dataclass_fields__
+    for key, value in kwargs.items():
         if key not in fields:
-            raise ValueError(f"reference kind {kind!r} has no key {key!r}; known: {', '.join(sorted(fields))}")
+            raise UserError(f"reference kind {kind!r} has no key {key!r}; known: {', '.join(sorted(fields))}")
+        if isinstance(fields[key].default, tuple) != isinstance(value, tuple):
+            shape = "a list of numbers" if isinstance(fields[key].default, tuple) else "a number"
+            raise UserError(f"reference {kind} {key} must be {shape}, got {spec[key] if key in spec else value!r}")
     return cls(**kwargs)
 
 

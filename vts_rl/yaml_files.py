@@ -6,16 +6,20 @@ from pathlib import Path
 
 import yaml
 
+from .errors import UserError
 
-def read_yaml(path, what: str, missing_error=FileNotFoundError, invalid_error=ValueError):
-    """Parsed content of `path`; a missing file or bad YAML raises one line naming the file.
 
-    `what` names the file's role in the message ("config", "suite").
-    """
+def read_yaml(path, what: str, error=UserError):
+    """Parsed content of `path`; a missing, unreadable or non-YAML file raises `error` with one line
+    naming the file. `what` names the file's role in the message ("config", "suite")."""
     path = Path(path)
+    if path.is_dir():
+        raise error(f"{path}: is a folder, not a {what} file")
     try:
         return yaml.safe_load(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
-        raise missing_error(f"{path}: no such {what} file") from None
+        raise error(f"{path}: no such {what} file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise error(f"{path}: cannot read the {what} file ({type(exc).__name__}: {exc})") from None
     except yaml.YAMLError as exc:
-        raise invalid_error(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+        raise error(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None

@@ -18,6 +18,7 @@ EPISODE_METRICS = (
     ("torque_limit_fraction", "steps at the torque limit [-]"),
     ("mean_stiffness_nm_per_rad", "mean stiffness [Nm/rad]"),
     ("terminated", "terminated early [0/1]"),
+    ("nonfinite_controls", "steps with a non-finite control, replaced by 0 [-]"),
 )
 METRIC_NAMES = tuple(name for name, _ in EPISODE_METRICS)
 BOOTSTRAP_RESAMPLES = 2000
@@ -42,6 +43,8 @@ def episode_metrics(ep, torque_limit_nm: float) -> dict:
         "torque_limit_fraction": float(np.mean(tau >= 0.999 * torque_limit_nm)),
         "mean_stiffness_nm_per_rad": float(ep.info["stiffness_nm_per_rad"].mean()),
         "terminated": int(ep.terminated),
+        # the policy's action (evaluation loop) or the env's computed torque (kernel) was NaN/inf
+        "nonfinite_controls": int(np.sum((ep.info["nonfinite_action"] > 0) | (ep.info["nonfinite_torque"] > 0))),
     }
 
 

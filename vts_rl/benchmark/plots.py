@@ -11,6 +11,8 @@ from ..atomic import save_figure
 from ..plotting import pyplot
 from .run import by, column
 
+POWER_WINDOW_STEPS = 50  # the traces' power is a moving mean over 0.5 s at 100 Hz
+
 
 def front_plot(out, rows, methods, fronts, scenario, seed):
     """Per reference: the optimizer's energy-vs-RMS-error front and every method's point on it."""
@@ -105,7 +107,8 @@ def suite_plots(out, rows, traces, methods, summary):
             axes[0].plot(t, np.degrees(np.array(tr["reference_rad"]) - np.array(tr["link_angle_rad"])), lw=0.8,
                          label=name)
             axes[1].plot(t, tr["stiffness_nm_per_rad"], label=name)
-            p = np.convolve(tr["power_w"], np.ones(50) / 50, mode="same")
+            w = min(POWER_WINDOW_STEPS, len(tr["power_w"]))  # an episode may be shorter than the window
+            p = np.convolve(tr["power_w"], np.ones(w) / w, mode="same")
             axes[2].semilogy(t, np.maximum(p, 1e-4), label=name)
         k_a, k_02 = float(analysis.antiresonance_stiffness(2.0)), float(analysis.second_mode_stiffness(2.0))
         axes[1].axhline(k_a, color="k", ls=":", label=f"k_a(2 Hz) = {k_a:.2f}")

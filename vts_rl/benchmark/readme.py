@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 from ..atomic import write_text
+from ..errors import UserError
 
 START, END = "<!-- results:start -->", "<!-- results:end -->"
 
@@ -32,7 +33,7 @@ def results_block(report_text: str, report_link: str) -> str:
 def update_readme(report_path, readme_path) -> None:
     readme = Path(readme_path).read_text()
     if START not in readme or END not in readme:
-        raise ValueError(f"{readme_path}: no {START} ... {END} block")
+        raise UserError(f"{readme_path}: no {START} ... {END} block")
     head, rest = readme.split(START, 1)
     _, tail = rest.split(END, 1)
     link = Path(report_path).as_posix()

@@ -11,11 +11,13 @@ from pathlib import Path
 import numpy as np
 
 from .. import analysis
-from ..atomic import write_text
+from ..atomic import atomic_folder, replaceable_folder, write_text
+from ..errors import UserError
 from .metrics import EPISODE_METRICS, METRIC_NAMES, iqm_stratified_ci, mean_ci
 from .plots import front_plot, suite_plots
 from .run import by, column
 
+REPORT_FILE = "report.md"
 ROW_KEYS = ("method", "kind", "env_id", "scenario", "reference", "frequency_hz", "seed", "training_seed", "steps")
 EXTRA_KEYS = ("energy_x_optimal",)  # total energy over the optimal method's on the same episode
 
@@ -151,10 +153,19 @@ def optimal_checks(records):
 
 
 def write_report(out_dir, suite, result, command=None, suite_path=None):
-    """Write the episodes (CSV, JSON), the summary, the plots and report.md into out_dir."""
+    """Write the episodes (CSV, JSON), the summary, the plots and report.md into out_dir, atomically:
+    into a temporary folder that then replaces out_dir (absent, empty or a previous report)."""
+    out_dir = Path(out_dir)
+    if not replaceable_folder(out_dir, REPORT_FILE):
+        raise UserError(f"--out {out_dir}: exists and is not a report folder (no {REPORT_FILE}, or it holds "
+                        "subfolders); give a new or empty folder")
+    with atomic_folder(out_dir) as tmp:
+        _write_report(tmp, suite, result, command)
+    return out_dir / REPORT_FILE
+
+
+def _write_report(out, suite, result, command) -> None:
     rows, methods = result.rows, result.methods
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     scenarios = suite["scenarios"]
     summary = summarize(rows, methods, scenarios)
     multiples = energy_multiples(rows, methods, scenarios)
@@ -167,6 +178,7 @@ def write_report(out_dir, suite, result, command=None, suite_path=None):
         md += _md_scenario(sc, methods, summary, multiples)
     md += _md_per_reference(rows, methods, scenarios[0], multiples)
     md += _md_seed_groups(rows, methods)
+    md += _md_nonfinite(rows)
     md += _md_fronts(result.fronts, scenarios[0], suite["seeds"][0])
     checks = optimal_checks(result.optimal + result.fronts)
     if checks:
@@ -175,8 +187,7 @@ def write_report(out_dir, suite, result, command=None, suite_path=None):
     md += ["", "Files: `episodes.csv`, `episodes.json` (one row per episode), `summary.json` (means and intervals)"
            + (", `optimal.json` (the optimal method's solves: status, starts, times, replay agreement)."
               if result.optimal else ".")]
-    write_text(out / "report.md", "\n".join(md) + "\n")
-    return out / "report.md"
+    write_text(out / REPORT_FILE, "\n".join(md) + "\n")
 
 
 def _write_data(out, rows, summary, result) -> None:
@@ -217,6 +228,16 @@ def _md_head(suite, result, command, summary, multiples) -> list:
     md.append(_table(["method", "kind", "env", "what it is"],
                      [[m.name, m.kind, m.env_id, m.description] for m in methods]))
     return md
+
+
+def _md_nonfinite(rows) -> list:
+    """Episodes in which a control was NaN/inf (applied as 0), by name, or a line saying there were none."""
+    bad = [r for r in rows if r.get("nonfinite_controls")]
+    md = ["", "## Non-finite controls", ""]
+    if not bad:
+        return md + ["None: every torque and stiffness command of every episode was finite."]
+    return md + [f"- {r['method']}, {r['scenario']}, {r['reference']}, seed {r['seed']}: "
+                 f"{r['nonfinite_controls']} of {r['steps']} steps (0 applied instead)" for r in bad]
 
 
 def _md_scenario(sc, methods, summary, multiples) -> list:

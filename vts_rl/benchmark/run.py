@@ -34,8 +34,9 @@ class SuiteResult:
 
 
 def run_suite(suite: dict, extra_agents=(), root=None, progress=None, optimal_cache=None, jobs=None,
-              solve_progress=True, backend="local", address=None) -> SuiteResult:
-    """Run every method of `suite`; solutions of the optimal method come from the caches (the shipped
+              solve_progress=True, backend="local", address=None, agent_algo=None, agent_env_id=None) -> SuiteResult:
+    """Run every method of `suite` and the `extra_agents` (paths; `agent_algo` and `agent_env_id` for bare
+    SB3 model files among them); solutions of the optimal method come from the caches (the shipped
     ones and `optimal_cache`) or are solved into `optimal_cache` in `jobs` worker processes.
 
     With backend "ray" the episodes and the missing solves are Ray tasks (`distributed.ray_map`;
@@ -47,7 +48,8 @@ def run_suite(suite: dict, extra_agents=(), root=None, progress=None, optimal_ca
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     try:
-        return _run_suite(suite, extra_agents, root, progress, optimal_cache, jobs, solve_progress, backend, address)
+        methods = methods_for(suite, extra_agents, root, algo=agent_algo, env_id=agent_env_id)
+        return _run_suite(suite, methods, progress, optimal_cache, jobs, solve_progress, backend, address)
     finally:
         torch.set_num_threads(threads)
 
@@ -79,8 +81,7 @@ def _episode(method, scenario, ref, seed, episode_steps):
     return row, (_trace(ep) if is_trace_case(scenario, ref, seed) else None)
 
 
-def _run_suite(suite, extra_agents, root, progress, optimal_cache, jobs, solve_progress, backend, address):
-    methods = methods_for(suite, extra_agents, root)
+def _run_suite(suite, methods, progress, optimal_cache, jobs, solve_progress, backend, address):
     cases = [(scenario, ref, seed) for scenario in suite["scenarios"] for ref in suite["references"]
              for seed in suite["seeds"]]
     tasks = [(method, scenario, ref, seed, suite["episode_steps"]) for method in methods if method.kind != OPTIMAL

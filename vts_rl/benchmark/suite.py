@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..envs.scenarios import SCENARIOS
+from ..errors import UserError, check_number
 from ..references import make_reference
 from ..yaml_files import read_yaml
 
@@ -28,15 +29,25 @@ BASELINES = {
 }
 
 
+SUITE_VERSION = 1
+# what a suite's reference must state (its label is made of these)
+DEFINING_KEYS = {"sine": ("frequency_hz",), "chirp": ("f_start_hz", "f_end_hz"), "steps": ("frequencies_hz",),
+                 "multisine": ("frequencies_hz",)}
+
+
 def reference_label(spec: dict) -> str:
+    """The reference's name in the report: the suite's `name`, else kind and frequencies."""
+    if spec.get("name") is not None:
+        return str(spec["name"])
+    ref = make_reference(spec)
     kind = spec["kind"]
     if kind == "sine":
-        return f"sine {spec['frequency_hz']:g} Hz"
+        return f"sine {ref.frequency_hz:g} Hz"
     if kind == "chirp":
-        return f"chirp {spec['f_start_hz']:g}-{spec['f_end_hz']:g} Hz"
+        return f"chirp {ref.f_start_hz:g}-{ref.f_end_hz:g} Hz"
     if kind == "multisine":
-        return "multisine " + "+".join(f"{f:g}" for f in spec["frequencies_hz"]) + " Hz"
-    return "steps " + "/".join(f"{f:g}" for f in spec["frequencies_hz"]) + " Hz"
+        return "multisine " + "+".join(f"{f:g}" for f in ref.frequencies_hz) + " Hz"
+    return "steps " + "/".join(f"{f:g}" for f in ref.frequencies_hz) + " Hz"
 
 
 def load_suite(path) -> dict:
@@ -46,47 +57,71 @@ def load_suite(path) -> dict:
 def _validate_references(refs, origin) -> None:
     """Every reference builds, and no two share a label: the report groups episodes by label, so two
     references with one label (say two multi-sines at the same frequencies) would merge silently."""
-    if not refs:
-        raise ValueError(f"{origin}: references must list at least one reference")
+    if not isinstance(refs, list) or not refs:
+        raise UserError(f"{origin}: references must be a non-empty list of references, got {refs!r}")
     first: dict[str, int] = {}
     for j, ref in enumerate(refs):
+        name = ref.get("name") if isinstance(ref, dict) else None
+        if name is not None and (not isinstance(name, str) or not name.strip()):
+            raise UserError(f"{origin}: references[{j}].name must be a non-empty string, got {name!r}")
         try:
             make_reference(ref)
-        except ValueError as exc:
-            raise ValueError(f"{origin}: references: {exc}") from None
+        except UserError as exc:
+            raise UserError(f"{origin}: references[{j}]: {exc}") from None
+        for key in DEFINING_KEYS[ref["kind"]]:
+            if key not in ref:
+                raise UserError(f"{origin}: references[{j}]: a {ref['kind']} reference needs {key} (a suite states "
+                                "what it tests; no defaults)")
         label = reference_label(ref)
         if label in first:
-            raise ValueError(f"{origin}: references {first[label]} and {j} share the label {label!r} (the report "
-                             "groups by it); make them differ in kind or frequencies, or drop one")
+            raise UserError(f"{origin}: references {first[label]} and {j} share the label {label!r} (the report "
+                            "groups by it); give one a `name`, or make them differ in kind or frequencies")
         first[label] = j
+
+
+def _names(suite, key, known, origin) -> None:
+    value = suite[key]
+    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+        raise UserError(f"{origin}: {key} must be a list of names from {', '.join(known)}, got {value!r}")
+    for name in value:
+        if name not in known:
+            raise UserError(f"{origin}: unknown {key[:-1]} {name!r}; known: {', '.join(known)}")
+    if len(set(value)) != len(value):
+        raise UserError(f"{origin}: {key} lists a name twice: {value!r}")
 
 
 def validate_suite(suite, origin="suite") -> dict:
     if not isinstance(suite, dict):
-        raise ValueError(f"{origin}: a suite must be a mapping")
+        raise UserError(f"{origin}: a suite must be a mapping of keys, got {suite!r}")
     for key in suite:
         if key not in SUITE_KEYS:
-            raise ValueError(f"{origin}: unknown key {key!r}; known: {', '.join(SUITE_KEYS)}")
-    suite = {"version": 1, "seeds": [0], "episode_steps": 1000, "scenarios": ["nominal"], "references": [],
-             "baselines": list(BASELINES), "agents": [], **copy.deepcopy(suite)}
+            raise UserError(f"{origin}: unknown key {key!r}; known: {', '.join(SUITE_KEYS)}")
+    suite = {"version": SUITE_VERSION, "seeds": [0], "episode_steps": 1000, "scenarios": ["nominal"],
+             "references": [], "baselines": list(BASELINES), "agents": [], **copy.deepcopy(suite)}
+    if suite["version"] != SUITE_VERSION or isinstance(suite["version"], bool):
+        raise UserError(f"{origin}: version must be {SUITE_VERSION} (the suite format this package reads), "
+                        f"got {suite['version']!r}")
     _validate_references(suite["references"], origin)
-    for name in suite["scenarios"]:
-        if name not in SCENARIOS:
-            raise ValueError(f"{origin}: unknown scenario {name!r}; known: {', '.join(SCENARIOS)}")
-    for name in suite["baselines"]:
-        if name not in BASELINES:
-            raise ValueError(f"{origin}: unknown baseline {name!r}; known: {', '.join(BASELINES)}")
+    _names(suite, "scenarios", tuple(SCENARIOS), origin)
+    _names(suite, "baselines", tuple(BASELINES), origin)
+    if not suite["scenarios"] or not suite["baselines"] and not suite["agents"]:
+        raise UserError(f"{origin}: a suite needs at least one scenario and one baseline or agent")
     if OPTIMAL in suite["baselines"]:
         suite["optimal"] = _validate_optimal(suite.get("optimal"), suite["baselines"], origin)
+    elif "optimal" in suite:
+        raise UserError(f"{origin}: optimal is set but baselines does not list {OPTIMAL!r}")
     seeds = suite["seeds"]
-    integers = isinstance(seeds, list) and all(isinstance(s, int) and not isinstance(s, bool) for s in seeds)
-    if not seeds or not integers:
-        raise ValueError(f"{origin}: seeds must be a non-empty list of integers, got {seeds!r}")
-    steps = suite["episode_steps"]
-    if not isinstance(steps, int) or isinstance(steps, bool) or steps < 1:
-        raise ValueError(f"{origin}: episode_steps must be a positive integer, got {steps!r}")
-    if not isinstance(suite["agents"], list):
-        raise ValueError(f"{origin}: agents must be a list of paths")
+    if not isinstance(seeds, list) or not seeds:
+        raise UserError(f"{origin}: seeds must be a non-empty list of integers >= 0, got {seeds!r}")
+    for s in seeds:
+        check_number(s, f"{origin}: seeds entry", integer=True, low=0)
+    if len(set(seeds)) != len(seeds):
+        raise UserError(f"{origin}: seeds lists a seed twice: {seeds!r}")
+    check_number(suite["episode_steps"], f"{origin}: episode_steps", integer=True, low=1)
+    agents = suite["agents"]
+    if not isinstance(agents, list) or not all(isinstance(a, str) and a for a in agents):
+        raise UserError(f"{origin}: agents must be a list of paths (run or agent folders, model .zip), "
+                        f"got {agents!r}")
     return suite
 
 
@@ -97,14 +132,14 @@ def _validate_optimal(opt, baselines, origin) -> dict:
     opt = {"tolerance": "antiresonance", "front_rms_deg": list(DEFAULT_FRONT_RMS_DEG), **(opt or {})}
     for key in opt:
         if key not in OPTIMAL_KEYS:
-            raise ValueError(f"{origin}: optimal: unknown key {key!r}; known: {', '.join(OPTIMAL_KEYS)}")
+            raise UserError(f"{origin}: optimal: unknown key {key!r}; known: {', '.join(OPTIMAL_KEYS)}")
     tol = opt["tolerance"]
     if tol not in baselines or tol == OPTIMAL:
-        raise ValueError(f"{origin}: optimal.tolerance must name another baseline of the suite, got {tol!r}")
+        raise UserError(f"{origin}: optimal.tolerance must name another baseline of the suite, got {tol!r}")
     front = opt["front_rms_deg"]
     if not isinstance(front, list) or not all(
             isinstance(v, (int, float)) and not isinstance(v, bool) and 0 < v < 90 for v in front):
-        raise ValueError(f"{origin}: optimal.front_rms_deg must be a list of RMS errors in (0, 90) deg, got {front!r}")
+        raise UserError(f"{origin}: optimal.front_rms_deg must be a list of RMS errors in (0, 90) deg, got {front!r}")
     return opt
 
 
@@ -118,54 +153,57 @@ class Method:
     description: str
     agent_path: str | None = None
     training_seed: int | None = None
+    agent_algo: str | None = None  # given for bare model files (--algo); else from their config
 
     def policy(self, env):
         from ..baselines import FeedbackLinearizationPolicy
 
         if self.kind == OPTIMAL:
-            raise ValueError("the optimal method has no feedback policy: its episodes are replays "
+            raise UserError("the optimal method has no feedback policy: its episodes are replays "
                              "(vts_rl.benchmark.run)")
         if self.kind == "baseline":
             stiffness = BASELINES[self.name][0]
             if stiffness == "k_max":
                 stiffness = env.unwrapped.params.stiffness_max_nm_per_rad
             return FeedbackLinearizationPolicy(env, stiffness=stiffness)
-        return _cached_agent(self.agent_path)
+        return _cached_agent(self.agent_path, self.agent_algo, self.env_id)
 
 
 _AGENTS: dict = {}
 
 
-def _cached_agent(path):
+def _cached_agent(path, algo=None, env_id=None):
     from ..agents import load_agent
 
     if path not in _AGENTS:
-        _AGENTS[path] = load_agent(path)
+        _AGENTS[path] = load_agent(path, algo=algo, env_id=env_id)
     return _AGENTS[path]
 
 
-def methods_for(suite: dict, extra_agents=(), root=None) -> list:
-    """Baselines of the suite, then its agents and any extra agent paths."""
+def methods_for(suite: dict, extra_agents=(), root=None, algo=None, env_id=None) -> list:
+    """Baselines of the suite, then its agents and any extra agent paths (`algo`, `env_id`: for extra
+    agents that are bare SB3 model files without a config beside them)."""
     from ..agents import load_agent
 
     out = [Method(name, OPTIMAL if name == OPTIMAL else "baseline", "vts_rl/VTS-v0", BASELINES[name][1])
            for name in suite["baselines"]]
     root = Path(root) if root is not None else Path.cwd()
-    for raw in list(suite["agents"]) + list(extra_agents):
+    n_suite = len(suite["agents"])
+    for j, raw in enumerate(list(suite["agents"]) + list(extra_agents)):
         path = Path(raw)
         if not path.is_absolute() and not path.exists():
             path = root / path
-        agent = load_agent(path)
-        env_id = agent.env_id or "vts_rl/VTS-v0"
+        extra = j >= n_suite
+        agent = load_agent(path, algo=algo if extra else None, env_id=env_id if extra else None)
         folder = Path(str(agent.path)).parent
         seed = None
         if (folder / "meta.json").is_file():
             seed = json.loads((folder / "meta.json").read_text()).get("seed")
-        out.append(Method(agent.name, "agent", env_id, f"{str(agent.algo).upper()} agent on {env_id}",
-                          str(path), seed))
+        out.append(Method(agent.name, "agent", str(agent.env_id), f"{str(agent.algo).upper()} agent on {agent.env_id}",
+                          str(path), seed, agent.algo if extra else None))
         _AGENTS[str(path)] = agent
     names = [m.name for m in out]
     dup = {n for n in names if names.count(n) > 1}
     if dup:
-        raise ValueError(f"two methods share the name {sorted(dup)[0]!r}; rename an agent folder")
+        raise UserError(f"two methods share the name {sorted(dup)[0]!r}; rename an agent folder")
     return out

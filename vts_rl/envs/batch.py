@@ -22,6 +22,7 @@ import numpy as np
 from numba import njit, typeof
 
 from ..controller import FRICTION_MODES, antiresonance_law, second_mode_law
+from ..errors import UserError
 from ..mechanism import length_from_stiffness, stiffness_from_length
 from ..references import FAMILY_PARAMS, R_FREQ, ReferenceFamily, empty_reference_arrays, make_reference
 from .config import EnvConfig
@@ -200,13 +201,13 @@ class VTSBatch:
         if bearing_position_m is not None:
             x = float(bearing_position_m)
             if not (math.isfinite(x) and p.active_length_min_m <= x <= p.active_length_max_m):
-                raise ValueError(f"VTS env: bearing_position_m must lie in [{p.active_length_min_m}, "
+                raise UserError(f"VTS env: bearing_position_m must lie in [{p.active_length_min_m}, "
                                  f"{p.active_length_max_m}] m, got {bearing_position_m!r}")
             self.xs[i] = x
         if state is not None:
             s = np.asarray(state, dtype=float)
             if s.shape != (4,) or not np.all(np.isfinite(s)):
-                raise ValueError(f"VTS env: state must be 4 finite numbers (q_o, dq_o, q_i, dq_i), got {state!r}")
+                raise UserError(f"VTS env: state must be 4 finite numbers (q_o, dq_o, q_i, dq_i), got {state!r}")
             self.states[i] = s
         observe(np.array([i], dtype=np.int64), self.arrays, self.constants, self.refs)
 

@@ -14,6 +14,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+from ..errors import UserError, check_number
 from ..params import DEFAULT_PARAMS, VTSParams
 from ..references import REFERENCE_KINDS, make_reference
 from .observation import O_PREVIEW
@@ -33,11 +34,7 @@ def _default_family():
 
 
 def _fail(key: str, message: str):
-    raise ValueError(f"VTS env: {key} {message}")
-
-
-def _finite_number(value) -> bool:
-    return not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)
+    raise UserError(f"VTS env: {key} {message}")
 
 
 # the wording of each choice's error, as the env has always written it
@@ -126,12 +123,15 @@ class EnvConfig:
         known = {f.name for f in dataclasses.fields(cls)}
         for key in kwargs:
             if key not in known:
-                raise ValueError(f"VTS env: unknown argument {key!r}; known: {', '.join(sorted(known))}")
+                raise UserError(f"VTS env: unknown argument {key!r}; known: {', '.join(sorted(known))}")
         merged: dict[str, Any] = {}
         scenario = kwargs.get("scenario")
-        for name in ([scenario] if isinstance(scenario, str) else list(scenario or [])):
+        names = [scenario] if isinstance(scenario, str) else scenario if isinstance(scenario, (list, tuple)) else None
+        if scenario is not None and (names is None or not all(isinstance(n, str) for n in names)):
+            raise UserError(f"VTS env: scenario must be a scenario name or a list of them, got {scenario!r}")
+        for name in names or []:
             if name not in SCENARIOS:
-                raise ValueError(f"VTS env: unknown scenario {name!r}; known: {', '.join(SCENARIOS)}")
+                raise UserError(f"VTS env: unknown scenario {name!r}; known: {', '.join(SCENARIOS)}")
             for key, value in copy.deepcopy(SCENARIOS[name]).items():
                 if key == "params" and "params" in merged:
                     merged["params"] = {**merged["params"], **value}
@@ -146,7 +146,7 @@ class EnvConfig:
         if isinstance(params, dict):
             merged["params"] = DEFAULT_PARAMS.replace(**params)
         elif not isinstance(params, VTSParams):
-            raise ValueError(f"VTS env: params must be a dict of VTSParams fields or a VTSParams, got {params!r}")
+            raise UserError(f"VTS env: params must be a dict of VTSParams fields or a VTSParams, got {params!r}")
         if isinstance(merged.get("scenario"), list):
             merged["scenario"] = tuple(merged["scenario"])
         config = cls(**merged)
@@ -167,28 +167,20 @@ class EnvConfig:
             make_reference(self.reference)
         self._validate_family()
         self._validate_tables()
-        mes = self.max_episode_steps
-        if mes is not None and (isinstance(mes, bool) or not isinstance(mes, int) or mes < 1):
-            _fail("max_episode_steps", f"must be None or a positive integer, got {mes!r}")
+        if self.max_episode_steps is not None:
+            check_number(self.max_episode_steps, "VTS env: max_episode_steps", integer=True, low=1)
 
     def _validate_numbers(self) -> None:
         for key in ("control_hz", "substep_s", "tracking_scale_rad", "energy_scale_w", "max_link_angle_rad",
                     "max_torsion_rad", "max_velocity_rad_per_s", "residual_torque_nm",
                     "residual_stiffness_nm_per_rad"):
-            value = getattr(self, key)
-            if not _finite_number(value) or value <= 0:
-                _fail(key, f"must be a finite number > 0, got {value!r}")
+            check_number(getattr(self, key), f"VTS env: {key}", low=0, low_open=True)
         for key in ("tracking_weight", "energy_weight", "termination_penalty", "initial_perturbation_rad"):
-            value = getattr(self, key)
-            if not _finite_number(value) or value < 0:
-                _fail(key, f"must be a finite number >= 0, got {value!r}")
+            check_number(getattr(self, key), f"VTS env: {key}", low=0)
         if self.substep_s > self.period_s:
             _fail("substep_s", f"must not exceed the control period {self.period_s} s, got {self.substep_s!r}")
         for key in ("action_delay_steps", "preview_steps", "preview_stride"):
-            value = getattr(self, key)
-            low = 1 if key == "preview_stride" else 0
-            if isinstance(value, bool) or not isinstance(value, int) or value < low:
-                _fail(key, f"must be an integer >= {low}, got {value!r}")
+            check_number(getattr(self, key), f"VTS env: {key}", integer=True, low=1 if key == "preview_stride" else 0)
         for key in ("friction", "baseline_dk_terms"):
             if not isinstance(getattr(self, key), bool):
                 _fail(key, f"must be true or false, got {getattr(self, key)!r}")
@@ -211,25 +203,23 @@ class EnvConfig:
             for name, value in table.items():
                 if name not in allowed:
                     _fail(key, f"has no key {name!r}; known: {', '.join(allowed)}")
-                limit = 0.9 if key == "mismatch" else math.inf
-                if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value <= limit:
-                    _fail(f"{key}.{name}", f"must be a number in [0, {limit}], got {value!r}")
+                check_number(value, f"VTS env: {key}.{name}", low=0, high=0.9 if key == "mismatch" else None)
 
     def _validate_family(self) -> None:
         fam = self.reference_family
         if not isinstance(fam, dict):
-            raise ValueError(f"VTS env: reference_family must be a mapping, got {fam!r}")
+            raise UserError(f"VTS env: reference_family must be a mapping, got {fam!r}")
         for key in fam:
             if key not in FAMILY_KEYS:
-                raise ValueError(f"VTS env: reference_family has no key {key!r}; known: {', '.join(FAMILY_KEYS)}")
+                raise UserError(f"VTS env: reference_family has no key {key!r}; known: {', '.join(FAMILY_KEYS)}")
         kinds = fam.get("kinds", ["sine"])
         if not kinds or any(k not in REFERENCE_KINDS for k in kinds):
-            raise ValueError(f"VTS env: reference_family.kinds must be a non-empty list from "
+            raise UserError(f"VTS env: reference_family.kinds must be a non-empty list from "
                              f"{sorted(REFERENCE_KINDS)}, got {kinds!r}")
         for key in ("frequency_hz", "amplitude_deg"):
             rng = fam.get(key, [1.0, 3.0] if key == "frequency_hz" else [10.0, 10.0])
             if (not isinstance(rng, (list, tuple)) or len(rng) != 2
                     or not all(isinstance(v, (int, float)) and math.isfinite(v) and v > 0 for v in rng)
                     or rng[0] > rng[1]):
-                raise ValueError(f"VTS env: reference_family.{key} must be [low, high] with 0 < low <= high, "
+                raise UserError(f"VTS env: reference_family.{key} must be [low, high] with 0 < low <= high, "
                                  f"got {rng!r}")

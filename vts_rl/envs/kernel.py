@@ -67,9 +67,11 @@ from .packing import (
 )
 
 # Per-step info columns, written once (raw figures, SI units).
+# `nonfinite_torque` is 1.0 on a step whose computed torque was not finite (a diverged baseline
+# law): 0 Nm was applied instead, and the record says so.
 INFO_FIELDS = ("tracking_error_rad", "motion_energy_j", "setting_energy_j", "stiffness_work_j",
-               "stiffness_nm_per_rad", "input_torque_nm")
-I_ERR, I_EMOTION, I_ESET, I_WORK, I_K, I_TAU = range(len(INFO_FIELDS))
+               "stiffness_nm_per_rad", "input_torque_nm", "nonfinite_torque")
+I_ERR, I_EMOTION, I_ESET, I_WORK, I_K, I_TAU, I_NONFINITE = range(len(INFO_FIELDS))
 
 # q_d and derivatives 1-4 of the observation, each over its scale
 REF_SCALE_Q, REF_SCALE_DQ, REF_SCALE_DDQ, REF_SCALE_D3Q, REF_SCALE_D4Q = REF_SCALES
@@ -277,8 +279,10 @@ def _step_loop(actions, states, xs, plants, mechs, steps, meas, ref_now, delay_b
             if mode != MODE_STIFFNESS:  # residual torque
                 tau += a0 * cfg[C_RES_TAU]
         tau = _clip(tau, -tau_max, tau_max)  # the actuator's limit binds agent and baseline alike
-        if not math.isfinite(tau):  # a diverged baseline never poisons the state
+        nonfinite = 0.0
+        if not math.isfinite(tau):  # a diverged baseline never poisons the state; recorded below
             tau = 0.0
+            nonfinite = 1.0
         # plant
         q_o, dq_o, q_i, dq_i, x, e_m, e_s, w_k = control_step_scalar(
             states[i, 0], states[i, 1], states[i, 2], states[i, 3], xs[i], tau, x_cmd, plants[i], mechs[i],
@@ -304,6 +308,7 @@ def _step_loop(actions, states, xs, plants, mechs, steps, meas, ref_now, delay_b
         info[i, I_WORK] = w_k
         info[i, I_K] = stiffness_from_length(x, mechs[i])
         info[i, I_TAU] = tau
+        info[i, I_NONFINITE] = nonfinite
         _observe_copy(i, states, xs, steps, meas, ref_now, noise_tab, noise_start, obs, cfg, nominal_mech,
                       preview_steps, preview_stride, has_noise, r_amp, r_nseg, r_breaks, r_coeffs, r_theta0, r_terms,
                       r_ncomp)

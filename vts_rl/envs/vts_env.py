@@ -8,6 +8,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from ..errors import UserError
 from .batch import VTSBatch
 from .config import EnvConfig
 from .kernel import INFO_FIELDS
@@ -82,8 +83,9 @@ class VTSEnv(gym.Env):
     defaults an error of 1 deg costs as much as the ideal stiff actuator's
     15 W at 2 Hz. `info` carries the raw figures of the step:
     `tracking_error_rad`, `motion_energy_j`, `setting_energy_j`,
-    `stiffness_work_j`, `stiffness_nm_per_rad` (true stiffness) and
-    `input_torque_nm`.
+    `stiffness_work_j`, `stiffness_nm_per_rad` (true stiffness),
+    `input_torque_nm` and `nonfinite_torque` (1.0 on a step whose computed
+    torque was not finite and 0 Nm was applied: a diverged baseline law).
 
     With `reward_shape="log"` the bracket c becomes log(1 + c): the same
     optimum per step, but the costs near a resonance (c up to 10^4) no longer
@@ -181,7 +183,7 @@ class VTSEnv(gym.Env):
         if options:
             unknown = set(options) - {"state", "bearing_position_m"}
             if unknown:
-                raise ValueError(f"VTSEnv.reset: unknown option {sorted(unknown)[0]!r}; known: "
+                raise UserError(f"VTSEnv.reset: unknown option {sorted(unknown)[0]!r}; known: "
                                  "bearing_position_m, state")
             self.batch.set_start(0, options.get("state"), options.get("bearing_position_m"))
         self._has_reset = True

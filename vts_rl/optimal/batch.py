@@ -30,7 +30,10 @@ def tolerance_deg(measured_rms_deg: float) -> float:
 
 
 def problem(reference, scenario, seed, tracking, episode_steps, control_hz=100.0, initial_state="episode"):
-    """The keyword arguments of `solve` for one suite case (also the cache key's content)."""
+    """The keyword arguments of `solve` for one suite case (also the cache key's content; a suite's
+    `name` for the reference is a label, not part of the problem)."""
+    if isinstance(reference, dict):
+        reference = {k: v for k, v in reference.items() if k != "name"}
     return {"reference": reference, "duration_s": episode_steps / control_hz, "control_hz": control_hz,
             "tracking": tracking, "initial_state": initial_state, "env_kwargs": {"scenario": scenario},
             "seed": seed, "params": None, "stiffness": "free", "starts": list(SUITE_STARTS)}

@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import UserError
 from ..layout import M_VMAX
 from ..params import VTSParams
 from .model import model_vector, term_groups
@@ -112,7 +113,7 @@ def tracking_spec(tracking) -> tuple:
         if key in ("rms_deg", "max_deg") and not isinstance(value, bool) and isinstance(value, (int, float)) \
                 and math.isfinite(value) and value > 0:
             return key[:3], math.radians(float(value))
-    raise ValueError(f"optimal: tracking must be 'exact', {{'rms_deg': x}} or {{'max_deg': x}} with x > 0, "
+    raise UserError(f"optimal: tracking must be 'exact', {{'rms_deg': x}} or {{'max_deg': x}} with x > 0, "
                      f"got {tracking!r}")
 
 
@@ -177,9 +178,9 @@ def solve(reference, duration_s=10.0, control_hz=100.0, tracking="exact", initia
 
     kind, tol = tracking_spec(tracking)
     if initial_state not in ("free", "episode"):
-        raise ValueError(f"optimal: initial_state must be 'free' or 'episode', got {initial_state!r}")
+        raise UserError(f"optimal: initial_state must be 'free' or 'episode', got {initial_state!r}")
     if stiffness not in ("free", "constant"):
-        raise ValueError(f"optimal: stiffness must be 'free' or 'constant', got {stiffness!r}")
+        raise UserError(f"optimal: stiffness must be 'free' or 'constant', got {stiffness!r}")
     env = make_env(reference, duration_s, control_hz, env_kwargs, params)
     batch = find_batch(env)
     env.reset(seed=seed)

@@ -27,18 +27,25 @@ training (SB3's LinearSchedule). No Python in strings.
 from __future__ import annotations
 
 import copy
-import inspect
+import math
 from pathlib import Path
 from typing import Any
 
 import yaml
 
+from ..algos import ALGO_MODULES, ALGOS  # noqa: F401  (re-exported)
+from ..errors import UserError, check_number, is_number
 from ..yaml_files import read_yaml
+from .model_kwargs import (
+    RANGES,
+    SPECIAL_KEYS,
+    TRAINER_KEYS,
+    check_by_annotation,
+    check_policy_kwargs,
+    check_range,
+    init_annotations,
+)
 
-ALGOS = ("ppo", "sac", "td3", "tqc")
-# where each algorithm's class lives (for configs, saved models and their detection)
-ALGO_MODULES = {"ppo": "stable_baselines3.ppo", "sac": "stable_baselines3.sac", "td3": "stable_baselines3.td3",
-                "tqc": "sb3_contrib.tqc"}
 TOP_LEVEL: dict[str, Any] = {
     "env_id": str, "env_kwargs": dict, "algo": str, "n_envs": int, "total_timesteps": int, "seed": int,
     "normalize": (dict, bool), "eval": dict, "checkpoint_freq": int, "torch_threads": int, "model_kwargs": dict,
@@ -46,6 +53,8 @@ TOP_LEVEL: dict[str, Any] = {
 DEFAULTS: dict[str, Any] = {"env_kwargs": {}, "n_envs": 1, "seed": 0, "normalize": False,
             "eval": {"freq": 10000, "episodes": 5, "env_kwargs": {}}, "checkpoint_freq": 10000,
             "torch_threads": 1}
+# upper bounds that keep a typo from allocating the machine away (copies, threads)
+UPPER = {"n_envs": 65536, "torch_threads": 1024}
 EVAL_KEYS = {"freq": int, "episodes": int, "env_kwargs": dict}
 NORMALIZE_KEYS = {"norm_obs": bool, "norm_reward": bool, "clip_obs": float, "clip_reward": float,
                   "gamma": float, "epsilon": float}
@@ -54,7 +63,7 @@ ACTIVATIONS = {"tanh": "Tanh", "relu": "ReLU", "elu": "ELU", "leaky_relu": "Leak
                "silu": "SiLU"}
 
 
-class ConfigError(ValueError):
+class ConfigError(UserError):
     """A bad config: the message names the file and the key."""
 
 
@@ -112,7 +121,7 @@ def apply_overrides(config: dict, overrides, origin="command line") -> dict:
 def load_config(path, overrides=None) -> dict:
     """Read, override and validate a config file; returns the resolved dict."""
     path = Path(path)
-    raw = read_yaml(path, "config", missing_error=ConfigError, invalid_error=ConfigError)
+    raw = read_yaml(path, "config", error=ConfigError)
     if not isinstance(raw, dict):
         raise ConfigError(f"{path}: a config must be a mapping of keys, got {type(raw).__name__}")
     config = apply_overrides(raw, overrides, origin=str(path))
@@ -134,73 +143,154 @@ def validate_config(config: dict, origin="config") -> dict:
     if resolved["algo"] not in ALGOS:
         raise ConfigError(f"{origin}: algo must be one of {', '.join(ALGOS)}, got {resolved['algo']!r}")
     for key in ("n_envs", "total_timesteps", "checkpoint_freq", "torch_threads"):
-        if resolved[key] < 1:
-            raise ConfigError(f"{origin}: {key} must be >= 1, got {resolved[key]!r}")
-    ev: dict[str, Any] = {**DEFAULTS["eval"], **resolved["eval"]}
+        check_number(resolved[key], f"{origin}: {key}", integer=True, low=1, high=UPPER.get(key), error=ConfigError)
+    check_number(resolved["seed"], f"{origin}: seed", integer=True, low=0, high=2**32 - 1, error=ConfigError)
+    resolved["eval"] = _validate_eval(resolved["eval"], origin)
+    resolved["normalize"] = _validate_normalize(resolved["normalize"], origin)
+    action_dim = _validate_env(resolved, origin)
+    _validate_model_kwargs(resolved["algo"], resolved["model_kwargs"], origin, action_dim, resolved["n_envs"])
+    return resolved
+
+
+def _validate_eval(section: dict, origin: str) -> dict:
+    ev: dict[str, Any] = {**DEFAULTS["eval"], **section}
     for key, value in ev.items():
         if key not in EVAL_KEYS:
             raise ConfigError(f"{origin}: unknown key 'eval.{key}'; known: {', '.join(EVAL_KEYS)}")
         _check_type(value, EVAL_KEYS[key], f"eval.{key}", origin)
-    resolved["eval"] = ev
-    norm = resolved["normalize"]
+    for key in ("freq", "episodes"):
+        check_number(ev[key], f"{origin}: eval.{key}", integer=True, low=1, error=ConfigError)
+    return ev
+
+
+# bounds of the VecNormalize arguments: (low, low_open, high)
+NORMALIZE_RANGES = {"clip_obs": (0, True, None), "clip_reward": (0, True, None), "gamma": (0, False, 1),
+                    "epsilon": (0, True, None)}
+
+
+def _validate_normalize(norm, origin: str):
     if norm is True:
-        resolved["normalize"] = norm = {}
+        norm = {}
     if isinstance(norm, dict):
         for key, value in norm.items():
             if key not in NORMALIZE_KEYS:
                 raise ConfigError(f"{origin}: unknown key 'normalize.{key}'; known: {', '.join(NORMALIZE_KEYS)}")
             _check_type(value, NORMALIZE_KEYS[key], f"normalize.{key}", origin)
-    _validate_model_kwargs(resolved["algo"], resolved["model_kwargs"], origin)
-    _validate_env(resolved, origin)
-    return resolved
+            if key in NORMALIZE_RANGES:
+                low, low_open, high = NORMALIZE_RANGES[key]
+                check_number(value, f"{origin}: normalize.{key}", low=low, low_open=low_open, high=high,
+                             error=ConfigError)
+    return norm
 
 
 def _non_negative_number(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and value >= 0
+    return is_number(value) and math.isfinite(value) and value >= 0
 
 
-def _validate_model_kwargs(algo: str, kwargs: dict, origin: str) -> None:
+def _validate_model_kwargs(algo: str, kwargs: dict, origin: str, action_dim: int, n_envs: int) -> None:
     cls = algo_class(algo)
     sb3_class = cls.__base__ if algo in EXTRA_MODEL_KEYS else cls  # SmoothPPO -> PPO's own arguments
-    params = set(inspect.signature(sb3_class.__init__).parameters) | set(EXTRA_MODEL_KEYS.get(algo, ()))
-    for key in kwargs:
-        if key in ("env", "seed", "tensorboard_log", "verbose", "device", "_init_setup_model"):
-            raise ConfigError(f"{origin}: model_kwargs.{key} is set by the trainer, remove it")
-        if key not in params:
+    params = init_annotations(sb3_class)
+    for key, value in kwargs.items():
+        where = f"{origin}: model_kwargs.{key}"
+        if key in TRAINER_KEYS:
+            raise ConfigError(f"{where} is set by the trainer, remove it")
+        if key not in params and key not in EXTRA_MODEL_KEYS.get(algo, ()):
             raise ConfigError(f"{origin}: unknown key 'model_kwargs.{key}' for {sb3_class.__name__}")
-    smooth = kwargs.get("temporal_smoothness", 0.0)
-    values = smooth if isinstance(smooth, list) else [smooth]
-    if not values or not all(_non_negative_number(v) for v in values):
-        raise ConfigError(f"{origin}: model_kwargs.temporal_smoothness must be a number >= 0 or a list of them "
-                          f"(one per action dimension), got {smooth!r}")
-    if "policy" not in kwargs:
-        raise ConfigError(f"{origin}: missing key 'model_kwargs.policy' (e.g. MlpPolicy)")
+        if isinstance(value, str) and ("lambda" in value or "(" in value):
+            raise ConfigError(f"{where} looks like Python code; use plain values, got {value!r}")
+        if key in SPECIAL_KEYS or (key in SCHEDULE_KEYS and isinstance(value, dict)):
+            continue
+        check_by_annotation(key, value, params[key], where, ConfigError)
+        check_range(key, value, RANGES, where, ConfigError)
+    if kwargs.get("policy") != "MlpPolicy":
+        raise ConfigError(f"{origin}: model_kwargs.policy must be MlpPolicy (the observation is a vector), "
+                          f"got {kwargs.get('policy')!r}")
     pk = kwargs.get("policy_kwargs", {})
     if not isinstance(pk, dict):
         raise ConfigError(f"{origin}: model_kwargs.policy_kwargs must be a mapping, got {pk!r}")
-    act = pk.get("activation_fn")
-    if act is not None and act not in ACTIVATIONS:
-        raise ConfigError(f"{origin}: model_kwargs.policy_kwargs.activation_fn must be one of "
-                          f"{', '.join(ACTIVATIONS)}, got {act!r}")
+    check_policy_kwargs(sb3_class.policy_aliases["MlpPolicy"], pk, f"{origin}: model_kwargs.policy_kwargs",
+                        ConfigError, tuple(ACTIVATIONS))
+    _validate_per_action(kwargs, origin, algo, action_dim)
+    _validate_schedules(kwargs, origin)
+    _validate_sizes(algo, kwargs, origin, n_envs)
+
+
+def _per_action(value, dim: int) -> bool:
+    values = value if isinstance(value, list) else [value]
+    return len(values) in ((1, dim) if isinstance(value, list) else (1,)) and all(
+        _non_negative_number(v) for v in values)
+
+
+def _validate_per_action(kwargs: dict, origin: str, algo: str, action_dim: int) -> None:
+    smooth = kwargs.get("temporal_smoothness", 0.0)
+    if not _per_action(smooth, action_dim):
+        raise ConfigError(f"{origin}: model_kwargs.temporal_smoothness must be a number >= 0 or a list of "
+                          f"{action_dim} (one per action dimension), got {smooth!r}")
     noise = kwargs.get("action_noise")
     if noise is not None:
-        if (not isinstance(noise, dict) or noise.get("type") != "normal" or set(noise) - {"type", "sigma"}
-                or not isinstance(noise.get("sigma", 0.1), (int, float))):
+        if algo == "ppo":
+            raise ConfigError(f"{origin}: model_kwargs.action_noise is for off-policy algorithms, not ppo")
+        if not isinstance(noise, dict) or noise.get("type") != "normal" or set(noise) - {"type", "sigma"}:
             raise ConfigError(f"{origin}: model_kwargs.action_noise must be {{type: normal, sigma: S}}, got {noise!r}")
+        if not _per_action(noise.get("sigma", 0.1), action_dim):
+            raise ConfigError(f"{origin}: model_kwargs.action_noise.sigma must be a finite number >= 0 or a list of "
+                              f"{action_dim}, got {noise.get('sigma')!r}")
+
+
+def _validate_schedules(kwargs: dict, origin: str) -> None:
     for key in SCHEDULE_KEYS:
         value = kwargs.get(key)
         if isinstance(value, dict):
             ends = value.get("linear")
             if (set(value) != {"linear"} or not isinstance(ends, list) or len(ends) != 2
-                    or not all(_non_negative_number(v) for v in ends)):
+                    or not all(_non_negative_number(v) for v in ends) or ends[0] <= 0):
                 raise ConfigError(f"{origin}: model_kwargs.{key} must be a number or {{linear: [start, end]}} "
-                                  f"with start, end >= 0, got {value!r}")
-    for key, value in kwargs.items():
-        if isinstance(value, str) and ("lambda" in value or "(" in value):
-            raise ConfigError(f"{origin}: model_kwargs.{key} looks like Python code; use plain values")
+                                  f"with start > 0 and end >= 0, got {value!r}")
 
 
-def _validate_env(resolved: dict, origin: str) -> None:
+def _validate_sizes(algo: str, kwargs: dict, origin: str, n_envs: int) -> None:
+    """What SB3 asserts about sizes, said before anything is built."""
+    if algo == "ppo":
+        if kwargs.get("batch_size", 64) < 2:
+            raise ConfigError(f"{origin}: model_kwargs.batch_size must be >= 2 for ppo, got {kwargs['batch_size']!r}")
+        if kwargs.get("n_steps", 2048) * n_envs < 2:
+            raise ConfigError(f"{origin}: model_kwargs.n_steps x n_envs must be >= 2, got {kwargs.get('n_steps')} x "
+                              f"{n_envs}")
+    ent = kwargs.get("ent_coef")
+    if isinstance(ent, str) and algo in ("sac", "tqc") and not (
+            ent == "auto" or (ent.startswith("auto_") and _is_float(ent[5:]) and float(ent[5:]) > 0)):
+        raise ConfigError(f"{origin}: model_kwargs.ent_coef must be a number >= 0, 'auto' or 'auto_X' (X > 0), "
+                          f"got {ent!r}")
+    target = kwargs.get("target_entropy")
+    if isinstance(target, str) and target != "auto":
+        raise ConfigError(f"{origin}: model_kwargs.target_entropy must be a number or 'auto', got {target!r}")
+    freq = kwargs.get("train_freq")
+    if isinstance(freq, list) and not (len(freq) == 2 and isinstance(freq[0], int) and not isinstance(freq[0], bool)
+                                       and freq[0] >= 1 and freq[1] in ("step", "episode")):
+        raise ConfigError(f"{origin}: model_kwargs.train_freq must be an integer >= 1 or [N, step|episode], "
+                          f"got {freq!r}")
+    if isinstance(freq, int) and freq < 1:
+        raise ConfigError(f"{origin}: model_kwargs.train_freq must be >= 1, got {freq!r}")
+
+
+def _is_float(text: str) -> bool:
+    try:
+        return math.isfinite(float(text))
+    except ValueError:
+        return False
+
+
+def action_dim(resolved: dict) -> int:
+    """Action dimension of the config's env (1 for the stiffness task, 2 otherwise)."""
+    import gymnasium as gym
+
+    from ..envs.config import EnvConfig
+
+    return EnvConfig.from_kwargs(**{**gym.spec(resolved["env_id"]).kwargs, **resolved["env_kwargs"]}).action_dim
+
+
+def _validate_env(resolved: dict, origin: str) -> int:
     import gymnasium as gym
 
     import vts_rl  # noqa: F401  (registers the ids)
@@ -215,8 +305,9 @@ def _validate_env(resolved: dict, origin: str) -> None:
         merged = {**spec.kwargs, **resolved["env_kwargs"], **(kwargs if where != "env_kwargs" else {})}
         try:
             EnvConfig.from_kwargs(**merged)
-        except ValueError as exc:
+        except UserError as exc:
             raise ConfigError(f"{origin}: {where}: {exc}") from None
+    return action_dim(resolved)
 
 
 def build_model_kwargs(resolved: dict) -> dict:
@@ -236,9 +327,9 @@ def build_model_kwargs(resolved: dict) -> dict:
             kwargs[key] = LinearSchedule(float(start), float(end), 1.0)
     noise = kwargs.pop("action_noise", None)
     if noise is not None:
-        import gymnasium as gym
         from stable_baselines3.common.noise import NormalActionNoise
 
-        dim = 1 if gym.spec(resolved["env_id"]).kwargs.get("mode") == "stiffness" else 2
-        kwargs["action_noise"] = NormalActionNoise(np.zeros(dim), np.full(dim, float(noise.get("sigma", 0.1))))
+        dim = action_dim(resolved)
+        sigma = np.broadcast_to(np.asarray(noise.get("sigma", 0.1), dtype=float), (dim,)).copy()
+        kwargs["action_noise"] = NormalActionNoise(np.zeros(dim), sigma)
     return kwargs

@@ -12,6 +12,8 @@ import socket
 import tempfile
 from pathlib import Path
 
+from ..errors import UserError
+
 
 def _train_task(config: dict, run_dir: str, command: list, driver_host: str):
     from .runner import train
@@ -35,7 +37,7 @@ def train_seeds_ray(configs: list, base: Path, command=None, address: str | None
     base = Path(base).resolve()
     for config in configs:
         if (base / f"seed_{config['seed']}" / "checkpoints" / "latest.json").exists():
-            raise FileExistsError(f"{base / ('seed_' + str(config['seed']))} already holds a run")
+            raise UserError(f"{base / ('seed_' + str(config['seed']))} already holds a run")
     args = [(config, str(base / f"seed_{config['seed']}"), list(command or []), socket.gethostname())
             for config in configs]
     out = []

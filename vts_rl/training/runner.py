@@ -35,6 +35,7 @@ import numpy as np
 import yaml
 
 from ..atomic import atomic_path, write_text
+from ..errors import UserError
 from ..unwrap import find_layer
 from .config import algo_class, build_model_kwargs
 from .metrics import EpisodeMetricsCallback
@@ -122,7 +123,14 @@ def _eval_callback(eval_env, config, run_dir: Path):
     from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 
     class SaveBest(BaseCallback):
+        """The best model with the normalization statistics it was evaluated with (stats first: a
+        best_model.zip is never newer than its best_vecnormalize.pkl)."""
+
         def _on_step(self) -> bool:
+            stats = self.model.get_vec_normalize_env()
+            if stats is not None:
+                with atomic_path(run_dir / "best_vecnormalize.pkl") as tmp:
+                    stats.save(str(tmp))
             with atomic_path(run_dir / "best_model.zip") as tmp:
                 self.model.save(tmp)
             return True
@@ -207,7 +215,7 @@ def _load_checkpoint(run_dir: Path, config: dict):
 
     latest = run_dir / "checkpoints" / "latest.json"
     if not latest.exists():
-        raise FileNotFoundError(f"{run_dir}: no checkpoint to resume from (checkpoints/latest.json missing)")
+        raise UserError(f"{run_dir}: no checkpoint to resume from (checkpoints/latest.json missing)")
     ckpt = run_dir / "checkpoints" / json.loads(latest.read_text())["checkpoint"]
     with open(ckpt / "state.pkl", "rb") as fh:
         state = pickle.load(fh)
@@ -245,18 +253,19 @@ def train(config: dict, run_dir, command=None, resume=False, progress_bar=True) 
         model.set_logger(_logger(run_dir))
     else:
         if (run_dir / "checkpoints" / "latest.json").exists():
-            raise FileExistsError(f"{run_dir} already holds a run; use --resume {run_dir} or another --out")
-        run_dir.mkdir(parents=True, exist_ok=True)
-        write_text(run_dir / "config.yaml", yaml.safe_dump(config, sort_keys=False))
-        write_text(run_dir / "command.txt", " ".join(command or sys.argv) + "\n")
-        _write_json(run_dir / "meta.json", {"package": "vts-rl", "version": vts_rl.__version__,
-                                            "git_commit": _git_commit(), "seed": config["seed"],
-                                            "started": time.strftime("%Y-%m-%dT%H:%M:%S%z")})
+            raise UserError(f"{run_dir} already holds a run; use --resume {run_dir} or another --out")
         from stable_baselines3.common.utils import set_random_seed
 
+        # everything is built before the run directory exists: a failure leaves nothing behind
         set_random_seed(config["seed"])
         env, eval_env = make_envs(config, config["seed"])
         model = new_model(config, env)
+        run_dir.mkdir(parents=True, exist_ok=True)
+        write_text(run_dir / "config.yaml", yaml.safe_dump(config, sort_keys=False))
+        write_text(run_dir / "command.txt", portable_command(command or ["vts-rl", *sys.argv[1:]]) + "\n")
+        _write_json(run_dir / "meta.json", {"package": "vts-rl", "version": vts_rl.__version__,
+                                            "git_commit": _git_commit(), "seed": config["seed"],
+                                            "started": time.strftime("%Y-%m-%dT%H:%M:%S%z")})
         model.set_logger(_logger(run_dir))
         saved = None
     metrics = EpisodeMetricsCallback(config["n_envs"])
@@ -295,6 +304,30 @@ def train(config: dict, run_dir, command=None, resume=False, progress_bar=True) 
     save()
     _write_json(run_dir / "status.json", {"state": "done", "timesteps": int(model.num_timesteps)})
     return run_dir
+
+
+def portable_command(argv) -> str:
+    """The command line with paths inside the project written relative to the project root (and the
+    program as `vts-rl`), so that it reruns from a checkout on any machine."""
+    import shlex
+
+    from ..shipped import shipped_root
+
+    root = shipped_root().resolve()
+
+    def portable(arg: str) -> str:
+        key, sep, value = arg.partition("=") if arg.startswith("--") and "=" in arg else ("", "", arg)
+        path = Path(value).expanduser()
+        looks_like_path = path.is_absolute() or path.exists() or ("/" in value and path.parent.exists())
+        if value and looks_like_path:
+            resolved = path.resolve()
+            if resolved.is_relative_to(root):
+                value = resolved.relative_to(root).as_posix() or "."
+        return key + sep + value
+
+    argv = list(argv)
+    program = "vts-rl" if argv and Path(argv[0]).name in ("vts-rl", "cli.py") else argv[0] if argv else "vts-rl"
+    return " ".join(shlex.quote(a) for a in [program, *(portable(a) for a in argv[1:])])
 
 
 def new_model(config: dict, env):
