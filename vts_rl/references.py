@@ -469,6 +469,8 @@ def make_reference(spec):
         raise UserError(f"reference must be a dict with a 'kind' key, got {spec!r}")
     spec = dict(spec)
     kind = spec.pop("kind", None)
+    if kind == GAIT:
+        return _gait_reference(spec)
     if not isinstance(kind, str) or kind not in REFERENCE_KINDS:
         raise UserError(f"reference kind must be one of {sorted(REFERENCE_KINDS)}, got {kind!r}")
     cls = REFERENCE_KINDS[kind]
@@ -492,6 +494,24 @@ def make_reference(spec):
             shape = "a list of numbers" if isinstance(fields[key].default, tuple) else "a number"
             raise UserError(f"reference {kind} {key} must be {shape}, got {spec[key] if key in spec else value!r}")
     return cls(**kwargs)
+
+
+GAIT = "gait"  # a multi-sine built from walking data (vts_rl.gait)
+GAIT_KEYS = ("joint", "cadence_hz", "amplitude_deg", "phase_rad")
+
+
+def _gait_reference(spec: dict) -> "MultiSine":
+    """{kind: gait, joint: knee, cadence_hz: 1.0, amplitude_deg: 10, phase_rad: 0} as its multi-sine."""
+    from .gait import gait_multisine
+
+    spec.pop("name", None)
+    for key, value in spec.items():
+        if key not in GAIT_KEYS:
+            raise UserError(f"reference kind 'gait' has no key {key!r}; known: {', '.join(GAIT_KEYS)}")
+        if key != "joint":
+            _check(key, value, positive=key in ("cadence_hz", "amplitude_deg"))
+    ms = gait_multisine(**spec)
+    return MultiSine(ms["amplitudes_rad"], ms["frequencies_hz"], ms["phases_rad"])
 
 
 @dataclass(frozen=True)

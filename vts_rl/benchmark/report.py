@@ -225,9 +225,27 @@ def _md_head(suite, result, command, summary, multiples) -> list:
            f"{len(suite['references'])} references x {len(suite['seeds'])} seeds "
            f"({suite['episode_steps']} steps each). "
            "Means with 95 % bootstrap intervals over the episodes of a scenario.", "", "## Methods", ""]
-    md.append(_table(["method", "kind", "env", "what it is"],
-                     [[m.name, m.kind, m.env_id, m.description] for m in methods]))
-    return md
+    if suite.get("training_family") is None:
+        md.append(_table(["method", "kind", "env", "what it is"],
+                         [[m.name, m.kind, m.env_id, m.description] for m in methods]))
+        return md
+    held = {True: "yes", False: "NO: trained outside training_family", None: "unknown (no config)"}
+    md.append(_table(["method", "kind", "env", "what it is", "held out from the test references"],
+                     [[m.name, m.kind, m.env_id, m.description, held[m.held_out] if m.kind == "agent" else "-"]
+                      for m in methods]))
+    return md + _md_split(suite)
+
+
+def _md_split(suite) -> list:
+    """The suite's train/test split as the loader checked it."""
+    fam = suite["training_family"]
+    return ["", "## Train/test split", "",
+            f"Training family (what agents may train on): kinds {', '.join(fam.get('kinds', ['sine']))}, "
+            f"frequencies {fam.get('frequency_hz', [1.0, 3.0])} Hz, "
+            f"amplitudes {fam.get('amplitude_deg', [10.0, 10.0])} deg. "
+            f"Every one of the {len(suite['references'])} references lies outside it in kind, a frequency or its "
+            "amplitude (checked when the suite loads, `vts_rl/benchmark/split.py`): they are a test set, used for "
+            "evaluation only."]
 
 
 def _md_nonfinite(rows) -> list:

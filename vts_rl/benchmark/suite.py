@@ -9,10 +9,12 @@ from pathlib import Path
 
 from ..envs.scenarios import SCENARIOS
 from ..errors import UserError, check_number
-from ..references import make_reference
+from ..references import ReferenceFamily, make_reference
 from ..yaml_files import read_yaml
+from .split import SPLIT_KEY, trained_within, validate_split
 
-SUITE_KEYS = ("version", "seeds", "episode_steps", "scenarios", "references", "baselines", "agents", "optimal")
+SUITE_KEYS = ("version", "seeds", "episode_steps", "scenarios", "references", "baselines", "agents", "optimal",
+              "training_family")
 OPTIMAL_KEYS = ("tolerance", "front_rms_deg")
 OPTIMAL = "optimal"
 BASELINES = {
@@ -32,7 +34,7 @@ BASELINES = {
 SUITE_VERSION = 1
 # what a suite's reference must state (its label is made of these)
 DEFINING_KEYS = {"sine": ("frequency_hz",), "chirp": ("f_start_hz", "f_end_hz"), "steps": ("frequencies_hz",),
-                 "multisine": ("frequencies_hz",)}
+                 "multisine": ("frequencies_hz",), "gait": ("joint", "cadence_hz")}
 
 
 def reference_label(spec: dict) -> str:
@@ -47,6 +49,8 @@ def reference_label(spec: dict) -> str:
         return f"chirp {ref.f_start_hz:g}-{ref.f_end_hz:g} Hz"
     if kind == "multisine":
         return "multisine " + "+".join(f"{f:g}" for f in ref.frequencies_hz) + " Hz"
+    if kind == "gait":
+        return f"gait {spec['joint']} {spec['cadence_hz']:g} Hz"
     return "steps " + "/".join(f"{f:g}" for f in ref.frequencies_hz) + " Hz"
 
 
@@ -68,7 +72,7 @@ def _validate_references(refs, origin) -> None:
             make_reference(ref)
         except UserError as exc:
             raise UserError(f"{origin}: references[{j}]: {exc}") from None
-        for key in DEFINING_KEYS[ref["kind"]]:
+        for key in DEFINING_KEYS.get(ref["kind"], ()):
             if key not in ref:
                 raise UserError(f"{origin}: references[{j}]: a {ref['kind']} reference needs {key} (a suite states "
                                 "what it tests; no defaults)")
@@ -122,6 +126,7 @@ def validate_suite(suite, origin="suite") -> dict:
     if not isinstance(agents, list) or not all(isinstance(a, str) and a for a in agents):
         raise UserError(f"{origin}: agents must be a list of paths (run or agent folders, model .zip), "
                         f"got {agents!r}")
+    validate_split(suite, origin)
     return suite
 
 
@@ -154,6 +159,8 @@ class Method:
     agent_path: str | None = None
     training_seed: int | None = None
     agent_algo: str | None = None  # given for bare model files (--algo); else from their config
+    # with a suite's training_family: whether the agent trained only inside it (None: unknown, a bare zip)
+    held_out: bool | None = None
 
     def policy(self, env):
         from ..baselines import FeedbackLinearizationPolicy
@@ -180,6 +187,19 @@ def _cached_agent(path, algo=None, env_id=None):
     return _AGENTS[path]
 
 
+def _held_out(suite: dict, agent) -> bool | None:
+    """Whether the agent's training references all lie inside the suite's training family."""
+    from ..agents import _run_config
+
+    if suite.get(SPLIT_KEY) is None:
+        return None
+    config, _ = _run_config(Path(str(agent.path)))
+    if not config:
+        return None
+    return trained_within(str(agent.env_id), config.get("env_kwargs", {}),
+                          ReferenceFamily.from_mapping(suite[SPLIT_KEY]))
+
+
 def methods_for(suite: dict, extra_agents=(), root=None, algo=None, env_id=None) -> list:
     """Baselines of the suite, then its agents and any extra agent paths (`algo`, `env_id`: for extra
     agents that are bare SB3 model files without a config beside them)."""
@@ -199,8 +219,12 @@ def methods_for(suite: dict, extra_agents=(), root=None, algo=None, env_id=None)
         seed = None
         if (folder / "meta.json").is_file():
             seed = json.loads((folder / "meta.json").read_text()).get("seed")
+        held_out = _held_out(suite, agent)
+        if held_out is False and not extra:
+            raise UserError(f"suite agent {raw!r} trained on references outside the suite's {SPLIT_KEY}: its test "
+                            "references would not be held out")
         out.append(Method(agent.name, "agent", str(agent.env_id), f"{str(agent.algo).upper()} agent on {agent.env_id}",
-                          str(path), seed, agent.algo if extra else None))
+                          str(path), seed, agent.algo if extra else None, held_out))
         _AGENTS[str(path)] = agent
     names = [m.name for m in out]
     dup = {n for n in names if names.count(n) > 1}

@@ -1,0 +1,24 @@
+# Benchmark v2: a held-out test set. The shipped agents train on the `wide_band` scenario's family
+# (training_family below, as in configs/ppo_*.yaml); every reference here lies outside it in kind, a
+# frequency or the amplitude (checked when the suite loads: vts_rl/benchmark/split.py), so no agent has
+# trained on any of them. Evaluation only: configs, seeds and hyperparameters are never chosen on these.
+version: 1
+training_family: {kinds: [sine, multisine, chirp, steps], frequency_hz: [0.5, 3.5], amplitude_deg: [5.0, 15.0]}
+seeds: [0, 1]
+episode_steps: 1000
+scenarios: [nominal, friction, mismatch, noise]
+references:
+  # walking: knee flexion of normal gait (vts_rl/gait.py: Schwartz et al. 2008) at three cadences
+  - {kind: gait, joint: knee, cadence_hz: 0.8, amplitude_deg: 10.0}
+  - {kind: gait, joint: knee, cadence_hz: 1.0, amplitude_deg: 10.0}
+  - {kind: gait, joint: knee, cadence_hz: 1.2, amplitude_deg: 10.0}
+  # sines outside the trained frequency band, and inside it at amplitudes outside the trained range
+  - {kind: sine, frequency_hz: 0.3, amplitude_deg: 10.0}
+  - {kind: sine, frequency_hz: 4.0, amplitude_deg: 10.0}
+  - {kind: sine, frequency_hz: 1.7, amplitude_deg: 20.0}
+  - {kind: sine, frequency_hz: 2.6, amplitude_deg: 3.0}
+  # a descending chirp over a wider band than trained, and a two-tone outside the band
+  - {kind: chirp, f_start_hz: 4.0, f_end_hz: 0.4, duration_s: 10.0, amplitude_deg: 10.0}
+  - {kind: multisine, amplitudes_deg: [7.0, 3.0], frequencies_hz: [0.4, 1.9], phases_rad: [0.0, 1.0]}
+baselines: [antiresonance, second_mode, stiff, oracle]
+agents: [agents/ppo_vts, agents/ppo_stiffness, agents/ppo_residual]

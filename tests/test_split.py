@@ -1,0 +1,70 @@
+"""The train/test split: test references lie outside the declared training family, and the shipped
+agents trained only inside it."""
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from vts_rl.benchmark import load_suite
+from vts_rl.benchmark.split import family_draws, family_within, trained_within
+from vts_rl.benchmark.suite import methods_for, validate_suite
+from vts_rl.errors import UserError
+from vts_rl.references import ReferenceFamily
+
+ROOT = Path(__file__).resolve().parents[1]
+V2 = ROOT / "configs" / "benchmark_v2.yaml"
+WIDE = ReferenceFamily(("sine", "multisine", "chirp", "steps"), (0.5, 3.5), (5.0, 15.0))
+
+
+@pytest.mark.parametrize("spec, inside", [
+    ({"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0}, True),
+    ({"kind": "sine", "frequency_hz": 3.5, "amplitude_deg": 15.0}, True),   # the edges belong to the family
+    ({"kind": "sine", "frequency_hz": 4.0, "amplitude_deg": 10.0}, False),
+    ({"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 20.0}, False),
+    ({"kind": "chirp", "f_start_hz": 3.5, "f_end_hz": 0.5, "amplitude_deg": 10.0}, True),  # descending, in band
+    ({"kind": "chirp", "f_start_hz": 4.0, "f_end_hz": 0.4, "amplitude_deg": 10.0}, False),
+    ({"kind": "multisine", "frequencies_hz": [1.5, 2.7], "amplitudes_deg": [7.0, 3.0]}, True),
+    ({"kind": "multisine", "frequencies_hz": [1.5, 2.7], "amplitudes_deg": [12.0, 5.0]}, False),  # 17 deg in all
+    ({"kind": "gait", "joint": "knee", "cadence_hz": 1.0, "amplitude_deg": 10.0}, False),
+])
+def test_what_the_family_draws(spec, inside):
+    assert family_draws(WIDE, spec) is inside
+
+
+def test_v2_test_references_lie_outside_the_training_family_and_cover_what_the_issue_asks():
+    suite = load_suite(V2)
+    family = ReferenceFamily.from_mapping(suite["training_family"])
+    refs = suite["references"]
+    assert not any(family_draws(family, r) for r in refs)
+    kinds = [r["kind"] for r in refs]
+    gait = [r for r in refs if r["kind"] == "gait"]
+    assert len({r["cadence_hz"] for r in gait}) >= 2
+    sines = [r for r in refs if r["kind"] == "sine"]
+    assert any(not 0.5 <= r["frequency_hz"] <= 3.5 for r in sines)
+    assert any(not 5.0 <= r["amplitude_deg"] <= 15.0 for r in sines)
+    assert any(k == "chirp" and r["f_start_hz"] > r["f_end_hz"] for k, r in zip(kinds, refs))
+
+
+def test_a_test_reference_inside_the_family_is_refused():
+    suite = yaml.safe_load(V2.read_text())
+    suite["references"].append({"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0})
+    with pytest.raises(UserError, match=r"references\[9\] \('sine 2 Hz'\) lies inside training_family"):
+        validate_suite(suite, "v2.yaml")
+
+
+def test_shipped_agents_trained_inside_the_family_and_are_held_out():
+    suite = load_suite(V2)
+    agents = [m for m in methods_for(suite, root=ROOT) if m.kind == "agent"]
+    assert len(agents) == 3 and all(m.held_out is True for m in agents)
+    for m in agents:  # their own configs say so, read independently of the suite machinery
+        cfg = yaml.safe_load((Path(m.agent_path) / "config.yaml").read_text())
+        assert trained_within(cfg["env_id"], cfg["env_kwargs"], WIDE)
+
+
+def test_an_agent_trained_on_a_wider_band_is_not_held_out():
+    assert not trained_within("vts_rl/VTSStiffness-v0",
+                              {"reference_family": {"kinds": ["sine"], "frequency_hz": [0.5, 5.0]}}, WIDE)
+    assert not trained_within("vts_rl/VTSStiffness-v0",
+                              {"reference": {"kind": "sine", "frequency_hz": 4.0, "amplitude_deg": 10.0}}, WIDE)
+    assert family_within(ReferenceFamily(("sine",), (1.0, 3.0), (10.0, 10.0)), WIDE)

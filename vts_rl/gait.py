@@ -1,0 +1,59 @@
+"""Gait-shaped periodic references from published walking data, as a short Fourier series.
+
+Source: mean sagittal knee flexion angle during normal walking of typically
+developing children, Schwartz, Rozumalski & Trost (2008), "The effect of
+walking speed on the gait of typically developing children", J. Biomech.
+41(8):1639-1650; the curve as tabulated at 2 % steps of the gait cycle in the
+`detrend1d` package (Pataky, `detrend1d/csv/kneeflex.csv`). Only the first
+`KNEE_HARMONICS` harmonics of that curve's discrete Fourier transform over the
+50 samples of one cycle (0-98 %) are shipped: amplitudes [deg] and phases
+[rad] of x(s) = mean + sum_k A_k sin(2 pi k s + phi_k), s in [0, 1) the
+fraction of the gait cycle. Five harmonics reproduce the 50 tabulated points
+to 0.20 deg RMS (0.44 deg at worst) of a 57 deg range (tests/test_gait.py).
+
+A gait reference drops the mean (the pendulum tracks the motion about its
+hanging position), scales the curve so that half its peak-to-peak range is
+`amplitude_deg`, and repeats it at `cadence_hz` gait cycles per second: a
+multi-sine at the harmonics k * cadence_hz, evaluated by the same packed
+kernel as any multi-sine.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .errors import UserError
+
+KNEE_MEAN_DEG = 23.338
+KNEE_AMPLITUDES_DEG = (19.0072, 15.7444, 4.5578, 1.1006, 0.9527)
+KNEE_PHASES_RAD = (3.2460, 5.1704, 6.1470, 5.3341, 5.6049)
+KNEE_HARMONICS = len(KNEE_AMPLITUDES_DEG)
+JOINTS = {"knee": (KNEE_AMPLITUDES_DEG, KNEE_PHASES_RAD)}
+
+
+def joint_curve_deg(joint: str, cycle_fraction) -> np.ndarray:
+    """The shipped Fourier series of `joint` [deg] (mean included) at fractions of the gait cycle."""
+    amps, phases = JOINTS[joint]
+    s = np.asarray(cycle_fraction, dtype=float)
+    return KNEE_MEAN_DEG + sum(a * np.sin(2 * math.pi * (k + 1) * s + p) for k, (a, p) in enumerate(zip(amps, phases)))
+
+
+def _half_range_deg(joint: str) -> float:
+    curve = joint_curve_deg(joint, np.linspace(0.0, 1.0, 2001))
+    return 0.5 * float(curve.max() - curve.min())
+
+
+def gait_multisine(joint: str = "knee", cadence_hz: float = 1.0, amplitude_deg: float = 10.0,
+                   phase_rad: float = 0.0) -> dict:
+    """The multi-sine spec of a gait reference: harmonics of `cadence_hz` [Hz], scaled so that half the
+    peak-to-peak range is `amplitude_deg` [deg], the cycle shifted by `phase_rad` [rad] of its fundamental."""
+    if joint not in JOINTS:
+        raise UserError(f"reference gait joint must be one of {', '.join(JOINTS)}, got {joint!r}")
+    amps, phases = JOINTS[joint]
+    scale = amplitude_deg / _half_range_deg(joint)
+    return {"kind": "multisine",
+            "amplitudes_rad": tuple(math.radians(a * scale) for a in amps),
+            "frequencies_hz": tuple((k + 1) * cadence_hz for k in range(len(amps))),
+            "phases_rad": tuple(math.fmod(p + (k + 1) * phase_rad, 2 * math.pi) for k, p in enumerate(phases))}
