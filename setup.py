@@ -13,8 +13,8 @@ from setuptools.command.build_py import build_py
 
 HERE = Path(__file__).resolve().parent
 # (source folder, glob): the suites and training configs, and the shipped agents' files
-SHIPPED = (("configs", "*.yaml"), ("agents", "README.md"), ("agents", "*/*.zip"), ("agents", "*/*.pkl"),
-           ("agents", "*/*.yaml"), ("agents", "*/*.json"), ("agents", "*/*.txt"))
+SHIPPED = (("configs", "*.yaml"), ("agents", "README.md"), ("agents", "**/*.zip"), ("agents", "**/*.pkl"),
+           ("agents", "**/config.yaml"), ("agents", "**/meta.json"), ("agents", "**/command.txt"))
 
 
 class BuildWithShippedData(build_py):

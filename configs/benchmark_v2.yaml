@@ -22,3 +22,13 @@ references:
   - {kind: multisine, amplitudes_deg: [7.0, 3.0], frequencies_hz: [0.4, 1.9], phases_rad: [0.0, 1.0]}
 baselines: [antiresonance, second_mode, stiff, oracle]
 agents: [agents/ppo_vts, agents/ppo_stiffness, agents/ppo_residual]
+# robustness ladders: each perturbation alone on the nominal plant (vts_rl/benchmark/ladders.py), on the
+# 1 Hz gait and the descending chirp; score = fraction of levels within 1 deg RMS without terminating
+ladders:
+  references: [1, 7]
+  error_bound_deg: 1.0
+  friction: [0, 0.25, 0.5, 1.0, 1.5]
+  mismatch: [0, 0.05, 0.1, 0.2, 0.3]
+  noise: [0, 0.5, 1, 2, 4]
+  delay: [0, 1, 2, 3]
+  torque_limit_nm: [120, 100, 80, 60, 40]

@@ -140,7 +140,11 @@ def test_iqm_over_three_training_seeds(tmp_path):
     result = run_suite(suite, extra_agents=[tmp_path / "grp" / f"seed_{s}" for s in range(3)], root=ROOT)
     assert {m.name for m in result.methods} >= {"grp/seed_0", "grp/seed_1", "grp/seed_2"}
     text = write_report(tmp_path / "rep", suite, result).read_text()
-    assert "Over training seeds (IQM" in text and "| grp | 3 | rms_error_deg |" in text
+    # the seeds form one group (configs equal but for the seed); its verdict and IQMs are over the three
+    assert "**grp** (3 training seeds)" in text and "IQM energy" in text
+    verdict = json.loads((tmp_path / "rep" / "results.json").read_text())["verdicts"][0]
+    assert verdict["agent"] == "grp" and verdict["seeds"] == 3 and len(verdict["won_per_seed"]) == 3
+    assert "| grp | 3 |" in (tmp_path / "rep" / "leaderboard.md").read_text()
 
 
 def test_the_optimal_method_is_replayed_bounded_by_the_baseline_and_reported(tmp_path, monkeypatch):

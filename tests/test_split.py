@@ -68,3 +68,12 @@ def test_an_agent_trained_on_a_wider_band_is_not_held_out():
     assert not trained_within("vts_rl/VTSStiffness-v0",
                               {"reference": {"kind": "sine", "frequency_hz": 4.0, "amplitude_deg": 10.0}}, WIDE)
     assert family_within(ReferenceFamily(("sine",), (1.0, 3.0), (10.0, 10.0)), WIDE)
+
+
+def test_v2_ladders_sweep_every_perturbation_over_the_issue_ranges():
+    lad = load_suite(V2)["ladders"]
+    assert (min(lad["friction"]), max(lad["friction"])) == (0, 1.5) and len(lad["friction"]) >= 5
+    assert (min(lad["mismatch"]), max(lad["mismatch"])) == (0, 0.3) and len(lad["mismatch"]) >= 5
+    assert (min(lad["noise"]), max(lad["noise"])) == (0, 4) and len(lad["noise"]) >= 5
+    assert lad["delay"] == [0, 1, 2, 3]
+    assert (max(lad["torque_limit_nm"]), min(lad["torque_limit_nm"])) == (120, 40) and len(lad["torque_limit_nm"]) >= 5

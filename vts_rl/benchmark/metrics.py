@@ -60,22 +60,15 @@ def mean_ci(values, seed=0):
 
 
 def iqm(values) -> float:
-    """Interquartile mean: the mean of the middle 50 % (rliable)."""
-    x = np.sort(np.asarray(values, dtype=float).ravel())
-    n = x.size
-    lo, hi = int(math.floor(0.25 * n)), int(math.ceil(0.75 * n))
-    return float(x[lo:hi].mean()) if hi > lo else float(x.mean())
+    """Interquartile mean: the mean of the middle 50 % (rliable's aggregate_iqm)."""
+    from rliable import metrics
+
+    return float(metrics.aggregate_iqm(np.asarray(values, dtype=float).ravel()))
 
 
 def iqm_stratified_ci(scores, seed=0):
-    """IQM over (training seeds x cases) with a stratified bootstrap: seeds are resampled
-    within each case (rliable's recommendation for few runs). `scores` is (n_seeds, n_cases)."""
-    s = np.asarray(scores, dtype=float)
-    rng = np.random.default_rng(seed)
-    n_seeds, n_cases = s.shape
-    stats = np.empty(BOOTSTRAP_RESAMPLES)
-    for b in range(BOOTSTRAP_RESAMPLES):
-        idx = rng.integers(0, n_seeds, size=(n_seeds, n_cases))
-        stats[b] = iqm(np.take_along_axis(s, idx, axis=0))
-    lo, hi = np.percentile(stats, [2.5, 97.5])
-    return iqm(s), float(lo), float(hi)
+    """IQM over (training seeds x cases) with rliable's stratified bootstrap (seeds resampled within
+    each case, its recommendation for few runs). `scores` is (n_seeds, n_cases)."""
+    from .verdicts import iqm_interval
+
+    return iqm_interval(scores, seed)

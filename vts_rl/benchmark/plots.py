@@ -127,3 +127,33 @@ def suite_plots(out, rows, traces, methods, summary):
         save_figure(fig, paths[-1], dpi=100)
         plt.close(fig)
     return paths
+
+
+def ladder_plots(out, summary, methods) -> list:
+    """One figure per perturbation: mean RMS error and energy against the level, one line per method."""
+    from .ladders import PERTURBATIONS
+
+    plt = pyplot()
+    paths = []
+    names = [m.name for m in methods]
+    for p, label in PERTURBATIONS.items():
+        lines = [(n, summary[(n, p)]) for n in names if (n, p) in summary]
+        if not lines:
+            continue
+        fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+        for i, (n, d) in enumerate(lines):
+            style = dict(marker="os^vD<>p*h"[i % 10], ls="-" if i < 10 else "--", label=f"{n} (score {d['score']:.2f})")
+            axes[0].semilogy(d["levels"], d["rms"], **style)
+            axes[1].semilogy(d["levels"], d["energy"], **style)
+        axes[0].set_ylabel("RMS tracking error [deg]")
+        axes[1].set_ylabel("total energy [J]")
+        for ax in axes:
+            ax.set_xlabel(label)
+            ax.grid(alpha=0.3)
+        axes[0].legend(fontsize=7)
+        fig.suptitle(f"robustness ladder: {label}")
+        fig.tight_layout()
+        paths.append(out / f"ladder_{p}.png")
+        save_figure(fig, paths[-1], dpi=100)
+        plt.close(fig)
+    return paths

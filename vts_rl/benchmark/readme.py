@@ -1,9 +1,11 @@
 """Copy a report's generated verdicts into README.md, so that no sentence about winning is typed by hand.
 
     python -m vts_rl.benchmark.readme docs/benchmark/report.md README.md
+    python -m vts_rl.benchmark.readme docs/benchmark_v2/report.md README.md v2
 
-Replaces everything between `<!-- results:start -->` and `<!-- results:end -->` in the README with
-the report's command, its episode count and its "The honest answer" section, verbatim.
+Replaces everything between `<!-- results:start -->` and `<!-- results:end -->` (with a block name
+N: `<!-- results-N:start -->` ...) in the README with the report's command, its episode count and its
+"The honest answer" section, verbatim.
 """
 
 from __future__ import annotations
@@ -15,31 +17,38 @@ from ..atomic import write_text
 from ..errors import UserError
 
 START, END = "<!-- results:start -->", "<!-- results:end -->"
+TITLES = {"": "Results: where trained agents stand against the model-based side",
+          "v2": "Benchmark v2: held-out test references, verdicts per case"}
 
 
-def results_block(report_text: str, report_link: str) -> str:
+def markers(name: str = "") -> tuple[str, str]:
+    return (START, END) if not name else (f"<!-- results-{name}:start -->", f"<!-- results-{name}:end -->")
+
+
+def results_block(report_text: str, report_link: str, name: str = "") -> str:
     lines = report_text.splitlines()
     command = next((ln for ln in lines if ln.startswith("Produced by:")), "")
     count = next((ln for ln in lines if " episodes: " in ln and "methods x" in ln), "")
     i = lines.index("## The honest answer")
     j = next(k for k in range(i + 1, len(lines)) if lines[k].startswith("## ") or lines[k] == count)
     answer = lines[i + 1:j]
-    out = ["## Results: where trained agents stand against the model-based side", "",
+    out = [f"## {TITLES.get(name, name)}", "",
            f"Generated from [`{report_link}`]({report_link}) by `python -m vts_rl.benchmark.readme`; "
            f"{command[0].lower() + command[1:] if command else ''}", "", count, ""]
     return "\n".join(out + answer).rstrip() + "\n"
 
 
-def update_readme(report_path, readme_path) -> None:
+def update_readme(report_path, readme_path, name: str = "") -> None:
+    start, end = markers(name)
     readme = Path(readme_path).read_text()
-    if START not in readme or END not in readme:
-        raise UserError(f"{readme_path}: no {START} ... {END} block")
-    head, rest = readme.split(START, 1)
-    _, tail = rest.split(END, 1)
+    if start not in readme or end not in readme:
+        raise UserError(f"{readme_path}: no {start} ... {end} block")
+    head, rest = readme.split(start, 1)
+    _, tail = rest.split(end, 1)
     link = Path(report_path).as_posix()
-    block = results_block(Path(report_path).read_text(), link)
-    write_text(readme_path, head + START + "\n" + block + END + tail)
+    block = results_block(Path(report_path).read_text(), link, name)
+    write_text(readme_path, head + start + "\n" + block + end + tail)
 
 
 if __name__ == "__main__":
-    update_readme(sys.argv[1], sys.argv[2])
+    update_readme(*sys.argv[1:4])

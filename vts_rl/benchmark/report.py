@@ -5,7 +5,6 @@ from __future__ import annotations
 import csv
 import io
 import json
-import re
 from pathlib import Path
 
 import numpy as np
@@ -13,9 +12,12 @@ import numpy as np
 from .. import analysis
 from ..atomic import atomic_folder, replaceable_folder, write_text
 from ..errors import UserError
-from .metrics import EPISODE_METRICS, METRIC_NAMES, iqm_stratified_ci, mean_ci
-from .plots import front_plot, suite_plots
+from .ladders import PERTURBATIONS, ladder_summary
+from .metrics import EPISODE_METRICS, METRIC_NAMES, mean_ci
+from .plots import front_plot, ladder_plots, suite_plots
 from .run import by, column
+from .suite import reference_label
+from .verdicts import write_results
 
 REPORT_FILE = "report.md"
 ROW_KEYS = ("method", "kind", "env_id", "scenario", "reference", "frequency_hz", "seed", "training_seed", "steps")
@@ -41,18 +43,6 @@ def summarize(rows, methods, scenarios):
             if sel:
                 summary[(m.name, sc)] = {k: mean_ci(column(sel, k)) for k in METRIC_NAMES}
     return summary
-
-
-def seed_groups(methods):
-    """Agents trained with several seeds: folder names ending in seed_N / _seedN grouped by the rest."""
-    groups = {}
-    for m in methods:
-        if m.kind != "agent" or m.agent_path is None:
-            continue
-        p = Path(m.agent_path)
-        key = p.parent.name if re.fullmatch(r"seed_?\d+", p.name) else re.sub(r"_seed_?\d+$", "", p.name)
-        groups.setdefault(key, []).append(m.name)
-    return {k: v for k, v in groups.items() if len(v) >= 3}
 
 
 def honest_answer(rows, methods, scenarios, summary):
@@ -170,15 +160,22 @@ def _write_report(out, suite, result, command) -> None:
     summary = summarize(rows, methods, scenarios)
     multiples = energy_multiples(rows, methods, scenarios)
     _write_data(out, rows, summary, result)
+    verdict = write_results(out, suite, rows, methods) if any(m.kind == "agent" for m in methods) else []
     plots = suite_plots(out, rows, result.traces, methods, summary)
     if result.fronts:
         plots.append(front_plot(out, rows, methods, result.fronts, scenarios[0], suite["seeds"][0]))
-    md = _md_head(suite, result, command, summary, multiples)
+    md = _md_head(suite, result, command, summary, multiples, verdict)
     for sc in scenarios:
         md += _md_scenario(sc, methods, summary, multiples)
     md += _md_per_reference(rows, methods, scenarios[0], multiples)
-    md += _md_seed_groups(rows, methods)
     md += _md_nonfinite(rows)
+    if result.ladders:
+        bound = suite["ladders"]["error_bound_deg"]
+        lsum = ladder_summary(result.ladders, bound)
+        write_text(out / "ladders.json", json.dumps(result.ladders, indent=1) + "\n")
+        plots += ladder_plots(out, lsum, methods)
+        labels = [reference_label(suite["references"][j]) for j in suite["ladders"]["references"]]
+        md += _md_ladders(lsum, methods, suite["ladders"], bound, labels)
     md += _md_fronts(result.fronts, scenarios[0], suite["seeds"][0])
     checks = optimal_checks(result.optimal + result.fronts)
     if checks:
@@ -208,13 +205,19 @@ def _write_data(out, rows, summary, result) -> None:
                                                     indent=1) + "\n")
 
 
-def _md_head(suite, result, command, summary, multiples) -> list:
-    """Title, command, the honest answer, the distance to the optimum, the size and the methods."""
+def _md_head(suite, result, command, summary, multiples, verdict) -> list:
+    """Title, command, the honest answer (per case over training seeds, then per scenario mean), the
+    distance to the optimum, the size and the methods."""
     rows, methods, scenarios = result.rows, result.methods, suite["scenarios"]
     md = [f"# vts_rl benchmark report (suite v{suite['version']})", ""]
     if command:
         md += [f"Produced by: `{command}`", ""]
-    md += ["## The honest answer", ""] + [f"- {line}" for line in honest_answer(rows, methods, scenarios, summary)]
+    md += ["## The honest answer", ""]
+    if verdict:
+        md += ["Per case (scenario x reference, averaged over the evaluation seeds), over each agent's training "
+               "seeds (`results.json`, `leaderboard.md`):", ""] + [f"- {line}" for line in verdict]
+        md += ["", "Per scenario mean:", ""]
+    md += [f"- {line}" for line in honest_answer(rows, methods, scenarios, summary)]
     distance = distance_to_optimum(methods, scenarios, multiples)
     if distance:
         md += ["", "How far from the least energy the hardware allows (the `optimal` method: trajectory "
@@ -246,6 +249,28 @@ def _md_split(suite) -> list:
             f"Every one of the {len(suite['references'])} references lies outside it in kind, a frequency or its "
             "amplitude (checked when the suite loads, `vts_rl/benchmark/split.py`): they are a test set, used for "
             "evaluation only."]
+
+
+def _md_ladders(lsum, methods, lad, bound, labels) -> list:
+    """The robustness score per method and perturbation, then per ladder the mean RMS error per level."""
+    perts = [p for p in PERTURBATIONS if p in lad]
+    names = [m.name for m in methods if any((m.name, p) in lsum for p in perts)]
+    md = ["", "## Robustness ladders", "",
+          f"Each perturbation alone on the nominal plant, at each level: references "
+          f"{', '.join(labels)}, evaluation seeds as the suite's; score = fraction of levels at which every episode "
+          f"stays within {bound:g} deg RMS without terminating (`ladders.json`).", "",
+          _table(["method"] + [f"{p} score" for p in perts],
+                 [[n] + [f"{lsum[(n, p)]['score']:.2f}" if (n, p) in lsum else "-" for p in perts] for n in names])]
+    for p in perts:
+        levels = lsum[(names[0], p)]["levels"]
+        body = []
+        for n in names:
+            d = lsum.get((n, p))
+            if d:
+                body.append([n] + [_fmt(r) + (f" ({t})" if t else "") for r, t in zip(d["rms"], d["terminations"])])
+        md += ["", f"### {PERTURBATIONS[p]}: mean RMS error [deg] (terminated episodes)", "",
+               _table(["method"] + [f"{v:g}" for v in levels], body)]
+    return md
 
 
 def _md_nonfinite(rows) -> list:
@@ -296,23 +321,6 @@ def _md_per_reference(rows, methods, scenario, multiples) -> list:
         body.append(cells)
     md.append(_table(["method"] + refs, body))
     return md
-
-
-def _md_seed_groups(rows, methods) -> list:
-    """IQM with stratified bootstrap intervals over the training seeds of each agent group."""
-    groups = seed_groups(methods)
-    if not groups:
-        return []
-    body = []
-    for name, members in groups.items():
-        cases = sorted({(r["scenario"], r["reference"], r["seed"]) for r in rows if r["method"] in members})
-        for key in ("rms_error_deg", "total_energy_j"):
-            scores = [[by(rows, method=m, scenario=c[0], reference=c[1], seed=c[2])[0][key] for c in cases]
-                      for m in members]
-            v, lo, hi = iqm_stratified_ci(scores)
-            body.append([name, len(members), key, f"{_fmt(v)} [{_fmt(lo)}, {_fmt(hi)}]"])
-    return ["", "## Over training seeds (IQM, stratified bootstrap 95 %)", "",
-            _table(["agent", "seeds", "metric", "IQM [95 % CI]"], body)]
 
 
 def _md_fronts(fronts, scenario, seed) -> list:

@@ -8,6 +8,7 @@ import gymnasium as gym
 import numpy as np
 
 from ..evaluation import run_episode
+from .ladders import ladder_episode, ladder_tasks
 from .metrics import episode_metrics
 from .suite import OPTIMAL, methods_for, reference_label
 
@@ -31,6 +32,7 @@ class SuiteResult:
     methods: list
     optimal: list = field(default_factory=list)
     fronts: list = field(default_factory=list)
+    ladders: list = field(default_factory=list)  # one row per robustness-ladder episode (ladders.py)
 
 
 def run_suite(suite: dict, extra_agents=(), root=None, progress=None, optimal_cache=None, jobs=None,
@@ -102,6 +104,13 @@ def _run_suite(suite, methods, progress, optimal_cache, jobs, solve_progress, ba
         if trace is not None:
             traces[method.name] = trace
     result = SuiteResult(rows, traces, methods)
+    lad = [(*task, suite["episode_steps"]) for task in ladder_tasks(suite, methods)]
+    if lad and backend == "ray":
+        from ..distributed import ray_map
+
+        result.ladders = ray_map(ladder_episode, lad, address=address, desc="ladders", progress=progress is not None)
+    else:
+        result.ladders = [ladder_episode(*task) for task in lad]
     optimal = [m for m in methods if m.kind == OPTIMAL]
     if optimal:
         _run_optimal(suite, optimal[0], result, optimal_cache, jobs, solve_progress, backend, address)

@@ -11,10 +11,11 @@ from ..envs.scenarios import SCENARIOS
 from ..errors import UserError, check_number
 from ..references import ReferenceFamily, make_reference
 from ..yaml_files import read_yaml
+from .ladders import validate_ladders
 from .split import SPLIT_KEY, trained_within, validate_split
 
 SUITE_KEYS = ("version", "seeds", "episode_steps", "scenarios", "references", "baselines", "agents", "optimal",
-              "training_family")
+              "training_family", "ladders")
 OPTIMAL_KEYS = ("tolerance", "front_rms_deg")
 OPTIMAL = "optimal"
 BASELINES = {
@@ -127,6 +128,8 @@ def validate_suite(suite, origin="suite") -> dict:
         raise UserError(f"{origin}: agents must be a list of paths (run or agent folders, model .zip), "
                         f"got {agents!r}")
     validate_split(suite, origin)
+    if "ladders" in suite:
+        suite["ladders"] = validate_ladders(suite["ladders"], len(suite["references"]), origin)
     return suite
 
 

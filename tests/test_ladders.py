@@ -1,0 +1,62 @@
+"""Robustness ladders: what each level sets in the env, the suite section's checks, the score, and a
+tiny suite end to end."""
+
+import json
+import math
+
+import gymnasium as gym
+import pytest
+import yaml
+
+from vts_rl import cli
+from vts_rl.benchmark.ladders import ladder_summary, level_kwargs, validate_ladders
+from vts_rl.errors import UserError
+from vts_rl.params import DEFAULT_PARAMS
+
+
+def test_levels_set_the_env_as_named():
+    env = gym.make("vts_rl/VTS-v0", **level_kwargs("friction", 1.5)).unwrapped
+    assert env.config.friction and env.params.coulomb_friction_nm == pytest.approx(1.5 * 5.9)
+    assert env.params.viscous_friction_nm_s_per_rad == pytest.approx(1.5 * DEFAULT_PARAMS.viscous_friction_nm_s_per_rad)
+    assert set(level_kwargs("mismatch", 0.3)["mismatch"].values()) == {0.3}
+    noise = level_kwargs("noise", 4)["sensor_noise"]
+    assert noise["angle_rad"] == pytest.approx(4 * math.radians(0.05)) and noise["velocity_rad_per_s"] == 0.08
+    assert level_kwargs("delay", 3) == {"action_delay_steps": 3}
+    assert gym.make("vts_rl/VTS-v0", **level_kwargs("torque_limit_nm", 40)).unwrapped.params.torque_limit_nm == 40
+    assert level_kwargs("friction", 0) == level_kwargs("mismatch", 0) == level_kwargs("noise", 0) == {}
+
+
+@pytest.mark.parametrize("section, fragment", [
+    ({"friction": [0, 1]}, "at least 5 levels"),
+    ({"mismatch": [0, 0.1, 0.2, 0.5, 0.95]}, "ladders.mismatch entry"),
+    ({"delay": [0, 1, 2, 2.5]}, "ladders.delay entry"),
+    ({"error_bound_deg": 1.0}, "names no perturbation"),
+    ({"references": [3], "noise": [0, 1, 2, 3, 4]}, "ladders.references entry"),
+    ({"wind": [1, 2, 3, 4, 5]}, "unknown key 'wind'"),
+])
+def test_bad_ladder_sections_are_one_line_errors(section, fragment):
+    with pytest.raises(UserError, match=fragment):
+        validate_ladders(section, 2, "s.yaml")
+
+
+def test_score_is_the_fraction_of_levels_within_the_bound_without_termination():
+    rows = [{"method": "m", "perturbation": "delay", "level": lv, "reference": "r", "seed": s, "rms_error_deg": rms,
+             "total_energy_j": 1.0, "terminated": t}
+            for lv, rms, t in ((0, 0.5, 0), (1, 0.9, 0), (2, 1.5, 0), (3, 0.2, 1)) for s in (0, 1)]
+    d = ladder_summary(rows, 1.0)[("m", "delay")]
+    assert d["levels"] == [0, 1, 2, 3] and d["score"] == 0.5 and d["terminations"] == [0, 0, 0, 2]
+
+
+def test_a_suite_with_ladders_reports_them(tmp_path):
+    suite = {"version": 1, "seeds": [0], "episode_steps": 40, "scenarios": ["nominal"],
+             "references": [{"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0}],
+             "baselines": ["antiresonance"],
+             "ladders": {"delay": [0, 1, 2, 3], "torque_limit_nm": [120, 90, 60, 40, 20]}}
+    path = tmp_path / "s.yaml"
+    path.write_text(yaml.safe_dump(suite))
+    assert cli.main(["benchmark", "--suite", str(path), "--out", str(tmp_path / "r"), "--quiet"]) == 0
+    rows = json.loads((tmp_path / "r" / "ladders.json").read_text())
+    assert len(rows) == 9 and {r["perturbation"] for r in rows} == {"delay", "torque_limit_nm"}
+    text = (tmp_path / "r" / "report.md").read_text()
+    assert "## Robustness ladders" in text and "| antiresonance |" in text
+    assert (tmp_path / "r" / "ladder_delay.png").is_file() and (tmp_path / "r" / "ladder_torque_limit_nm.png").is_file()

@@ -1,0 +1,122 @@
+"""Verdicts from per-case statistics: on synthetic rows with known answers, and the aggregates against
+rliable on known inputs."""
+
+import json
+
+import numpy as np
+import pytest
+import yaml
+from rliable import library as rly
+from rliable import metrics
+
+from vts_rl.benchmark.metrics import iqm, iqm_stratified_ci
+from vts_rl.benchmark.suite import Method
+from vts_rl.benchmark.verdicts import (
+    RESULTS_SCHEMA,
+    group_verdict,
+    leaderboard_md,
+    opponents,
+    probability_of_improvement,
+    results_json,
+    seed_groups,
+    verdict_lines,
+)
+
+CASES = [("nominal", "sine 1 Hz"), ("nominal", "sine 2 Hz"), ("friction", "sine 1 Hz"), ("friction", "sine 2 Hz")]
+
+
+def _row(method, case, energy, rms, terminated=0, seed=0):
+    return {"method": method, "scenario": case[0], "reference": case[1], "seed": seed, "total_energy_j": energy,
+            "rms_error_deg": rms, "terminated": terminated}
+
+
+def _agents(tmp_path, seeds=(0, 1, 2)):
+    methods = []
+    for s in seeds:
+        folder = tmp_path / "runs" / f"seed_{s}"
+        folder.mkdir(parents=True)
+        (folder / "config.yaml").write_text(yaml.safe_dump({"algo": "ppo", "env_id": "vts_rl/VTS-v0", "seed": s}))
+        (folder / "final_model.zip").write_bytes(b"")
+        methods.append(Method(f"runs/seed_{s}", "agent", "vts_rl/VTS-v0", "test agent", str(folder), s))
+    return methods
+
+
+def _synthetic(tmp_path):
+    """b1 terminates in case 2, so b2 is the opponent there; elsewhere b1 has the least energy."""
+    base = [Method("b1", "baseline", "vts_rl/VTS-v0", "law"), Method("b2", "baseline", "vts_rl/VTS-v0", "stiff")]
+    rows = []
+    for j, case in enumerate(CASES):
+        for seed in (0, 1):  # two evaluation seeds, averaged per case
+            rows.append(_row("b1", case, 10.0 + seed, 1.0, terminated=int(j == 2)))
+            rows.append(_row("b2", case, 20.0 + seed, 0.5))
+    agents = _agents(tmp_path)
+    # seed 0 wins cases 0 and 2; seed 1 wins case 0 only; seed 2 wins case 0 and 2; case 1: energy lower but
+    # tracking worse (a loss); case 3 lost on energy
+    plan = {0: [(5, 0.9), (5, 2.0), (15, 0.4), (30, 0.1)], 1: [(5, 0.9), (5, 2.0), (25, 0.4), (30, 0.1)],
+            2: [(5, 0.9), (5, 2.0), (15, 0.4), (30, 0.1)]}
+    for m in agents:
+        for case, (e, rms) in zip(CASES, plan[m.training_seed]):
+            for seed in (0, 1):
+                rows.append(_row(m.name, case, e, rms, seed=seed))
+    return rows, base + agents
+
+
+def test_opponent_is_the_least_energy_baseline_that_did_not_terminate(tmp_path):
+    rows, methods = _synthetic(tmp_path)
+    opp = opponents(rows, methods)
+    assert [opp[c][0] for c in CASES] == ["b1", "b1", "b2", "b1"]
+    assert opp[CASES[0]][1:] == (10.5, 1.0)  # means over the two evaluation seeds
+
+
+def test_verdict_counts_cases_per_seed_and_names_the_lost_ones(tmp_path):
+    rows, methods = _synthetic(tmp_path)
+    groups = seed_groups(methods)
+    assert groups == {"runs": ["runs/seed_0", "runs/seed_1", "runs/seed_2"]}  # configs equal but for the seed
+    v = group_verdict(rows, methods, "runs", groups["runs"])
+    assert v["won_per_seed"] == [2, 1, 2] and v["won_mean"] == pytest.approx(5 / 3) and v["cases"] == 4
+    assert 1.0 <= v["won_ci95"][0] <= v["won_mean"] <= v["won_ci95"][1] <= 2.0
+    assert [(c["scenario"], c["reference"]) for c in v["won_cases"]] == [CASES[0], CASES[2]]  # 2 of 3 seeds
+    assert [(c["scenario"], c["reference"], c["opponent"]) for c in v["lost_cases"]] == [
+        ("nominal", "sine 2 Hz", "b1"), ("friction", "sine 2 Hz", "b1")]
+    line = verdict_lines([v])[0]
+    assert "1.7 of 4 cases" in line and "sine 2 Hz [nominal, friction]" in line
+    # energy over the opponent's, per seed and case: IQM of the known matrix
+    energy = np.array([[5 / 10.5, 5 / 10.5, 15 / 20.5, 30 / 10.5], [5 / 10.5, 5 / 10.5, 25 / 20.5, 30 / 10.5],
+                       [5 / 10.5, 5 / 10.5, 15 / 20.5, 30 / 10.5]])
+    assert v["iqm_energy_x_opponent"][0] == pytest.approx(metrics.aggregate_iqm(energy))
+    # the agent spends less than b2 (20 J) in every case but the last: P(lower energy than b2) from rliable
+    p = v["probability_of_lower_energy"]["b2"][0]
+    b2 = np.array([[20.5 / 10.5, 20.5 / 10.5, 20.5 / 20.5, 20.5 / 10.5]])
+    assert p == pytest.approx(metrics.probability_of_improvement(-energy, -b2))
+
+
+def test_results_file_has_the_fixed_schema_and_the_leaderboard_comes_from_it(tmp_path):
+    rows, methods = _synthetic(tmp_path)
+    suite = {"version": 1, "references": [], "scenarios": ["nominal", "friction"], "seeds": [0, 1],
+             "episode_steps": 10}
+    groups = seed_groups(methods)
+    data = results_json(suite, rows, methods, [group_verdict(rows, methods, n, g) for n, g in groups.items()])
+    data = json.loads(json.dumps(data))  # what is written is JSON
+    assert data["schema"] == RESULTS_SCHEMA
+    assert set(data) == {"schema", "suite", "methods", "cases", "verdicts"}
+    assert len(data["cases"]) == len(methods) * len(CASES)
+    board = leaderboard_md(data)
+    assert "| runs | 3 | 1.7 / 4" in board
+
+
+def test_aggregates_are_rliables_on_known_inputs():
+    assert iqm([1, 2, 3, 4, 100, -100, 2.5, 3.5]) == pytest.approx(np.mean([2, 2.5, 3, 3.5]))
+    scores = np.arange(12.0).reshape(3, 4)
+    v, lo, hi = iqm_stratified_ci(scores)
+    assert iqm_stratified_ci(scores) == (v, lo, hi)  # the same on every call (rliable seeded)
+    state = np.random.get_state()
+    np.random.seed(0)  # rliable draws its resamples from numpy's global generator
+    point, ci = rly.get_interval_estimates({"x": scores}, lambda s: np.array([metrics.aggregate_iqm(s)]),
+                                           reps=2000, random_state=np.random.RandomState(0))
+    np.random.set_state(state)
+    assert (v, lo, hi) == (point["x"][0], ci["x"][0, 0], ci["x"][1, 0])
+    rng = np.random.default_rng(0)
+    for n, m in ((5, 1), (3, 4)):
+        x, y = rng.random((n, 36)), rng.random((m, 36))
+        y[:, 0] = x[0, 0]  # a tie counts a half
+        assert probability_of_improvement(x, y) == pytest.approx(metrics.probability_of_improvement(x, y), abs=1e-12)

@@ -1,0 +1,142 @@
+"""Robustness ladders: each perturbation swept over levels, per method, with a robustness score.
+
+A suite's `ladders` section names the perturbations and their levels:
+
+    ladders:
+      references: [0, 3]          # indices into the suite's references (default: all)
+      error_bound_deg: 1.0        # RMS error a method must stay within at a level (default 1 deg)
+      friction: [0, 0.25, 0.5, 1.0, 1.5]      # drive friction, fraction of Table I (a and b)
+      mismatch: [0, 0.05, 0.1, 0.2, 0.3]      # fraction by which every plant parameter is off the model
+      noise: [0, 0.5, 1, 2, 4]                # sensor noise, multiples of the `noise` scenario's
+      delay: [0, 1, 2, 3]                     # action delay [control periods]
+      torque_limit_nm: [120, 100, 80, 60, 40] # actuator torque limit [Nm]
+
+Each level is an env configuration on top of the nominal plant (`level_kwargs`). Every method runs every
+(reference, evaluation seed) at every level through the benchmark's one episode loop. A method's score
+on a ladder is the fraction of its levels at which it stays within the error bound in every episode
+without terminating (the double-pendulum leaderboards' robustness score).
+"""
+
+from __future__ import annotations
+
+from ..envs.scenarios import SCENARIOS
+from ..errors import UserError, check_number
+from ..params import DEFAULT_PARAMS
+
+PERTURBATIONS = {
+    "friction": "drive friction [x Table I]",
+    "mismatch": "model mismatch [fraction]",
+    "noise": "sensor noise [x the noise scenario]",
+    "delay": "action delay [periods]",
+    "torque_limit_nm": "torque limit [Nm]",
+}
+LADDER_KEYS = ("references", "error_bound_deg", *PERTURBATIONS)
+MIN_LEVELS = 5  # the issue's ladders; the delay ladder has 0-3 periods, four levels, the most it names
+DEFAULT_BOUND_DEG = 1.0
+
+
+def level_kwargs(perturbation: str, level: float) -> dict:
+    """Env keyword arguments of one level of one perturbation (on the nominal plant). Level 0 of friction,
+    mismatch and noise is the nominal env itself (no perturbation drawn: the same random stream)."""
+    if perturbation not in PERTURBATIONS:
+        raise UserError(f"unknown perturbation {perturbation!r}; known: {', '.join(PERTURBATIONS)}")
+    if level == 0 and perturbation in ("friction", "mismatch", "noise"):
+        return {}
+    if perturbation == "friction":
+        return {"friction": True, "params": {
+            "coulomb_friction_nm": DEFAULT_PARAMS.coulomb_friction_nm * level,
+            "viscous_friction_nm_s_per_rad": DEFAULT_PARAMS.viscous_friction_nm_s_per_rad * level}}
+    if perturbation == "mismatch":
+        return {"mismatch": {k: float(level) for k in SCENARIOS["mismatch"]["mismatch"]}}
+    if perturbation == "noise":
+        return {"sensor_noise": {k: v * level for k, v in SCENARIOS["noise"]["sensor_noise"].items()}}
+    if perturbation == "delay":
+        return {"action_delay_steps": int(level)}
+    return {"params": {"torque_limit_nm": float(level)}}
+
+
+def validate_ladders(section, n_references: int, origin: str) -> dict | None:
+    """The suite's `ladders` section with its defaults, or None when the suite has none."""
+    if section is None:
+        return None
+    if not isinstance(section, dict):
+        raise UserError(f"{origin}: ladders must be a mapping of perturbations to levels, got {section!r}")
+    for key in section:
+        if key not in LADDER_KEYS:
+            raise UserError(f"{origin}: ladders: unknown key {key!r}; known: {', '.join(LADDER_KEYS)}")
+    out = {"references": list(range(n_references)), "error_bound_deg": DEFAULT_BOUND_DEG, **section}
+    refs = out["references"]
+    if not isinstance(refs, list) or not refs or len(set(refs)) != len(refs):
+        raise UserError(f"{origin}: ladders.references must be a list of distinct reference indices, got {refs!r}")
+    for j in refs:
+        check_number(j, f"{origin}: ladders.references entry", integer=True, low=0, high=n_references - 1)
+    check_number(out["error_bound_deg"], f"{origin}: ladders.error_bound_deg", low=0, low_open=True)
+    if not any(p in out for p in PERTURBATIONS):
+        raise UserError(f"{origin}: ladders names no perturbation; give one of {', '.join(PERTURBATIONS)}")
+    for p in PERTURBATIONS:
+        if p not in out:
+            continue
+        levels = out[p]
+        need = 4 if p == "delay" else MIN_LEVELS
+        if not isinstance(levels, list) or len(levels) < need:
+            raise UserError(f"{origin}: ladders.{p} must list at least {need} levels, got {levels!r}")
+        for v in levels:
+            check_number(v, f"{origin}: ladders.{p} entry", integer=p == "delay",
+                         low=1e-3 if p == "torque_limit_nm" else 0, high=0.9 if p == "mismatch" else None)
+        for v in levels:  # every level must be a valid env (e.g. a mismatch within its limit)
+            from ..envs.config import EnvConfig
+
+            try:
+                EnvConfig.from_kwargs(**level_kwargs(p, v))
+            except UserError as exc:
+                raise UserError(f"{origin}: ladders.{p} level {v!r}: {exc}") from None
+    return out
+
+
+def ladder_tasks(suite: dict, methods) -> list:
+    """(method, perturbation, level, reference, seed) of every ladder episode."""
+    lad = suite.get("ladders")
+    if not lad:
+        return []
+    refs = [suite["references"][j] for j in lad["references"]]
+    return [(m, p, level, ref, seed) for m in methods if m.kind != "optimal" for p in PERTURBATIONS if p in lad
+            for level in lad[p] for ref in refs for seed in suite["seeds"]]
+
+
+def ladder_episode(method, perturbation, level, ref, seed, episode_steps):
+    """One ladder episode: its row (the benchmark's metrics plus the perturbation and level)."""
+    import gymnasium as gym
+
+    from ..evaluation import run_episode
+    from .metrics import episode_metrics
+    from .suite import reference_label
+
+    env = gym.make(method.env_id, reference=ref, max_episode_steps=episode_steps,
+                   **level_kwargs(perturbation, level))
+    try:
+        ep = run_episode(env, method.policy(env), seed=seed)
+        metrics = episode_metrics(ep, env.unwrapped.params.torque_limit_nm)
+    finally:
+        env.close()
+    return {"method": method.name, "perturbation": perturbation, "level": level, "reference": reference_label(ref),
+            "seed": seed, "rms_error_deg": metrics["rms_error_deg"], "total_energy_j": metrics["total_energy_j"],
+            "terminated": metrics["terminated"]}
+
+
+def ladder_summary(rows, bound_deg: float) -> dict:
+    """{(method, perturbation): {"levels": [...], "rms": [...], "energy": [...], "terminations": [...],
+    "score": fraction of levels within the bound in every episode without terminating}}."""
+    out: dict = {}
+    for r in rows:
+        key = (r["method"], r["perturbation"])
+        out.setdefault(key, {}).setdefault(r["level"], []).append(r)
+    summary = {}
+    for key, by_level in out.items():
+        levels = list(by_level)
+        ok = [all(r["rms_error_deg"] <= bound_deg and not r["terminated"] for r in by_level[v]) for v in levels]
+        summary[key] = {"levels": levels,
+                        "rms": [sum(r["rms_error_deg"] for r in by_level[v]) / len(by_level[v]) for v in levels],
+                        "energy": [sum(r["total_energy_j"] for r in by_level[v]) / len(by_level[v]) for v in levels],
+                        "terminations": [sum(r["terminated"] for r in by_level[v]) for v in levels],
+                        "score": sum(ok) / len(ok)}
+    return summary

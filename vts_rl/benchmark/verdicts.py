@@ -1,0 +1,261 @@
+"""Verdicts from per-case statistics over training seeds (rliable), and the results file they live in.
+
+A *case* is one (scenario, reference) pair, its episodes averaged over the
+suite's evaluation seeds. Per case the model-based opponent is the baseline
+(laws, stiffest spring, oracle, optimal when the suite has it) with the
+least energy among those that did not terminate. An agent *wins* a case when
+its energy is lower than that opponent's at no worse RMS error.
+
+An agent *group* is the training seeds of one config: agents whose resolved
+training configs are equal but for the seed (`seed_groups`). For each group:
+
+- cases won, per training seed, and their mean with a 95 % interval from a
+  bootstrap over the seeds; the cases it loses in a majority of seeds, by name;
+- IQM over (seeds x cases) of the energy as a multiple of the opponent's and of
+  the RMS error [deg], with rliable's stratified-bootstrap 95 % intervals;
+- rliable's probability of improvement over each baseline (lower energy is
+  better), with its interval.
+
+`results_json` gathers them in a fixed schema (RESULTS_SCHEMA) and
+`leaderboard_md` writes docs/leaderboard.md from that file alone, so any user's
+agent evaluated with `vts-rl benchmark --agents RUN` yields rows that can be
+added. No sentence here is written by hand: every number comes from the rows.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+RESULTS_SCHEMA = "vts_rl.results/1"
+BOOTSTRAP_REPS = 2000
+EPS_J = 1e-9  # energies are floored here before ratios (an optimum can be ~0 J on a lossless mode)
+
+
+def _case_means(rows, method):
+    """{(scenario, reference): (energy [J], RMS [deg], terminated any)} averaged over evaluation seeds."""
+    out: dict = {}
+    for r in rows:
+        if r["method"] == method:
+            out.setdefault((r["scenario"], r["reference"]), []).append(r)
+    return {case: (float(np.mean([r["total_energy_j"] for r in rs])), float(np.mean([r["rms_error_deg"] for r in rs])),
+                   any(r["terminated"] for r in rs)) for case, rs in out.items()}
+
+
+def opponents(rows, methods) -> dict:
+    """{case: (baseline name, energy, RMS)}: the least-energy baseline that did not terminate."""
+    baselines = [m.name for m in methods if m.kind != "agent"]
+    means = {b: _case_means(rows, b) for b in baselines}
+    out = {}
+    for case in dict.fromkeys((r["scenario"], r["reference"]) for r in rows):  # the suite's order
+        if not any(case in means[b] for b in baselines):
+            continue
+        alive = [(means[b][case][0], means[b][case][1], b) for b in baselines
+                 if case in means[b] and not means[b][case][2]]
+        if alive:
+            e, rms, b = min(alive)
+            out[case] = (b, e, rms)
+    return out
+
+
+def seed_groups(methods) -> dict:
+    """{group name: [agent method names]}: agents whose training configs are equal but for the seed.
+    The group is named after its first member's folder (or the folder holding seed_N folders)."""
+    import re
+
+    import yaml
+
+    from ..agents import _run_config
+
+    groups: dict = {}
+    names: dict = {}
+    for m in methods:
+        if m.kind != "agent" or m.agent_path is None:
+            continue
+        config, _ = _run_config(Path(m.agent_path) if Path(m.agent_path).is_file() else _model_in(m.agent_path))
+        key = yaml.safe_dump({k: v for k, v in config.items() if k != "seed"}, sort_keys=True) if config else m.name
+        path = Path(m.agent_path)
+        names.setdefault(key, path.parent.name if re.fullmatch(r"seed_?\d+", path.name) else path.name)
+        groups.setdefault(key, []).append(m.name)
+    return {names[k]: v for k, v in groups.items()}
+
+
+def _model_in(folder) -> Path:
+    from ..agents import _model_file
+
+    return _model_file(Path(folder))
+
+
+def _score_matrix(rows, members, cases, opp, key):
+    """(seeds, cases) scores of a group: energy over the opponent's, or the RMS error [deg]."""
+    s = np.empty((len(members), len(cases)))
+    for i, m in enumerate(members):
+        means = _case_means(rows, m)
+        for j, case in enumerate(cases):
+            e, rms, _ = means[case]
+            s[i, j] = max(e, EPS_J) / max(opp[case][1], EPS_J) if key == "energy" else rms
+    return s
+
+
+@contextlib.contextmanager
+def _rliable_random(seed: int):
+    """rliable's stratified bootstrap draws its indices from numpy's *global* generator
+    (`StratifiedBootstrap.update_indices` calls np.random.choice; the random_state it takes is not used
+    there), so the same intervals on every run need that generator seeded: it is, and restored after.
+    arch's warning that RandomState is deprecated is silenced here only."""
+    state = np.random.get_state()
+    np.random.seed(seed)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", FutureWarning)
+            yield np.random.RandomState(seed)
+    finally:
+        np.random.set_state(state)
+
+
+def iqm_interval(scores, seed: int = 0):
+    """rliable: IQM of a (runs x tasks) matrix and its stratified-bootstrap 95 % interval."""
+    from rliable import library as rly
+    from rliable import metrics
+
+    with _rliable_random(seed) as rs:
+        point, ci = rly.get_interval_estimates({"x": np.asarray(scores, dtype=float)},
+                                               lambda s: np.array([metrics.aggregate_iqm(s)]), reps=BOOTSTRAP_REPS,
+                                               random_state=rs)
+    return float(point["x"][0]), float(ci["x"][0, 0]), float(ci["x"][1, 0])
+
+
+def probability_of_improvement(scores_x, scores_y) -> float:
+    """rliable's `metrics.probability_of_improvement` (higher is better; the Mann-Whitney U statistic per
+    task over n x m, averaged over tasks), vectorized: rliable's loops scipy over the tasks, 32 s per
+    bootstrap of 2000 here, this is the same number (tested) in milliseconds."""
+    x = np.asarray(scores_x, dtype=float)[:, None, :]
+    y = np.asarray(scores_y, dtype=float)[None, :, :]
+    return float(np.mean((x > y) + 0.5 * (x == y)))
+
+
+def improvement_probability(lower_x, lower_y, seed: int = 0):
+    """rliable: P(X better than Y) for scores where lower is better, with its 95 % interval."""
+    from rliable import library as rly
+
+    pair = {"xy": (-np.asarray(lower_x, dtype=float), -np.asarray(lower_y, dtype=float))}
+    with _rliable_random(seed) as rs:
+        point, ci = rly.get_interval_estimates(pair, probability_of_improvement, reps=BOOTSTRAP_REPS,
+                                               random_state=rs)
+    lo, hi = np.ravel(ci["xy"])
+    return float(np.ravel(point["xy"])[0]), float(lo), float(hi)
+
+
+def _won(rows, member, cases, opp) -> list:
+    means = _case_means(rows, member)
+    return [means[c][0] < opp[c][1] and means[c][1] <= opp[c][2] and not means[c][2] for c in cases]
+
+
+def group_verdict(rows, methods, name, members, seed: int = 0) -> dict:
+    """The verdict of one agent group (see the module docstring)."""
+    opp = opponents(rows, methods)
+    cases = [c for c in opp if all(c in _case_means(rows, m) for m in members)]
+    won = np.array([_won(rows, m, cases, opp) for m in members], dtype=bool)  # (seeds, cases)
+    counts = won.sum(axis=1).astype(float)
+    rng = np.random.default_rng(seed)
+    boot = counts[rng.integers(0, len(counts), size=(BOOTSTRAP_REPS, len(counts)))].mean(axis=1)
+    lo, hi = (np.percentile(boot, [2.5, 97.5]) if len(counts) > 1 else (counts[0], counts[0]))
+    energy = _score_matrix(rows, members, cases, opp, "energy")
+    rms = _score_matrix(rows, members, cases, opp, "rms")
+    improvement = {}
+    for b in [m.name for m in methods if m.kind != "agent"]:
+        bm = _case_means(rows, b)
+        if all(c in bm for c in cases):
+            base = np.array([[max(bm[c][0], EPS_J) / max(opp[c][1], EPS_J) for c in cases]])
+            improvement[b] = improvement_probability(energy, base, seed)
+    def case(c):
+        return {"scenario": c[0], "reference": c[1], "opponent": opp[c][0]}
+
+    return {"agent": name, "members": list(members), "seeds": len(members), "cases": len(cases),
+            "won_per_seed": counts.astype(int).tolist(), "won_mean": float(counts.mean()),
+            "won_ci95": [float(lo), float(hi)],
+            "won_cases": [case(c) for c, w in zip(cases, won.mean(axis=0)) if w > 0.5],
+            "lost_cases": [case(c) for c, w in zip(cases, won.mean(axis=0)) if w <= 0.5],
+            "iqm_energy_x_opponent": iqm_interval(energy, seed), "iqm_rms_error_deg": iqm_interval(rms, seed),
+            "probability_of_lower_energy": improvement}
+
+
+def verdicts(rows, methods) -> list:
+    return [group_verdict(rows, methods, name, members) for name, members in seed_groups(methods).items()]
+
+
+def verdict_lines(vs) -> list:
+    """The report's generated sentences, one per agent group."""
+    lines = []
+    for v in vs:
+        lo, hi = v["won_ci95"]
+        e, elo, ehi = v["iqm_energy_x_opponent"]
+        lines.append(f"**{v['agent']}** ({v['seeds']} training seed{'s' if v['seeds'] > 1 else ''}): beats the "
+                     f"least-energy model-based method on energy at no worse tracking in {v['won_mean']:.1f} of "
+                     f"{v['cases']} cases (95 % CI over seeds [{lo:.1f}, {hi:.1f}]; per seed "
+                     f"{v['won_per_seed']}); IQM energy {e:.3g}x the opponent's [{elo:.3g}, {ehi:.3g}]. "
+                     f"Wins (in most seeds): {_by_reference(v['won_cases'])}. "
+                     f"Loses: {_by_reference(v['lost_cases'])}.")
+    return lines
+
+
+def _by_reference(cases) -> str:
+    """'sine 4 Hz [nominal, noise]; gait knee 1 Hz [friction]' (or 'none')."""
+    refs: dict = {}
+    for c in cases:
+        refs.setdefault(c["reference"], []).append(c["scenario"])
+    return "; ".join(f"{ref} [{', '.join(scs)}]" for ref, scs in refs.items()) or "none"
+
+
+def results_json(suite, rows, methods, vs) -> dict:
+    """The fixed-schema results file: suite identity, methods, per-case means, verdicts."""
+    return {"schema": RESULTS_SCHEMA,
+            "suite": {"version": suite["version"], "references": suite["references"],
+                      "scenarios": suite["scenarios"], "seeds": suite["seeds"],
+                      "episode_steps": suite["episode_steps"], "training_family": suite.get("training_family")},
+            "methods": [{"name": m.name, "kind": m.kind, "env_id": m.env_id, "description": m.description,
+                         "training_seed": m.training_seed, "held_out": m.held_out} for m in methods],
+            "cases": [{"method": m.name, "scenario": c[0], "reference": c[1], "total_energy_j": e,
+                       "rms_error_deg": rms, "terminated": t}
+                      for m in methods for c, (e, rms, t) in sorted(_case_means(rows, m.name).items())],
+            "verdicts": vs}
+
+
+def leaderboard_md(results: dict, results_name: str = "results.json") -> str:
+    """docs/leaderboard.md from a results file: one row per agent group, baselines for scale."""
+    s = results["suite"]
+    head = ["# vts_rl leaderboard", "",
+            f"Generated from `{results_name}` (schema `{results['schema']}`): {len(s['references'])} references x "
+            f"{len(s['scenarios'])} scenarios ({', '.join(s['scenarios'])}), evaluation seeds {s['seeds']}. "
+            "A case is a (scenario, reference) pair; the opponent in each case is the model-based method with the "
+            "least energy that did not terminate. Intervals: 95 %, stratified bootstrap over training seeds "
+            "(rliable).", ""]
+    body = []
+    for v in sorted(results["verdicts"], key=lambda v: -v["won_mean"]):
+        e, elo, ehi = v["iqm_energy_x_opponent"]
+        r, rlo, rhi = v["iqm_rms_error_deg"]
+        best_p = max(v["probability_of_lower_energy"].items(), key=lambda kv: kv[1][0], default=None)
+        worst = min(v["probability_of_lower_energy"].items(), key=lambda kv: kv[1][0], default=None)
+        body.append([v["agent"], v["seeds"], f"{v['won_mean']:.1f} / {v['cases']} [{v['won_ci95'][0]:.1f}, "
+                     f"{v['won_ci95'][1]:.1f}]", f"{e:.3g} [{elo:.3g}, {ehi:.3g}]", f"{r:.3g} [{rlo:.3g}, {rhi:.3g}]",
+                     f"{worst[0]}: {worst[1][0]:.2f}" if worst else "-", f"{best_p[0]}: {best_p[1][0]:.2f}"
+                     if best_p else "-"])
+    table = ["| agent | seeds | cases won [CI] | IQM energy x opponent [CI] | IQM RMS error deg [CI] | "
+             "P(lower energy), hardest baseline | easiest baseline |", "|---|---|---|---|---|---|---|"]
+    table += ["| " + " | ".join(str(c) for c in row) + " |" for row in body]
+    return "\n".join(head + table) + "\n"
+
+
+def write_results(out: Path, suite, rows, methods) -> list:
+    """results.json and leaderboard.md into `out` (a report folder being built); returns the verdict lines."""
+    from ..atomic import write_text
+
+    vs = verdicts(rows, methods)
+    data = results_json(suite, rows, methods, vs)
+    write_text(out / "results.json", json.dumps(data, indent=1) + "\n")
+    write_text(out / "leaderboard.md", leaderboard_md(data))
+    return verdict_lines(vs)
