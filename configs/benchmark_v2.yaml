@@ -21,11 +21,17 @@ references:
   - {kind: chirp, f_start_hz: 4.0, f_end_hz: 0.4, duration_s: 10.0, amplitude_deg: 10.0}
   - {kind: multisine, amplitudes_deg: [7.0, 3.0], frequencies_hz: [0.4, 1.9], phases_rad: [0.0, 1.0]}
 baselines: [antiresonance, second_mode, stiff, oracle]
-agents: [agents/ppo_vts, agents/ppo_stiffness, agents/ppo_residual]
+# ppo_stiffness over five training seeds (seed 0 is the shipped agent; agents/README.md); ppo_vts and
+# ppo_residual have one seed so far
+agents: [agents/ppo_vts, agents/ppo_stiffness, agents/seeds/ppo_stiffness/seed_1, agents/seeds/ppo_stiffness/seed_2,
+         agents/seeds/ppo_stiffness/seed_3, agents/seeds/ppo_stiffness/seed_4, agents/ppo_residual]
 # robustness ladders: each perturbation alone on the nominal plant (vts_rl/benchmark/ladders.py), on the
-# 1 Hz gait and the descending chirp; score = fraction of levels within 1 deg RMS without terminating
+# 0.8 Hz gait and the 20 deg sine at 1.7 Hz; score = fraction of levels within 1 deg RMS without terminating.
+# (First tried: the 1 Hz gait and the descending chirp; on the chirp every method's nominal RMS error is
+# 0.27-6.9 deg, the laws' 0.89-0.96, at the bound itself, so every score came out 0. This choice of
+# evaluation references was made after seeing that; no method was tuned on any test reference.)
 ladders:
-  references: [1, 7]
+  references: [0, 5]
   error_bound_deg: 1.0
   friction: [0, 0.25, 0.5, 1.0, 1.5]
   mismatch: [0, 0.05, 0.1, 0.2, 0.3]

@@ -38,9 +38,7 @@ def _seed_list(text: str):
 def _train(args) -> None:
     from pathlib import Path
 
-    from .training import Interrupted, load_config, train, validate_config
-    from .training.config import ConfigError
-    from .yaml_files import read_yaml
+    from .training import Interrupted, load_config, train
 
     if args.resume:
         given = [flag for flag, value in (("CONFIG", args.config), ("--seed", args.seed), ("--seeds", args.seeds),
@@ -52,10 +50,7 @@ def _train(args) -> None:
         cfg_path = run_dir / "config.yaml"
         if not cfg_path.is_file():
             raise UserError(f"--resume {run_dir}: not a run directory (config.yaml missing)")
-        raw = read_yaml(cfg_path, "config", error=ConfigError)
-        if not isinstance(raw, dict):
-            raise ConfigError(f"{cfg_path}: a config must be a mapping of keys, got {raw!r}")
-        config = validate_config(raw, origin=str(cfg_path))
+        config = load_config(cfg_path)  # the run's resolved config, validated again
         resume = True
     else:
         if args.config is None:

@@ -50,7 +50,16 @@ def finite_action(action):
 
 
 def run_episode(env, policy, seed=None, deterministic=True, max_steps=None, reset_options=None) -> Episode:
-    """Roll out `policy.predict` on a single gymnasium env until it ends (`reset_options`: see VTSEnv.reset)."""
+    """Roll out `policy.predict` on a single gymnasium env until it ends.
+
+    :param env: a vts_rl env (wrapped or not)
+    :param policy: anything with SB3's `predict` (agents, `ControllerPolicy`)
+    :param seed: the reset seed
+    :param deterministic: passed to `predict`
+    :param max_steps: stop after this many steps (truncated)
+    :param reset_options: see `VTSEnv.reset`
+    :returns: the per-step records; non-finite actions are applied as 0 and recorded (NONFINITE_ACTION)
+    """
     from .baselines import find_batch
 
     batch = find_batch(env)

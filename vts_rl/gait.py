@@ -37,7 +37,10 @@ def joint_curve_deg(joint: str, cycle_fraction) -> np.ndarray:
     """The shipped Fourier series of `joint` [deg] (mean included) at fractions of the gait cycle."""
     amps, phases = JOINTS[joint]
     s = np.asarray(cycle_fraction, dtype=float)
-    return KNEE_MEAN_DEG + sum(a * np.sin(2 * math.pi * (k + 1) * s + p) for k, (a, p) in enumerate(zip(amps, phases)))
+    out = np.full(s.shape, KNEE_MEAN_DEG)
+    for k, (a, p) in enumerate(zip(amps, phases)):
+        out += a * np.sin(2 * math.pi * (k + 1) * s + p)
+    return out
 
 
 def _half_range_deg(joint: str) -> float:

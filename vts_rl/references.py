@@ -460,8 +460,13 @@ REFERENCE_KINDS = {"sine": Sine, "chirp": Chirp, "steps": FrequencySteps, "multi
 def make_reference(spec):
     """Build a reference from a dict such as {"kind": "sine", "frequency_hz": 2, "amplitude_deg": 10}.
 
-    Angles may be given in degrees with `_deg` instead of `_rad` in the key.
-    A reference object (anything with `sample`) is returned unchanged.
+    Angles may be given in degrees with `_deg` instead of `_rad` in the key. A `name` key (a suite's
+    label) is ignored. Kind "gait" builds the multi-sine of a walking curve (`vts_rl.gait`).
+
+    :param spec: a mapping with `kind` and that kind's fields, or a reference object (anything with
+        `sample`), returned unchanged
+    :returns: a Sine, Chirp, FrequencySteps or MultiSine
+    :raises UserError: one line naming the key and the value
     """
     if hasattr(spec, "sample"):
         return spec

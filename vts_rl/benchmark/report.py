@@ -143,8 +143,15 @@ def optimal_checks(records):
 
 
 def write_report(out_dir, suite, result, command=None, suite_path=None):
-    """Write the episodes (CSV, JSON), the summary, the plots and report.md into out_dir, atomically:
-    into a temporary folder that then replaces out_dir (absent, empty or a previous report)."""
+    """Write the episodes (CSV, JSON), the summary, results.json, leaderboard.md, the plots and report.md
+    into out_dir, atomically: into a temporary folder that then replaces out_dir.
+
+    :param out_dir: the report folder (absent, empty or a previous report)
+    :param suite: the suite that was run
+    :param result: what `run_suite` returned
+    :param command: the command line shown in the report
+    :returns: the path of report.md
+    """
     out_dir = Path(out_dir)
     if not replaceable_folder(out_dir, REPORT_FILE):
         raise UserError(f"--out {out_dir}: exists and is not a report folder (no {REPORT_FILE}, or it holds "

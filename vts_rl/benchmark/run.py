@@ -37,9 +37,21 @@ class SuiteResult:
 
 def run_suite(suite: dict, extra_agents=(), root=None, progress=None, optimal_cache=None, jobs=None,
               solve_progress=True, backend="local", address=None, agent_algo=None, agent_env_id=None) -> SuiteResult:
-    """Run every method of `suite` and the `extra_agents` (paths; `agent_algo` and `agent_env_id` for bare
-    SB3 model files among them); solutions of the optimal method come from the caches (the shipped
-    ones and `optimal_cache`) or are solved into `optimal_cache` in `jobs` worker processes.
+    """Run every method of `suite` and the `extra_agents`; solutions of the optimal method come from the
+    caches (the shipped ones and `optimal_cache`) or are solved into `optimal_cache` in `jobs` worker processes.
+
+    :param suite: a validated suite (`load_suite` / `validate_suite`)
+    :param extra_agents: agent paths (run or agent folders, model .zip) beside the suite's own
+    :param root: folder the suite's relative agent paths are read from (the project root)
+    :param progress: callback(done, total) per finished episode, or None
+    :param optimal_cache: folder for optimal-control solutions the shipped ones lack
+    :param jobs: worker processes for missing solves (default: cores)
+    :param solve_progress: show a progress bar while solving
+    :param backend: "local" or "ray"
+    :param address: a running Ray cluster (default: a local Ray)
+    :param agent_algo: algorithm of bare SB3 .zip files among `extra_agents`
+    :param agent_env_id: env id of bare SB3 .zip files among `extra_agents`
+    :returns: the rows, traces, methods, optimal records, fronts and ladder rows
 
     With backend "ray" the episodes and the missing solves are Ray tasks (`distributed.ray_map`;
     `address`: a running cluster, default a local Ray); the result is the same as the local run's."""

@@ -56,6 +56,12 @@ def reference_label(spec: dict) -> str:
 
 
 def load_suite(path) -> dict:
+    """Read and validate a suite file.
+
+    :param path: the suite YAML
+    :returns: the suite with its defaults filled in
+    :raises UserError: one line naming the file, key and value
+    """
     return validate_suite(read_yaml(path, "suite"), str(path))
 
 

@@ -119,7 +119,13 @@ def apply_overrides(config: dict, overrides, origin="command line") -> dict:
 
 
 def load_config(path, overrides=None) -> dict:
-    """Read, override and validate a config file; returns the resolved dict."""
+    """Read, override and validate a config file.
+
+    :param path: the config YAML
+    :param overrides: ``key.sub=value`` strings, values read as YAML
+    :returns: the resolved config (defaults filled in)
+    :raises ConfigError: one line naming the file, key and value
+    """
     path = Path(path)
     raw = read_yaml(path, "config", error=ConfigError)
     if not isinstance(raw, dict):
@@ -129,7 +135,13 @@ def load_config(path, overrides=None) -> dict:
 
 
 def validate_config(config: dict, origin="config") -> dict:
-    """Check keys and types, fill defaults; errors name the key and `origin`."""
+    """Check keys, types and ranges (SB3's own signatures for model_kwargs) and fill defaults.
+
+    :param config: the raw config mapping
+    :param origin: what error messages name first (the file)
+    :returns: the resolved config
+    :raises ConfigError: one line naming `origin`, the key and the value
+    """
     for key in config:
         if key not in TOP_LEVEL:
             raise ConfigError(f"{origin}: unknown key {key!r}; known: {', '.join(TOP_LEVEL)}")

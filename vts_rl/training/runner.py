@@ -239,7 +239,16 @@ def _load_checkpoint(run_dir: Path, config: dict):
 
 
 def train(config: dict, run_dir, command=None, resume=False, progress_bar=True) -> Path:
-    """Train (or resume) one run. Returns the run directory; raises Interrupted after a signal."""
+    """Train (or resume) one run; everything is built before the run directory is created.
+
+    :param config: a resolved config (`load_config`)
+    :param run_dir: the run directory
+    :param command: the command line recorded in command.txt (paths made project-relative)
+    :param resume: continue from the run directory's latest checkpoint
+    :param progress_bar: show SB3's progress bar
+    :returns: the run directory
+    :raises Interrupted: after SIGINT/SIGTERM, with a checkpoint written
+    """
     import torch
     from stable_baselines3.common.callbacks import CallbackList
 
