@@ -3,7 +3,8 @@ import math
 import numpy as np
 import pytest
 
-from vts_rl.references import R_FREQ, R_Q, Chirp, FrequencySteps, MultiSine, Sine, make_reference
+from vts_rl.reference_packing import R_FREQ, R_Q
+from vts_rl.references import Chirp, FrequencySteps, MultiSine, Sine, make_reference
 
 REFERENCES = [Sine(math.radians(10), 2.0), Sine(0.2, 0.7, 1.0), Chirp(), FrequencySteps(),
               MultiSine()]
@@ -73,7 +74,7 @@ def test_bad_reference_specs_are_named(spec, fragment):
 def test_the_angle_only_evaluator_agrees_with_the_full_row_to_the_bit():
     from numba import njit
 
-    from vts_rl.references import packed_angle
+    from vts_rl.reference_packing import packed_angle
 
     @njit
     def angles(R, t):

@@ -36,7 +36,7 @@ from .envs.actions import action_from_stiffness, residual_stiffness_action, stif
 from .envs.batch import ControllerInputs
 from .mechanism import length_from_stiffness, stiffness_rates
 from .params import VTSParams
-from .references import R_FREQ, smoothstep
+from .reference_packing import R_FREQ, smoothstep
 from .unwrap import find_layer
 
 # ----- stiffness policies: (time_s (N,), frequency_hz (N,)) -> stiffness command (N,) [Nm/rad] -----

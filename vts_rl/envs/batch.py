@@ -24,7 +24,8 @@ from numba import njit, typeof
 from ..controller import FRICTION_MODES, antiresonance_law, second_mode_law
 from ..errors import UserError
 from ..mechanism import length_from_stiffness, stiffness_from_length
-from ..references import FAMILY_PARAMS, R_FREQ, ReferenceFamily, empty_reference_arrays, make_reference
+from ..reference_packing import FAMILY_PARAMS, R_FREQ, empty_reference_arrays
+from ..references import ReferenceFamily, make_reference
 from .config import EnvConfig
 from .kernel import INFO_FIELDS, Constants, CopyArrays, ResetSpec, observe, reset_copies, step_parallel, step_range
 from .packing import config_vector

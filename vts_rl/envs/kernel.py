@@ -26,7 +26,7 @@ from ..dynamics import drive_state_on_reference
 from ..layout import M_GIT, P_IRM, P_IRP, P_MGLA
 from ..mechanism import length_from_stiffness, stiffness_from_length, stiffness_rates
 from ..params import gravity_torque_nm, link_inertia_kg_m2
-from ..references import family_pack, packed_angle, packed_row, reference_row
+from ..reference_packing import family_pack, packed_angle, packed_row, reference_row
 from ..sim import control_step_scalar
 from .actions import stiffness_from_action
 from .config import MODE_FULL, MODE_STIFFNESS
