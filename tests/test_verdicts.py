@@ -120,3 +120,12 @@ def test_aggregates_are_rliables_on_known_inputs():
         x, y = rng.random((n, 36)), rng.random((m, 36))
         y[:, 0] = x[0, 0]  # a tie counts a half
         assert probability_of_improvement(x, y) == pytest.approx(metrics.probability_of_improvement(x, y), abs=1e-12)
+
+
+def test_the_optimal_bound_is_not_an_opponent(tmp_path):
+    rows, methods = _synthetic(tmp_path)
+    rows += [{**_row("optimal", c, 0.1, 0.1), "seed": s} for c in CASES for s in (0, 1)]
+    methods = methods + [Method("optimal", "optimal", "vts_rl/VTS-v0", "trajectory optimum")]
+    assert [opponents(rows, methods)[c][0] for c in CASES] == ["b1", "b1", "b2", "b1"]
+    v = group_verdict(rows, methods, "runs", seed_groups(methods)["runs"])
+    assert v["won_per_seed"] == [2, 1, 2] and "optimal" not in v["probability_of_lower_energy"]

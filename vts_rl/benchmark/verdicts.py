@@ -2,9 +2,12 @@
 
 A *case* is one (scenario, reference) pair, its episodes averaged over the
 suite's evaluation seeds. Per case the model-based opponent is the baseline
-(laws, stiffest spring, oracle, optimal when the suite has it) with the
-least energy among those that did not terminate. An agent *wins* a case when
-its energy is lower than that opponent's at no worse RMS error.
+(laws, stiffest spring, oracle: every method of kind "baseline") with the
+least energy among those that did not terminate. The `optimal` method is not
+an opponent: it knows the episode's plant and start exactly and is the bound
+every method is measured against ("x optimal" in the report). An agent
+*wins* a case when its energy is lower than that opponent's at no worse RMS
+error.
 
 An agent *group* is the training seeds of one config: agents whose resolved
 training configs are equal but for the seed (`seed_groups`). For each group:
@@ -46,9 +49,14 @@ def _case_means(rows, method):
                    any(r["terminated"] for r in rs)) for case, rs in out.items()}
 
 
+def _opponent_names(methods) -> list:
+    """The deployable model-based methods (kind "baseline"; not the optimal bound, not agents)."""
+    return [m.name for m in methods if m.kind == "baseline"]
+
+
 def opponents(rows, methods) -> dict:
     """{case: (baseline name, energy, RMS)}: the least-energy baseline that did not terminate."""
-    baselines = [m.name for m in methods if m.kind != "agent"]
+    baselines = _opponent_names(methods)
     means = {b: _case_means(rows, b) for b in baselines}
     out = {}
     for case in dict.fromkeys((r["scenario"], r["reference"]) for r in rows):  # the suite's order
@@ -167,7 +175,7 @@ def group_verdict(rows, methods, name, members, seed: int = 0) -> dict:
     energy = _score_matrix(rows, members, cases, opp, "energy")
     rms = _score_matrix(rows, members, cases, opp, "rms")
     improvement = {}
-    for b in [m.name for m in methods if m.kind != "agent"]:
+    for b in _opponent_names(methods):
         bm = _case_means(rows, b)
         if all(c in bm for c in cases):
             base = np.array([[max(bm[c][0], EPS_J) / max(opp[c][1], EPS_J) for c in cases]])
