@@ -16,10 +16,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from .errors import UserError
 from .training.config import ALGO_MODULES, ALGOS, algo_class
+from .yaml_files import read_yaml
 
 
 @dataclass
@@ -69,10 +69,7 @@ def _run_config(model_file: Path) -> tuple[dict, Path | None]:
         candidates.append(folder.parent.parent / "config.yaml")
     for cfg in candidates:
         if cfg.is_file():
-            try:
-                config = yaml.safe_load(cfg.read_text())
-            except yaml.YAMLError:
-                raise UserError(f"{cfg}: not valid YAML") from None
+            config = read_yaml(cfg, "config")
             if not isinstance(config, dict):
                 raise UserError(f"{cfg}: a config must be a mapping of keys, got {config!r}")
             return config, cfg

@@ -126,16 +126,13 @@ def _seeds_table(base, seeds) -> str:
 def _benchmark(args) -> None:
     import shlex
 
-    from .atomic import replaceable_folder
     from .benchmark import load_suite, run_suite, write_report
-    from .benchmark.report import REPORT_FILE
+    from .benchmark.report import check_report_folder
 
     _check_jobs(args)
     suite_path = resolve_project_file(args.suite, "suite")
     suite = load_suite(suite_path)
-    if not replaceable_folder(args.out, REPORT_FILE):
-        raise UserError(f"--out {args.out}: exists and is not a report folder (no {REPORT_FILE}, or it holds "
-                        "subfolders); give a new or empty folder")
+    check_report_folder(args.out)  # before any episode runs
     if (args.algo is None) != (args.env_id is None):
         raise UserError("--algo and --env-id go together (a bare SB3 zip needs both)")
     if args.no_shipped_agents:

@@ -142,6 +142,13 @@ def optimal_checks(records):
     return lines
 
 
+def check_report_folder(out_dir) -> None:
+    """A report may replace `out_dir` only if it is absent, empty or a previous report."""
+    if not replaceable_folder(out_dir, REPORT_FILE):
+        raise UserError(f"--out {out_dir}: exists and is not a report folder (no {REPORT_FILE}, or it holds "
+                        "subfolders); give a new or empty folder")
+
+
 def write_report(out_dir, suite, result, command=None, suite_path=None):
     """Write the episodes (CSV, JSON), the summary, results.json, leaderboard.md, the plots and report.md
     into out_dir, atomically: into a temporary folder that then replaces out_dir.
@@ -153,9 +160,7 @@ def write_report(out_dir, suite, result, command=None, suite_path=None):
     :returns: the path of report.md
     """
     out_dir = Path(out_dir)
-    if not replaceable_folder(out_dir, REPORT_FILE):
-        raise UserError(f"--out {out_dir}: exists and is not a report folder (no {REPORT_FILE}, or it holds "
-                        "subfolders); give a new or empty folder")
+    check_report_folder(out_dir)
     with atomic_folder(out_dir) as tmp:
         _write_report(tmp, suite, result, command)
     return out_dir / REPORT_FILE

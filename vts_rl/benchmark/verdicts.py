@@ -98,11 +98,10 @@ def _model_in(folder) -> Path:
     return _model_file(Path(folder))
 
 
-def _score_matrix(rows, members, cases, opp, key):
+def _score_matrix(member_means, cases, opp, key):
     """(seeds, cases) scores of a group: energy over the opponent's, or the RMS error [deg]."""
-    s = np.empty((len(members), len(cases)))
-    for i, m in enumerate(members):
-        means = _case_means(rows, m)
+    s = np.empty((len(member_means), len(cases)))
+    for i, means in enumerate(member_means):
         for j, case in enumerate(cases):
             e, rms, _ = means[case]
             s[i, j] = max(e, EPS_J) / max(opp[case][1], EPS_J) if key == "energy" else rms
@@ -158,22 +157,22 @@ def improvement_probability(lower_x, lower_y, seed: int = 0):
     return float(np.ravel(point["xy"])[0]), float(lo), float(hi)
 
 
-def _won(rows, member, cases, opp) -> list:
-    means = _case_means(rows, member)
+def _won(means, cases, opp) -> list:
     return [means[c][0] < opp[c][1] and means[c][1] <= opp[c][2] and not means[c][2] for c in cases]
 
 
 def group_verdict(rows, methods, name, members, seed: int = 0) -> dict:
     """The verdict of one agent group (see the module docstring)."""
     opp = opponents(rows, methods)
-    cases = [c for c in opp if all(c in _case_means(rows, m) for m in members)]
-    won = np.array([_won(rows, m, cases, opp) for m in members], dtype=bool)  # (seeds, cases)
+    member_means = [_case_means(rows, m) for m in members]  # once per member: every score below reads them
+    cases = [c for c in opp if all(c in means for means in member_means)]
+    won = np.array([_won(means, cases, opp) for means in member_means], dtype=bool)  # (seeds, cases)
     counts = won.sum(axis=1).astype(float)
     rng = np.random.default_rng(seed)
     boot = counts[rng.integers(0, len(counts), size=(BOOTSTRAP_REPS, len(counts)))].mean(axis=1)
     lo, hi = (np.percentile(boot, [2.5, 97.5]) if len(counts) > 1 else (counts[0], counts[0]))
-    energy = _score_matrix(rows, members, cases, opp, "energy")
-    rms = _score_matrix(rows, members, cases, opp, "rms")
+    energy = _score_matrix(member_means, cases, opp, "energy")
+    rms = _score_matrix(member_means, cases, opp, "rms")
     improvement = {}
     for b in _opponent_names(methods):
         bm = _case_means(rows, b)
