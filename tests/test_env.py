@@ -59,7 +59,8 @@ def test_same_seed_same_rollout(env_id):
     assert not np.array_equal(a[0], c[0])
 
 
-@pytest.mark.parametrize("scenario", [["nominal"], ["noise", "mismatch"], ["delay", "friction"], ["wide_band"]])
+@pytest.mark.parametrize("scenario", [["nominal"], ["noise", "mismatch"], ["delay", "friction"], ["wide_band"],
+                                      ["randomized"]])
 @pytest.mark.parametrize("env_id", IDS)
 def test_batch_equals_single_envs_with_the_same_seeds(env_id, scenario):
     n = 3
@@ -152,6 +153,10 @@ def test_non_finite_actions_raise_a_clear_error(bad):
     ({"reference_family": {"frequency_hz": [3.0, 1.0]}}, "reference_family.frequency_hz"),
     ({"initial_stiffness_nm_per_rad": 1000.0}, "initial_stiffness_nm_per_rad"),
     ({"reward_shape": "cubic"}, "reward_shape must be one of"),
+    ({"friction_scale_range": [0.0, 1.5]}, "friction_scale_range .* needs friction: true"),
+    ({"friction": True, "friction_scale_range": [1.5, 0.5]}, "friction_scale_range must be .low, high. with low <= high"),
+    ({"friction": True, "friction_scale_range": [-1.0, 1.0]}, "friction_scale_range entry must be"),
+    ({"friction": True, "friction_scale_range": 1.0}, "friction_scale_range must be None or .low, high."),
 ])
 def test_bad_arguments_are_one_line_errors_naming_the_key(kwargs, fragment):
     with pytest.raises(ValueError, match=fragment) as exc:
@@ -227,6 +232,15 @@ def test_scenarios_change_the_plant():
     fr = gym.make("vts_rl/VTS-v0", scenario="friction").unwrapped
     fr.reset(seed=0)
     assert fr.batch.plants[0][3] == pytest.approx(5.9)
+    scales = set()
+    for seed in range(20):  # the randomized scenario draws each episode's friction in 0-150 % of Table I
+        env = gym.make("vts_rl/VTSResidual-v0", scenario="randomized").unwrapped
+        env.reset(seed=seed)
+        a, b = env.batch.plants[0][3:5]
+        assert 0.0 <= a / 5.9 <= 1.5 and b / 357.1 == pytest.approx(a / 5.9)
+        np.testing.assert_array_equal(env.batch.constants.friction_plant[3:5], [5.9, 357.1])  # the baseline's
+        scales.add(round(a / 5.9, 6))
+    assert len(scales) == 20 and min(scales) < 0.3 and max(scales) > 1.2
     weak = gym.make("vts_rl/VTS-v0", scenario=["weak_motor", "slow_bearing"]).unwrapped
     assert weak.params.torque_limit_nm == 60.0 and weak.params.bearing_speed_max_m_per_s == 0.02
 
@@ -332,6 +346,9 @@ def _python_reset(config, seed):
         plant[1] = p.I_rm * factor["drive_inertia"]
         git = git * factor["spring_stiffness"]
     k0 = rng.uniform(p.stiffness_min_nm_per_rad, p.stiffness_max_nm_per_rad)
+    if config.friction_scale_range is not None:  # domain randomization: drawn after the initial stiffness
+        scale = rng.uniform(*config.friction_scale_range)
+        plant[3], plant[4] = p.coulomb_friction_nm * scale, p.viscous_friction_nm_s_per_rad * scale
     mech = p.mechanism_vector()
     x = mech[0] / k0 - mech[1]
     std = np.array([config.sensor_noise.get("angle_rad", 0.0), config.sensor_noise.get("velocity_rad_per_s", 0.0)] * 2)
@@ -347,7 +364,8 @@ def _python_reset(config, seed):
     return ref, plant, git, x, state, state + noise[0]
 
 
-@pytest.mark.parametrize("scenario", [["nominal"], ["wide_band", "mismatch", "noise"], ["wide_band", "friction"]])
+@pytest.mark.parametrize("scenario", [["nominal"], ["wide_band", "mismatch", "noise"], ["wide_band", "friction"],
+                                      ["wide_band", "randomized"]])
 def test_the_compiled_reset_draws_what_the_numpy_definition_draws(scenario):
     for seed in range(12):
         env = gym.make("vts_rl/VTS-v0", scenario=scenario).unwrapped

@@ -53,7 +53,7 @@ class ControllerInputs(NamedTuple):
 # gym.make gives the limit to its wrapper, not to the env, and single and batched copies must
 # draw the same noise sequence.
 TABLE_STEPS = 1000
-MAX_UNIFORMS = 5 + len(MISMATCH_KEYS) + 1  # reference, mismatch factors, initial stiffness
+MAX_UNIFORMS = 5 + len(MISMATCH_KEYS) + 2  # reference, mismatch factors, initial stiffness, friction factor
 
 
 def _fixed_reference_size(reference) -> tuple[int, int]:
@@ -113,7 +113,10 @@ class VTSBatch:
                                p.pendulum_length_m, p.pendulum_com_ratio], dtype=float),
             draw_stiffness=k0 is None, fixed_stiffness=float(k0) if k0 is not None else 0.0,
             on_reference=config.initial_state == "reference",
-            perturbation_rad=float(config.initial_perturbation_rad))
+            perturbation_rad=float(config.initial_perturbation_rad),
+            draw_friction=config.friction_scale_range is not None,
+            friction_scale=np.array(config.friction_scale_range or (1.0, 1.0), dtype=float),
+            friction_nm=np.array([p.coulomb_friction_nm, p.viscous_friction_nm_s_per_rad], dtype=float))
         self._kinds = np.zeros(n, dtype=np.int64)
         self._uniforms = np.zeros((n, MAX_UNIFORMS))
         self._perturbations = np.zeros((n, 2))
@@ -171,9 +174,10 @@ class VTSBatch:
 
     def reset(self, indices: np.ndarray) -> None:
         """Draw new episodes for the copies in `indices`, each with its own generator `rngs[i]`:
-        reference, plant mismatch, initial stiffness, sensor noise, start perturbation."""
+        reference, plant mismatch, initial stiffness, friction factor, sensor noise, start perturbation."""
         spec, family = self.reset_spec, self.family
-        extra = (len(MISMATCH_KEYS) if spec.has_mismatch else 0) + (1 if spec.draw_stiffness else 0)
+        extra = ((len(MISMATCH_KEYS) if spec.has_mismatch else 0) + (1 if spec.draw_stiffness else 0)
+                 + (1 if spec.draw_friction else 0))
         noise_std = self._noise_std() if self.constants.has_noise else None
         for i in indices:
             rng = self.rngs[i]

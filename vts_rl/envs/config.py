@@ -59,6 +59,7 @@ class EnvConfig:
     reference: object = None
     reference_family: dict = field(default_factory=_default_family)
     friction: bool = False
+    friction_scale_range: object = None
     mismatch: dict = field(default_factory=dict)
     sensor_noise: dict = field(default_factory=dict)
     action_delay_steps: int = 0
@@ -167,6 +168,7 @@ class EnvConfig:
             make_reference(self.reference)
         self._validate_family()
         self._validate_tables()
+        self._validate_friction_scale()
         if self.max_episode_steps is not None:
             check_number(self.max_episode_steps, "VTS env: max_episode_steps", integer=True, low=1)
 
@@ -204,6 +206,20 @@ class EnvConfig:
                 if name not in allowed:
                     _fail(key, f"has no key {name!r}; known: {', '.join(allowed)}")
                 check_number(value, f"VTS env: {key}.{name}", low=0, high=0.9 if key == "mismatch" else None)
+
+    def _validate_friction_scale(self) -> None:
+        rng = self.friction_scale_range
+        if rng is None:
+            return
+        if not isinstance(rng, (list, tuple)) or len(rng) != 2:
+            _fail("friction_scale_range", f"must be None or [low, high], got {rng!r}")
+        for value in rng:
+            check_number(value, "VTS env: friction_scale_range entry", low=0)
+        if rng[0] > rng[1]:
+            _fail("friction_scale_range", f"must be [low, high] with low <= high, got {rng!r}")
+        if not self.friction:
+            _fail("friction_scale_range", f"scales the plant's drive friction: it needs friction: true, got {rng!r} "
+                  "with friction: false")
 
     def _validate_family(self) -> None:
         fam = self.reference_family

@@ -23,7 +23,7 @@ from numba import njit, prange
 
 from ..controller import antiresonance_law, compensate_friction, fl_torque, second_mode_law
 from ..dynamics import drive_state_on_reference
-from ..layout import M_GIT, P_IRM, P_IRP, P_MGLA
+from ..layout import M_GIT, P_COULOMB, P_IRM, P_IRP, P_MGLA, P_VISCOUS
 from ..mechanism import length_from_stiffness, stiffness_from_length, stiffness_rates
 from ..params import gravity_torque_nm, link_inertia_kg_m2
 from ..reference_packing import family_pack, packed_angle, packed_row, reference_row
@@ -126,6 +126,9 @@ class ResetSpec(NamedTuple):
     fixed_stiffness: float        # [Nm/rad]
     on_reference: bool            # start on the reference by inverse dynamics (else at rest)
     perturbation_rad: float       # half-range of the start perturbation of q_o and q_i [rad]
+    draw_friction: bool           # scale the plant's drive friction per episode (domain randomization)
+    friction_scale: np.ndarray    # (2,) range of the factor [-]
+    friction_nm: np.ndarray       # (2,) the factor's base: Coulomb a [Nm], viscous b [Nm s/rad]
 
 
 @njit(cache=True, inline="always")
@@ -341,7 +344,8 @@ def reset_copies(indices, kinds, uniforms, perturbations, S, K, R, G, ref_params
     """Start a new episode for each copy in `indices` from its draws.
 
     kinds[i]: index into G.family_kinds (ignored for a fixed reference); uniforms[i]: the
-    reference's, then the mismatch factors' (4, if any), then the initial stiffness's (if drawn);
+    reference's, then the mismatch factors' (4, if any), then the initial stiffness's (if drawn), then
+    the friction factor's (if drawn: appended last, so the other draws keep their places in the stream);
     perturbations[i]: the start perturbation's two. `ref_params[i]` receives the drawn reference's
     parameters (see `ReferenceFamily.reference`).
     """
@@ -362,6 +366,11 @@ def reset_copies(indices, kinds, uniforms, perturbations, S, K, R, G, ref_params
         if G.draw_stiffness:
             k0 = K.cfg[C_K_MIN] + (K.cfg[C_K_MAX] - K.cfg[C_K_MIN]) * uniforms[i, u]
         S.xs[i] = length_from_stiffness(k0, K.nominal_mech)
+        if G.draw_friction:
+            u += 1 if G.draw_stiffness else 0
+            scale = G.friction_scale[0] + (G.friction_scale[1] - G.friction_scale[0]) * uniforms[i, u]
+            S.plants[i, P_COULOMB] = G.friction_nm[0] * scale
+            S.plants[i, P_VISCOUS] = G.friction_nm[1] * scale
         S.steps[i] = 0
         S.noise_start[i] = 0
         for j in range(S.delay_buf.shape[1]):

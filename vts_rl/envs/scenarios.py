@@ -15,6 +15,12 @@ SCENARIOS: dict[str, dict[str, Any]] = {
     "delay": {"action_delay_steps": 1},
     "weak_motor": {"params": {"torque_limit_nm": 60.0}},
     "slow_bearing": {"params": {"bearing_speed_max_m_per_s": 0.02}},
+    # domain randomization over the robustness ladders' perturbations that vary per episode: drive friction
+    # 0-150 % of Table I, every plant parameter up to 30 % off the model, the noise scenario's sensor noise
+    "randomized": {"friction": True, "friction_scale_range": [0.0, 1.5],
+                   "mismatch": {"pendulum_mass": 0.3, "pendulum_inertia": 0.3, "spring_stiffness": 0.3,
+                                "drive_inertia": 0.3},
+                   "sensor_noise": {"angle_rad": math.radians(0.05), "velocity_rad_per_s": 0.02}},
     "wide_band": {"reference_family": {"kinds": ["sine", "multisine", "chirp", "steps"],
                                        "frequency_hz": [0.5, 3.5], "amplitude_deg": [5.0, 15.0]}},
 }

@@ -129,6 +129,7 @@ class VTSEnv(gym.Env):
     | `reference` | dict or reference | None | fixed reference, e.g. `{"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0}` |
     | `reference_family` | dict | sines, 1-3 Hz, 10 deg | `{"kinds": [...], "frequency_hz": [lo, hi], "amplitude_deg": [lo, hi]}` (`references.ReferenceFamily`) |
     | `friction` | bool | False | drive friction a [Nm], b [Nm s/rad] of Table I in the plant |
+    | `friction_scale_range` | list or None | None | with `friction`: each episode's plant friction is Table I's a, b times a factor drawn uniformly in [low, high] [-] (domain randomization; the baseline keeps Table I's) |
     | `mismatch` | dict | {} | relative half-range [-] per episode of `pendulum_mass`, `pendulum_inertia`, `spring_stiffness`, `drive_inertia` (the baseline keeps the nominal model) |
     | `sensor_noise` | dict | {} | std of `angle_rad` [rad] and `velocity_rad_per_s` [rad/s] on the measurement |
     | `action_delay_steps` | int | 0 | actions act this many steps late (zeros first) |
