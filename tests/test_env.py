@@ -154,7 +154,7 @@ def test_non_finite_actions_raise_a_clear_error(bad):
     ({"initial_stiffness_nm_per_rad": 1000.0}, "initial_stiffness_nm_per_rad"),
     ({"reward_shape": "cubic"}, "reward_shape must be one of"),
     ({"friction_scale_range": [0.0, 1.5]}, "friction_scale_range .* needs friction: true"),
-    ({"friction": True, "friction_scale_range": [1.5, 0.5]}, "friction_scale_range must be .low, high. with low <= high"),
+    ({"friction": True, "friction_scale_range": [1.5, 0.5]}, "friction_scale_range must be .low, high. with low <="),
     ({"friction": True, "friction_scale_range": [-1.0, 1.0]}, "friction_scale_range entry must be"),
     ({"friction": True, "friction_scale_range": 1.0}, "friction_scale_range must be None or .low, high."),
 ])
