@@ -37,6 +37,33 @@ def test_no_admissible_stiffness_below_pendulum_frequency():
                                   [50.0, 50.0, 350.0, 99.0])
 
 
+def test_numpy_laws_and_the_kernel_laws_are_the_same_bits():
+    """One source per law: analysis (numpy, NaN where no solution) and the kernel (compiled, <= 0 / -1
+    there) evaluate the same compiled core, so they agree to the bit wherever a solution exists."""
+    from numba import njit
+
+    from vts_rl.controller import antiresonance_law, second_mode_law
+
+    @njit
+    def kernel_laws(freqs, plant):
+        out = np.empty((2, freqs.shape[0]))
+        for i in range(freqs.shape[0]):
+            out[0, i] = antiresonance_law(freqs[i], plant)
+            out[1, i] = second_mode_law(freqs[i], plant)
+        return out
+
+    freqs = np.concatenate([np.linspace(0.05, 6.0, 2001), [analysis.pendulum_frequency_hz()]])
+    for params in (P, P.replace(pendulum_mass_kg=1.7, coupling_inertia_kg_m2=0.01)):
+        compiled = kernel_laws(freqs, params.plant_vector())
+        laws = (analysis.antiresonance_stiffness, analysis.second_mode_stiffness)
+        for law, row in zip(laws, compiled):
+            k = law(freqs, params)
+            solved = row > 0
+            assert solved.sum() > 1500
+            np.testing.assert_array_equal(k[solved], row[solved])
+            assert np.all(np.isnan(k[~solved]))
+
+
 def test_first_natural_frequency_near_half_hertz():
     # The paper's statement holds over Table I's range 50-350 Nm/rad; below about
     # 22 Nm/rad the first mode drops under 0.45 Hz (0.30 Hz at 5 Nm/rad).

@@ -118,3 +118,24 @@ def test_motion_energy_is_integral_of_abs_power():
     traj = integrate(state, 10.0, float(mech[0] / (x + mech[1])), plant, 1e-5, 50_000)
     fine_total = np.sum(np.abs(10.0 * traj[:-1, DQ_I])) * 1e-5
     assert total == pytest.approx(fine_total, rel=1e-3)
+
+
+def test_link_torque_derivatives_are_the_time_derivatives_of_the_link_torque():
+    """The one link-torque formula (`dynamics.link_torque_core`, over arrays by its ufuncs): its 2nd and 3rd
+    outputs are the time derivatives of the first along a smooth motion (central differences)."""
+    from vts_rl.dynamics import link_torque_ufuncs
+    from vts_rl.params import DEFAULT_PARAMS as P
+    from vts_rl.references import make_reference
+
+    ref = make_reference({"kind": "multisine", "amplitudes_rad": [0.2, 0.09], "frequencies_hz": [1.3, 2.9],
+                          "phases_rad": [0.0, 1.0]})
+    h = 1e-4
+    t = np.linspace(0.1, 2.0, 40)
+    rows = [ref.sample(t + d) for d in (-h, 0.0, h)]
+    out = [link_torque_ufuncs(*(r[:, j] for j in range(5)), P.I_rp, P.mgla) for r in rows]
+    tau_minus, tau_0, tau_plus = (o[0] for o in out)
+    for derivative, difference in ((out[1][1], (tau_plus - tau_minus) / (2 * h)),
+                                   (out[1][2], (out[2][1] - out[0][1]) / (2 * h))):
+        # central differences are good to h^2 f''' / 6, about 1e-6 of the signal here
+        np.testing.assert_allclose(derivative, difference, rtol=0, atol=1e-5 * np.abs(derivative).max())
+    np.testing.assert_allclose(tau_0, P.I_rp * rows[1][:, 2] + P.mgla * np.sin(rows[1][:, 0]), rtol=1e-15)

@@ -22,6 +22,8 @@ import math
 
 import numpy as np
 
+from .controller import antiresonance_ufunc, second_mode_ufunc
+from .dynamics import link_torque_ufuncs
 from .params import VTSParams, resolve
 
 MODELS = ("extended", "basic", "stiff")
@@ -44,23 +46,19 @@ PAPER_K_02_2HZ_NM_PER_RAD = 73.59
 
 
 def antiresonance_stiffness(freq_hz, params: VTSParams | None = None):
-    """k_a [Nm/rad] that puts the drive-side antiresonance at freq_hz (eq. 14); NaN below f_p."""
+    """k_a [Nm/rad] that puts the drive-side antiresonance at freq_hz [Hz] (eq. 14); NaN below f_p.
+    The formula is `controller.antiresonance_core`, the kernel's."""
     p = resolve(params)
-    w2 = _omega(freq_hz) ** 2
-    k = p.I_rp * w2 - p.mgla
+    k = antiresonance_ufunc(np.asarray(freq_hz, dtype=float), p.I_rp, p.mgla)
     return np.where(k > 0, k, np.nan)
 
 
 def second_mode_stiffness(freq_hz, params: VTSParams | None = None):
-    """k_02 [Nm/rad] that puts the second natural frequency at freq_hz (eq. 15); NaN below f_p."""
+    """k_02 [Nm/rad] that puts the second natural frequency at freq_hz [Hz] (eq. 15); NaN below f_p.
+    The formula is `controller.second_mode_core`, the kernel's."""
     p = resolve(params)
-    w2 = _omega(freq_hz) ** 2
-    num = p.I_rm * (p.I_rp * w2 ** 2 - p.mgla * w2)
-    den = (p.I_rp + p.I_rm) * w2 - p.mgla
-    with np.errstate(divide="ignore", invalid="ignore"):
-        k = num / den
-    valid = (w2 > p.mgla / p.I_rp) & np.isfinite(k) & (k > 0)
-    return np.where(valid, k, np.nan)
+    k = second_mode_ufunc(np.asarray(freq_hz, dtype=float), p.I_rp, p.I_rm, p.mgla)
+    return np.where(k > 0, k, np.nan)
 
 
 def clamp_stiffness(stiffness, params: VTSParams | None = None):
@@ -131,11 +129,9 @@ def inverse_dynamics(freq_hz, stiffness, model="extended", amplitude_rad=DEFAULT
 
 def link_torque_derivatives(q, dq, ddq, d3q, d4q, inertia_kg_m2, mgla_nm):
     """The spring torque that keeps the link on q(t), tau_o = I_rp q'' + mgla sin q [Nm], and its
-    first two time derivatives [Nm/s, Nm/s^2] (eq. 4 solved for the torsion torque)."""
-    tau_o = inertia_kg_m2 * ddq + mgla_nm * np.sin(q)
-    d_tau_o = inertia_kg_m2 * d3q + mgla_nm * np.cos(q) * dq
-    dd_tau_o = inertia_kg_m2 * d4q + mgla_nm * (np.cos(q) * ddq - np.sin(q) * dq ** 2)
-    return tau_o, d_tau_o, dd_tau_o
+    first two time derivatives [Nm/s, Nm/s^2] (eq. 4 solved for the torsion torque), over arrays:
+    `dynamics.link_torque_core`, the formula the env's reset uses."""
+    return link_torque_ufuncs(q, dq, ddq, d3q, d4q, inertia_kg_m2, mgla_nm)
 
 
 def reference_motion_energy(reference, stiffness, duration_s=10.0, params: VTSParams | None = None,

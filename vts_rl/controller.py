@@ -33,7 +33,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, vectorize
 
 from .layout import P_COULOMB, P_IRM, P_IRP, P_MGLA, P_VEPS, P_VISCOUS
 
@@ -85,22 +85,49 @@ def compensate_friction(u, q_o, q_i, dq_i, k, friction_plant, mode, period_s):
     return b * dq_i + b * alpha * period_s / (1.0 - math.exp(-x)) - spring + coulomb
 
 
+# ----- the stiffness laws (Section IV): one compiled scalar core each, used by the kernel through the
+# plant-vector wrappers below and by numpy callers (`analysis`) through the ufuncs built from the same core -----
+
+@njit(cache=True, inline="always")
+def antiresonance_core(freq_hz, i_rp, mgla):
+    """k_a(f) = I_rp w^2 - mgla [Nm/rad] (eq. 14), w = 2 pi f; <= 0 below the pendulum frequency."""
+    w = 2.0 * math.pi * freq_hz
+    return i_rp * w * w - mgla
+
+
+@njit(cache=True, inline="always")
+def second_mode_core(freq_hz, i_rp, i_rm, mgla):
+    """k_02(f) [Nm/rad] (eq. 15); -1 where no second-mode solution exists (at or below f_p)."""
+    w2 = (2.0 * math.pi * freq_hz) ** 2
+    if w2 * i_rp <= mgla:
+        return -1.0
+    num = i_rm * (i_rp * w2 * w2 - mgla * w2)
+    den = (i_rp + i_rm) * w2 - mgla
+    return num / den
+
+
+@vectorize(["float64(float64, float64, float64)"], cache=True)
+def antiresonance_ufunc(freq_hz, i_rp, mgla):
+    """`antiresonance_core` as a numpy ufunc (broadcasts; same bits as the kernel's)."""
+    return antiresonance_core(freq_hz, i_rp, mgla)
+
+
+@vectorize(["float64(float64, float64, float64, float64)"], cache=True)
+def second_mode_ufunc(freq_hz, i_rp, i_rm, mgla):
+    """`second_mode_core` as a numpy ufunc (broadcasts; same bits as the kernel's)."""
+    return second_mode_core(freq_hz, i_rp, i_rm, mgla)
+
+
 @njit(cache=True, inline="always")
 def antiresonance_law(freq_hz, plant):
-    """k_a(f) = I_rp w^2 - mgla [Nm/rad] (may be <= 0 below the pendulum frequency)."""
-    w = 2.0 * math.pi * freq_hz
-    return plant[P_IRP] * w * w - plant[P_MGLA]
+    """k_a(f) [Nm/rad] of the plant vector (may be <= 0 below the pendulum frequency)."""
+    return antiresonance_core(freq_hz, plant[P_IRP], plant[P_MGLA])
 
 
 @njit(cache=True, inline="always")
 def second_mode_law(freq_hz, plant):
-    """k_02(f) [Nm/rad]; returns -1 where no second-mode solution exists (below f_p)."""
-    w2 = (2.0 * math.pi * freq_hz) ** 2
-    if w2 * plant[P_IRP] <= plant[P_MGLA]:
-        return -1.0
-    num = plant[P_IRM] * (plant[P_IRP] * w2 * w2 - plant[P_MGLA] * w2)
-    den = (plant[P_IRP] + plant[P_IRM]) * w2 - plant[P_MGLA]
-    return num / den
+    """k_02(f) [Nm/rad] of the plant vector; -1 where no second-mode solution exists (below f_p)."""
+    return second_mode_core(freq_hz, plant[P_IRP], plant[P_IRM], plant[P_MGLA])
 
 
 @njit(cache=True)

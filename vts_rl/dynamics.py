@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, vectorize
 
 from .layout import P_COULOMB, P_IRM, P_IRP, P_MGLA, P_VEPS, P_VISCOUS
 
@@ -42,12 +42,46 @@ def accelerations(q_o, dq_o, q_i, dq_i, tau_nm, k_nm_per_rad, plant):
 
 
 @njit(cache=True, inline="always")
+def link_torque_core(q, dq, ddq, d3q, d4q, inertia_kg_m2, mgla_nm):
+    """The spring torque that keeps the link on q(t), tau_o = I_rp q'' + mgla sin q [Nm] (eq. 4 solved for
+    the torsion torque), and its first two time derivatives [Nm/s, Nm/s^2]; q and its derivatives 1-4
+    [rad, rad/s, ...]. Scalars; the one source of this formula (`link_torque_ufuncs` for arrays)."""
+    s = math.sin(q)
+    c = math.cos(q)
+    return (inertia_kg_m2 * ddq + mgla_nm * s, inertia_kg_m2 * d3q + mgla_nm * c * dq,
+            inertia_kg_m2 * d4q + mgla_nm * (c * ddq - s * (dq * dq)))
+
+
+_F8_7 = ["float64(float64, float64, float64, float64, float64, float64, float64)"]
+
+
+@vectorize(_F8_7, cache=True)
+def _link_torque(q, dq, ddq, d3q, d4q, inertia_kg_m2, mgla_nm):
+    return link_torque_core(q, dq, ddq, d3q, d4q, inertia_kg_m2, mgla_nm)[0]
+
+
+@vectorize(_F8_7, cache=True)
+def _link_torque_rate(q, dq, ddq, d3q, d4q, inertia_kg_m2, mgla_nm):
+    return link_torque_core(q, dq, ddq, d3q, d4q, inertia_kg_m2, mgla_nm)[1]
+
+
+@vectorize(_F8_7, cache=True)
+def _link_torque_accel(q, dq, ddq, d3q, d4q, inertia_kg_m2, mgla_nm):
+    return link_torque_core(q, dq, ddq, d3q, d4q, inertia_kg_m2, mgla_nm)[2]
+
+
+def link_torque_ufuncs(q, dq, ddq, d3q, d4q, inertia_kg_m2, mgla_nm):
+    """`link_torque_core` over arrays (numpy broadcasting): (tau_o [Nm], its rate [Nm/s], its second
+    derivative [Nm/s^2])."""
+    args = (q, dq, ddq, d3q, d4q, inertia_kg_m2, mgla_nm)
+    return _link_torque(*args), _link_torque_rate(*args), _link_torque_accel(*args)
+
+
+@njit(cache=True, inline="always")
 def drive_state_on_reference(q_o, dq_o, ddq_o, d3q_o, inertia_kg_m2, mgla_nm, k_nm_per_rad):
-    """(q_i [rad], dq_i [rad/s]) that keep the link on q_o(t) at stiffness k: by eq. (4) the spring
-    must deliver tau_o = I_rp q_o'' + mgla sin q_o, so q_i = q_o + tau_o / k (and its derivative).
-    Scalars (the env reset) or numpy arrays (figures); the one source of this formula."""
-    link_torque = inertia_kg_m2 * ddq_o + mgla_nm * np.sin(q_o)
-    d_link_torque = inertia_kg_m2 * d3q_o + mgla_nm * np.cos(q_o) * dq_o
+    """(q_i [rad], dq_i [rad/s]) that keep the link on q_o(t) at stiffness k [Nm/rad]: by eq. (4) the spring
+    must deliver tau_o (`link_torque_core`), so q_i = q_o + tau_o / k (and its derivative). Scalars."""
+    link_torque, d_link_torque, _ = link_torque_core(q_o, dq_o, ddq_o, d3q_o, 0.0, inertia_kg_m2, mgla_nm)
     return q_o + link_torque / k_nm_per_rad, dq_o + d_link_torque / k_nm_per_rad
 
 

@@ -114,7 +114,7 @@ def figure6(out_dir, params: VTSParams | None = None) -> Path:
     from .references import make_reference
 
     r = make_reference(FIG6_REFERENCE).sample(t)
-    q_i_desired, _ = drive_state_on_reference(r[:, 0], r[:, 1], r[:, 2], r[:, 3], p.I_rp, p.mgla, k)
+    q_i_desired, _ = np.vectorize(drive_state_on_reference)(r[:, 0], r[:, 1], r[:, 2], r[:, 3], p.I_rp, p.mgla, k)
     power = ep.info["motion_energy_j"] / ep.period_s
     steps_per_period = int(round(1.0 / (2.0 * ep.period_s)))
     k_a = float(analysis.antiresonance_stiffness(2.0, p))

@@ -59,7 +59,7 @@ class EnvConfig:
     reference: object = None
     reference_family: dict = field(default_factory=_default_family)
     friction: bool = False
-    friction_scale_range: object = None
+    friction_scale_range: tuple[float, float] | list[float] | None = None
     mismatch: dict = field(default_factory=dict)
     sensor_noise: dict = field(default_factory=dict)
     action_delay_steps: int = 0
