@@ -14,11 +14,13 @@ import re
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from .errors import UserError
 from .training.config import ALGO_MODULES, ALGOS, algo_class
+from .typing_aliases import PathLike
 from .yaml_files import read_yaml
 
 
@@ -27,8 +29,8 @@ class AgentPolicy:
     """An SB3 model plus its observation normalization."""
 
     name: str
-    model: object
-    obs_rms: object = None
+    model: Any            # the SB3 model
+    obs_rms: Any = None   # its VecNormalize observation statistics (RunningMeanStd), if any
     clip_obs: float = 10.0
     epsilon: float = 1e-8
     env_id: str | None = None
@@ -36,13 +38,15 @@ class AgentPolicy:
     path: str | None = None
     normalization: str = "none"  # the statistics file used, or "none"
 
-    def normalize(self, obs):
+    def normalize(self, obs: np.ndarray) -> np.ndarray:
         if self.obs_rms is None:
             return obs
         o = (np.asarray(obs, dtype=np.float64) - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + self.epsilon)
         return np.clip(o, -self.clip_obs, self.clip_obs).astype(np.float32)
 
-    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+    def predict(self, observation: np.ndarray, state: tuple[np.ndarray, ...] | None = None,
+                episode_start: np.ndarray | None = None,
+                deterministic: bool = True) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
         return self.model.predict(self.normalize(observation), state=state, episode_start=episode_start,
                                   deterministic=deterministic)
 
@@ -92,7 +96,8 @@ def _load_stats(norm_file: Path):
         raise UserError(f"{norm_file}: unreadable normalization statistics ({type(exc).__name__})") from None
 
 
-def load_agent(path, name=None, algo=None, env_id=None) -> AgentPolicy:
+def load_agent(path: PathLike, name: str | None = None, algo: str | None = None,
+               env_id: str | None = None) -> AgentPolicy:
     """Load an agent; errors are one line naming the file.
 
     :param path: a run directory, an agent directory or a model .zip

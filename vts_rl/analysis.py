@@ -19,12 +19,17 @@ below anything admissible) and clips everything else into the range.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
 from .controller import antiresonance_ufunc, second_mode_ufunc
 from .dynamics import link_torque_ufuncs
 from .params import VTSParams, resolve
+from .typing_aliases import ArrayLike
+
+if TYPE_CHECKING:
+    from .references import Reference
 
 MODELS = ("extended", "basic", "stiff")
 DEFAULT_AMPLITUDE_RAD = math.radians(10.0)
@@ -45,7 +50,7 @@ PAPER_K_A_2HZ_NM_PER_RAD = 123.41
 PAPER_K_02_2HZ_NM_PER_RAD = 73.59
 
 
-def antiresonance_stiffness(freq_hz, params: VTSParams | None = None):
+def antiresonance_stiffness(freq_hz: ArrayLike, params: VTSParams | None = None) -> np.ndarray:
     """k_a [Nm/rad] that puts the drive-side antiresonance at freq_hz [Hz] (eq. 14); NaN below f_p.
     The formula is `controller.antiresonance_core`, the kernel's."""
     p = resolve(params)
@@ -53,7 +58,7 @@ def antiresonance_stiffness(freq_hz, params: VTSParams | None = None):
     return np.where(k > 0, k, np.nan)
 
 
-def second_mode_stiffness(freq_hz, params: VTSParams | None = None):
+def second_mode_stiffness(freq_hz: ArrayLike, params: VTSParams | None = None) -> np.ndarray:
     """k_02 [Nm/rad] that puts the second natural frequency at freq_hz [Hz] (eq. 15); NaN below f_p.
     The formula is `controller.second_mode_core`, the kernel's."""
     p = resolve(params)
@@ -61,7 +66,7 @@ def second_mode_stiffness(freq_hz, params: VTSParams | None = None):
     return np.where(k > 0, k, np.nan)
 
 
-def clamp_stiffness(stiffness, params: VTSParams | None = None):
+def clamp_stiffness(stiffness: ArrayLike, params: VTSParams | None = None) -> np.ndarray:
     """Clip into [k_min, k_max]; NaN (no solution) becomes k_min."""
     p = resolve(params)
     k = np.asarray(stiffness, dtype=float)
@@ -69,7 +74,7 @@ def clamp_stiffness(stiffness, params: VTSParams | None = None):
     return np.clip(k, p.stiffness_min_nm_per_rad, p.stiffness_max_nm_per_rad)
 
 
-def natural_frequencies(stiffness, params: VTSParams | None = None):
+def natural_frequencies(stiffness: ArrayLike, params: VTSParams | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(f1_hz, f2_hz): roots of c4 s^4 + c2 s^2 + c0 (eq. 9-13) with s = j w, linearized at q_o = 0."""
     p = resolve(params)
     k = np.asarray(stiffness, dtype=float)
@@ -82,7 +87,7 @@ def natural_frequencies(stiffness, params: VTSParams | None = None):
     return w1 / (2.0 * math.pi), w2 / (2.0 * math.pi)
 
 
-def antiresonance_frequency(stiffness, params: VTSParams | None = None):
+def antiresonance_frequency(stiffness: ArrayLike, params: VTSParams | None = None) -> np.ndarray:
     """Frequency [Hz] of the zero of q_i/tau_i (eq. 10), I_rp s^2 + k + mgla = 0; equals eq. (8)."""
     p = resolve(params)
     k = np.asarray(stiffness, dtype=float)
@@ -98,8 +103,9 @@ def _sinusoid(freq_hz, amplitude_rad, n_phase):
     return a * s, a * w * c, -a * w ** 2 * s, -a * w ** 3 * c, a * w ** 4 * s
 
 
-def inverse_dynamics(freq_hz, stiffness, model="extended", amplitude_rad=DEFAULT_AMPLITUDE_RAD,
-                     params: VTSParams | None = None, n_phase=256):
+def inverse_dynamics(freq_hz: ArrayLike, stiffness: ArrayLike, model: str = "extended",
+                     amplitude_rad: float = DEFAULT_AMPLITUDE_RAD, params: VTSParams | None = None,
+                     n_phase: int = 256) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Input torque [Nm] and the velocity it acts on [rad/s] over one period of a steady sinusoid.
 
     q_o = A sin(2 pi f t). Returns (tau, velocity, spring_torque) with a last
@@ -127,15 +133,16 @@ def inverse_dynamics(freq_hz, stiffness, model="extended", amplitude_rad=DEFAULT
     return tau, dq_i, link_torque
 
 
-def link_torque_derivatives(q, dq, ddq, d3q, d4q, inertia_kg_m2, mgla_nm):
+def link_torque_derivatives(q: ArrayLike, dq: ArrayLike, ddq: ArrayLike, d3q: ArrayLike, d4q: ArrayLike,
+                            inertia_kg_m2: float, mgla_nm: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The spring torque that keeps the link on q(t), tau_o = I_rp q'' + mgla sin q [Nm], and its
     first two time derivatives [Nm/s, Nm/s^2] (eq. 4 solved for the torsion torque), over arrays:
     `dynamics.link_torque_core`, the formula the env's reset uses."""
     return link_torque_ufuncs(q, dq, ddq, d3q, d4q, inertia_kg_m2, mgla_nm)
 
 
-def reference_motion_energy(reference, stiffness, duration_s=10.0, params: VTSParams | None = None,
-                            friction=False, dt_s=1e-3):
+def reference_motion_energy(reference: Reference, stiffness: ArrayLike, duration_s: float = 10.0,
+                            params: VTSParams | None = None, friction: bool = False, dt_s: float = 1e-3) -> np.ndarray:
     """Motion energy integral |tau_i dq_i| dt [J] of following `reference` exactly for duration_s [s]
     at a constant stiffness [Nm/rad] (broadcasts), by exact inverse dynamics of eq. (4)/(5).
 
@@ -159,8 +166,9 @@ def reference_motion_energy(reference, stiffness, duration_s=10.0, params: VTSPa
     return np.sum(np.abs(tau_i * dq_i), axis=-1) * (duration_s / n)
 
 
-def best_constant_stiffness(reference, duration_s=10.0, params: VTSParams | None = None, friction=False,
-                            n_grid=1201, n_refine=60, dt_s=1e-3):
+def best_constant_stiffness(reference: Reference, duration_s: float = 10.0, params: VTSParams | None = None,
+                            friction: bool = False, n_grid: int = 1201, n_refine: int = 60,
+                            dt_s: float = 1e-3) -> tuple[float, float]:
     """The constant stiffness in [k_min, k_max] of least `reference_motion_energy` for this reference.
 
     A grid of n_grid stiffness values (0.25 Nm/rad apart by default: the antiresonance valley of a
@@ -185,8 +193,9 @@ def best_constant_stiffness(reference, duration_s=10.0, params: VTSParams | None
     return float(k_best), e_best
 
 
-def motion_power(freq_hz, stiffness, model="extended", amplitude_rad=DEFAULT_AMPLITUDE_RAD,
-                 params: VTSParams | None = None, n_phase=256):
+def motion_power(freq_hz: ArrayLike, stiffness: ArrayLike, model: str = "extended",
+                 amplitude_rad: float = DEFAULT_AMPLITUDE_RAD, params: VTSParams | None = None,
+                 n_phase: int = 256) -> np.ndarray:
     """Mean |P| [W] of the drive over whole periods of a steady sinusoid (Fig. 3).
 
     `model="stiff"` is the ideal stiff actuator (P_m,o); its stiffness is ignored.
@@ -195,8 +204,9 @@ def motion_power(freq_hz, stiffness, model="extended", amplitude_rad=DEFAULT_AMP
     return np.mean(np.abs(tau * velocity), axis=-1)
 
 
-def setting_power(freq_hz, stiffness, delta_stiffness_nm_per_rad=1.0, change_interval_s=1.0,
-                  amplitude_rad=DEFAULT_AMPLITUDE_RAD, params: VTSParams | None = None, n_phase=256):
+def setting_power(freq_hz: ArrayLike, stiffness: ArrayLike, delta_stiffness_nm_per_rad: float = 1.0,
+                  change_interval_s: float = 1.0, amplitude_rad: float = DEFAULT_AMPLITUDE_RAD,
+                  params: VTSParams | None = None, n_phase: int = 256) -> np.ndarray:
     """Mean setting power P_s = E_s / t_m [W] (eq. 6/7, Fig. 4).
 
     The paper leaves the stiffness step open. Assumed here: one small step of
@@ -214,8 +224,9 @@ def setting_power(freq_hz, stiffness, delta_stiffness_nm_per_rad=1.0, change_int
     return p.bearing_friction_coeff * mean_torsion_torque / p.bearing_radius_m * dx / change_interval_s
 
 
-def optimal_stiffness(freq_hz, model="extended", amplitude_rad=DEFAULT_AMPLITUDE_RAD,
-                      params: VTSParams | None = None, n_grid=401, n_refine=40):
+def optimal_stiffness(freq_hz: ArrayLike, model: str = "extended", amplitude_rad: float = DEFAULT_AMPLITUDE_RAD,
+                      params: VTSParams | None = None, n_grid: int = 401,
+                      n_refine: int = 40) -> tuple[np.ndarray, np.ndarray]:
     """The constant stiffness in [k_min, k_max] that minimizes motion_power (the oracle).
 
     Grid search on n_grid stiffness values, then golden-section refinement in
@@ -237,7 +248,8 @@ def optimal_stiffness(freq_hz, model="extended", amplitude_rad=DEFAULT_AMPLITUDE
     return k_best, cost(k_best)
 
 
-def golden_section(cost, lo, hi, n_refine):
+def golden_section(cost: Callable[[Any], Any], lo: float | np.ndarray, hi: float | np.ndarray,
+                   n_refine: int) -> np.ndarray:
     """Midpoint of the bracket [lo, hi] after n_refine golden-section steps on `cost` (elementwise
     over arrays of brackets: `cost` maps an array of stiffness values to an array of costs)."""
     ratio = (math.sqrt(5.0) - 1.0) / 2.0
@@ -252,4 +264,4 @@ def golden_section(cost, lo, hi, n_refine):
         new_b = lo + ratio * (hi - lo)
         a, b = np.where(left, new_a, b), np.where(left, a, new_b)
         fa, fb = np.where(left, cost(a), fb), np.where(left, fa, cost(b))
-    return 0.5 * (lo + hi)
+    return np.asarray(0.5 * (lo + hi))

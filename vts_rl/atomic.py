@@ -11,10 +11,13 @@ import os
 import shutil
 import tempfile
 from pathlib import Path
+from typing import Any, Iterator
+
+from .typing_aliases import PathLike
 
 
 @contextlib.contextmanager
-def atomic_path(path):
+def atomic_path(path: PathLike) -> Iterator[Path]:
     """Yield a temporary path in the target's folder; rename it onto `path` on success."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -29,20 +32,20 @@ def atomic_path(path):
         raise
 
 
-def write_text(path, text: str) -> None:
+def write_text(path: PathLike, text: str) -> None:
     """Write `text` to `path` atomically (UTF-8)."""
     with atomic_path(path) as tmp:
         tmp.write_text(text, encoding="utf-8")
 
 
-def save_figure(fig, path, **kwargs) -> None:
+def save_figure(fig: Any, path: PathLike, **kwargs: Any) -> None:
     """fig.savefig to `path` atomically (format from the suffix)."""
     path = Path(path)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format=path.suffix.lstrip(".") or "png", **kwargs)
 
 
-def replaceable_folder(path, marker: str) -> bool:
+def replaceable_folder(path: PathLike, marker: str) -> bool:
     """Whether `path` may be replaced by a new folder: absent, empty, or holding `marker`
     (a file the previous output wrote, e.g. report.md) and no subfolder."""
     path = Path(path)
@@ -55,7 +58,7 @@ def replaceable_folder(path, marker: str) -> bool:
 
 
 @contextlib.contextmanager
-def atomic_folder(path):
+def atomic_folder(path: PathLike) -> Iterator[Path]:
     """Yield a temporary folder beside `path`; on success it replaces `path` (renames, the old
     content removed last), on failure it is removed and `path` is left as it was."""
     path = Path(path)

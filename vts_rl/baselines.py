@@ -27,6 +27,7 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Callable, Sequence
 
 import numpy as np
 
@@ -39,7 +40,16 @@ from .params import VTSParams
 from .reference_packing import R_FREQ, smoothstep
 from .unwrap import find_layer
 
+if TYPE_CHECKING:
+    from .envs.batch import VTSBatch
+    from .references import Reference
+
+
 # ----- stiffness policies: (time_s (N,), frequency_hz (N,)) -> stiffness command (N,) [Nm/rad] -----
+
+# policy(time_s, freq_hz, params) -> (N,) stiffness [Nm/rad]; those with `needs_reference` also take
+# references=, duration_s= and friction= (see `command_stiffness`)
+StiffnessPolicy = Callable[..., np.ndarray]
 
 @dataclass(frozen=True)
 class ConstantStiffness:
@@ -135,11 +145,13 @@ class PolynomialSchedule:
         return analysis.clamp_stiffness(k, params)
 
 
-STIFFNESS_POLICIES = {"antiresonance": AntiresonanceLaw, "second_mode": SecondModeLaw, "oracle": OracleStiffness,
-                      "dominant_sine": DominantSineStiffness}
+STIFFNESS_POLICIES: dict[str, Callable[[], StiffnessPolicy]] = {
+    "antiresonance": AntiresonanceLaw, "second_mode": SecondModeLaw, "oracle": OracleStiffness,
+    "dominant_sine": DominantSineStiffness}
 
 
-def command_stiffness(policy, time_s, freq_hz, params: VTSParams, references, duration_s, friction):
+def command_stiffness(policy: StiffnessPolicy, time_s: np.ndarray, freq_hz: np.ndarray, params: VTSParams,
+                      references: Sequence[Reference], duration_s: float, friction: bool) -> np.ndarray:
     """(N,) stiffness [Nm/rad] a stiffness policy asks for; the episode's references, horizon [s] and
     plant friction go only to policies that need them (`needs_reference`, the oracle)."""
     if getattr(policy, "needs_reference", False):
@@ -147,7 +159,7 @@ def command_stiffness(policy, time_s, freq_hz, params: VTSParams, references, du
     return policy(time_s, freq_hz, params)
 
 
-def make_stiffness_policy(spec):
+def make_stiffness_policy(spec: str | float | dict[str, Any] | StiffnessPolicy) -> StiffnessPolicy:
     """'antiresonance' | 'second_mode' | 'oracle' | 'dominant_sine' | a number [Nm/rad] | a schedule."""
     if isinstance(spec, str):
         if spec not in STIFFNESS_POLICIES:
@@ -167,7 +179,7 @@ def make_stiffness_policy(spec):
     raise ValueError(f"stiffness must be a policy name, a number or a schedule, got {spec!r}")
 
 
-def find_batch(env):
+def find_batch(env: Any) -> VTSBatch:
     """The `VTSBatch` behind a VTSEnv (wrapped or not), a native vector env or an SB3 VecEnv."""
     layer = find_layer(env, lambda e: getattr(e, "batch", None) is not None)
     if layer is not None:
@@ -274,7 +286,8 @@ class ControllerPolicy:
         """(N,) stiffness the controller asks for now [Nm/rad]."""
         return self.controller.stiffness_command(self.inputs())
 
-    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+    def predict(self, observation: np.ndarray, state: Any = None, episode_start: np.ndarray | None = None,
+                deterministic: bool = True) -> tuple[np.ndarray, None]:
         obs = np.asarray(observation)
         single = obs.ndim == 1
         n = 1 if single else obs.shape[0]

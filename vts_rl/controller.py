@@ -42,8 +42,9 @@ FRICTION_NONE, FRICTION_MEASURED, FRICTION_SAMPLED = range(3)
 
 
 @njit(cache=True, inline="always")
-def fl_torque(q_o, dq_o, q_i, dq_i, k, q_d, dq_d, ddq_d, d3q_d, d4q_d, plant,
-              g_p, g_v, g_a, g_j, dk_dt, d2k_dt2):
+def fl_torque(q_o: float, dq_o: float, q_i: float, dq_i: float, k: float, q_d: float, dq_d: float, ddq_d: float,
+              d3q_d: float, d4q_d: float, plant: np.ndarray, g_p: float, g_v: float, g_a: float, g_j: float,
+              dk_dt: float, d2k_dt2: float) -> float:
     """Frictionless feedback-linearization torque u [Nm] (eq. 18-22).
 
     State (q_o, dq_o, q_i, dq_i) [rad, rad/s]; k [Nm/rad] the current stiffness;
@@ -69,7 +70,8 @@ def fl_torque(q_o, dq_o, q_i, dq_i, k, q_d, dq_d, ddq_d, d3q_d, d4q_d, plant,
 
 
 @njit(cache=True, inline="always")
-def compensate_friction(u, q_o, q_i, dq_i, k, friction_plant, mode, period_s):
+def compensate_friction(u: float, q_o: float, q_i: float, dq_i: float, k: float, friction_plant: np.ndarray,
+                        mode: int, period_s: float) -> float:
     """Torque [Nm] with the friction compensation `mode` (FRICTION_MODES index) added to u."""
     if mode == FRICTION_NONE:
         return u
@@ -89,14 +91,14 @@ def compensate_friction(u, q_o, q_i, dq_i, k, friction_plant, mode, period_s):
 # plant-vector wrappers below and by numpy callers (`analysis`) through the ufuncs built from the same core -----
 
 @njit(cache=True, inline="always")
-def antiresonance_core(freq_hz, i_rp, mgla):
+def antiresonance_core(freq_hz: float, i_rp: float, mgla: float) -> float:
     """k_a(f) = I_rp w^2 - mgla [Nm/rad] (eq. 14), w = 2 pi f; <= 0 below the pendulum frequency."""
     w = 2.0 * math.pi * freq_hz
     return i_rp * w * w - mgla
 
 
 @njit(cache=True, inline="always")
-def second_mode_core(freq_hz, i_rp, i_rm, mgla):
+def second_mode_core(freq_hz: float, i_rp: float, i_rm: float, mgla: float) -> float:
     """k_02(f) [Nm/rad] (eq. 15); -1 where no second-mode solution exists (at or below f_p)."""
     w2 = (2.0 * math.pi * freq_hz) ** 2
     if w2 * i_rp <= mgla:
@@ -107,31 +109,33 @@ def second_mode_core(freq_hz, i_rp, i_rm, mgla):
 
 
 @vectorize(["float64(float64, float64, float64)"], cache=True)
-def antiresonance_ufunc(freq_hz, i_rp, mgla):
+def antiresonance_ufunc(freq_hz: float, i_rp: float, mgla: float) -> float:
     """`antiresonance_core` as a numpy ufunc (broadcasts; same bits as the kernel's)."""
     return antiresonance_core(freq_hz, i_rp, mgla)
 
 
 @vectorize(["float64(float64, float64, float64, float64)"], cache=True)
-def second_mode_ufunc(freq_hz, i_rp, i_rm, mgla):
+def second_mode_ufunc(freq_hz: float, i_rp: float, i_rm: float, mgla: float) -> float:
     """`second_mode_core` as a numpy ufunc (broadcasts; same bits as the kernel's)."""
     return second_mode_core(freq_hz, i_rp, i_rm, mgla)
 
 
 @njit(cache=True, inline="always")
-def antiresonance_law(freq_hz, plant):
+def antiresonance_law(freq_hz: float, plant: np.ndarray) -> float:
     """k_a(f) [Nm/rad] of the plant vector (may be <= 0 below the pendulum frequency)."""
     return antiresonance_core(freq_hz, plant[P_IRP], plant[P_MGLA])
 
 
 @njit(cache=True, inline="always")
-def second_mode_law(freq_hz, plant):
+def second_mode_law(freq_hz: float, plant: np.ndarray) -> float:
     """k_02(f) [Nm/rad] of the plant vector; -1 where no second-mode solution exists (below f_p)."""
     return second_mode_core(freq_hz, plant[P_IRP], plant[P_IRM], plant[P_MGLA])
 
 
 @njit(cache=True)
-def fl_torque_batch(meas, k, ref, plant, friction_plant, gains, friction_mode, period_s, dk_dt, d2k_dt2):
+def fl_torque_batch(meas: np.ndarray, k: np.ndarray, ref: np.ndarray, plant: np.ndarray, friction_plant: np.ndarray,
+                    gains: np.ndarray, friction_mode: int, period_s: float, dk_dt: np.ndarray,
+                    d2k_dt2: np.ndarray) -> np.ndarray:
     """Torque [Nm] for N measured states (N, 4), stiffness (N,), reference rows (N, >=5)."""
     n = meas.shape[0]
     out = np.empty(n)

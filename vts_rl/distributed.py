@@ -13,13 +13,14 @@ path on every machine (a checkout of the project in the same place).
 from __future__ import annotations
 
 import os
+from typing import Any
 
 from .errors import UserError
 
 THREAD_ENV = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 
-def require_ray():
+def require_ray() -> Any:
     try:
         import ray
     except ImportError:

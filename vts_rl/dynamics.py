@@ -21,6 +21,7 @@ import numpy as np
 from numba import njit, vectorize
 
 from .layout import P_COULOMB, P_IRM, P_IRP, P_MGLA, P_VEPS, P_VISCOUS
+from .typing_aliases import ArrayLike
 
 # State order, eq. (16) of the paper. Written once, used everywhere.
 STATE_NAMES = ("q_o", "dq_o", "q_i", "dq_i")
@@ -30,7 +31,8 @@ STATE_DIM = 4
 
 
 @njit(cache=True, fastmath=False, inline="always")
-def accelerations(q_o, dq_o, q_i, dq_i, tau_nm, k_nm_per_rad, plant):
+def accelerations(q_o: float, dq_o: float, q_i: float, dq_i: float, tau_nm: float, k_nm_per_rad: float,
+                  plant: np.ndarray) -> tuple[float, float]:
     """(q_o'', q_i'') [rad/s^2] of the extended model for one state."""
     spring_nm = k_nm_per_rad * (q_o - q_i)
     ddq_o = -(plant[P_MGLA] * math.sin(q_o) + spring_nm) / plant[P_IRP]
@@ -42,7 +44,8 @@ def accelerations(q_o, dq_o, q_i, dq_i, tau_nm, k_nm_per_rad, plant):
 
 
 @njit(cache=True, inline="always")
-def link_torque_core(q, dq, ddq, d3q, d4q, inertia_kg_m2, mgla_nm):
+def link_torque_core(q: float, dq: float, ddq: float, d3q: float, d4q: float, inertia_kg_m2: float,
+                     mgla_nm: float) -> tuple[float, float, float]:
     """The spring torque that keeps the link on q(t), tau_o = I_rp q'' + mgla sin q [Nm] (eq. 4 solved for
     the torsion torque), and its first two time derivatives [Nm/s, Nm/s^2]; q and its derivatives 1-4
     [rad, rad/s, ...]. Scalars; the one source of this formula (`link_torque_ufuncs` for arrays)."""
@@ -70,7 +73,8 @@ def _link_torque_accel(q, dq, ddq, d3q, d4q, inertia_kg_m2, mgla_nm):
     return link_torque_core(q, dq, ddq, d3q, d4q, inertia_kg_m2, mgla_nm)[2]
 
 
-def link_torque_ufuncs(q, dq, ddq, d3q, d4q, inertia_kg_m2, mgla_nm):
+def link_torque_ufuncs(q: ArrayLike, dq: ArrayLike, ddq: ArrayLike, d3q: ArrayLike, d4q: ArrayLike,
+                       inertia_kg_m2: float, mgla_nm: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """`link_torque_core` over arrays (numpy broadcasting): (tau_o [Nm], its rate [Nm/s], its second
     derivative [Nm/s^2])."""
     args = (q, dq, ddq, d3q, d4q, inertia_kg_m2, mgla_nm)
@@ -78,7 +82,8 @@ def link_torque_ufuncs(q, dq, ddq, d3q, d4q, inertia_kg_m2, mgla_nm):
 
 
 @njit(cache=True, inline="always")
-def drive_state_on_reference(q_o, dq_o, ddq_o, d3q_o, inertia_kg_m2, mgla_nm, k_nm_per_rad):
+def drive_state_on_reference(q_o: float, dq_o: float, ddq_o: float, d3q_o: float, inertia_kg_m2: float,
+                             mgla_nm: float, k_nm_per_rad: float) -> tuple[float, float]:
     """(q_i [rad], dq_i [rad/s]) that keep the link on q_o(t) at stiffness k [Nm/rad]: by eq. (4) the spring
     must deliver tau_o (`link_torque_core`), so q_i = q_o + tau_o / k (and its derivative). Scalars."""
     link_torque, d_link_torque, _ = link_torque_core(q_o, dq_o, ddq_o, d3q_o, 0.0, inertia_kg_m2, mgla_nm)
@@ -86,14 +91,15 @@ def drive_state_on_reference(q_o, dq_o, ddq_o, d3q_o, inertia_kg_m2, mgla_nm, k_
 
 
 @njit(cache=True)
-def rhs(state, tau_nm, k_nm_per_rad, plant):
+def rhs(state: np.ndarray, tau_nm: float, k_nm_per_rad: float, plant: np.ndarray) -> np.ndarray:
     """Time derivative of `state` (STATE_NAMES order) as a new array."""
     ddq_o, ddq_i = accelerations(state[0], state[1], state[2], state[3], tau_nm, k_nm_per_rad, plant)
     return np.array([state[1], ddq_o, state[3], ddq_i])
 
 
 @njit(cache=True, inline="always")
-def rk4_scalar(q_o, dq_o, q_i, dq_i, tau_nm, k_nm_per_rad, plant, dt_s):
+def rk4_scalar(q_o: float, dq_o: float, q_i: float, dq_i: float, tau_nm: float, k_nm_per_rad: float,
+               plant: np.ndarray, dt_s: float) -> tuple[float, float, float, float, float]:
     """One classical RK4 step with tau and k held.
 
     Returns the new state and the drive's motion energy over the step,
@@ -121,14 +127,16 @@ def rk4_scalar(q_o, dq_o, q_i, dq_i, tau_nm, k_nm_per_rad, plant, dt_s):
 
 
 @njit(cache=True)
-def rk4_step(state, tau_nm, k_nm_per_rad, plant, dt_s):
+def rk4_step(state: np.ndarray, tau_nm: float, k_nm_per_rad: float, plant: np.ndarray,
+             dt_s: float) -> np.ndarray:
     """One RK4 step of one state (shape (4,)); returns the new state."""
     r = rk4_scalar(state[0], state[1], state[2], state[3], tau_nm, k_nm_per_rad, plant, dt_s)
     return np.array([r[0], r[1], r[2], r[3]])
 
 
 @njit(cache=True)
-def rk4_step_batch(states, tau_nm, k_nm_per_rad, plants, dt_s):
+def rk4_step_batch(states: np.ndarray, tau_nm: np.ndarray, k_nm_per_rad: np.ndarray, plants: np.ndarray,
+                   dt_s: float) -> np.ndarray:
     """One RK4 step of N states at once.
 
     states (N, 4); tau_nm, k_nm_per_rad (N,); plants (N, len(PLANT_FIELDS)).
@@ -143,7 +151,8 @@ def rk4_step_batch(states, tau_nm, k_nm_per_rad, plants, dt_s):
 
 
 @njit(cache=True)
-def integrate(state0, tau_nm, k_nm_per_rad, plant, dt_s, n_steps):
+def integrate(state0: np.ndarray, tau_nm: float, k_nm_per_rad: float, plant: np.ndarray, dt_s: float,
+              n_steps: int) -> np.ndarray:
     """Fixed-step RK4 trajectory with held tau and k: array (n_steps + 1, 4)."""
     traj = np.empty((n_steps + 1, 4))
     traj[0] = state0
@@ -154,7 +163,7 @@ def integrate(state0, tau_nm, k_nm_per_rad, plant, dt_s, n_steps):
     return traj
 
 
-def mechanical_energy_j(states, k_nm_per_rad, plant) -> np.ndarray:
+def mechanical_energy_j(states: np.ndarray, k_nm_per_rad: float | np.ndarray, plant: np.ndarray) -> np.ndarray:
     """Kinetic + gravity + spring energy [J] of states (..., 4); zero hanging at rest."""
     s = np.asarray(states, dtype=float)
     kinetic = 0.5 * plant[P_IRP] * s[..., DQ_O] ** 2 + 0.5 * plant[P_IRM] * s[..., DQ_I] ** 2

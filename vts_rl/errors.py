@@ -13,19 +13,21 @@ for bad env arguments) keep working.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 
 class UserError(ValueError):
     """Bad input: the message is one line naming the file or argument, the key and the value."""
 
 
-def is_number(value) -> bool:
+def is_number(value: object) -> bool:
     """True for int and float (not bool)."""
     return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
-def check_number(value, where: str, *, integer: bool = False, low=None, high=None, low_open: bool = False,
-                 high_open: bool = False, finite: bool = True, error=UserError):
+def check_number(value: Any, where: str, *, integer: bool = False, low: float | None = None,
+                 high: float | None = None, low_open: bool = False, high_open: bool = False, finite: bool = True,
+                 error: type[Exception] = UserError) -> Any:
     """Return `value` if it is a number (an int with `integer`) within the bounds, else raise `error`.
 
     :param value: the value read from the input

@@ -7,10 +7,22 @@ by `run_episode`, on the same environment, under the same seed.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
 from .envs.kernel import INFO_FIELDS
+
+if TYPE_CHECKING:
+    import gymnasium as gym
+
+
+class Policy(Protocol):
+    """What the evaluation loop runs: SB3's `predict` (trained agents, `baselines.ControllerPolicy`)."""
+
+    def predict(self, observation: np.ndarray, state: Any = None, episode_start: np.ndarray | None = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        ...
 
 
 @dataclass(frozen=True)
@@ -39,7 +51,7 @@ class Episode:
 NONFINITE_ACTION = "nonfinite_action"  # Episode.info key: 1.0 on steps whose action had NaN/inf entries
 
 
-def finite_action(action):
+def finite_action(action: np.ndarray) -> tuple[np.ndarray, bool]:
     """(action with non-finite entries set to 0, whether there were any): an agent or law that
     diverges keeps the episode going at zero command, and the episode records each such step."""
     a = np.asarray(action, dtype=np.float64)
@@ -49,7 +61,8 @@ def finite_action(action):
     return np.where(ok, a, 0.0).astype(np.asarray(action).dtype), True
 
 
-def run_episode(env, policy, seed=None, deterministic=True, max_steps=None, reset_options=None) -> Episode:
+def run_episode(env: gym.Env, policy: Policy, seed: int | None = None, deterministic: bool = True,
+                max_steps: int | None = None, reset_options: dict[str, Any] | None = None) -> Episode:
     """Roll out `policy.predict` on a single gymnasium env until it ends.
 
     :param env: a vts_rl env (wrapped or not)

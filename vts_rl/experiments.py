@@ -2,14 +2,22 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from .params import VTSParams, resolve
 
+if TYPE_CHECKING:
+    from .baselines import PolynomialSchedule
+    from .evaluation import Episode
+
+
 FIG6_REFERENCE = {"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0}
 
 
-def stiffness_transition_run(params: VTSParams | None = None, control_hz: float = 100.0):
+def stiffness_transition_run(params: VTSParams | None = None,
+                             control_hz: float = 100.0) -> tuple[Episode, PolynomialSchedule]:
     """Fig. 6 data: baseline through VTS-v0, 2 Hz 10 deg sine, stiffness 160 -> 60 Nm/rad by a
     fifth-order polynomial over t = 3-7 s. Returns (episode, schedule)."""
     import gymnasium as gym
@@ -27,7 +35,7 @@ def stiffness_transition_run(params: VTSParams | None = None, control_hz: float 
     return run_episode(env, policy, seed=0), schedule
 
 
-def period_mean(values, steps_per_period):
+def period_mean(values: np.ndarray, steps_per_period: int) -> np.ndarray:
     """Moving mean over one reference period (centred), to read power without its 2f ripple."""
     kernel = np.ones(steps_per_period) / steps_per_period
     return np.convolve(values, kernel, mode="same")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Sequence
 
 import numpy as np
 
@@ -12,13 +13,15 @@ from .dynamics import drive_state_on_reference
 from .experiments import FIG6_REFERENCE, period_mean, stiffness_transition_run
 from .params import VTSParams, resolve
 from .plotting import pyplot
+from .typing_aliases import PathLike
 
 # Grid of Fig. 3-5: the paper's extended ranges (Section III).
 FIG3_FREQ_HZ = np.linspace(0.1, 3.5, 69)
 FIG3_STIFFNESS = np.linspace(5.0, 350.0, 70)
 
 
-def power_grid(params: VTSParams | None = None, freq_hz=FIG3_FREQ_HZ, stiffness=FIG3_STIFFNESS):
+def power_grid(params: VTSParams | None = None, freq_hz: np.ndarray = FIG3_FREQ_HZ,
+               stiffness: np.ndarray = FIG3_STIFFNESS) -> dict[str, np.ndarray]:
     """Fig. 3 data: dict of mean motion power [W] on the (freq, stiffness) grid per model."""
     f, k = np.meshgrid(freq_hz, stiffness, indexing="ij")
     return {model: analysis.motion_power(f, k, model, params=params) for model in analysis.MODELS}
@@ -32,7 +35,7 @@ def _surface(ax, f, k, power, title):
     ax.set_title(title)
 
 
-def figure3(out_dir, params: VTSParams | None = None) -> Path:
+def figure3(out_dir: PathLike, params: VTSParams | None = None) -> Path:
     """Power of ideal stiff actuator, basic and extended model over f and k."""
     plt = pyplot()
     grids = power_grid(params)
@@ -53,7 +56,7 @@ def figure3(out_dir, params: VTSParams | None = None) -> Path:
     return path
 
 
-def figure4(out_dir, params: VTSParams | None = None) -> Path:
+def figure4(out_dir: PathLike, params: VTSParams | None = None) -> Path:
     """Setting power P_s over f and k (eq. 7, assumptions in analysis.setting_power)."""
     plt = pyplot()
     f, k = np.meshgrid(FIG3_FREQ_HZ, FIG3_STIFFNESS, indexing="ij")
@@ -72,7 +75,7 @@ def figure4(out_dir, params: VTSParams | None = None) -> Path:
     return path
 
 
-def figure5(out_dir, params: VTSParams | None = None) -> Path:
+def figure5(out_dir: PathLike, params: VTSParams | None = None) -> Path:
     """Natural frequencies and antiresonance over stiffness, on the extended power contour."""
     plt = pyplot()
     # A finer grid than Fig. 3: the valleys are narrow and a contour needs to resolve them.
@@ -103,7 +106,7 @@ def figure5(out_dir, params: VTSParams | None = None) -> Path:
     return path
 
 
-def figure6(out_dir, params: VTSParams | None = None) -> Path:
+def figure6(out_dir: PathLike, params: VTSParams | None = None) -> Path:
     """Positions, errors, stiffness trajectory and input power during the 160 -> 60 transition."""
     plt = pyplot()
     p = resolve(params)
@@ -159,7 +162,8 @@ def figure6(out_dir, params: VTSParams | None = None) -> Path:
 FIGURES = {"fig3": figure3, "fig4": figure4, "fig5": figure5, "fig6": figure6}
 
 
-def write_figures(out_dir, names=None, params: VTSParams | None = None):
+def write_figures(out_dir: PathLike, names: Sequence[str] | None = None,
+                  params: VTSParams | None = None) -> list[Path]:
     """Write the named figures (all by default) into out_dir; returns their paths."""
     names = list(FIGURES) if names is None else list(names)
     for name in names:

@@ -25,6 +25,7 @@ import math
 import numpy as np
 
 from .errors import UserError
+from .typing_aliases import ArrayLike
 
 KNEE_MEAN_DEG = 23.338
 KNEE_AMPLITUDES_DEG = (19.0072, 15.7444, 4.5578, 1.1006, 0.9527)
@@ -33,7 +34,7 @@ KNEE_HARMONICS = len(KNEE_AMPLITUDES_DEG)
 JOINTS = {"knee": (KNEE_AMPLITUDES_DEG, KNEE_PHASES_RAD)}
 
 
-def joint_curve_deg(joint: str, cycle_fraction) -> np.ndarray:
+def joint_curve_deg(joint: str, cycle_fraction: ArrayLike) -> np.ndarray:
     """The shipped Fourier series of `joint` [deg] (mean included) at fractions of the gait cycle."""
     amps, phases = JOINTS[joint]
     s = np.asarray(cycle_fraction, dtype=float)

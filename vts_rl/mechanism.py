@@ -24,22 +24,23 @@ from numba import njit
 
 from .layout import M_GIT, M_MU, M_R, M_VMAX, M_X0, M_XMAX, M_XMIN
 from .params import VTSParams, resolve
+from .typing_aliases import ArrayLike, FloatOrArray
 
 
 @njit(cache=True, inline="always")
-def stiffness_from_length(x_m, mech):
+def stiffness_from_length(x_m: FloatOrArray, mech: np.ndarray) -> FloatOrArray:
     """k [Nm/rad] for active length x [m]."""
     return mech[M_GIT] / (x_m + mech[M_X0])
 
 
 @njit(cache=True, inline="always")
-def length_from_stiffness(k_nm_per_rad, mech):
+def length_from_stiffness(k_nm_per_rad: FloatOrArray, mech: np.ndarray) -> FloatOrArray:
     """Active length x [m] that gives stiffness k [Nm/rad] (not clipped)."""
     return mech[M_GIT] / k_nm_per_rad - mech[M_X0]
 
 
 @njit(cache=True, inline="always")
-def move_bearing(x_m, x_cmd_m, dt_s, mech):
+def move_bearing(x_m: float, x_cmd_m: float, dt_s: float, mech: np.ndarray) -> float:
     """Bearing position [m] after dt: toward x_cmd at most bearing speed, within [x_min, x_max]."""
     target = min(max(x_cmd_m, mech[M_XMIN]), mech[M_XMAX])
     max_step = mech[M_VMAX] * dt_s
@@ -47,7 +48,7 @@ def move_bearing(x_m, x_cmd_m, dt_s, mech):
 
 
 @njit(cache=True, inline="always")
-def stiffness_rates(x_m, x_cmd_m, period_s, mech):
+def stiffness_rates(x_m: float, x_cmd_m: float, period_s: float, mech: np.ndarray) -> tuple[float, float]:
     """(dk/dt [Nm/rad/s], d2k/dt2 [Nm/rad/s^2]) over the next period as the bearing moves toward x_cmd.
 
     The mean bearing speed over the period, through k = G I_t / (x + x_0):
@@ -59,22 +60,22 @@ def stiffness_rates(x_m, x_cmd_m, period_s, mech):
 
 
 @njit(cache=True, inline="always")
-def setting_energy_j(torsion_torque_nm, dx_m, mech):
+def setting_energy_j(torsion_torque_nm: float, dx_m: float, mech: np.ndarray) -> float:
     """Bearing friction energy [J] of moving dx under torsion torque tau_t, eq. (6)."""
     return mech[M_MU] * abs(torsion_torque_nm) / mech[M_R] * abs(dx_m)
 
 
 @njit(cache=True, inline="always")
-def stiffness_work_j(dk_nm_per_rad, torsion_rad):
+def stiffness_work_j(dk_nm_per_rad: float, torsion_rad: float) -> float:
     """|1/2 dk theta^2| [J]: spring energy changed by a stiffness change dk under torsion theta."""
     return abs(0.5 * dk_nm_per_rad * torsion_rad * torsion_rad)
 
 
-def stiffness_of(x_m, params: VTSParams | None = None):
+def stiffness_of(x_m: ArrayLike, params: VTSParams | None = None) -> np.ndarray:
     """k [Nm/rad] for active length x [m] (numpy-friendly wrapper)."""
     return stiffness_from_length(np.asarray(x_m, dtype=float), resolve(params).mechanism_vector())
 
 
-def length_of(k_nm_per_rad, params: VTSParams | None = None):
+def length_of(k_nm_per_rad: ArrayLike, params: VTSParams | None = None) -> np.ndarray:
     """Active length x [m] for stiffness k [Nm/rad] (numpy-friendly wrapper)."""
     return length_from_stiffness(np.asarray(k_nm_per_rad, dtype=float), resolve(params).mechanism_vector())

@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -20,13 +21,13 @@ from .errors import UserError
 
 
 @njit(cache=True)
-def link_inertia_kg_m2(mass_kg, lever_sq_m2, inertia_kg_m2):
+def link_inertia_kg_m2(mass_kg: float, lever_sq_m2: float, inertia_kg_m2: float) -> float:
     """Link-side inertia I_rp = m_p (alpha_p l_p)^2 + I_p [kg m^2] (the lever squared given)."""
     return mass_kg * lever_sq_m2 + inertia_kg_m2
 
 
 @njit(cache=True)
-def gravity_torque_nm(mass_kg, gravity_m_per_s2, length_m, com_ratio):
+def gravity_torque_nm(mass_kg: float, gravity_m_per_s2: float, length_m: float, com_ratio: float) -> float:
     """Gravity torque amplitude m_p g l_p alpha_p [Nm]."""
     return mass_kg * gravity_m_per_s2 * length_m * com_ratio
 
@@ -182,7 +183,7 @@ class VTSParams:
                          self.bearing_speed_max_m_per_s, self.bearing_friction_coeff,
                          self.bearing_radius_m], dtype=np.float64)
 
-    def replace(self, **changes) -> "VTSParams":
+    def replace(self, **changes: Any) -> "VTSParams":
         """A copy with `changes` applied; unknown names raise a one-line error."""
         known = {f.name for f in dataclasses.fields(self)}
         for name in changes:

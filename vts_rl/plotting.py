@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+from typing import Any
 
-def pyplot():
+
+def pyplot() -> Any:
     """matplotlib.pyplot with the Agg backend selected."""
     import matplotlib
 

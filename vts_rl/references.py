@@ -15,8 +15,10 @@ evaluate with the same code; `ReferenceFamily` draws training references.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
+from typing import Any, Mapping, Protocol, Union
 
 import numpy as np
 
@@ -40,6 +42,7 @@ from .reference_packing import (
     sample_packed,
     steps_segments,
 )
+from .typing_aliases import ArrayLike
 
 
 class _Packed:
@@ -61,7 +64,7 @@ class _Packed:
         """Segment starts [s] of the first component (where derivatives of f may jump)."""
         return self._arrays.breaks_s[0, 0, :self._arrays.n_segments[0, 0]]
 
-    def sample(self, t_s) -> np.ndarray:
+    def sample(self, t_s: ArrayLike) -> np.ndarray:
         t = np.ascontiguousarray(np.atleast_1d(np.asarray(t_s, dtype=float)))
         return sample_packed(self._arrays, 0, t)
 
@@ -164,9 +167,27 @@ class MultiSine(_Packed):
 
 
 REFERENCE_KINDS = {"sine": Sine, "chirp": Chirp, "steps": FrequencySteps, "multisine": MultiSine}
+BuiltinReference = Union[Sine, Chirp, FrequencySteps, MultiSine]
 
 
-def make_reference(spec):
+class Reference(Protocol):
+    """What the package asks of a reference: at times t_s [s], rows of REF_FIELDS (q_d [rad], its
+    derivatives 1-4 [rad/s^j] and the dominant frequency [Hz]). The built-in kinds also carry `packed`
+    (the env's compiled layout)."""
+
+    def sample(self, t_s: ArrayLike) -> np.ndarray:
+        ...
+
+
+class PackedReference(Reference, Protocol):
+    """A reference the env can run: with its compiled layout (the built-in kinds)."""
+
+    @property
+    def packed(self) -> ReferenceArrays:
+        ...
+
+
+def make_reference(spec: Mapping[str, Any] | Reference) -> Reference:
     """Build a reference from a dict such as {"kind": "sine", "frequency_hz": 2, "amplitude_deg": 10}.
 
     Angles may be given in degrees with `_deg` instead of `_rad` in the key. A `name` key (a suite's
@@ -200,7 +221,7 @@ def make_reference(spec):
         elif isinstance(value, list):
             value = tuple(value)
         kwargs[key] = value
-    fields = cls.__dataclass_fields__
+    fields = {f.name: f for f in dataclasses.fields(cls)}
     for key, value in kwargs.items():
         if key not in fields:
             raise UserError(f"reference kind {kind!r} has no key {key!r}; known: {', '.join(sorted(fields))}")
@@ -269,7 +290,7 @@ class ReferenceFamily:
         """Uniforms a draw of self.kinds[kind_index] takes."""
         return FAMILY_UNIFORMS[KIND_CODES[self.kinds[kind_index]]]
 
-    def reference(self, kind_index: int, params) -> "Sine | Chirp | FrequencySteps | MultiSine":
+    def reference(self, kind_index: int, params: np.ndarray) -> BuiltinReference:
         """The reference object of a draw: kind index and the parameter row `family_pack` wrote."""
         kind = self.kinds[kind_index]
         amp, f = float(params[0]), float(params[1])
@@ -283,7 +304,7 @@ class ReferenceFamily:
         return MultiSine(tuple(s * amp for s in FAMILY_MULTISINE_SHARES), (f, float(params[2])),
                          (float(params[3]), float(params[4])))
 
-    def draw(self, rng: np.random.Generator):
+    def draw(self, rng: np.random.Generator) -> BuiltinReference:
         """One reference drawn with rng, exactly as an env reset draws it."""
         kind_index = int(rng.integers(len(self.kinds)))
         u = rng.random(self.uniforms(kind_index))

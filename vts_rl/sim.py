@@ -21,7 +21,9 @@ E_MOTION, E_SETTING, E_WORK = range(3)
 
 
 @njit(cache=True, inline="always")
-def control_step_scalar(q_o, dq_o, q_i, dq_i, x_m, tau_nm, x_cmd_m, plant, mech, dt_sub_s, n_sub):
+def control_step_scalar(q_o: float, dq_o: float, q_i: float, dq_i: float, x_m: float, tau_nm: float, x_cmd_m: float,
+                        plant: np.ndarray, mech: np.ndarray, dt_sub_s: float,
+                        n_sub: int) -> tuple[float, float, float, float, float, float, float, float]:
     """Advance one control period. Returns (q_o, dq_o, q_i, dq_i, x, E_motion, E_setting, W_k)."""
     e_motion = 0.0
     e_setting = 0.0
@@ -42,7 +44,8 @@ def control_step_scalar(q_o, dq_o, q_i, dq_i, x_m, tau_nm, x_cmd_m, plant, mech,
 
 
 @njit(cache=True)
-def control_step(state, x_m, tau_nm, x_cmd_m, plant, mech, dt_sub_s, n_sub):
+def control_step(state: np.ndarray, x_m: float, tau_nm: float, x_cmd_m: float, plant: np.ndarray, mech: np.ndarray,
+                 dt_sub_s: float, n_sub: int) -> tuple[np.ndarray, float, np.ndarray]:
     """One control period of one plant. Returns (state (4,), x [m], energies (3,) [J])."""
     r = control_step_scalar(state[0], state[1], state[2], state[3], x_m, tau_nm, x_cmd_m,
                             plant, mech, dt_sub_s, n_sub)
@@ -50,7 +53,9 @@ def control_step(state, x_m, tau_nm, x_cmd_m, plant, mech, dt_sub_s, n_sub):
 
 
 @njit(cache=True, parallel=True)
-def control_step_batch(states, x_m, tau_nm, x_cmd_m, plants, mechs, dt_sub_s, n_sub, energies):
+def control_step_batch(states: np.ndarray, x_m: np.ndarray, tau_nm: np.ndarray, x_cmd_m: np.ndarray,
+                       plants: np.ndarray, mechs: np.ndarray, dt_sub_s: float, n_sub: int,
+                       energies: np.ndarray) -> None:
     """One control period of N plants, in place.
 
     states (N, 4) and x_m (N,) are updated; energies (N, 3) receives the

@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import yaml
 
 from .errors import UserError
+from .typing_aliases import PathLike
 
 
-def read_yaml(path, what: str, error=UserError):
+def read_yaml(path: PathLike, what: str, error: type[Exception] = UserError) -> Any:
     """Parsed content of `path`; a missing, unreadable or non-YAML file raises `error` with one line
     naming the file. `what` names the file's role in the message ("config", "suite")."""
     path = Path(path)

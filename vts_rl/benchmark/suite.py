@@ -6,6 +6,7 @@ import copy
 import json
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from ..envs.scenarios import SCENARIOS
 from ..errors import UserError, check_number
@@ -42,7 +43,7 @@ def reference_label(spec: dict) -> str:
     """The reference's name in the report: the suite's `name`, else kind and frequencies."""
     if spec.get("name") is not None:
         return str(spec["name"])
-    ref = make_reference(spec)
+    ref: Any = make_reference(spec)  # the kind decides which fields it has
     kind = spec["kind"]
     if kind == "sine":
         return f"sine {ref.frequency_hz:g} Hz"

@@ -16,7 +16,7 @@ the earlier Python reset, in the same order, so the streams are unchanged.
 from __future__ import annotations
 
 import math
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, cast
 
 import numpy as np
 from numba import njit, typeof
@@ -25,7 +25,8 @@ from ..controller import FRICTION_MODES, antiresonance_law, second_mode_law
 from ..errors import UserError
 from ..mechanism import length_from_stiffness, stiffness_from_length
 from ..reference_packing import FAMILY_PARAMS, R_FREQ, empty_reference_arrays
-from ..references import ReferenceFamily, make_reference
+from ..references import PackedReference, ReferenceFamily, make_reference
+from ..typing_aliases import ArrayLike
 from .config import EnvConfig
 from .kernel import INFO_FIELDS, Constants, CopyArrays, ResetSpec, observe, reset_copies, step_parallel, step_range
 from .packing import config_vector
@@ -78,7 +79,8 @@ class VTSBatch:
             FRICTION_MODES.index(config.friction_mode), bool(config.baseline_dk_terms), config.preview_steps,
             config.preview_stride, bool(self._noise_std().any()))
         # references: a fixed one packed once into every slot, or the family drawn at each reset
-        self.fixed_reference = None if config.reference is None else make_reference(config.reference)
+        self.fixed_reference = (None if config.reference is None
+                                else cast(PackedReference, make_reference(config.reference)))
         self.family = (None if self.fixed_reference is not None
                        else ReferenceFamily.from_mapping(config.reference_family))
         if self.fixed_reference is not None:
@@ -198,7 +200,7 @@ class VTSBatch:
         reset_copies(indices, self._kinds, self._uniforms, self._perturbations, self.arrays, self.constants,
                      self.refs, spec, self.ref_params)
 
-    def set_start(self, i: int, state=None, bearing_position_m=None) -> None:
+    def set_start(self, i: int, state: ArrayLike | None = None, bearing_position_m: float | None = None) -> None:
         """Replace copy i's drawn start: state (q_o, dq_o, q_i, dq_i) [rad, rad/s] and/or the bearing
         position [m] (within the active-length range). The reference, plant and noise draws are kept;
         used to replay an optimal-control solution whose start the optimizer chose."""

@@ -12,11 +12,11 @@ import copy
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Mapping
 
 from ..errors import UserError, check_number
 from ..params import DEFAULT_PARAMS, VTSParams
-from ..references import REFERENCE_KINDS, make_reference
+from ..references import REFERENCE_KINDS, Reference, make_reference
 from .observation import O_PREVIEW
 from .scenarios import MISMATCH_KEYS, NOISE_KEYS, SCENARIOS
 
@@ -56,7 +56,7 @@ class EnvConfig:
     params: VTSParams = DEFAULT_PARAMS
     control_hz: float = 100.0
     substep_s: float = 1e-3
-    reference: object = None
+    reference: Mapping[str, Any] | Reference | None = None
     reference_family: dict = field(default_factory=_default_family)
     friction: bool = False
     friction_scale_range: tuple[float, float] | list[float] | None = None
@@ -119,7 +119,7 @@ class EnvConfig:
         return self.baseline_friction_compensation
 
     @classmethod
-    def from_kwargs(cls, **kwargs) -> "EnvConfig":
+    def from_kwargs(cls, **kwargs: Any) -> "EnvConfig":
         """Merge the named scenario (if any) under the explicit kwargs, then validate."""
         known = {f.name for f in dataclasses.fields(cls)}
         for key in kwargs:

@@ -19,7 +19,7 @@ class Renderer:
         self._fig = None
         self._img = None
 
-    def draw(self, state, stiffness_nm_per_rad: float, q_ref_rad: float, time_s: float) -> np.ndarray:
+    def draw(self, state: np.ndarray, stiffness_nm_per_rad: float, q_ref_rad: float, time_s: float) -> np.ndarray:
         p = self.params
         img = Image.new("RGB", (SIZE, SIZE), (250, 250, 250))
         d = ImageDraw.Draw(img)
@@ -63,7 +63,7 @@ class Renderer:
         self._fig.canvas.draw_idle()
         plt.pause(0.001)
 
-    def close(self):
+    def close(self) -> None:
         if self._fig is not None:
             import matplotlib.pyplot as plt
 

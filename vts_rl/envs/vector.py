@@ -12,6 +12,8 @@ Copy i seeded with `seed + i` equals a single `VTSEnv` reset with that seed.
 
 from __future__ import annotations
 
+from typing import Any, Iterable
+
 import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import seeding
@@ -98,13 +100,14 @@ class VTSVectorEnv(_BatchCore, VectorEnv):
         self.render_mode = None
         self._mask = np.ones(num_envs, dtype=bool)
 
-    def reset(self, *, seed=None, options=None):
+    def reset(self, *, seed: int | list[int] | None = None,
+              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         if seed is not None or not self._has_reset:
             self._seed_all(seed)
         self._reset_all()
         return self.batch.obs.copy(), {}
 
-    def step(self, actions):
+    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         terminated, truncated = self._advance(actions)
         b = self.batch
         info = {}
@@ -142,10 +145,10 @@ class VTSSB3VecEnv(_BatchCore, _sb3_vec_env_base()):  # type: ignore[misc]  # SB
         self._init_core(num_envs, max_episode_steps, kwargs)
         self.render_mode = None
         super().__init__(num_envs, self.single_observation_space, self.single_action_space)
-        self._pending = None
+        self._pending: np.ndarray | None = None
 
     # SB3 API
-    def reset(self):
+    def reset(self) -> np.ndarray:
         seeded = any(s is not None for s in self._seeds)
         if seeded or not self._has_reset:
             self._seed_all(self._seeds if seeded else None)
@@ -154,10 +157,10 @@ class VTSSB3VecEnv(_BatchCore, _sb3_vec_env_base()):  # type: ignore[misc]  # SB
         self._reset_options()
         return self.batch.obs.copy()
 
-    def step_async(self, actions):
+    def step_async(self, actions: np.ndarray) -> None:
         self._pending = actions
 
-    def step_wait(self):
+    def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
         terminated, truncated = self._advance(self._pending)
         b = self.batch
         done = terminated | truncated
@@ -177,23 +180,24 @@ class VTSSB3VecEnv(_BatchCore, _sb3_vec_env_base()):  # type: ignore[misc]  # SB
             obs[ended] = b.obs[ended]
         return obs, rewards, done, infos
 
-    def close(self):
+    def close(self) -> None:
         pass
 
-    def get_attr(self, attr_name, indices=None):
+    def get_attr(self, attr_name: str, indices: int | Iterable[int] | None = None) -> list[Any]:
         if attr_name == "render_mode":
             return [None] * self.num_envs if indices is None else [None] * len(self._indices(indices))
         value = getattr(self, attr_name)
         return [value] * len(self._indices(indices))
 
-    def set_attr(self, attr_name, value, indices=None):
+    def set_attr(self, attr_name: str, value: Any, indices: int | Iterable[int] | None = None) -> None:
         setattr(self, attr_name, value)
 
-    def env_method(self, method_name, *method_args, indices=None, **method_kwargs):
+    def env_method(self, method_name: str, *method_args: Any, indices: int | Iterable[int] | None = None,
+                   **method_kwargs: Any) -> list[Any]:
         result = getattr(self, method_name)(*method_args, **method_kwargs)
         return [result] * len(self._indices(indices))
 
-    def env_is_wrapped(self, wrapper_class, indices=None):
+    def env_is_wrapped(self, wrapper_class: type, indices: int | Iterable[int] | None = None) -> list[bool]:
         return [False] * len(self._indices(indices))
 
     def _indices(self, indices):
@@ -202,7 +206,7 @@ class VTSSB3VecEnv(_BatchCore, _sb3_vec_env_base()):  # type: ignore[misc]  # SB
         return [indices] if isinstance(indices, int) else list(indices)
 
 
-def make_sb3_vec_env(env_id: str, num_envs: int, seed=None, **kwargs) -> VTSSB3VecEnv:
+def make_sb3_vec_env(env_id: str, num_envs: int, seed: int | None = None, **kwargs: Any) -> VTSSB3VecEnv:
     """An SB3 VecEnv for a registered vts_rl id, with the registry's mode and time limit."""
     import gymnasium as gym
 

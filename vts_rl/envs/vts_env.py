@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 import numpy as np
@@ -13,6 +14,11 @@ from .batch import VTSBatch
 from .config import EnvConfig
 from .kernel import INFO_FIELDS
 from .observation import OBS_CLIP
+
+if TYPE_CHECKING:
+    from ..envs.batch import ControllerInputs
+    from ..params import VTSParams
+
 
 
 class VTSEnv(gym.Env):
@@ -174,11 +180,12 @@ class VTSEnv(gym.Env):
         self._has_reset = False
 
     @property
-    def params(self):
+    def params(self) -> VTSParams:
         """The nominal `VTSParams`."""
         return self.config.params
 
-    def reset(self, *, seed=None, options=None):
+    def reset(self, *, seed: int | None = None,
+              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         self.batch.reset_one(0, self.np_random)
         if options:
@@ -190,7 +197,7 @@ class VTSEnv(gym.Env):
         self._has_reset = True
         return self.batch.obs[0].copy(), {}
 
-    def step(self, action):
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, float]]:
         if not self._has_reset:
             raise RuntimeError("VTSEnv: call reset() before step()")
         # Scalar checks on a plain list: this path runs every step (numpy calls cost microseconds).
@@ -213,13 +220,13 @@ class VTSEnv(gym.Env):
             self.render()
         return b.obs[0].copy(), float(b.rewards[0]), bool(b.terminated[0]), False, info
 
-    def controller_inputs(self):
+    def controller_inputs(self) -> ControllerInputs:
         """What a controller may read now (`envs.batch.ControllerInputs`, one copy): measured state,
         reference row, nominal stiffness, bearing position, time, the residual law, the episode's
         reference and horizon. `baselines.ControllerPolicy` acts on it."""
         return self.batch.controller_inputs()
 
-    def render(self):
+    def render(self) -> np.ndarray | None:
         if self.render_mode is None:
             gym.logger.warn("VTSEnv.render() called without render_mode; pass render_mode='rgb_array'")
             return None
@@ -232,7 +239,7 @@ class VTSEnv(gym.Env):
                                     float(b.time_s()[0]))
         return frame if self.render_mode == "rgb_array" else None
 
-    def close(self):
+    def close(self) -> None:
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
