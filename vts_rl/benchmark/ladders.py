@@ -19,9 +19,16 @@ without terminating (the double-pendulum leaderboards' robustness score).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any, Sequence
+
 from ..envs.scenarios import SCENARIOS
 from ..errors import UserError, check_number
 from ..params import DEFAULT_PARAMS
+from ..typing_aliases import Row
+
+if TYPE_CHECKING:
+    from ..benchmark.suite import Method
+
 
 PERTURBATIONS = {
     "friction": "drive friction [x Table I]",
@@ -55,7 +62,7 @@ def level_kwargs(perturbation: str, level: float) -> dict:
     return {"params": {"torque_limit_nm": float(level)}}
 
 
-def validate_ladders(section, n_references: int, origin: str) -> dict | None:
+def validate_ladders(section: Any, n_references: int, origin: str) -> dict[str, Any] | None:
     """The suite's `ladders` section with its defaults, or None when the suite has none."""
     if section is None:
         return None
@@ -93,7 +100,7 @@ def validate_ladders(section, n_references: int, origin: str) -> dict | None:
     return out
 
 
-def ladder_tasks(suite: dict, methods) -> list:
+def ladder_tasks(suite: dict[str, Any], methods: Sequence[Method]) -> list[tuple[Method, str, float, dict, int]]:
     """(method, perturbation, level, reference, seed) of every ladder episode."""
     lad = suite.get("ladders")
     if not lad:
@@ -103,7 +110,8 @@ def ladder_tasks(suite: dict, methods) -> list:
             for level in lad[p] for ref in refs for seed in suite["seeds"]]
 
 
-def ladder_episode(method, perturbation, level, ref, seed, episode_steps):
+def ladder_episode(method: Method, perturbation: str, level: float, ref: dict[str, Any], seed: int,
+                   episode_steps: int) -> Row:
     """One ladder episode: its row (the benchmark's metrics plus the perturbation and level)."""
     import gymnasium as gym
 
@@ -115,7 +123,7 @@ def ladder_episode(method, perturbation, level, ref, seed, episode_steps):
                    **level_kwargs(perturbation, level))
     try:
         ep = run_episode(env, method.policy(env), seed=seed)
-        metrics = episode_metrics(ep, env.unwrapped.params.torque_limit_nm)
+        metrics = episode_metrics(ep, env.get_wrapper_attr("params").torque_limit_nm)
     finally:
         env.close()
     return {"method": method.name, "perturbation": perturbation, "level": level, "reference": reference_label(ref),
@@ -123,7 +131,7 @@ def ladder_episode(method, perturbation, level, ref, seed, episode_steps):
             "terminated": metrics["terminated"]}
 
 
-def ladder_summary(rows, bound_deg: float) -> dict:
+def ladder_summary(rows: Sequence[Row], bound_deg: float) -> dict[tuple[str, str], Any]:
     """{(method, perturbation): {"levels": [...], "rms": [...], "energy": [...], "terminations": [...],
     "score": fraction of levels within the bound in every episode without terminating}}."""
     out: dict = {}

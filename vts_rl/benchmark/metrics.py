@@ -3,8 +3,15 @@
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+from ..typing_aliases import ArrayLike
+
+if TYPE_CHECKING:
+    from ..evaluation import Episode
+
 
 EPISODE_METRICS = (
     ("rms_error_deg", "RMS tracking error [deg]"),
@@ -24,7 +31,7 @@ METRIC_NAMES = tuple(name for name, _ in EPISODE_METRICS)
 BOOTSTRAP_RESAMPLES = 2000
 
 
-def episode_metrics(ep, torque_limit_nm: float) -> dict:
+def episode_metrics(ep: Episode, torque_limit_nm: float) -> dict[str, Any]:
     """The EPISODE_METRICS of one `evaluation.Episode`."""
     err = ep.info["tracking_error_rad"]
     tau = np.abs(ep.info["input_torque_nm"])
@@ -48,7 +55,7 @@ def episode_metrics(ep, torque_limit_nm: float) -> dict:
     }
 
 
-def mean_ci(values, seed=0):
+def mean_ci(values: ArrayLike, seed: int = 0) -> tuple[float, float, float]:
     """Mean and 95 % percentile-bootstrap interval (deterministic under `seed`)."""
     x = np.asarray(values, dtype=float)
     if x.size == 1:
@@ -59,14 +66,14 @@ def mean_ci(values, seed=0):
     return float(x.mean()), float(lo), float(hi)
 
 
-def iqm(values) -> float:
+def iqm(values: ArrayLike) -> float:
     """Interquartile mean: the mean of the middle 50 % (rliable's aggregate_iqm)."""
     from rliable import metrics
 
     return float(metrics.aggregate_iqm(np.asarray(values, dtype=float).ravel()))
 
 
-def iqm_stratified_ci(scores, seed=0):
+def iqm_stratified_ci(scores: np.ndarray, seed: int = 0) -> tuple[float, float, float]:
     """IQM over (training seeds x cases) with rliable's stratified bootstrap (seeds resampled within
     each case, its recommendation for few runs). `scores` is (n_seeds, n_cases)."""
     from .verdicts import iqm_interval

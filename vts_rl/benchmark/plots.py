@@ -3,18 +3,26 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
 from .. import analysis
 from ..atomic import save_figure
 from ..plotting import pyplot
+from ..typing_aliases import Row
 from .run import by, column
+
+if TYPE_CHECKING:
+    from ..benchmark.suite import Method
+
 
 POWER_WINDOW_STEPS = 50  # the traces' power is a moving mean over 0.5 s at 100 Hz
 
 
-def front_plot(out, rows, methods, fronts, scenario, seed):
+def front_plot(out: Path, rows: Sequence[Row], methods: Sequence[Method], fronts: Sequence[dict[str, Any]],
+               scenario: str, seed: int) -> Path:
     """Per reference: the optimizer's energy-vs-RMS-error front and every method's point on it."""
     plt = pyplot()
     refs = list(dict.fromkeys(f["reference"] for f in fronts))
@@ -51,7 +59,8 @@ def front_plot(out, rows, methods, fronts, scenario, seed):
     return path
 
 
-def suite_plots(out, rows, traces, methods, summary):
+def suite_plots(out: Path, rows: Sequence[Row], traces: dict[str, Any], methods: Sequence[Method],
+                summary: dict[tuple[str, str], Any]) -> list[Path]:
     plt = pyplot()
     paths = []
     scenario = rows[0]["scenario"]
@@ -82,8 +91,8 @@ def suite_plots(out, rows, traces, methods, summary):
     for i, m in enumerate(methods):
         pts = [(summary[(m.name, sc)]["rms_error_deg"][0], summary[(m.name, sc)]["total_energy_j"][0])
                for (name, sc) in summary if name == m.name]
-        xs, ys = zip(*pts)
-        ax.scatter(xs, ys, marker=markers[i % len(markers)], s=50, label=m.name)
+        point_x, point_y = zip(*pts)
+        ax.scatter(point_x, point_y, marker=markers[i % len(markers)], s=50, label=m.name)
     allpts = sorted((v["rms_error_deg"][0], v["total_energy_j"][0]) for v in summary.values())
     front, best = [], np.inf
     for x, y in allpts:
@@ -129,7 +138,7 @@ def suite_plots(out, rows, traces, methods, summary):
     return paths
 
 
-def ladder_plots(out, summary, methods) -> list:
+def ladder_plots(out: Path, summary: dict[tuple[str, str], Any], methods: Sequence[Method]) -> list[Path]:
     """One figure per perturbation: mean RMS error and energy against the level, one line per method."""
     from .ladders import PERTURBATIONS
 

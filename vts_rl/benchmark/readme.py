@@ -15,6 +15,7 @@ from pathlib import Path
 
 from ..atomic import write_text
 from ..errors import UserError
+from ..typing_aliases import PathLike
 
 START, END = "<!-- results:start -->", "<!-- results:end -->"
 TITLES = {"": "Results: where trained agents stand against the model-based side",
@@ -38,7 +39,7 @@ def results_block(report_text: str, report_link: str, name: str = "") -> str:
     return "\n".join(out + answer).rstrip() + "\n"
 
 
-def update_readme(report_path, readme_path, name: str = "") -> None:
+def update_readme(report_path: PathLike, readme_path: PathLike, name: str = "") -> None:
     start, end = markers(name)
     readme = Path(readme_path).read_text()
     if start not in readme or end not in readme:

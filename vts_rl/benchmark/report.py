@@ -6,18 +6,25 @@ import csv
 import io
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
 from .. import analysis
 from ..atomic import atomic_folder, replaceable_folder, write_text
 from ..errors import UserError
+from ..typing_aliases import ArrayLike, PathLike, Row
 from .ladders import PERTURBATIONS, ladder_summary
 from .metrics import EPISODE_METRICS, METRIC_NAMES, mean_ci
 from .plots import front_plot, ladder_plots, suite_plots
 from .run import by, column
 from .suite import reference_label
 from .verdicts import write_results
+
+if TYPE_CHECKING:
+    from ..benchmark.run import SuiteResult
+    from ..benchmark.suite import Method
+
 
 REPORT_FILE = "report.md"
 ROW_KEYS = ("method", "kind", "env_id", "scenario", "reference", "frequency_hz", "seed", "training_seed", "steps")
@@ -34,7 +41,7 @@ def _fmt(x, digits=3):
     return f"{x:.{digits}f}"
 
 
-def summarize(rows, methods, scenarios):
+def summarize(rows: Sequence[Row], methods: Sequence[Method], scenarios: Sequence[str]) -> dict[tuple[str, str], Any]:
     """Mean and 95 % CI of every metric per (method, scenario)."""
     summary = {}
     for m in methods:
@@ -45,7 +52,8 @@ def summarize(rows, methods, scenarios):
     return summary
 
 
-def honest_answer(rows, methods, scenarios, summary):
+def honest_answer(rows: Sequence[Row], methods: Sequence[Method], scenarios: Sequence[str],
+                  summary: dict[tuple[str, str], Any]) -> list[str]:
     """Sentences comparing each agent with the strongest model-based baseline, computed from the rows.
 
     Per scenario the competitor is the model-based baseline (every method of kind "baseline": the
@@ -84,12 +92,13 @@ def _table(header, body):
     return "\n".join(out)
 
 
-def geometric_mean(values) -> float:
+def geometric_mean(values: ArrayLike) -> float:
     x = np.asarray(values, dtype=float)
     return float(np.exp(np.mean(np.log(x))))
 
 
-def energy_multiples(rows, methods, scenarios):
+def energy_multiples(rows: Sequence[Row], methods: Sequence[Method],
+                     scenarios: Sequence[str]) -> dict[tuple[str, str], Any]:
     """{(method, scenario): (geometric mean, min, max, n)} of energy_x_optimal over the episodes."""
     out = {}
     for m in methods:
@@ -101,7 +110,8 @@ def energy_multiples(rows, methods, scenarios):
     return out
 
 
-def distance_to_optimum(methods, scenarios, multiples):
+def distance_to_optimum(methods: Sequence[Method], scenarios: Sequence[str],
+                        multiples: dict[tuple[str, str], Any]) -> list[str]:
     """Sentences: how far the best law and the best agent are from the optimum, per scenario."""
     if not multiples:
         return []
@@ -122,7 +132,7 @@ def distance_to_optimum(methods, scenarios, multiples):
     return lines
 
 
-def optimal_checks(records):
+def optimal_checks(records: Sequence[dict[str, Any]]) -> list[str]:
     """Lines on the optimal method's own solves: convergence, replay agreement, solve times."""
     if not records:
         return []
@@ -142,14 +152,15 @@ def optimal_checks(records):
     return lines
 
 
-def check_report_folder(out_dir) -> None:
+def check_report_folder(out_dir: PathLike) -> None:
     """A report may replace `out_dir` only if it is absent, empty or a previous report."""
     if not replaceable_folder(out_dir, REPORT_FILE):
         raise UserError(f"--out {out_dir}: exists and is not a report folder (no {REPORT_FILE}, or it holds "
                         "subfolders); give a new or empty folder")
 
 
-def write_report(out_dir, suite, result, command=None, suite_path=None):
+def write_report(out_dir: PathLike, suite: dict[str, Any], result: SuiteResult, command: str | None = None,
+                 suite_path: PathLike | None = None) -> Path:
     """Write the episodes (CSV, JSON), the summary, results.json, leaderboard.md, the plots and report.md
     into out_dir, atomically: into a temporary folder that then replaces out_dir.
 

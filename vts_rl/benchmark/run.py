@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any, Callable, Sequence
 
 import gymnasium as gym
 import numpy as np
 
 from ..evaluation import run_episode
+from ..typing_aliases import PathLike, Row
 from .ladders import ladder_episode, ladder_tasks
 from .metrics import episode_metrics
 from .suite import OPTIMAL, methods_for, reference_label
@@ -35,8 +37,11 @@ class SuiteResult:
     ladders: list = field(default_factory=list)  # one row per robustness-ladder episode (ladders.py)
 
 
-def run_suite(suite: dict, extra_agents=(), root=None, progress=None, optimal_cache=None, jobs=None,
-              solve_progress=True, backend="local", address=None, agent_algo=None, agent_env_id=None) -> SuiteResult:
+def run_suite(suite: dict[str, Any], extra_agents: Sequence[PathLike] = (), root: PathLike | None = None,
+              progress: Callable[[int, int], None] | None = None, optimal_cache: PathLike | None = None,
+              jobs: int | None = None, solve_progress: bool = True, backend: str = "local",
+              address: str | None = None, agent_algo: str | None = None,
+              agent_env_id: str | None = None) -> SuiteResult:
     """Run every method of `suite` and the `extra_agents`; solutions of the optimal method come from the
     caches (the shipped ones and `optimal_cache`) or are solved into `optimal_cache` in `jobs` worker processes.
 
@@ -171,9 +176,9 @@ def _add_energy_multiples(rows):
         r["energy_x_optimal"] = None if not e_opt else r["total_energy_j"] / e_opt
 
 
-def by(rows, **match):
+def by(rows: Sequence[Row], **match: Any) -> list[Row]:
     return [r for r in rows if all(r[k] == v for k, v in match.items())]
 
 
-def column(rows, key):
+def column(rows: Sequence[Row], key: str) -> np.ndarray:
     return np.array([r[key] for r in rows], dtype=float)

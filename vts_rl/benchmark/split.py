@@ -15,16 +15,21 @@ no family draws its kind (five harmonics of a walking curve).
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, Any, Mapping
 
 import gymnasium as gym
 
 from ..errors import UserError
 from ..references import Chirp, FrequencySteps, MultiSine, ReferenceFamily, Sine, make_reference
 
+if TYPE_CHECKING:
+    from ..references import Reference
+
+
 SPLIT_KEY = "training_family"
 
 
-def reference_extent(spec) -> tuple[str, tuple[float, ...], float]:
+def reference_extent(spec: Mapping[str, Any] | Reference) -> tuple[str, tuple[float, ...], float]:
     """(kind, frequencies [Hz], amplitude [deg]) of a reference spec, as the family draws them."""
     kind = spec["kind"] if isinstance(spec, dict) else None
     ref = make_reference(spec)
@@ -39,7 +44,7 @@ def reference_extent(spec) -> tuple[str, tuple[float, ...], float]:
     raise UserError(f"reference {spec!r}: not a kind the split can place")
 
 
-def family_draws(family: ReferenceFamily, spec) -> bool:
+def family_draws(family: ReferenceFamily, spec: Mapping[str, Any] | Reference) -> bool:
     """Whether `spec` lies inside `family` (see the module docstring)."""
     kind, freqs, amp = reference_extent(spec)
     lo_f, hi_f = family.frequency_hz

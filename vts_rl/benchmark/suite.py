@@ -6,14 +6,19 @@ import copy
 import json
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, Sequence
 
 from ..envs.scenarios import SCENARIOS
 from ..errors import UserError, check_number
 from ..references import ReferenceFamily, make_reference
+from ..typing_aliases import PathLike
 from ..yaml_files import read_yaml
 from .ladders import validate_ladders
 from .split import SPLIT_KEY, trained_within, validate_split
+
+if TYPE_CHECKING:
+    from ..evaluation import Policy
+
 
 SUITE_KEYS = ("version", "seeds", "episode_steps", "scenarios", "references", "baselines", "agents", "optimal",
               "training_family", "ladders")
@@ -56,7 +61,7 @@ def reference_label(spec: dict) -> str:
     return "steps " + "/".join(f"{f:g}" for f in ref.frequencies_hz) + " Hz"
 
 
-def load_suite(path) -> dict:
+def load_suite(path: PathLike) -> dict[str, Any]:
     """Read and validate a suite file.
 
     :param path: the suite YAML
@@ -102,7 +107,7 @@ def _names(suite, key, known, origin) -> None:
         raise UserError(f"{origin}: {key} lists a name twice: {value!r}")
 
 
-def validate_suite(suite, origin="suite") -> dict:
+def validate_suite(suite: Any, origin: str = "suite") -> dict[str, Any]:
     if not isinstance(suite, dict):
         raise UserError(f"{origin}: a suite must be a mapping of keys, got {suite!r}")
     for key in suite:
@@ -172,7 +177,7 @@ class Method:
     # with a suite's training_family: whether the agent trained only inside it (None: unknown, a bare zip)
     held_out: bool | None = None
 
-    def policy(self, env):
+    def policy(self, env: Any) -> Policy:
         from ..baselines import FeedbackLinearizationPolicy
 
         if self.kind == OPTIMAL:
@@ -210,7 +215,8 @@ def _held_out(suite: dict, agent) -> bool | None:
                           ReferenceFamily.from_mapping(suite[SPLIT_KEY]))
 
 
-def methods_for(suite: dict, extra_agents=(), root=None, algo=None, env_id=None) -> list:
+def methods_for(suite: dict[str, Any], extra_agents: Sequence[PathLike] = (), root: PathLike | None = None,
+                algo: str | None = None, env_id: str | None = None) -> list[Method]:
     """Baselines of the suite, then its agents and any extra agent paths (`algo`, `env_id`: for extra
     agents that are bare SB3 model files without a config beside them)."""
     from ..agents import load_agent

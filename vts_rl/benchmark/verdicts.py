@@ -31,8 +31,15 @@ import contextlib
 import json
 import warnings
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
+
+from ..typing_aliases import ArrayLike, Row
+
+if TYPE_CHECKING:
+    from ..benchmark.suite import Method
+
 
 RESULTS_SCHEMA = "vts_rl.results/1"
 BOOTSTRAP_REPS = 2000
@@ -54,7 +61,7 @@ def _opponent_names(methods) -> list:
     return [m.name for m in methods if m.kind == "baseline"]
 
 
-def opponents(rows, methods) -> dict:
+def opponents(rows: Sequence[Row], methods: Sequence[Method]) -> dict[tuple[str, str], tuple[str, float, float]]:
     """{case: (baseline name, energy, RMS)}: the least-energy baseline that did not terminate."""
     baselines = _opponent_names(methods)
     means = {b: _case_means(rows, b) for b in baselines}
@@ -70,7 +77,7 @@ def opponents(rows, methods) -> dict:
     return out
 
 
-def seed_groups(methods) -> dict:
+def seed_groups(methods: Sequence[Method]) -> dict[str, list[str]]:
     """{group name: [agent method names]}: agents whose training configs are equal but for the seed.
     The group is named after its first member's folder (or the folder holding seed_N folders)."""
     import re
@@ -124,7 +131,7 @@ def _rliable_random(seed: int):
         np.random.set_state(state)
 
 
-def iqm_interval(scores, seed: int = 0):
+def iqm_interval(scores: np.ndarray, seed: int = 0) -> tuple[float, float, float]:
     """rliable: IQM of a (runs x tasks) matrix and its stratified-bootstrap 95 % interval."""
     from rliable import library as rly
     from rliable import metrics
@@ -136,7 +143,7 @@ def iqm_interval(scores, seed: int = 0):
     return float(point["x"][0]), float(ci["x"][0, 0]), float(ci["x"][1, 0])
 
 
-def probability_of_improvement(scores_x, scores_y) -> float:
+def probability_of_improvement(scores_x: ArrayLike, scores_y: ArrayLike) -> float:
     """rliable's `metrics.probability_of_improvement` (higher is better; the Mann-Whitney U statistic per
     task over n x m, averaged over tasks), vectorized: rliable's loops scipy over the tasks, 32 s per
     bootstrap of 2000 here, this is the same number (tested) in milliseconds."""
@@ -145,7 +152,7 @@ def probability_of_improvement(scores_x, scores_y) -> float:
     return float(np.mean((x > y) + 0.5 * (x == y)))
 
 
-def improvement_probability(lower_x, lower_y, seed: int = 0):
+def improvement_probability(lower_x: np.ndarray, lower_y: np.ndarray, seed: int = 0) -> tuple[float, float, float]:
     """rliable: P(X better than Y) for scores where lower is better, with its 95 % interval."""
     from rliable import library as rly
 
@@ -161,7 +168,8 @@ def _won(means, cases, opp) -> list:
     return [means[c][0] < opp[c][1] and means[c][1] <= opp[c][2] and not means[c][2] for c in cases]
 
 
-def group_verdict(rows, methods, name, members, seed: int = 0) -> dict:
+def group_verdict(rows: Sequence[Row], methods: Sequence[Method], name: str, members: Sequence[str],
+                  seed: int = 0) -> dict[str, Any]:
     """The verdict of one agent group (see the module docstring)."""
     opp = opponents(rows, methods)
     member_means = [_case_means(rows, m) for m in members]  # once per member: every score below reads them
@@ -191,11 +199,11 @@ def group_verdict(rows, methods, name, members, seed: int = 0) -> dict:
             "probability_of_lower_energy": improvement}
 
 
-def verdicts(rows, methods) -> list:
+def verdicts(rows: Sequence[Row], methods: Sequence[Method]) -> list[dict[str, Any]]:
     return [group_verdict(rows, methods, name, members) for name, members in seed_groups(methods).items()]
 
 
-def verdict_lines(vs) -> list:
+def verdict_lines(vs: Sequence[dict[str, Any]]) -> list[str]:
     """The report's generated sentences, one per agent group."""
     lines = []
     for v in vs:
@@ -218,7 +226,8 @@ def _by_reference(cases) -> str:
     return "; ".join(f"{ref} [{', '.join(scs)}]" for ref, scs in refs.items()) or "none"
 
 
-def results_json(suite, rows, methods, vs) -> dict:
+def results_json(suite: dict[str, Any], rows: Sequence[Row], methods: Sequence[Method],
+                 vs: Sequence[dict[str, Any]]) -> dict[str, Any]:
     """The fixed-schema results file: suite identity, methods, per-case means, verdicts."""
     return {"schema": RESULTS_SCHEMA,
             "suite": {"version": suite["version"], "references": suite["references"],
@@ -257,7 +266,7 @@ def leaderboard_md(results: dict, results_name: str = "results.json") -> str:
     return "\n".join(head + table) + "\n"
 
 
-def write_results(out: Path, suite, rows, methods) -> list:
+def write_results(out: Path, suite: dict[str, Any], rows: Sequence[Row], methods: Sequence[Method]) -> list[str]:
     """results.json and leaderboard.md into `out` (a report folder being built); returns the verdict lines."""
     from ..atomic import write_text
 
