@@ -52,7 +52,11 @@ PAPER_K_02_2HZ_NM_PER_RAD = 73.59
 
 def antiresonance_stiffness(freq_hz: ArrayLike, params: VTSParams | None = None) -> np.ndarray:
     """k_a [Nm/rad] that puts the drive-side antiresonance at freq_hz [Hz] (eq. 14); NaN below f_p.
-    The formula is `controller.antiresonance_core`, the kernel's."""
+    The formula is `controller.antiresonance_core`, the kernel's.
+
+    :param freq_hz: motion frequency [Hz] (broadcasts)
+    :param params: the model's `VTSParams` (default: Table I)
+    """
     p = resolve(params)
     k = antiresonance_ufunc(np.asarray(freq_hz, dtype=float), p.I_rp, p.mgla)
     return np.where(k > 0, k, np.nan)
@@ -60,14 +64,22 @@ def antiresonance_stiffness(freq_hz: ArrayLike, params: VTSParams | None = None)
 
 def second_mode_stiffness(freq_hz: ArrayLike, params: VTSParams | None = None) -> np.ndarray:
     """k_02 [Nm/rad] that puts the second natural frequency at freq_hz [Hz] (eq. 15); NaN below f_p.
-    The formula is `controller.second_mode_core`, the kernel's."""
+    The formula is `controller.second_mode_core`, the kernel's.
+
+    :param freq_hz: motion frequency [Hz] (broadcasts)
+    :param params: the model's `VTSParams` (default: Table I)
+    """
     p = resolve(params)
     k = second_mode_ufunc(np.asarray(freq_hz, dtype=float), p.I_rp, p.I_rm, p.mgla)
     return np.where(k > 0, k, np.nan)
 
 
 def clamp_stiffness(stiffness: ArrayLike, params: VTSParams | None = None) -> np.ndarray:
-    """Clip into [k_min, k_max]; NaN (no solution) becomes k_min."""
+    """Clip into [k_min, k_max]; NaN (no solution) becomes k_min.
+
+    :param stiffness: stiffness [Nm/rad] (broadcasts)
+    :param params: the model's `VTSParams` (default: Table I)
+    """
     p = resolve(params)
     k = np.asarray(stiffness, dtype=float)
     k = np.where(np.isnan(k), p.stiffness_min_nm_per_rad, k)
@@ -75,7 +87,11 @@ def clamp_stiffness(stiffness: ArrayLike, params: VTSParams | None = None) -> np
 
 
 def natural_frequencies(stiffness: ArrayLike, params: VTSParams | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """(f1_hz, f2_hz): roots of c4 s^4 + c2 s^2 + c0 (eq. 9-13) with s = j w, linearized at q_o = 0."""
+    """(f1_hz, f2_hz): roots of c4 s^4 + c2 s^2 + c0 (eq. 9-13) with s = j w, linearized at q_o = 0.
+
+    :param stiffness: spring stiffness [Nm/rad] (broadcasts)
+    :param params: the model's `VTSParams` (default: Table I)
+    """
     p = resolve(params)
     k = np.asarray(stiffness, dtype=float)
     c4 = p.I_rp * p.I_rm
@@ -174,6 +190,14 @@ def best_constant_stiffness(reference: Reference, duration_s: float = 10.0, para
     A grid of n_grid stiffness values (0.25 Nm/rad apart by default: the antiresonance valley of a
     10 deg sine is about 1 Nm/rad wide), then golden-section refinement in the bracket around the
     best grid point. Returns (stiffness [Nm/rad], energy [J]).
+
+    :param reference: the reference q_d(t) (anything with `sample`, e.g. `make_reference(...)`)
+    :param duration_s: the horizon [s]
+    :param params: the model's `VTSParams` (default: Table I)
+    :param friction: include Table I's drive friction in the inverse dynamics
+    :param n_grid: grid points over [k_min, k_max]
+    :param n_refine: golden-section steps
+    :param dt_s: midpoint-rule step of the energy integral [s]
     """
     p = resolve(params)
     grid = np.linspace(p.stiffness_min_nm_per_rad, p.stiffness_max_nm_per_rad, n_grid)
@@ -198,7 +222,13 @@ def motion_power(freq_hz: ArrayLike, stiffness: ArrayLike, model: str = "extende
                  n_phase: int = 256) -> np.ndarray:
     """Mean |P| [W] of the drive over whole periods of a steady sinusoid (Fig. 3).
 
-    `model="stiff"` is the ideal stiff actuator (P_m,o); its stiffness is ignored.
+    :param freq_hz: frequency of q_o = A sin(2 pi f t) [Hz] (broadcasts with stiffness)
+    :param stiffness: constant stiffness [Nm/rad]; ignored by `model="stiff"`
+    :param model: "extended" (with drive inertia), "basic" (ref. [10]) or "stiff" (the ideal stiff
+        actuator P_m,o)
+    :param amplitude_rad: amplitude A [rad]
+    :param params: the model's `VTSParams` (default: Table I)
+    :param n_phase: samples per period
     """
     tau, velocity, _ = inverse_dynamics(freq_hz, stiffness, model, amplitude_rad, params, n_phase)
     return np.mean(np.abs(tau * velocity), axis=-1)
@@ -227,10 +257,17 @@ def setting_power(freq_hz: ArrayLike, stiffness: ArrayLike, delta_stiffness_nm_p
 def optimal_stiffness(freq_hz: ArrayLike, model: str = "extended", amplitude_rad: float = DEFAULT_AMPLITUDE_RAD,
                       params: VTSParams | None = None, n_grid: int = 401,
                       n_refine: int = 40) -> tuple[np.ndarray, np.ndarray]:
-    """The constant stiffness in [k_min, k_max] that minimizes motion_power (the oracle).
+    """The constant stiffness in [k_min, k_max] that minimizes `motion_power` for steady sines.
 
     Grid search on n_grid stiffness values, then golden-section refinement in
     the bracket around the best grid point. Returns (stiffness [Nm/rad], power [W]).
+
+    :param freq_hz: sine frequency [Hz] (broadcasts)
+    :param model: see `motion_power`
+    :param amplitude_rad: sine amplitude [rad]
+    :param params: the model's `VTSParams` (default: Table I)
+    :param n_grid: grid points over [k_min, k_max]
+    :param n_refine: golden-section steps
     """
     p = resolve(params)
     f = np.asarray(freq_hz, dtype=float)

@@ -57,7 +57,7 @@ class ConstantStiffness:
 
     stiffness_nm_per_rad: float
 
-    def __call__(self, time_s, freq_hz, params: VTSParams):
+    def __call__(self, time_s: np.ndarray, freq_hz: np.ndarray, params: VTSParams) -> np.ndarray:
         return analysis.clamp_stiffness(np.full(np.shape(time_s), float(self.stiffness_nm_per_rad)), params)
 
 
@@ -65,7 +65,7 @@ class ConstantStiffness:
 class AntiresonanceLaw:
     """k_a(f) of eq. (14), clamped to the admissible range (k_min where it has no solution)."""
 
-    def __call__(self, time_s, freq_hz, params: VTSParams):
+    def __call__(self, time_s: np.ndarray, freq_hz: np.ndarray, params: VTSParams) -> np.ndarray:
         return analysis.clamp_stiffness(analysis.antiresonance_stiffness(freq_hz, params), params)
 
 
@@ -73,7 +73,7 @@ class AntiresonanceLaw:
 class SecondModeLaw:
     """k_02(f) of eq. (15), clamped to the admissible range (k_min where it has no solution)."""
 
-    def __call__(self, time_s, freq_hz, params: VTSParams):
+    def __call__(self, time_s: np.ndarray, freq_hz: np.ndarray, params: VTSParams) -> np.ndarray:
         return analysis.clamp_stiffness(analysis.second_mode_stiffness(freq_hz, params), params)
 
 
@@ -103,7 +103,7 @@ class DominantSineStiffness:
 
     amplitude_rad: float = math.radians(10.0)
 
-    def __call__(self, time_s, freq_hz, params: VTSParams):
+    def __call__(self, time_s: np.ndarray, freq_hz: np.ndarray, params: VTSParams) -> np.ndarray:
         return _dominant_sine_lookup(params, float(self.amplitude_rad), freq_hz)
 
 
@@ -119,7 +119,8 @@ class OracleStiffness:
 
     needs_reference = True
 
-    def __call__(self, time_s, freq_hz, params: VTSParams, references=(), duration_s=10.0, friction=False):
+    def __call__(self, time_s: np.ndarray, freq_hz: np.ndarray, params: VTSParams, references: Sequence[Reference] = (),
+                 duration_s: float = 10.0, friction: bool = False) -> np.ndarray:
         out = []
         for ref in references:
             key = (ref, float(duration_s), params, bool(friction))
@@ -139,7 +140,7 @@ class PolynomialSchedule:
     t_start_s: float = 3.0
     duration_s: float = 4.0
 
-    def __call__(self, time_s, freq_hz, params: VTSParams):
+    def __call__(self, time_s: np.ndarray, freq_hz: np.ndarray, params: VTSParams) -> np.ndarray:
         u = np.clip((np.asarray(time_s, dtype=float) - self.t_start_s) / self.duration_s, 0.0, 1.0)
         k = self.start_nm_per_rad + (self.end_nm_per_rad - self.start_nm_per_rad) * smoothstep(u)
         return analysis.clamp_stiffness(k, params)
@@ -198,11 +199,18 @@ class Controller(ABC):
 
     @abstractmethod
     def stiffness_command(self, inputs: ControllerInputs) -> np.ndarray:
-        """(N,) stiffness command [Nm/rad]."""
+        """(N,) stiffness command [Nm/rad].
+
+        :param inputs: what the controller may read now (the env's `controller_inputs()`)
+        """
 
     @abstractmethod
     def torque(self, inputs: ControllerInputs, stiffness_command_nm_per_rad: np.ndarray) -> np.ndarray:
-        """(N,) input torque [Nm] for the given stiffness command (NaN or inf are sent as 0)."""
+        """(N,) input torque [Nm] for the given stiffness command (NaN or inf are sent as 0).
+
+        :param inputs: what the controller may read now (the env's `controller_inputs()`)
+        :param stiffness_command_nm_per_rad: (N,) the stiffness command as the env receives it [Nm/rad]
+        """
 
 
 class FeedbackLinearizationController(Controller):
@@ -216,8 +224,10 @@ class FeedbackLinearizationController(Controller):
     :param plant_friction: whether the plant has drive friction (the oracle's inverse dynamics includes it)
     """
 
-    def __init__(self, params: VTSParams, period_s: float, stiffness="antiresonance",
-                 friction_compensation: str = "none", include_dk_terms: bool = True, plant_friction: bool = False):
+    def __init__(self, params: VTSParams, period_s: float,
+                 stiffness: str | float | dict[str, Any] | StiffnessPolicy = "antiresonance",
+                 friction_compensation: str = "none", include_dk_terms: bool = True,
+                 plant_friction: bool = False) -> None:
         if friction_compensation not in FRICTION_MODES:
             raise ValueError(f"friction_compensation must be one of auto, {', '.join(FRICTION_MODES)}, "
                              f"got {friction_compensation!r}")
@@ -263,7 +273,7 @@ class ControllerPolicy:
     `controller_inputs()`.
     """
 
-    def __init__(self, env, controller: Controller):
+    def __init__(self, env: Any, controller: Controller) -> None:
         self.env = env
         self.batch = find_batch(env)
         self.config = self.batch.config
@@ -319,19 +329,21 @@ class ControllerPolicy:
 class FeedbackLinearizationPolicy(ControllerPolicy):
     """Feedback linearization + stiffness law, with SB3's `predict` signature.
 
-    stiffness: "antiresonance" (eq. 14), "second_mode" (eq. 15), "oracle"
-        (best constant stiffness for the episode's reference by inverse dynamics),
-        "dominant_sine" (best constant for a sine at the dominant frequency; v1's
-        "oracle"), a number [Nm/rad], or a schedule
-        (e.g. `PolynomialSchedule`).
-    friction_compensation: "auto" (the env's choice: sampled where the plant
-        has friction, else none), "none", "measured" (the paper's), "sampled".
-    include_dk_terms: add the dk/dt terms the paper neglects, with the rate
-        predicted from the bearing's motion toward its command (default: the
-        strongest version; False gives the paper's controller, as in Fig. 6).
+    :param env: a vts_rl env (wrapped or not), native vector env or SB3 VecEnv; the policy acts through
+        its action interface
+    :param stiffness: "antiresonance" (eq. 14), "second_mode" (eq. 15), "oracle" (best constant
+        stiffness for the episode's reference by inverse dynamics), "dominant_sine" (best constant for a
+        sine at the dominant frequency; v1's "oracle"), a number [Nm/rad], or a schedule (e.g.
+        `PolynomialSchedule`)
+    :param friction_compensation: "auto" (the env's choice: sampled where the plant has friction, else
+        none), "none", "measured" (the paper's), "sampled"
+    :param include_dk_terms: add the dk/dt terms the paper neglects, with the rate predicted from the
+        bearing's motion toward its command (default: the strongest version; False gives the paper's
+        controller, as in Fig. 6)
     """
 
-    def __init__(self, env, stiffness="antiresonance", friction_compensation="auto", include_dk_terms=True):
+    def __init__(self, env: Any, stiffness: str | float | dict[str, Any] | StiffnessPolicy = "antiresonance",
+                 friction_compensation: str = "auto", include_dk_terms: bool = True) -> None:
         batch = find_batch(env)
         config = batch.config
         if friction_compensation == "auto":

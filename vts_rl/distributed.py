@@ -13,7 +13,7 @@ path on every machine (a checkout of the project in the same place).
 from __future__ import annotations
 
 import os
-from typing import Any
+from typing import Any, Callable, Iterable
 
 from .errors import UserError
 
@@ -35,7 +35,8 @@ def _call(fn, args):
     return fn(*args)
 
 
-def ray_map(fn, argument_tuples, address: str | None = None, desc: str = "tasks", progress: bool = True) -> list:
+def ray_map(fn: Callable[..., Any], argument_tuples: Iterable[tuple], address: str | None = None,
+            desc: str = "tasks", progress: bool = True) -> list[Any]:
     """[fn(*args) for args in argument_tuples], each call a Ray task; results in input order.
 
     :param fn: a module-level function (Ray pickles it by reference)

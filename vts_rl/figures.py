@@ -164,7 +164,12 @@ FIGURES = {"fig3": figure3, "fig4": figure4, "fig5": figure5, "fig6": figure6}
 
 def write_figures(out_dir: PathLike, names: Sequence[str] | None = None,
                   params: VTSParams | None = None) -> list[Path]:
-    """Write the named figures (all by default) into out_dir; returns their paths."""
+    """Write the named figures (all by default) into out_dir; returns their paths.
+
+    :param out_dir: the folder (created if missing)
+    :param names: figure names from `FIGURES` (fig3_power, ...), default all
+    :param params: the model's `VTSParams` (default: Table I)
+    """
     names = list(FIGURES) if names is None else list(names)
     for name in names:
         if name not in FIGURES:

@@ -15,6 +15,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from .typing_aliases import ArrayLike
+
 REF_FIELDS = ("q_d_rad", "dq_d_rad_per_s", "ddq_d_rad_per_s2", "d3q_d_rad_per_s3",
               "d4q_d_rad_per_s4", "frequency_hz")
 R_Q, R_DQ, R_DDQ, R_D3Q, R_D4Q, R_FREQ = range(len(REF_FIELDS))
@@ -69,7 +71,8 @@ def _segment(n_segments, breaks_s, i, c, t):
 
 
 @njit(cache=True, inline="always")
-def packed_angle(amplitude_rad, n_segments, breaks_s, coeffs, theta0_rad, n_terms, n_components, i, t):
+def packed_angle(amplitude_rad: np.ndarray, n_segments: np.ndarray, breaks_s: np.ndarray, coeffs: np.ndarray,
+                 theta0_rad: np.ndarray, n_terms: np.ndarray, n_components: np.ndarray, i: int, t: float) -> float:
     """q_d(t) [rad] of packed reference i (the fields of ReferenceArrays, one by one)."""
     q = 0.0
     n = n_components[i]
@@ -86,8 +89,9 @@ def packed_angle(amplitude_rad, n_segments, breaks_s, coeffs, theta0_rad, n_term
 
 
 @njit(cache=True, inline="always")
-def packed_row(amplitude_rad, n_segments, breaks_s, coeffs, theta0_rad, n_terms, n_components, dominant, i, t, out,
-               row):
+def packed_row(amplitude_rad: np.ndarray, n_segments: np.ndarray, breaks_s: np.ndarray, coeffs: np.ndarray,
+               theta0_rad: np.ndarray, n_terms: np.ndarray, n_components: np.ndarray, dominant: np.ndarray, i: int,
+               t: float, out: np.ndarray, row: int) -> None:
     """out[row, :] = the REF_FIELDS of packed reference i at time t [s] (fields one by one).
 
     Each component is A sin(theta) with theta' = 2 pi f; derivatives by Faa di Bruno with
@@ -151,14 +155,14 @@ def packed_row(amplitude_rad, n_segments, breaks_s, coeffs, theta0_rad, n_terms,
 
 
 @njit(cache=True)
-def reference_row(R, i, t, out, row):
+def reference_row(R: ReferenceArrays, i: int, t: float, out: np.ndarray, row: int) -> None:
     """out[row, :] = the REF_FIELDS of packed reference i at time t [s]."""
     packed_row(R.amplitude_rad, R.n_segments, R.breaks_s, R.coeffs, R.theta0_rad, R.n_terms, R.n_components,
                R.dominant, i, t, out, row)
 
 
 @njit(cache=True)
-def sample_packed(R, i, t):
+def sample_packed(R: ReferenceArrays, i: int, t: np.ndarray) -> np.ndarray:
     """(len(t), 6) table of REF_FIELDS of packed reference i at the times t [s]."""
     amplitude_rad, n_segments, breaks_s, coeffs, theta0_rad, n_terms, n_components, dominant = R
     out = np.empty((t.shape[0], 6))
@@ -198,7 +202,7 @@ def _constant_segment(R, i, c, s, start_s, frequency_hz):
 SMOOTHSTEP_U3, SMOOTHSTEP_U4, SMOOTHSTEP_U5 = 10.0, -15.0, 6.0
 
 
-def smoothstep(u):
+def smoothstep(u: ArrayLike) -> np.ndarray:
     """s(u) = 10 u^3 - 15 u^4 + 6 u^5 for u in [0, 1] (numpy, broadcasts)."""
     u = np.asarray(u, dtype=float)
     return u ** 3 * (SMOOTHSTEP_U3 + SMOOTHSTEP_U4 * u + SMOOTHSTEP_U5 * u ** 2)
@@ -219,7 +223,7 @@ def _smoothstep_segment(R, i, c, s, start_s, f_from, f_to, span_s):
 
 
 @njit(cache=True)
-def pack_sine(R, i, amplitude_rad, frequency_hz, phase_rad):
+def pack_sine(R: ReferenceArrays, i: int, amplitude_rad: float, frequency_hz: float, phase_rad: float) -> None:
     _constant_segment(R, i, 0, 0, 0.0, frequency_hz)
     _finish_component(R, i, 0, amplitude_rad, phase_rad, 1)
     R.n_components[i] = 1
@@ -227,7 +231,8 @@ def pack_sine(R, i, amplitude_rad, frequency_hz, phase_rad):
 
 
 @njit(cache=True)
-def pack_chirp(R, i, amplitude_rad, f_start_hz, f_end_hz, duration_s):
+def pack_chirp(R: ReferenceArrays, i: int, amplitude_rad: float, f_start_hz: float, f_end_hz: float,
+               duration_s: float) -> None:
     _smoothstep_segment(R, i, 0, 0, 0.0, f_start_hz, f_end_hz, duration_s)
     _constant_segment(R, i, 0, 1, duration_s, f_end_hz)
     _finish_component(R, i, 0, amplitude_rad, 0.0, 2)
@@ -236,7 +241,8 @@ def pack_chirp(R, i, amplitude_rad, f_start_hz, f_end_hz, duration_s):
 
 
 @njit(cache=True)
-def pack_steps(R, i, amplitude_rad, frequencies_hz, hold_s, transition_s):
+def pack_steps(R: ReferenceArrays, i: int, amplitude_rad: float, frequencies_hz: np.ndarray, hold_s: float,
+               transition_s: float) -> None:
     t = 0.0
     s = 0
     for j in range(frequencies_hz.shape[0]):
@@ -253,7 +259,8 @@ def pack_steps(R, i, amplitude_rad, frequencies_hz, hold_s, transition_s):
 
 
 @njit(cache=True)
-def pack_multisine(R, i, amplitudes_rad, frequencies_hz, phases_rad):
+def pack_multisine(R: ReferenceArrays, i: int, amplitudes_rad: np.ndarray, frequencies_hz: np.ndarray,
+                   phases_rad: np.ndarray) -> None:
     for c in range(amplitudes_rad.shape[0]):
         _constant_segment(R, i, c, 0, 0.0, frequencies_hz[c])
         _finish_component(R, i, c, amplitudes_rad[c], phases_rad[c], 1)
@@ -283,7 +290,8 @@ def _uniform(lo, hi, u):
 
 
 @njit(cache=True)
-def family_pack(R, i, kind, u, f_lo, f_hi, a_lo, a_hi, params):
+def family_pack(R: ReferenceArrays, i: int, kind: int, u: np.ndarray, f_lo: float, f_hi: float, a_lo: float,
+                a_hi: float, params: np.ndarray) -> int:
     """Pack the family reference of kind code `kind` drawn from the uniforms u into slot i.
 
     Writes its parameters to params (amplitude [rad], frequency [Hz], then the kind's own) and

@@ -159,8 +159,7 @@ def check_report_folder(out_dir: PathLike) -> None:
                         "subfolders); give a new or empty folder")
 
 
-def write_report(out_dir: PathLike, suite: dict[str, Any], result: SuiteResult, command: str | None = None,
-                 suite_path: PathLike | None = None) -> Path:
+def write_report(out_dir: PathLike, suite: dict[str, Any], result: SuiteResult, command: str | None = None) -> Path:
     """Write the episodes (CSV, JSON), the summary, results.json, leaderboard.md, the plots and report.md
     into out_dir, atomically: into a temporary folder that then replaces out_dir.
 

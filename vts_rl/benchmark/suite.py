@@ -184,9 +184,9 @@ class Method:
             raise UserError("the optimal method has no feedback policy: its episodes are replays "
                              "(vts_rl.benchmark.run)")
         if self.kind == "baseline":
-            stiffness = BASELINES[self.name][0]
-            if stiffness == "k_max":
-                stiffness = env.unwrapped.params.stiffness_max_nm_per_rad
+            law = BASELINES[self.name][0]
+            assert law is not None  # every baseline but the optimal one has a stiffness policy
+            stiffness: str | float = (env.unwrapped.params.stiffness_max_nm_per_rad if law == "k_max" else law)
             return FeedbackLinearizationPolicy(env, stiffness=stiffness)
         return _cached_agent(self.agent_path, self.agent_algo, self.env_id)
 

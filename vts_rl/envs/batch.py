@@ -65,7 +65,7 @@ def _fixed_reference_size(reference) -> tuple[int, int]:
 class VTSBatch:
     """State of N environment copies and their compiled step."""
 
-    def __init__(self, config: EnvConfig, num_envs: int):
+    def __init__(self, config: EnvConfig, num_envs: int) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
         self.config = config

@@ -83,7 +83,7 @@ class EnvConfig:
     baseline_friction_compensation: str = "auto"
     baseline_dk_terms: bool = True
     max_episode_steps: int | None = None
-    render_mode: object = None
+    render_mode: str | None = None
     scenario: object = None
 
     # ----- derived -----

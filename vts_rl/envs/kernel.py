@@ -16,7 +16,7 @@ a start state on the reference by inverse dynamics; see `VTSBatch.reset`.
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 from numba import njit, prange
@@ -65,6 +65,10 @@ from .packing import (
     C_W_ENERGY,
     C_W_TRACK,
 )
+
+if TYPE_CHECKING:
+    from ..reference_packing import ReferenceArrays
+
 
 # Per-step info columns, written once (raw figures, SI units).
 # `nonfinite_torque` is 1.0 on a step whose computed torque was not finite (a diverged baseline
@@ -242,7 +246,7 @@ def _observe_copy(i, states, xs, steps, meas, ref_now, noise_tab, noise_start, o
 
 
 @njit(cache=True)
-def step_range(actions, S, K, R, start, stop):
+def step_range(actions: np.ndarray, S: CopyArrays, K: Constants, R: ReferenceArrays, start: int, stop: int) -> None:
     """One control period of copies start .. stop - 1, in order."""
     _step_loop(actions, S.states, S.xs, S.plants, S.mechs, S.steps, S.meas, S.ref_now, S.delay_buf, S.noise_tab,
                S.noise_start, S.obs, S.rewards, S.terminated, S.info, K.cfg, K.nominal_plant, K.nominal_mech,
@@ -324,7 +328,7 @@ CHUNK = 32  # copies per task of the parallel step
 # writes made through a named tuple's arrays directly inside a prange body (tests/test_env.py
 # checks serial == parallel), and one call per chunk keeps the cost of passing the tuples small.
 @njit(cache=True, parallel=True)
-def step_parallel(actions, S, K, R):
+def step_parallel(actions: np.ndarray, S: CopyArrays, K: Constants, R: ReferenceArrays) -> None:
     """One control period of every copy, chunks of CHUNK copies on numba's threads."""
     n = S.states.shape[0]
     for c in prange((n + CHUNK - 1) // CHUNK):
@@ -340,7 +344,8 @@ def _factor(half_range, u):
 
 
 @njit(cache=True)
-def reset_copies(indices, kinds, uniforms, perturbations, S, K, R, G, ref_params):
+def reset_copies(indices: np.ndarray, kinds: np.ndarray, uniforms: np.ndarray, perturbations: np.ndarray,
+                 S: CopyArrays, K: Constants, R: ReferenceArrays, G: ResetSpec, ref_params: np.ndarray) -> None:
     """Start a new episode for each copy in `indices` from its draws.
 
     kinds[i]: index into G.family_kinds (ignored for a fixed reference); uniforms[i]: the
@@ -394,7 +399,7 @@ def reset_copies(indices, kinds, uniforms, perturbations, S, K, R, G, ref_params
 
 
 @njit(cache=True)
-def observe(indices, S, K, R):
+def observe(indices: np.ndarray, S: CopyArrays, K: Constants, R: ReferenceArrays) -> None:
     """Measurement and observation of the given copies (after their state was set)."""
     for i in indices:
         _observe_copy(i, S.states, S.xs, S.steps, S.meas, S.ref_now, S.noise_tab, S.noise_start, S.obs, K.cfg,

@@ -3,9 +3,14 @@
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 from PIL import Image, ImageDraw
+
+if TYPE_CHECKING:
+    from ..params import VTSParams
+
 
 SIZE = 400
 
@@ -13,7 +18,7 @@ SIZE = 400
 class Renderer:
     """Draws 400x400 RGB frames; `human=True` also shows them in a matplotlib window."""
 
-    def __init__(self, params, human: bool = False):
+    def __init__(self, params: VTSParams, human: bool = False) -> None:
         self.params = params
         self.human = human
         self._fig = None

@@ -92,7 +92,7 @@ class VTSVectorEnv(_BatchCore, VectorEnv):
 
     metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
 
-    def __init__(self, num_envs: int = 1, max_episode_steps=None, **kwargs):
+    def __init__(self, num_envs: int = 1, max_episode_steps: int | None = None, **kwargs: Any) -> None:
         self._init_core(num_envs, max_episode_steps, kwargs)
         self.num_envs = num_envs
         self.observation_space = batch_space(self.single_observation_space, num_envs)
@@ -141,7 +141,7 @@ def _sb3_vec_env_base():
 class VTSSB3VecEnv(_BatchCore, _sb3_vec_env_base()):  # type: ignore[misc]  # SB3 imported lazily
     """stable-baselines3 VecEnv of N VTS copies. Use `make_sb3_vec_env(env_id, n, seed, **kwargs)`."""
 
-    def __init__(self, num_envs: int = 1, max_episode_steps=None, **kwargs):
+    def __init__(self, num_envs: int = 1, max_episode_steps: int | None = None, **kwargs: Any) -> None:
         self._init_core(num_envs, max_episode_steps, kwargs)
         self.render_mode = None
         super().__init__(num_envs, self.single_observation_space, self.single_action_space)
@@ -207,7 +207,13 @@ class VTSSB3VecEnv(_BatchCore, _sb3_vec_env_base()):  # type: ignore[misc]  # SB
 
 
 def make_sb3_vec_env(env_id: str, num_envs: int, seed: int | None = None, **kwargs: Any) -> VTSSB3VecEnv:
-    """An SB3 VecEnv for a registered vts_rl id, with the registry's mode and time limit."""
+    """An SB3 VecEnv for a registered vts_rl id, with the registry's mode and time limit.
+
+    :param env_id: a registered id, e.g. "vts_rl/VTSStiffness-v0"
+    :param num_envs: copies in the compiled batch
+    :param seed: seed of copy 0 (copy i gets seed + i), or None
+    :param kwargs: env arguments (`VTSEnv`'s table), over the registry's
+    """
     import gymnasium as gym
 
     spec = gym.spec(env_id)

@@ -18,6 +18,7 @@ from .observation import OBS_CLIP
 if TYPE_CHECKING:
     from ..envs.batch import ControllerInputs
     from ..params import VTSParams
+    from .render import Renderer
 
 
 
@@ -168,7 +169,7 @@ class VTSEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 100}
 
-    def __init__(self, **kwargs):
+    def __init__(self, **kwargs: Any) -> None:
         self.config = EnvConfig.from_kwargs(**kwargs)
         # one frame per control step: a recorded video plays in real time at any control rate
         self.metadata = {**type(self).metadata, "render_fps": self.config.control_hz}
@@ -176,7 +177,7 @@ class VTSEnv(gym.Env):
         self.render_mode = self.config.render_mode
         self.action_space = spaces.Box(-1.0, 1.0, (self.config.action_dim,), np.float32)
         self.observation_space = spaces.Box(-OBS_CLIP, OBS_CLIP, (self.config.obs_dim,), np.float32)
-        self._renderer = None
+        self._renderer: Renderer | None = None
         self._has_reset = False
 
     @property

@@ -11,9 +11,16 @@ from __future__ import annotations
 import math
 import os
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from typing import TYPE_CHECKING, Any, Sequence
 
+from ..typing_aliases import PathLike
 from . import cache
 from .solver import solve
+
+if TYPE_CHECKING:
+    from ..optimal.solution import OptimalSolution
+    from ..references import Reference
+
 
 DEFAULT_FRONT_RMS_DEG = (0.1, 0.2, 0.5, 1.0)
 TOLERANCE_DIGITS = 6  # tolerances from measured errors are rounded up to 1e-6 deg (stable cache keys)
@@ -29,7 +36,8 @@ def tolerance_deg(measured_rms_deg: float) -> float:
     return math.ceil(measured_rms_deg * scale) / scale
 
 
-def problem(reference, scenario, seed, tracking, episode_steps, control_hz=100.0, initial_state="episode"):
+def problem(reference: dict[str, Any] | Reference, scenario: str, seed: int, tracking: str | dict[str, float],
+            episode_steps: int, control_hz: float = 100.0, initial_state: str = "episode") -> dict[str, Any]:
     """The keyword arguments of `solve` for one suite case (also the cache key's content; a suite's
     `name` for the reference is a label, not part of the problem)."""
     if isinstance(reference, dict):
@@ -72,14 +80,16 @@ def _solve(prob: dict):
     return cache.problem_key(prob), solve(**prob)
 
 
-def solve_all(problems, folder, jobs=None, progress=True, backend="local", address=None):
+def solve_all(problems: Sequence[dict[str, Any]], folder: PathLike, jobs: int | None = None, progress: bool = True,
+              backend: str = "local", address: str | None = None) -> dict[str, OptimalSolution]:
     """{key: solution} for every problem: cached ones loaded, the rest solved in `jobs` worker
     processes (default: the machine's cores) and saved into `folder` as each finishes, so an
     interrupted run resumes where it stopped. With backend "ray" the solves are Ray tasks
     (`address`: a running cluster, default a local Ray) and the driver saves their solutions."""
     from tqdm import tqdm
 
-    found, missing = {}, {}
+    found: dict[str, OptimalSolution] = {}
+    missing: dict[str, dict[str, Any]] = {}
     for prob in problems:
         key = cache.problem_key(prob)
         sol = cache.lookup(key, [folder])

@@ -16,12 +16,13 @@ import hashlib
 import json
 import os
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterable
 
 import numpy as np
 
 from .. import __version__
 from ..atomic import atomic_path
+from ..typing_aliases import PathLike
 from .solver import OptimalSolution
 
 FORMULATION = 1
@@ -54,7 +55,7 @@ def _path(folder: Path, key: str) -> Path:
     return Path(folder) / key[:2] / f"{key}.npz"
 
 
-def save(folder, key: str, solution: OptimalSolution) -> Path:
+def save(folder: PathLike, key: str, solution: OptimalSolution) -> Path:
     path = _path(Path(folder), key)
     path.parent.mkdir(parents=True, exist_ok=True)
     meta = {"scalars": solution.scalars(), "attempts": solution.attempts, "problem": solution.problem}
@@ -67,7 +68,7 @@ def save(folder, key: str, solution: OptimalSolution) -> Path:
     return path
 
 
-def load(path) -> OptimalSolution:
+def load(path: PathLike) -> OptimalSolution:
     with np.load(path, allow_pickle=False) as data:
         meta = json.loads(str(data["meta"]))
         arrays = {name: data[name] for name in data.files if name != "meta"}
@@ -77,7 +78,7 @@ def load(path) -> OptimalSolution:
                            **meta["scalars"], attempts=meta["attempts"], problem=meta["problem"])
 
 
-def lookup(key: str, folders=()) -> OptimalSolution | None:
+def lookup(key: str, folders: Iterable[PathLike] = ()) -> OptimalSolution | None:
     """The cached solution of `key` in `folders` or the shipped ones, else None."""
     for folder in [*folders, SHIPPED]:
         path = _path(Path(folder), key)

@@ -108,7 +108,7 @@ def period_function(n_sub: int, dt_sub_s: float) -> ca.Function:
                        ["state", "x", "tau", "dx", "model", "pattern", "uniform"], ["state_next", "x_next", "terms"])
 
 
-def front_loaded_pattern(dx, reach: float, n_sub: int) -> np.ndarray:
+def front_loaded_pattern(dx: np.ndarray, reach: float, n_sub: int) -> np.ndarray:
     """(n_sub, N) pattern of the env's motion for the moves dx (N,): sign(dx) for the substeps a move
     fills completely, 0 after (see `period_function`)."""
     dx = np.asarray(dx, dtype=float)

@@ -10,20 +10,29 @@ period ends.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from ..evaluation import run_episode
 from .solver import OptimalSolution, make_env
 
+if TYPE_CHECKING:
+    import gymnasium as gym
+
+    from ..evaluation import Episode
+
+
 
 class OpenLoopPolicy:
     """SB3's `predict` over a fixed action sequence (restarts at every episode start)."""
 
-    def __init__(self, actions: np.ndarray):
+    def __init__(self, actions: np.ndarray) -> None:
         self.actions = np.asarray(actions, dtype=np.float64)
         self._n = 0
 
-    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+    def predict(self, observation: np.ndarray, state: Any = None, episode_start: np.ndarray | None = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
         if episode_start is not None and np.any(episode_start):
             self._n = 0
         action = self.actions[min(self._n, len(self.actions) - 1)]
@@ -31,35 +40,43 @@ class OpenLoopPolicy:
         return action, state
 
 
-def replay_env(solution: OptimalSolution):
+def replay_env(solution: OptimalSolution) -> gym.Env:
     pr = solution.problem
     return make_env(pr["reference"], pr["duration_s"], pr["control_hz"], pr["env_kwargs"], pr["params"])
 
 
-def reset_options(solution: OptimalSolution):
+def reset_options(solution: OptimalSolution) -> dict[str, Any] | None:
     """The start to impose on the env: the optimizer's, where it chose the start."""
     if solution.problem["initial_state"] != "free":
         return None
     return {"state": solution.state[0].tolist(), "bearing_position_m": float(solution.bearing_position_m[0])}
 
 
-def replay(solution: OptimalSolution):
-    """(episode, metrics) of the solution's controls replayed open loop in its env."""
+def replay(solution: OptimalSolution) -> tuple[Episode, dict[str, Any]]:
+    """(episode, metrics) of the solution's controls replayed open loop in its env.
+
+    :param solution: what `optimal.solve` returned (its problem names the env, seed and start)
+    :returns: the `evaluation.Episode` and its benchmark metrics (`benchmark.metrics.episode_metrics`)
+    """
     from ..benchmark.metrics import episode_metrics
 
     env = replay_env(solution)
-    params = env.unwrapped.params
+    params = env.get_wrapper_attr("params")
     episode = run_episode(env, OpenLoopPolicy(solution.actions(params)), seed=solution.problem["seed"],
                           reset_options=reset_options(solution))
     env.close()
     return episode, episode_metrics(episode, params.torque_limit_nm)
 
 
-def integrate_independently(solution: OptimalSolution, rtol=1e-10, atol=1e-12) -> np.ndarray:
+def integrate_independently(solution: OptimalSolution, rtol: float = 1e-10, atol: float = 1e-12) -> np.ndarray:
     """Link angle [rad] at the period ends 1..N by `scipy.integrate.solve_ivp` (DOP853).
 
     The plant, the held torque and the stiffness of each substep (the bearing moves at substep
     starts, as in the env) are those of the solution's episode; no RK4 and no CasADi involved.
+
+    :param solution: what `optimal.solve` returned
+    :param rtol: relative tolerance of the integrator
+    :param atol: absolute tolerance of the integrator
     """
     from scipy.integrate import solve_ivp
 

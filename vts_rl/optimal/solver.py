@@ -36,6 +36,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
@@ -44,6 +45,12 @@ from ..layout import M_VMAX
 from ..params import VTSParams
 from .model import model_vector, term_groups
 from .transcription import max_bearing_move_m, period_nlp
+
+if TYPE_CHECKING:
+    import gymnasium as gym
+
+    from ..references import Reference
+
 
 ENV_ID = "vts_rl/VTS-v0"
 MID_RANGE = "mid_range"
@@ -104,7 +111,7 @@ class OptimalSolution:
                                               "solver_status", "converged", "solve_time_s", "start")}
 
 
-def tracking_spec(tracking) -> tuple:
+def tracking_spec(tracking: str | dict[str, float]) -> tuple[str, float]:
     """('exact', 0.0) | ('rms', tol [rad]) | ('max', tol [rad]) from the public `tracking` argument."""
     if tracking == "exact":
         return "exact", 0.0
@@ -117,7 +124,8 @@ def tracking_spec(tracking) -> tuple:
                      f"got {tracking!r}")
 
 
-def make_env(reference, duration_s, control_hz, env_kwargs, params, **extra):
+def make_env(reference: dict[str, Any] | Reference, duration_s: float, control_hz: float,
+             env_kwargs: dict[str, Any] | None, params: VTSParams | dict[str, Any] | None, **extra: Any) -> gym.Env:
     """The `vts_rl/VTS-v0` env of this problem (the plant the solution is replayed in)."""
     import gymnasium as gym
 
@@ -156,8 +164,11 @@ def _rollout(env, stiffness, seed, steps):
     return states, xs, taus, np.diff(xs)
 
 
-def solve(reference, duration_s=10.0, control_hz=100.0, tracking="exact", initial_state="free",
-          env_kwargs=None, seed=None, params=None, stiffness="free", starts=STARTS) -> OptimalSolution:
+def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, control_hz: float = 100.0,
+          tracking: str | dict[str, float] = "exact", initial_state: str = "free",
+          env_kwargs: dict[str, Any] | None = None, seed: int | None = None,
+          params: VTSParams | dict[str, Any] | None = None, stiffness: str = "free",
+          starts: Sequence[str] = STARTS) -> OptimalSolution:
     """Least-energy controls for one episode of `vts_rl/VTS-v0`.
 
     :param reference: a reference spec dict (`references.make_reference`) or object.

@@ -50,7 +50,7 @@ class Layout:
 class PeriodNLP:
     """The compiled trajectory-optimization problem for n_periods control periods."""
 
-    def __init__(self, n_periods: int, n_sub: int, dt_sub_s: float, rms_constraint: bool):
+    def __init__(self, n_periods: int, n_sub: int, dt_sub_s: float, rms_constraint: bool) -> None:
         self.n_periods = n_periods
         self.n_sub = n_sub
         self.dt_sub_s = dt_sub_s
@@ -94,8 +94,9 @@ class PeriodNLP:
         self.solver = ca.nlpsol("vts_optimal", "ipopt", nlp, options)  # type: ignore[arg-type]  # casadi stubs
         self._terms = ca.Function("terms", [w, p], [terms])
 
-    def bounds(self, *, q_d, tau_max, x_range, dx_max, tracking, tolerance_rad, s0=None, x0=None,
-               max_link_angle=1.0, max_velocity=50.0):
+    def bounds(self, *, q_d: np.ndarray, tau_max: float, x_range: tuple[float, float], dx_max: float,
+               tracking: str, tolerance_rad: float, s0: np.ndarray | None = None, x0: float | None = None,
+               max_link_angle: float = 1.0, max_velocity: float = 50.0) -> tuple[np.ndarray, ...]:
         """(lbx, ubx, lbg, ubg) for one solve. q_d: (N,) link reference at the period ends 1..N."""
         lay = self.layout
         lbx = np.full(lay.size, -np.inf)
@@ -127,7 +128,8 @@ class PeriodNLP:
             ubg[-1] = 1.0
         return lbx, ubx, lbg, ubg
 
-    def pack(self, states, xs, taus, dxs, model, pattern=None, uniform=True) -> np.ndarray:
+    def pack(self, states: np.ndarray, xs: np.ndarray, taus: np.ndarray, dxs: np.ndarray, model: np.ndarray,
+             pattern: np.ndarray | None = None, uniform: bool = True) -> np.ndarray:
         """A decision vector from a trajectory: states (N+1, 4), xs (N+1,), taus (N,), dxs (N,), with the
         split energy parts of that trajectory under the given bearing model."""
         lay = self.layout
@@ -145,7 +147,7 @@ class PeriodNLP:
         w[:lay.n_periods * lay.block] = body.T.reshape(-1)
         return w
 
-    def unpack(self, w):
+    def unpack(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(states (N+1, 4), xs (N+1,), taus (N,), dxs (N,)) from a decision vector."""
         lay = self.layout
         body = np.asarray(w[:lay.n_periods * lay.block]).reshape(lay.n_periods, lay.block).T
@@ -154,16 +156,20 @@ class PeriodNLP:
         xs = np.concatenate([body[4], [last[4]]])
         return states, xs, body[5].copy(), body[6].copy()
 
-    def parameters(self, model, q_d, pattern, uniform, rms_bound_rad=1.0) -> np.ndarray:
+    def parameters(self, model: np.ndarray, q_d: np.ndarray | None, pattern: np.ndarray | None, uniform: bool,
+                   rms_bound_rad: float = 1.0) -> np.ndarray:
         pattern = np.zeros((self.n_sub, self.n_periods)) if pattern is None else np.asarray(pattern, dtype=float)
         q_d = np.zeros(self.n_periods) if q_d is None else q_d
         return np.concatenate([model, [1.0 if uniform else 0.0, rms_bound_rad], q_d, pattern.T.reshape(-1)])
 
-    def signed_terms(self, w, model, pattern=None, uniform=False) -> np.ndarray:
+    def signed_terms(self, w: np.ndarray, model: np.ndarray, pattern: np.ndarray | None = None,
+                     uniform: bool = False) -> np.ndarray:
         """(n_terms, N) signed energy terms [J] of a decision vector."""
         return np.array(self._terms(w, self.parameters(model, None, pattern, uniform)))
 
-    def solve(self, w0, model, q_d, bounds, pattern=None, uniform=False, rms_bound_rad=1.0):
+    def solve(self, w0: np.ndarray, model: np.ndarray, q_d: np.ndarray, bounds: tuple[np.ndarray, ...],
+              pattern: np.ndarray | None = None, uniform: bool = False,
+              rms_bound_rad: float = 1.0) -> tuple[np.ndarray, float, dict[str, Any]]:
         """One IPOPT solve from w0, with the bearing moving by `pattern` or uniformly. Returns (w, f, stats)."""
         lbx, ubx, lbg, ubg = bounds
         w0 = np.clip(w0, lbx, ubx)
@@ -174,7 +180,8 @@ class PeriodNLP:
     def dx_indices(self) -> np.ndarray:
         return np.arange(self.n_periods) * self.layout.block + 6
 
-    def with_pattern(self, bounds, pattern, reach, dx_max):
+    def with_pattern(self, bounds: tuple[np.ndarray, ...], pattern: np.ndarray, reach: float,
+                     dx_max: float) -> tuple[np.ndarray, ...]:
         """Bounds that keep every move inside its pattern: m full substeps, then the remainder,
         m reach <= |dx| <= (m + 1) reach (and the period's largest move)."""
         lbx, ubx, lbg, ubg = (b.copy() for b in bounds)

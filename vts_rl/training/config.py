@@ -29,12 +29,13 @@ from __future__ import annotations
 import copy
 import math
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterable
 
 import yaml
 
 from ..algos import ALGO_MODULES, ALGOS  # noqa: F401  (re-exported)
 from ..errors import UserError, check_number, is_number
+from ..typing_aliases import PathLike
 from ..yaml_files import read_yaml
 from .model_kwargs import (
     RANGES,
@@ -67,7 +68,7 @@ class ConfigError(UserError):
     """A bad config: the message names the file and the key."""
 
 
-def algo_class(name: str):
+def algo_class(name: str) -> type[Any]:
     """The class that trains `algo`; PPO is `SmoothPPO`, which is SB3's PPO unless
     `model_kwargs.temporal_smoothness` is set; TQC is sb3-contrib's."""
     from sb3_contrib import TQC
@@ -96,12 +97,13 @@ def _check_type(value, expected, where, origin):
         raise ConfigError(f"{origin}: {where} must be {_type_name(expected)}, got {value!r}")
 
 
-def parse_value(text: str):
+def parse_value(text: str) -> Any:
     """A command-line override value, read as YAML (numbers, booleans, lists, dicts)."""
     return yaml.safe_load(text)
 
 
-def apply_overrides(config: dict, overrides, origin="command line") -> dict:
+def apply_overrides(config: dict[str, Any], overrides: Iterable[str],
+                    origin: str = "command line") -> dict[str, Any]:
     """Apply `key.sub=value` overrides (values read as YAML)."""
     config = copy.deepcopy(config)
     for item in overrides or []:
@@ -118,7 +120,7 @@ def apply_overrides(config: dict, overrides, origin="command line") -> dict:
     return config
 
 
-def load_config(path, overrides=None) -> dict:
+def load_config(path: PathLike, overrides: Iterable[str] | None = None) -> dict[str, Any]:
     """Read, override and validate a config file.
 
     :param path: the config YAML
@@ -130,11 +132,11 @@ def load_config(path, overrides=None) -> dict:
     raw = read_yaml(path, "config", error=ConfigError)
     if not isinstance(raw, dict):
         raise ConfigError(f"{path}: a config must be a mapping of keys, got {type(raw).__name__}")
-    config = apply_overrides(raw, overrides, origin=str(path))
+    config = apply_overrides(raw, overrides or (), origin=str(path))
     return validate_config(config, origin=str(path))
 
 
-def validate_config(config: dict, origin="config") -> dict:
+def validate_config(config: dict[str, Any], origin: str = "config") -> dict[str, Any]:
     """Check keys, types and ranges (SB3's own signatures for model_kwargs) and fill defaults.
 
     :param config: the raw config mapping
@@ -201,7 +203,7 @@ def _non_negative_number(value) -> bool:
 
 def _validate_model_kwargs(algo: str, kwargs: dict, origin: str, action_dim: int, n_envs: int) -> None:
     cls = algo_class(algo)
-    sb3_class = cls.__base__ if algo in EXTRA_MODEL_KEYS else cls  # SmoothPPO -> PPO's own arguments
+    sb3_class: Any = cls.__base__ if algo in EXTRA_MODEL_KEYS else cls  # SmoothPPO -> PPO's own arguments
     params = init_annotations(sb3_class)
     for key, value in kwargs.items():
         where = f"{origin}: model_kwargs.{key}"

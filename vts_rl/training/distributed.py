@@ -11,6 +11,7 @@ from __future__ import annotations
 import socket
 import tempfile
 from pathlib import Path
+from typing import Any, Sequence
 
 from ..errors import UserError
 
@@ -29,7 +30,8 @@ def _train_task(config: dict, run_dir: str, command: list, driver_host: str):
     return run_dir, files
 
 
-def train_seeds_ray(configs: list, base: Path, command=None, address: str | None = None) -> list[Path]:
+def train_seeds_ray(configs: list[dict[str, Any]], base: Path, command: Sequence[str] | None = None,
+                    address: str | None = None) -> list[Path]:
     """Train each config (one per seed) into base/seed_N as Ray tasks; returns the run directories."""
     from ..atomic import atomic_path
     from ..distributed import ray_map

@@ -21,15 +21,15 @@ def _base():
 
 
 class EpisodeMetricsCallback(_base()):  # type: ignore[misc]  # SB3 imported lazily
-    def __init__(self, n_envs: int):
+    def __init__(self, n_envs: int) -> None:
         super().__init__()
         self._sums = np.zeros((n_envs, len(FIELDS)))
         self._steps = np.zeros(n_envs, dtype=np.int64)
 
-    def get_state(self):
+    def get_state(self) -> dict[str, np.ndarray]:
         return {"sums": self._sums.copy(), "steps": self._steps.copy()}
 
-    def set_state(self, state) -> None:
+    def set_state(self, state: dict[str, np.ndarray]) -> None:
         self._sums = state["sums"].copy()
         self._steps = state["steps"].copy()
 

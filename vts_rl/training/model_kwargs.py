@@ -14,7 +14,7 @@ import inspect
 import types
 import typing
 from collections.abc import Callable
-from typing import Any
+from typing import Any, Sequence
 
 from ..errors import check_number, is_number
 
@@ -102,7 +102,7 @@ def _only_objects(annotation) -> bool:
     return False
 
 
-def check_by_annotation(key: str, value, annotation, where: str, error) -> None:
+def check_by_annotation(key: str, value: Any, annotation: Any, where: str, error: type[Exception]) -> None:
     """Raise `error` unless `value` is a YAML value of SB3's annotated type (with the RANGES bound)."""
     try:
         ok = _accepts(annotation, value)
@@ -115,18 +115,19 @@ def check_by_annotation(key: str, value, annotation, where: str, error) -> None:
         raise error(f"{where} must be {_describe(annotation)}, got {value!r}")
 
 
-def check_range(key: str, value, ranges: dict, where: str, error) -> None:
+def check_range(key: str, value: Any, ranges: dict[str, Any], where: str, error: type[Exception]) -> None:
     if key in ranges and is_number(value):
         integer, low, high, low_open = ranges[key]
         check_number(value, where, integer=integer, low=low, high=high, low_open=low_open, error=error)
 
 
-def init_annotations(cls) -> dict[str, Any]:
+def init_annotations(cls: type[Any]) -> dict[str, Any]:
     """Parameter name -> annotation of `cls.__init__` (inspect.empty when unannotated)."""
     return {k: p.annotation for k, p in inspect.signature(cls.__init__).parameters.items() if k != "self"}
 
 
-def check_policy_kwargs(policy_class, policy_kwargs: dict, prefix: str, error, names_for_activation) -> None:
+def check_policy_kwargs(policy_class: type[Any], policy_kwargs: dict[str, Any], prefix: str, error: type[Exception],
+                        names_for_activation: Sequence[str]) -> None:
     """Keys of the policy's constructor, YAML-typed; activation names and net_arch shapes."""
     params = init_annotations(policy_class)
     for key, value in policy_kwargs.items():

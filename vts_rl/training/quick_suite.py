@@ -19,8 +19,16 @@ import copy
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
+
+from ..typing_aliases import PathLike
+
+if TYPE_CHECKING:
+    from ..agents import AgentPolicy
+    from ..evaluation import Policy
+
 
 QUICK_SUITE = Path(__file__).resolve().parents[2] / "configs" / "benchmark_nominal.yaml"
 LAW = "antiresonance"
@@ -70,13 +78,13 @@ class QuickCheck:
                 "score": self.score}
 
 
-def load_quick_suite(path=QUICK_SUITE) -> dict:
+def load_quick_suite(path: PathLike = QUICK_SUITE) -> dict[str, Any]:
     from ..benchmark.suite import load_suite
 
     return load_suite(path)
 
 
-def suite_means(policy_for, env_id: str, suite: dict) -> SuiteMeans:
+def suite_means(policy_for: Callable[[Any], Policy], env_id: str, suite: dict[str, Any]) -> SuiteMeans:
     """Run `policy_for(env)` on every scenario x reference x seed of the suite in `env_id`."""
     import gymnasium as gym
 
@@ -104,7 +112,7 @@ def law_means(suite: dict) -> SuiteMeans:
     return suite_means(lambda env: FeedbackLinearizationPolicy(env, stiffness=LAW), "vts_rl/VTS-v0", suite)
 
 
-def live_policy(model, env):
+def live_policy(model: Any, env: Any) -> AgentPolicy:
     """The training model as an `agents.AgentPolicy`, with a copy of the VecNormalize statistics of
     the training env `env` (if any)."""
     from stable_baselines3.common.vec_env import VecNormalize
@@ -118,8 +126,9 @@ def live_policy(model, env):
     return AgentPolicy("live", model, copy.deepcopy(norm.obs_rms), float(norm.clip_obs), epsilon=float(norm.epsilon))
 
 
-def quick_suite_callback(env_id: str, check_freq: int, suite: dict | None = None, stop_on_target: bool = False,
-                         on_check=None):
+def quick_suite_callback(env_id: str, check_freq: int, suite: dict[str, Any] | None = None,
+                         stop_on_target: bool = False,
+                         on_check: Callable[[QuickCheck], bool | None] | None = None) -> Any:
     """An SB3 callback that checks the model every `check_freq` timesteps (at rollout ends).
 
     :param env_id: the env the model acts in (the suite's episodes run there)

@@ -29,13 +29,14 @@ import subprocess
 import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 import numpy as np
 import yaml
 
 from ..atomic import atomic_path, write_text
 from ..errors import UserError
+from ..typing_aliases import PathLike
 from ..unwrap import find_layer
 from .config import algo_class, build_model_kwargs
 from .metrics import EpisodeMetricsCallback
@@ -60,7 +61,7 @@ def _write_json(path, data) -> None:
     write_text(path, json.dumps(data, indent=2, sort_keys=True) + "\n")
 
 
-def make_envs(config: dict, seed: int):
+def make_envs(config: dict[str, Any], seed: int) -> tuple[Any, Any]:
     """Training VecEnv (native batch, optionally VecNormalize) and the evaluation VecEnv."""
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
@@ -176,7 +177,7 @@ def _is_normalized(env) -> bool:
     return isinstance(env, VecNormalize)
 
 
-def save_checkpoint(run_dir: Path, model, env, callbacks) -> Path:
+def save_checkpoint(run_dir: Path, model: Any, env: Any, callbacks: Sequence[Any]) -> Path:
     """Write the full training state into checkpoints/step_N and point latest.json at it."""
     ckpt_root = run_dir / "checkpoints"
     ckpt_root.mkdir(parents=True, exist_ok=True)
@@ -238,7 +239,8 @@ def _load_checkpoint(run_dir: Path, config: dict):
     return model, env, eval_env, state
 
 
-def train(config: dict, run_dir, command=None, resume=False, progress_bar=True) -> Path:
+def train(config: dict[str, Any], run_dir: PathLike, command: Sequence[str] | None = None, resume: bool = False,
+          progress_bar: bool = True) -> Path:
     """Train (or resume) one run; everything is built before the run directory is created.
 
     :param config: a resolved config (`load_config`)
@@ -315,7 +317,7 @@ def train(config: dict, run_dir, command=None, resume=False, progress_bar=True) 
     return run_dir
 
 
-def portable_command(argv) -> str:
+def portable_command(argv: Sequence[str]) -> str:
     """The command line with paths inside the project written relative to the project root (and the
     program as `vts-rl`), so that it reruns from a checkout on any machine."""
     import shlex
@@ -339,7 +341,7 @@ def portable_command(argv) -> str:
     return " ".join(shlex.quote(a) for a in [program, *(portable(a) for a in argv[1:])])
 
 
-def new_model(config: dict, env):
+def new_model(config: dict[str, Any], env: Any) -> Any:
     """A fresh model of the config's algorithm on `env` (CPU, the config's seed and model_kwargs)."""
     return algo_class(config["algo"])(env=env, seed=config["seed"], device="cpu", verbose=0,
                                       **build_model_kwargs(config))

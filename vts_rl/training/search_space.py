@@ -8,13 +8,18 @@ from a few values (rl-baselines3-zoo's habit), log-uniform for learning rates.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    import optuna
+
 
 def _net(trial) -> list:
     width = trial.suggest_categorical("net_width", [64, 128, 256])
     return [width, width]
 
 
-def sample_ppo(trial) -> dict:
+def sample_ppo(trial: optuna.Trial) -> dict[str, Any]:
     n_steps = trial.suggest_categorical("n_steps", [64, 128, 256, 512])
     return {
         "model_kwargs.learning_rate": {"linear": [trial.suggest_float("learning_rate", 1e-4, 1e-3, log=True), 0.0]},
@@ -43,18 +48,18 @@ def _off_policy(trial) -> dict:
     }
 
 
-def sample_sac(trial) -> dict:
+def sample_sac(trial: optuna.Trial) -> dict[str, Any]:
     return _off_policy(trial)
 
 
-def sample_td3(trial) -> dict:
+def sample_td3(trial: optuna.Trial) -> dict[str, Any]:
     params = _off_policy(trial)
     params["model_kwargs.action_noise"] = {"type": "normal", "sigma": trial.suggest_categorical("noise_sigma",
                                                                                                [0.05, 0.1, 0.2])}
     return params
 
 
-def sample_tqc(trial) -> dict:
+def sample_tqc(trial: optuna.Trial) -> dict[str, Any]:
     params = _off_policy(trial)
     params["model_kwargs.top_quantiles_to_drop_per_net"] = trial.suggest_categorical("top_quantiles_to_drop", [0, 2, 5])
     return params
@@ -63,7 +68,7 @@ def sample_tqc(trial) -> dict:
 SAMPLERS = {"ppo": sample_ppo, "sac": sample_sac, "td3": sample_td3, "tqc": sample_tqc}
 
 
-def trial_overrides(trial, algo: str) -> list[str]:
+def trial_overrides(trial: optuna.Trial, algo: str) -> list[str]:
     """The trial's suggestions as `key=value` override strings (values as JSON, which YAML reads)."""
     import json
 

@@ -16,6 +16,8 @@ With all weights 0 this is stable-baselines3's PPO, step for step.
 
 from __future__ import annotations
 
+from typing import Any, Sequence
+
 import numpy as np
 import torch as th
 from stable_baselines3 import PPO
@@ -24,7 +26,7 @@ from stable_baselines3 import PPO
 class SmoothPPO(PPO):
     """SB3 PPO plus `temporal_smoothness` (a number, or one weight per action dimension)."""
 
-    def __init__(self, *args, temporal_smoothness=0.0, **kwargs):
+    def __init__(self, *args: Any, temporal_smoothness: float | Sequence[float] = 0.0, **kwargs: Any) -> None:
         self.temporal_smoothness = temporal_smoothness
         super().__init__(*args, **kwargs)
         if getattr(self, "action_space", None) is not None:

@@ -17,17 +17,26 @@ from __future__ import annotations
 
 import copy
 import json
+import math
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Callable
 
 import yaml
 
 from ..atomic import write_text
+from ..typing_aliases import PathLike
 from .config import apply_overrides, validate_config
 from .search_space import trial_overrides
 
+if TYPE_CHECKING:
+    import optuna
 
-def open_storage(storage: str | None, out_dir: Path):
+    from ..training.quick_suite import QuickCheck
+
+
+
+def open_storage(storage: str | None, out_dir: Path) -> Any:
     """An Optuna storage: an RDB URL as given, else a journal file (default OUT/study.journal)."""
     from optuna.storages import JournalStorage
     from optuna.storages.journal import JournalFileBackend
@@ -39,7 +48,7 @@ def open_storage(storage: str | None, out_dir: Path):
     return JournalStorage(JournalFileBackend(str(path)))
 
 
-def open_study(storage, study_name: str, sampler_seed: int | None):
+def open_study(storage: Any, study_name: str, sampler_seed: int | None) -> optuna.Study:
     import optuna
 
     return optuna.create_study(storage=storage, study_name=study_name, direction="minimize", load_if_exists=True,
@@ -47,7 +56,8 @@ def open_study(storage, study_name: str, sampler_seed: int | None):
                                pruner=optuna.pruners.MedianPruner(n_startup_trials=2, n_warmup_steps=0))
 
 
-def trial_config(base: dict, trial, timesteps: int | None) -> tuple[dict, list[str]]:
+def trial_config(base: dict[str, Any], trial: optuna.Trial,
+                 timesteps: int | None) -> tuple[dict[str, Any], list[str]]:
     """The base config with the trial's suggestions (and the trial budget) applied, validated."""
     overrides = trial_overrides(trial, base["algo"])
     if timesteps is not None:
@@ -57,7 +67,8 @@ def trial_config(base: dict, trial, timesteps: int | None) -> tuple[dict, list[s
     return config, overrides
 
 
-def run_trial(config: dict, trial_dir: Path, check_freq: int, suite: dict | None, report) -> list:
+def run_trial(config: dict[str, Any], trial_dir: Path, check_freq: int, suite: dict[str, Any] | None,
+              report: Callable[[QuickCheck], bool]) -> list[QuickCheck]:
     """Train one trial's config with quick-suite checks; `report(check)` returns False to stop."""
     import torch
     from stable_baselines3.common.logger import configure
@@ -76,7 +87,8 @@ def run_trial(config: dict, trial_dir: Path, check_freq: int, suite: dict | None
     return callback.checks
 
 
-def make_objective(base: dict, out_dir: Path, timesteps: int | None, check_freq: int, suite: dict | None):
+def make_objective(base: dict[str, Any], out_dir: Path, timesteps: int | None, check_freq: int,
+                   suite: dict[str, Any] | None) -> Callable[[optuna.Trial], float]:
     def objective(trial):
         import optuna
 
@@ -119,21 +131,24 @@ def _ray_worker(storage_arg, out_dir, study_name, sampler_seed, base, timesteps,
     study.optimize(make_objective(base, Path(out_dir), timesteps, check_freq, suite), n_trials=1)
 
 
-def tune(base: dict, trials: int, out_dir, storage: str | None = None, study_name: str = "vts_rl",
-         timesteps: int | None = None, check_freq: int = 100_000, suite: dict | None = None,
-         sampler_seed: int | None = None, backend: str = "local", address: str | None = None,
-         progress: bool = True):
+def tune(base: dict[str, Any], trials: int, out_dir: PathLike, storage: str | None = None,
+         study_name: str = "vts_rl", timesteps: int | None = None, check_freq: int = 100_000,
+         suite: dict[str, Any] | None = None, sampler_seed: int | None = None, backend: str = "local",
+         address: str | None = None, progress: bool = True) -> optuna.Study:
     """Run `trials` trials of the study (adding to it if it exists); returns the study.
 
     :param base: a validated training config (the search space overrides its model_kwargs)
     :param trials: trials this call runs (other workers may add more to the same study)
     :param out_dir: folder for trial configs, TensorBoard logs, the journal and best_config.yaml
     :param storage: RDB URL or journal file path (default OUT/study.journal)
+    :param study_name: the study's name in the storage (workers sharing a study give the same one)
     :param timesteps: training budget per trial (default: the config's total_timesteps)
     :param check_freq: timesteps between quick-suite checks (the pruner's steps)
     :param suite: the suite the checks run (default: the quick suite)
+    :param sampler_seed: seed of the TPE sampler (None: random)
     :param backend: "local" (trials one after another in this process) or "ray" (trials as tasks)
     :param address: with backend "ray": a running cluster's address (default: a local Ray)
+    :param progress: show a progress bar
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -151,14 +166,14 @@ def tune(base: dict, trials: int, out_dir, storage: str | None = None, study_nam
     return study
 
 
-def write_best(study, out_dir: Path) -> Path | None:
+def write_best(study: optuna.Study, out_dir: Path) -> Path | None:
     """Copy the best finished trial's config to OUT/best_config.yaml (with a header saying where from)."""
     import optuna
 
     done = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
     if not done:
         return None
-    best = min(done, key=lambda t: t.value)
+    best = min(done, key=lambda t: t.value if t.value is not None else math.inf)  # complete: it has a value
     config = yaml.safe_load(best.user_attrs["config_yaml"])
     header = (f"# Best trial {best.number} of study {study.study_name!r}: quick-suite score {best.value:.4f}\n"
               f"# overrides: {json.dumps(best.user_attrs['overrides'])}\n")
@@ -167,7 +182,7 @@ def write_best(study, out_dir: Path) -> Path | None:
     return path
 
 
-def summary_table(study) -> str:
+def summary_table(study: optuna.Study) -> str:
     """One line per trial: number, state, score, energy and RMS ratios to the law, steps, wall time."""
     lines = [f"{'trial':>5} {'state':9} {'score':>8} {'energy x':>9} {'RMS x':>7} {'steps':>9} {'wall [s]':>8}  params"]
     for t in study.trials:
