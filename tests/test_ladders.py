@@ -47,6 +47,28 @@ def test_score_is_the_fraction_of_levels_within_the_bound_without_termination():
     assert d["levels"] == [0, 1, 2, 3] and d["score"] == 0.5 and d["terminations"] == [0, 0, 0, 2]
 
 
+def test_ladder_wins_need_less_energy_no_worse_error_and_no_more_terminations_than_every_baseline():
+    from vts_rl.benchmark.ladders import ladder_wins
+    from vts_rl.benchmark.suite import Method
+
+    def row(method, level, rms, energy, terminated=0):
+        return {"method": method, "perturbation": "friction", "level": level, "reference": "r", "seed": 0,
+                "rms_error_deg": rms, "total_energy_j": energy, "terminated": terminated}
+
+    rows = [row("law", v, 1.0, 10.0) for v in (0, 0.5, 1.0, 1.5)] + \
+        [row("stiff", v, 2.0, 5.0) for v in (0, 0.5, 1.0, 1.5)] + \
+        [row("agent", 0, 0.9, 4.0),     # beats both
+         row("agent", 0.5, 1.0, 4.0),   # equal error to the law: still no worse
+         row("agent", 1.0, 1.1, 4.0),   # worse error than the law
+         row("agent", 1.5, 0.5, 4.0, terminated=1)]  # terminated where the baselines did not
+    methods = [Method("law", "baseline", "e", ""), Method("stiff", "baseline", "e", ""),
+               Method("agent", "agent", "e", "")]
+    wins = ladder_wins(ladder_summary(rows, 1.0), methods)
+    assert wins == {("agent", "friction"): [0, 0.5]}
+    rows_energy = [r if r["method"] != "agent" else {**r, "total_energy_j": 5.0} for r in rows]
+    assert ladder_wins(ladder_summary(rows_energy, 1.0), methods) == {("agent", "friction"): []}  # a tie is no win
+
+
 def test_a_suite_with_ladders_reports_them(tmp_path):
     suite = {"version": 1, "seeds": [0], "episode_steps": 40, "scenarios": ["nominal"],
              "references": [{"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0}],

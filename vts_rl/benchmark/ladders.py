@@ -148,3 +148,24 @@ def ladder_summary(rows: Sequence[Row], bound_deg: float) -> dict[tuple[str, str
                         "terminations": [sum(r["terminated"] for r in by_level[v]) for v in levels],
                         "score": sum(ok) / len(ok)}
     return summary
+
+
+def ladder_wins(lsum: dict[tuple[str, str], Any], methods: Sequence[Method]) -> dict[tuple[str, str], list[float]]:
+    """{(agent, perturbation): the levels at which the agent beats every model-based method}: less mean
+    energy, no larger mean RMS error and no more terminated episodes than each baseline (kind "baseline")
+    at that level. Computed from `ladder_summary`; agents or baselines without that ladder are skipped."""
+    baselines = [m.name for m in methods if m.kind == "baseline"]
+    out: dict[tuple[str, str], list[float]] = {}
+    for m in methods:
+        if m.kind != "agent":
+            continue
+        for p in PERTURBATIONS:
+            mine = lsum.get((m.name, p))
+            theirs = [lsum[(b, p)] for b in baselines if (b, p) in lsum]
+            if mine is None or not theirs:
+                continue
+            out[(m.name, p)] = [
+                level for j, level in enumerate(mine["levels"])
+                if all(mine["energy"][j] < d["energy"][j] and mine["rms"][j] <= d["rms"][j]
+                       and mine["terminations"][j] <= d["terminations"][j] for d in theirs)]
+    return out

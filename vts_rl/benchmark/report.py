@@ -14,7 +14,7 @@ from .. import analysis
 from ..atomic import atomic_folder, replaceable_folder, write_text
 from ..errors import UserError
 from ..typing_aliases import ArrayLike, PathLike, Row
-from .ladders import PERTURBATIONS, ladder_summary
+from .ladders import PERTURBATIONS, ladder_summary, ladder_wins
 from .metrics import EPISODE_METRICS, METRIC_NAMES, mean_ci
 from .plots import front_plot, ladder_plots, suite_plots
 from .run import by, column
@@ -292,7 +292,27 @@ def _md_ladders(lsum, methods, lad, bound, labels) -> list:
                 body.append([n] + [_fmt(r) + (f" ({t})" if t else "") for r, t in zip(d["rms"], d["terminations"])])
         md += ["", f"### {PERTURBATIONS[p]}: mean RMS error [deg] (terminated episodes)", "",
                _table(["method"] + [f"{v:g}" for v in levels], body)]
-    return md
+    return md + _md_ladder_wins(lsum, methods, perts)
+
+
+def _md_ladder_wins(lsum, methods, perts) -> list:
+    """Per agent and ladder: the levels at which it beats every model-based method (`ladders.ladder_wins`)."""
+    wins = ladder_wins(lsum, methods)
+    agents = [m.name for m in methods if m.kind == "agent" and any((m.name, p) in wins for p in perts)]
+    if not agents:
+        return []
+    baselines = ", ".join(m.name for m in methods if m.kind == "baseline")
+
+    def cell(name, p):
+        if (name, p) not in wins:
+            return "-"
+        won, n = wins[(name, p)], len(lsum[(name, p)]["levels"])
+        return f"{len(won)}/{n}" + (f" ({', '.join(f'{v:g}' for v in won)})" if won else "")
+
+    return ["", "### Levels at which an agent beats every model-based method", "",
+            f"Less mean energy, no larger mean RMS error and no more terminated episodes than each of {baselines} "
+            "at that level (won levels in brackets).", "",
+            _table(["agent"] + list(perts), [[n] + [cell(n, p) for p in perts] for n in agents])]
 
 
 def _md_nonfinite(rows) -> list:
