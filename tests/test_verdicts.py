@@ -129,3 +129,18 @@ def test_the_optimal_bound_is_not_an_opponent(tmp_path):
     assert [opponents(rows, methods)[c][0] for c in CASES] == ["b1", "b1", "b2", "b1"]
     v = group_verdict(rows, methods, "runs", seed_groups(methods)["runs"])
     assert v["won_per_seed"] == [2, 1, 2] and "optimal" not in v["probability_of_lower_energy"]
+
+
+def test_energy_as_a_multiple_of_the_optimum_where_the_suite_ran_it(tmp_path):
+    rows, methods = _synthetic(tmp_path)
+    v = group_verdict(rows, methods, "runs", seed_groups(methods)["runs"])
+    assert "iqm_energy_x_optimal" not in v  # no optimal method: the key is absent
+    rows += [{**_row("optimal", c, 2.5, 0.1), "seed": s} for c in CASES for s in (0, 1)]
+    methods = methods + [Method("optimal", "optimal", "vts_rl/VTS-v0", "trajectory optimum")]
+    v = group_verdict(rows, methods, "runs", seed_groups(methods)["runs"])
+    # the agents' energies over the optimum's 2.5 J, per (seed, case), as rliable's IQM aggregates them
+    plan = np.array([[5, 5, 15, 30], [5, 5, 25, 30], [5, 5, 15, 30]]) / 2.5
+    assert v["iqm_energy_x_optimal"][0] == pytest.approx(metrics.aggregate_iqm(plan))
+    lo, hi = v["iqm_energy_x_optimal"][1:]
+    assert lo <= v["iqm_energy_x_optimal"][0] <= hi
+    assert "the optimum" in verdict_lines([v])[0]

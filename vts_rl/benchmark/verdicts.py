@@ -196,7 +196,20 @@ def group_verdict(rows: Sequence[Row], methods: Sequence[Method], name: str, mem
             "won_cases": [case(c) for c, w in zip(cases, won.mean(axis=0)) if w > 0.5],
             "lost_cases": [case(c) for c, w in zip(cases, won.mean(axis=0)) if w <= 0.5],
             "iqm_energy_x_opponent": iqm_interval(energy, seed), "iqm_rms_error_deg": iqm_interval(rms, seed),
-            "probability_of_lower_energy": improvement}
+            "probability_of_lower_energy": improvement, **_x_optimal(rows, methods, member_means, cases, seed)}
+
+
+def _x_optimal(rows, methods, member_means, cases, seed) -> dict:
+    """{"iqm_energy_x_optimal": IQM interval of energy / the optimal-control bound's} where the suite ran the
+    optimal method in every case, else {} (the key is absent: results files without it stay as they were)."""
+    bound = next((m.name for m in methods if m.kind == "optimal"), None)
+    if bound is None:
+        return {}
+    om = _case_means(rows, bound)
+    if not all(c in om for c in cases):
+        return {}
+    x = np.array([[max(means[c][0], EPS_J) / max(om[c][0], EPS_J) for c in cases] for means in member_means])
+    return {"iqm_energy_x_optimal": iqm_interval(x, seed)}
 
 
 def verdicts(rows: Sequence[Row], methods: Sequence[Method]) -> list[dict[str, Any]]:
@@ -212,7 +225,9 @@ def verdict_lines(vs: Sequence[dict[str, Any]]) -> list[str]:
         lines.append(f"**{v['agent']}** ({v['seeds']} training seed{'s' if v['seeds'] > 1 else ''}): beats the "
                      f"least-energy model-based method on energy at no worse tracking in {v['won_mean']:.1f} of "
                      f"{v['cases']} cases (95 % CI over seeds [{lo:.1f}, {hi:.1f}]; per seed "
-                     f"{v['won_per_seed']}); IQM energy {e:.3g}x the opponent's [{elo:.3g}, {ehi:.3g}]. "
+                     f"{v['won_per_seed']}); IQM energy {e:.3g}x the opponent's [{elo:.3g}, {ehi:.3g}]"
+                     + (" and {:.3g}x the optimum [{:.3g}, {:.3g}]".format(*v["iqm_energy_x_optimal"])
+                        if "iqm_energy_x_optimal" in v else "") + ". "
                      f"Wins (in most seeds): {_by_reference(v['won_cases'])}. "
                      f"Loses: {_by_reference(v['lost_cases'])}.")
     return lines
@@ -260,8 +275,14 @@ def leaderboard_md(results: dict, results_name: str = "results.json") -> str:
                      f"{v['won_ci95'][1]:.1f}]", f"{e:.3g} [{elo:.3g}, {ehi:.3g}]", f"{r:.3g} [{rlo:.3g}, {rhi:.3g}]",
                      f"{worst[0]}: {worst[1][0]:.2f}" if worst else "-", f"{best_p[0]}: {best_p[1][0]:.2f}"
                      if best_p else "-"])
-    table = ["| agent | seeds | cases won [CI] | IQM energy x opponent [CI] | IQM RMS error deg [CI] | "
-             "P(lower energy), hardest baseline | easiest baseline |", "|---|---|---|---|---|---|---|"]
+        if any("iqm_energy_x_optimal" in w for w in results["verdicts"]):
+            body[-1].append("{:.3g} [{:.3g}, {:.3g}]".format(*v["iqm_energy_x_optimal"])
+                            if "iqm_energy_x_optimal" in v else "-")
+    columns = ["agent", "seeds", "cases won [CI]", "IQM energy x opponent [CI]", "IQM RMS error deg [CI]",
+               "P(lower energy), hardest baseline", "easiest baseline"]
+    if any("iqm_energy_x_optimal" in w for w in results["verdicts"]):
+        columns.append("IQM energy x optimal [CI]")
+    table = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
     table += ["| " + " | ".join(str(c) for c in row) + " |" for row in body]
     return "\n".join(head + table) + "\n"
 
