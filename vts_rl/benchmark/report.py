@@ -19,7 +19,7 @@ from .metrics import EPISODE_METRICS, METRIC_NAMES, mean_ci
 from .plots import front_plot, ladder_plots, suite_plots
 from .run import by, column
 from .suite import reference_label
-from .verdicts import write_results
+from .verdicts import seed_groups, write_results
 
 if TYPE_CHECKING:
     from ..benchmark.run import SuiteResult
@@ -235,11 +235,20 @@ def _md_head(suite, result, command, summary, multiples, verdict) -> list:
     if command:
         md += [f"Produced by: `{command}`", ""]
     md += ["## The honest answer", ""]
+    shown = methods
     if verdict:
         md += ["Per case (scenario x reference, averaged over the evaluation seeds), over each agent's training "
                "seeds (`results.json`, `leaderboard.md`):", ""] + [f"- {line}" for line in verdict]
-        md += ["", "Per scenario mean:", ""]
-    md += [f"- {line}" for line in honest_answer(rows, methods, scenarios, summary)]
+        groups = seed_groups(methods)
+        if any(len(members) > 1 for members in groups.values()):
+            # one line per agent group: its other seeds are in the verdicts above and the tables below
+            first = {members[0] for members in groups.values()}
+            shown = [m for m in methods if m.kind != "agent" or m.name in first]
+            md += ["", "Per scenario mean (the first training seed of each agent; every seed is in the "
+                   "verdicts above and the tables below):", ""]
+        else:
+            md += ["", "Per scenario mean:", ""]
+    md += [f"- {line}" for line in honest_answer(rows, shown, scenarios, summary)]
     distance = distance_to_optimum(methods, scenarios, multiples)
     if distance:
         md += ["", "How far from the least energy the hardware allows (the `optimal` method: trajectory "
