@@ -21,10 +21,15 @@ references:
   - {kind: chirp, f_start_hz: 4.0, f_end_hz: 0.4, duration_s: 10.0, amplitude_deg: 10.0}
   - {kind: multisine, amplitudes_deg: [7.0, 3.0], frequencies_hz: [0.4, 1.9], phases_rad: [0.0, 1.0]}
 baselines: [antiresonance, second_mode, stiff, oracle]
-# ppo_stiffness over five training seeds (seed 0 is the shipped agent; agents/README.md); ppo_vts and
-# ppo_residual have one seed so far
-agents: [agents/ppo_vts, agents/ppo_stiffness, agents/seeds/ppo_stiffness/seed_1, agents/seeds/ppo_stiffness/seed_2,
-         agents/seeds/ppo_stiffness/seed_3, agents/seeds/ppo_stiffness/seed_4, agents/ppo_residual]
+# every PPO agent over five training seeds (seed 0 is the shipped agent, seeds 1-4 in agents/seeds;
+# agents/README.md), and the robust agent (domain randomization, configs/ppo_robust.yaml; one seed)
+agents: [agents/ppo_vts, agents/seeds/ppo_vts/seed_1, agents/seeds/ppo_vts/seed_2, agents/seeds/ppo_vts/seed_3,
+         agents/seeds/ppo_vts/seed_4,
+         agents/ppo_stiffness, agents/seeds/ppo_stiffness/seed_1, agents/seeds/ppo_stiffness/seed_2,
+         agents/seeds/ppo_stiffness/seed_3, agents/seeds/ppo_stiffness/seed_4,
+         agents/ppo_residual, agents/seeds/ppo_residual/seed_1, agents/seeds/ppo_residual/seed_2,
+         agents/seeds/ppo_residual/seed_3, agents/seeds/ppo_residual/seed_4,
+         agents/ppo_robust]
 # robustness ladders: each perturbation alone on the nominal plant (vts_rl/benchmark/ladders.py), on the
 # 0.8 Hz gait and the 20 deg sine at 1.7 Hz; score = fraction of levels within 1 deg RMS without terminating.
 # (First tried: the 1 Hz gait and the descending chirp; on the chirp every method's nominal RMS error is
