@@ -277,7 +277,7 @@ def test_commands_are_written_relative_to_the_project():
     assert portable_command(argv) == "vts-rl train configs/ppo_vts.yaml --out runs/x model_kwargs.n_epochs=3 --seed 1"
 
 
-@pytest.mark.parametrize("agent", ["ppo_stiffness", "ppo_vts", "ppo_residual"])
+@pytest.mark.parametrize("agent", ["ppo_stiffness", "ppo_vts", "ppo_residual", "ppo_robust"])
 def test_shipped_agent_commands_rerun(agent, tmp_path):
     """Each shipped agent's command.txt, run from the project root with a tiny budget, trains the
     same config (the agent's own config.yaml, budget and output folder aside)."""
