@@ -31,7 +31,7 @@ def small(algo):
 
 
 def test_every_shipped_config_validates():
-    assert len(CONFIGS) == 10
+    assert len(CONFIGS) == 11  # ppo, sac, td3 per task, tqc on the stiffness task, ppo_robust (residual)
     seen = set()
     for path in CONFIGS:
         cfg = load_config(path)
