@@ -284,7 +284,7 @@ FAMILY_PARAMS = 6  # length of the parameter row a draw writes (see ReferenceFam
 
 
 @njit(cache=True)
-def _uniform(lo, hi, u):
+def uniform_between(lo: float, hi: float, u: float) -> float:
     """lo + (hi - lo) u: numpy's Generator.uniform(lo, hi) from its next double u."""
     return lo + (hi - lo) * u
 
@@ -297,26 +297,26 @@ def family_pack(R: ReferenceArrays, i: int, kind: int, u: np.ndarray, f_lo: floa
     Writes its parameters to params (amplitude [rad], frequency [Hz], then the kind's own) and
     returns how many uniforms it used (FAMILY_UNIFORMS[kind]).
     """
-    amp = math.radians(_uniform(a_lo, a_hi, u[0]))
-    f = _uniform(f_lo, f_hi, u[1])
+    amp = math.radians(uniform_between(a_lo, a_hi, u[0]))
+    f = uniform_between(f_lo, f_hi, u[1])
     params[0] = amp
     params[1] = f
     if kind == K_SINE:
-        params[2] = _uniform(0.0, TWO_PI, u[2])
+        params[2] = uniform_between(0.0, TWO_PI, u[2])
         pack_sine(R, i, amp, f, params[2])
         return 3
     if kind == K_CHIRP:
-        params[2] = _uniform(f_lo, f_hi, u[2])
+        params[2] = uniform_between(f_lo, f_hi, u[2])
         pack_chirp(R, i, amp, f, params[2], FAMILY_CHIRP_DURATION_S)
         return 3
     if kind == K_STEPS:
         for j in range(FAMILY_STEPS_COUNT):
-            params[2 + j] = _uniform(f_lo, f_hi, u[2 + j])
+            params[2 + j] = uniform_between(f_lo, f_hi, u[2 + j])
         pack_steps(R, i, amp, params[2:2 + FAMILY_STEPS_COUNT], FAMILY_STEPS_HOLD_S, FAMILY_STEPS_TRANSITION_S)
         return 2 + FAMILY_STEPS_COUNT
-    params[2] = _uniform(f_lo, f_hi, u[2])
-    params[3] = _uniform(0.0, TWO_PI, u[3])
-    params[4] = _uniform(0.0, TWO_PI, u[4])
+    params[2] = uniform_between(f_lo, f_hi, u[2])
+    params[3] = uniform_between(0.0, TWO_PI, u[3])
+    params[4] = uniform_between(0.0, TWO_PI, u[4])
     amps = np.empty(2)
     amps[0] = FAMILY_MULTISINE_SHARES[0] * amp
     amps[1] = FAMILY_MULTISINE_SHARES[1] * amp

@@ -117,8 +117,7 @@ class VTSBatch:
             on_reference=config.initial_state == "reference",
             perturbation_rad=float(config.initial_perturbation_rad),
             draw_friction=config.friction_scale_range is not None,
-            friction_scale=np.array(config.friction_scale_range or (1.0, 1.0), dtype=float),
-            friction_nm=np.array([p.coulomb_friction_nm, p.viscous_friction_nm_s_per_rad], dtype=float))
+            friction_scale=np.array(config.friction_scale_range or (1.0, 1.0), dtype=float))
         self._kinds = np.zeros(n, dtype=np.int64)
         self._uniforms = np.zeros((n, MAX_UNIFORMS))
         self._perturbations = np.zeros((n, 2))

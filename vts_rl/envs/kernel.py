@@ -26,7 +26,7 @@ from ..dynamics import drive_state_on_reference
 from ..layout import M_GIT, P_COULOMB, P_IRM, P_IRP, P_MGLA, P_VISCOUS
 from ..mechanism import length_from_stiffness, stiffness_from_length, stiffness_rates
 from ..params import gravity_torque_nm, link_inertia_kg_m2
-from ..reference_packing import family_pack, packed_angle, packed_row, reference_row
+from ..reference_packing import family_pack, packed_angle, packed_row, reference_row, uniform_between
 from ..sim import control_step_scalar
 from .actions import stiffness_from_action
 from .config import MODE_FULL, MODE_STIFFNESS
@@ -132,7 +132,6 @@ class ResetSpec(NamedTuple):
     perturbation_rad: float       # half-range of the start perturbation of q_o and q_i [rad]
     draw_friction: bool           # scale the plant's drive friction per episode (domain randomization)
     friction_scale: np.ndarray    # (2,) range of the factor [-]
-    friction_nm: np.ndarray       # (2,) the factor's base: Coulomb a [Nm], viscous b [Nm s/rad]
 
 
 @njit(cache=True, inline="always")
@@ -339,8 +338,7 @@ def step_parallel(actions: np.ndarray, S: CopyArrays, K: Constants, R: Reference
 @njit(cache=True)
 def _factor(half_range, u):
     """Uniform in [1 - h, 1 + h] from u in [0, 1), as numpy's Generator.uniform computes it."""
-    lo = 1.0 - half_range
-    return lo + ((1.0 + half_range) - lo) * u
+    return uniform_between(1.0 - half_range, 1.0 + half_range, u)
 
 
 @njit(cache=True)
@@ -373,9 +371,10 @@ def reset_copies(indices: np.ndarray, kinds: np.ndarray, uniforms: np.ndarray, p
         S.xs[i] = length_from_stiffness(k0, K.nominal_mech)
         if G.draw_friction:
             u += 1 if G.draw_stiffness else 0
-            scale = G.friction_scale[0] + (G.friction_scale[1] - G.friction_scale[0]) * uniforms[i, u]
-            S.plants[i, P_COULOMB] = G.friction_nm[0] * scale
-            S.plants[i, P_VISCOUS] = G.friction_nm[1] * scale
+            scale = uniform_between(G.friction_scale[0], G.friction_scale[1], uniforms[i, u])
+            # the factor's base is Table I's a, b: the baseline's identified friction model
+            S.plants[i, P_COULOMB] = K.friction_plant[P_COULOMB] * scale
+            S.plants[i, P_VISCOUS] = K.friction_plant[P_VISCOUS] * scale
         S.steps[i] = 0
         S.noise_start[i] = 0
         for j in range(S.delay_buf.shape[1]):
