@@ -19,7 +19,7 @@ from .metrics import EPISODE_METRICS, METRIC_NAMES, mean_ci
 from .plots import front_plot, ladder_plots, suite_plots
 from .run import by, column
 from .suite import reference_label
-from .verdicts import seed_groups, write_results
+from .verdicts import verdict_lines, write_results
 
 if TYPE_CHECKING:
     from ..benchmark.run import SuiteResult
@@ -182,11 +182,11 @@ def _write_report(out, suite, result, command) -> None:
     summary = summarize(rows, methods, scenarios)
     multiples = energy_multiples(rows, methods, scenarios)
     _write_data(out, rows, summary, result)
-    verdict = write_results(out, suite, rows, methods) if any(m.kind == "agent" for m in methods) else []
+    verdicts = write_results(out, suite, rows, methods) if any(m.kind == "agent" for m in methods) else []
     plots = suite_plots(out, rows, result.traces, methods, summary)
     if result.fronts:
         plots.append(front_plot(out, rows, methods, result.fronts, scenarios[0], suite["seeds"][0]))
-    md = _md_head(suite, result, command, summary, multiples, verdict)
+    md = _md_head(suite, result, command, summary, multiples, verdicts)
     for sc in scenarios:
         md += _md_scenario(sc, methods, summary, multiples)
     md += _md_per_reference(rows, methods, scenarios[0], multiples)
@@ -227,7 +227,7 @@ def _write_data(out, rows, summary, result) -> None:
                                                     indent=1) + "\n")
 
 
-def _md_head(suite, result, command, summary, multiples, verdict) -> list:
+def _md_head(suite, result, command, summary, multiples, verdicts) -> list:
     """Title, command, the honest answer (per case over training seeds, then per scenario mean), the
     distance to the optimum, the size and the methods."""
     rows, methods, scenarios = result.rows, result.methods, suite["scenarios"]
@@ -236,13 +236,12 @@ def _md_head(suite, result, command, summary, multiples, verdict) -> list:
         md += [f"Produced by: `{command}`", ""]
     md += ["## The honest answer", ""]
     shown = methods
-    if verdict:
+    if verdicts:
         md += ["Per case (scenario x reference, averaged over the evaluation seeds), over each agent's training "
-               "seeds (`results.json`, `leaderboard.md`):", ""] + [f"- {line}" for line in verdict]
-        groups = seed_groups(methods)
-        if any(len(members) > 1 for members in groups.values()):
+               "seeds (`results.json`, `leaderboard.md`):", ""] + [f"- {line}" for line in verdict_lines(verdicts)]
+        if any(v["seeds"] > 1 for v in verdicts):
             # one line per agent group: its other seeds are in the verdicts above and the tables below
-            first = {members[0] for members in groups.values()}
+            first = {v["members"][0] for v in verdicts}
             shown = [m for m in methods if m.kind != "agent" or m.name in first]
             md += ["", "Per scenario mean (the first training seed of each agent; every seed is in the "
                    "verdicts above and the tables below):", ""]

@@ -287,12 +287,13 @@ def leaderboard_md(results: dict, results_name: str = "results.json") -> str:
     return "\n".join(head + table) + "\n"
 
 
-def write_results(out: Path, suite: dict[str, Any], rows: Sequence[Row], methods: Sequence[Method]) -> list[str]:
-    """results.json and leaderboard.md into `out` (a report folder being built); returns the verdict lines."""
+def write_results(out: Path, suite: dict[str, Any], rows: Sequence[Row],
+                  methods: Sequence[Method]) -> list[dict[str, Any]]:
+    """results.json and leaderboard.md into `out` (a report folder being built); returns the verdicts."""
     from ..atomic import write_text
 
     vs = verdicts(rows, methods)
     data = results_json(suite, rows, methods, vs)
     write_text(out / "results.json", json.dumps(data, indent=1) + "\n")
     write_text(out / "leaderboard.md", leaderboard_md(data))
-    return verdict_lines(vs)
+    return vs
