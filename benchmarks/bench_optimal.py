@@ -2,17 +2,23 @@
 
     python benchmarks/bench_optimal.py                 # 2 s horizons (about a minute)
     python benchmarks/bench_optimal.py --horizon 10    # the benchmark's 10 s episodes (many minutes)
+    python benchmarks/bench_optimal.py --compare-compiled   # each case interpreted and compiled to C
 
 For each case: the optimizer's energy, the replayed energy and its relative difference, the solve
 time (all starts) and that time as a multiple of simulating the same episode once with the
 feedback-linearization baseline (the reference measured in the same run). Writes the figures to
 bench_optimal.json beside the printout (or --json PATH).
+
+With --compare-compiled each case is solved twice in the same run, with CasADi's interpreter and with
+the period map compiled to C (`vts_rl.optimal.compiled`), and the IPOPT time (the starts' solves,
+not building the problem) is reported as a ratio, with the two energies.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import time
 from pathlib import Path
 
@@ -22,6 +28,7 @@ import vts_rl  # noqa: F401
 from vts_rl import optimal
 from vts_rl.baselines import FeedbackLinearizationPolicy
 from vts_rl.evaluation import run_episode
+from vts_rl.optimal import compiled
 
 CASES = [
     ("sine 2 Hz, exact, free start", {"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0},
@@ -51,10 +58,14 @@ def main() -> None:
     parser.add_argument("--horizon", type=float, default=2.0, help="episode length [s]")
     parser.add_argument("--only", default=None, help="comma-separated case numbers (0-based)")
     parser.add_argument("--json", default=str(Path(__file__).with_name("bench_optimal.json")))
+    parser.add_argument("--compare-compiled", action="store_true",
+                        help="solve each case interpreted and compiled to C; report the time ratio")
     args = parser.parse_args()
-    picks = [int(i) for i in args.only.split(",")] if args.only else range(len(CASES))
+    if args.compare_compiled:
+        compare_compiled(args, [CASES[i] for i in (picks_of(args))])
+        return
     out = []
-    for i in picks:
+    for i in picks_of(args):
         name, ref, kwargs = CASES[i]
         ref_s = baseline_episode_s(ref, args.horizon)
         t0 = time.perf_counter()
@@ -75,6 +86,38 @@ def main() -> None:
               f"solve {solve_s:7.1f} s = {solve_s / ref_s:8.0f} x one baseline episode", flush=True)
     Path(args.json).write_text(json.dumps(out, indent=1) + "\n")
     print(args.json)
+
+
+def picks_of(args: argparse.Namespace) -> list[int]:
+    return [int(i) for i in args.only.split(",")] if args.only else list(range(len(CASES)))
+
+
+def ipopt_seconds(sol: optimal.OptimalSolution) -> float:
+    """Time in IPOPT over the solution's starts (rollouts and building the problem excluded)."""
+    return float(sum(a["solve_time_s"] for a in sol.attempts))
+
+
+def compare_compiled(args: argparse.Namespace, cases: list) -> None:
+    out = []
+    for name, ref, kwargs in cases:
+        row: dict = {"case": name, "horizon_s": args.horizon}
+        if not compiled.available():
+            raise SystemExit("--compare-compiled: no gcc on the PATH")
+        for label, flag in (("interpreted", False), ("compiled", True)):
+            os.environ[compiled.COMPILE_ENV] = "1" if flag else "0"
+            sol = optimal.solve(ref, duration_s=args.horizon, **kwargs)
+            row[label] = {"solver_status": sol.solver_status, "total_energy_j": sol.total_energy_j,
+                          "ipopt_s": ipopt_seconds(sol), "iterations": sum(a["iterations"] for a in sol.attempts)}
+        row["interpreted_over_compiled"] = row["interpreted"]["ipopt_s"] / row["compiled"]["ipopt_s"]
+        row["energy_relative_difference"] = row["compiled"]["total_energy_j"] / row["interpreted"]["total_energy_j"] - 1
+        out.append(row)
+        slow, fast = row["interpreted"], row["compiled"]
+        print(f"{name:52s} IPOPT {slow['ipopt_s']:7.1f} s interpreted, {fast['ipopt_s']:7.1f} s "
+              f"compiled: {row['interpreted_over_compiled']:.2f}x  (iterations {slow['iterations']} / "
+              f"{fast['iterations']}; energy {row['energy_relative_difference']:+.1e})", flush=True)
+    path = Path(args.json).with_name(Path(args.json).stem + "_compiled.json")
+    path.write_text(json.dumps(out, indent=1) + "\n")
+    print(path)
 
 
 if __name__ == "__main__":

@@ -14,12 +14,15 @@ compiled problem serves every scenario; what changes between solves is bounds an
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Any
 
 import casadi as ca
 import numpy as np
 
+from .compiled import compiled
+from .compiled import enabled as compiled_enabled
 from .model import N_MODEL, TERMS_PER_SUBSTEP, period_function
 
 TERM_SCALE_J = 1e-4
@@ -48,16 +51,18 @@ class Layout:
 
 
 class PeriodNLP:
-    """The compiled trajectory-optimization problem for n_periods control periods."""
+    """The trajectory-optimization problem for n_periods control periods (one IPOPT solver, built once)."""
 
-    def __init__(self, n_periods: int, n_sub: int, dt_sub_s: float, rms_constraint: bool) -> None:
+    def __init__(self, n_periods: int, n_sub: int, dt_sub_s: float, rms_constraint: bool,
+                 compile_c: bool = False) -> None:
         self.n_periods = n_periods
         self.n_sub = n_sub
         self.dt_sub_s = dt_sub_s
         self.rms_constraint = rms_constraint
         n_terms = TERMS_PER_SUBSTEP * n_sub
         self.layout = lay = Layout(n_periods, n_terms)
-        self.period = period_function(n_sub, dt_sub_s)
+        self.compile_c = compile_c
+        self.period = _period_map(n_sub, dt_sub_s, compile_c)
         w = ca.MX.sym("w", lay.size)
         # model constants, the uniform-bearing flag, the RMS bound [rad], q_d at the period ends 1..N,
         # the bearing pattern
@@ -88,8 +93,9 @@ class PeriodNLP:
         self._n_eq = sum(int(gi.numel()) for gi in g[:3])
         objective = TERM_SCALE_J * (ca.sum1(ca.sum2(pos)) + ca.sum1(ca.sum2(neg)))
         nlp = {"x": w, "p": p, "f": objective, "g": ca.vertcat(*g)}
-        # expanded to scalar expressions: the constraint Jacobian evaluates 2x faster (measured)
-        opts = {"print_time": False, "expand": True}
+        # interpreted: expanded to scalar expressions, the constraint Jacobian evaluates 2x faster (measured);
+        # compiled: the map of the compiled period function (expanding would inline it again)
+        opts = {"print_time": False, "expand": not compile_c}
         options: dict[str, Any] = {"ipopt": dict(IPOPT_OPTIONS), **opts}
         self.solver = ca.nlpsol("vts_optimal", "ipopt", nlp, options)  # type: ignore[arg-type]  # casadi stubs
         self._terms = ca.Function("terms", [w, p], [terms])
@@ -200,11 +206,20 @@ class PeriodNLP:
 _CACHE: dict = {}
 
 
-def period_nlp(n_periods: int, n_sub: int, dt_sub_s: float, rms_constraint: bool) -> PeriodNLP:
-    """The compiled problem, built once per process for each shape."""
-    key = (n_periods, n_sub, round(dt_sub_s, 15), rms_constraint)
+@functools.lru_cache(maxsize=None)
+def _period_map(n_sub: int, dt_sub_s: float, compile_c: bool) -> ca.Function:
+    """One period function per process and shape: its compiled derivatives are shared by every problem."""
+    period = period_function(n_sub, dt_sub_s)
+    return compiled(period) if compile_c else period
+
+
+def period_nlp(n_periods: int, n_sub: int, dt_sub_s: float, rms_constraint: bool,
+               compile_c: bool | None = None) -> PeriodNLP:
+    """The problem, built once per process for each shape; `compile_c` None: `compiled.enabled()`."""
+    compile_c = compiled_enabled() if compile_c is None else compile_c
+    key = (n_periods, n_sub, round(dt_sub_s, 15), rms_constraint, compile_c)
     if key not in _CACHE:
-        _CACHE[key] = PeriodNLP(n_periods, n_sub, dt_sub_s, rms_constraint)
+        _CACHE[key] = PeriodNLP(n_periods, n_sub, dt_sub_s, rms_constraint, compile_c)
     return _CACHE[key]
 
 
