@@ -25,7 +25,7 @@ from ..atomic import atomic_path
 from ..typing_aliases import PathLike
 from .solver import OptimalSolution
 
-FORMULATION = 1
+FORMULATION = 2  # 2: the objective scaled for IPOPT (transcription.IPOPT_OPTIONS); solutions change
 SHIPPED = Path(__file__).resolve().parent.parent / "data" / "optimal"
 USER_CACHE_ENV = "VTS_RL_OPTIMAL_CACHE"
 

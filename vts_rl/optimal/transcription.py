@@ -26,8 +26,13 @@ from .compiled import enabled as compiled_enabled
 from .model import N_MODEL, TERMS_PER_SUBSTEP, period_function
 
 TERM_SCALE_J = 1e-4
+# The objective is TERM_SCALE_J per unit of a split part. Unscaled, IPOPT's barrier (mu ~ 1e-2 early on)
+# outweighs that gradient and inflates every pair p = m ~ mu / TERM_SCALE_J: on a 10 s episode problem
+# the first stage climbed from 3 to 200 J and took 431 iterations back down. Scaling the objective by
+# 1 / TERM_SCALE_J (one unit per part) took 91, the whole solve 181 s instead of 468 s, and it ended
+# 6 % lower (2 Hz sine, RMS <= 0.174 deg, seed 0: 1.780 J against 1.901 J; docs/optimal.md).
 IPOPT_OPTIONS = {"tol": 1e-9, "acceptable_tol": 1e-7, "max_iter": 600, "mu_strategy": "adaptive",
-                 "print_level": 0, "sb": "yes"}
+                 "obj_scaling_factor": 1.0 / TERM_SCALE_J, "print_level": 0, "sb": "yes"}
 
 
 @dataclass(frozen=True)
