@@ -28,6 +28,7 @@ if TYPE_CHECKING:
 
 REPORT_FILE = "report.md"
 ROW_KEYS = ("method", "kind", "env_id", "scenario", "reference", "frequency_hz", "seed", "training_seed", "steps")
+RELATIVE_FLOOR_J = 1e-3  # replay agreement of optima below this is stated in J, not relative
 EXTRA_KEYS = ("energy_x_optimal",)  # total energy over the optimal method's on the same episode
 
 
@@ -137,12 +138,19 @@ def optimal_checks(records: Sequence[dict[str, Any]]) -> list[str]:
     if not records:
         return []
     conv = [r for r in records if r["converged"]]
-    rel = [abs(r["replay_energy_j"] - r["optimizer_energy_j"]) / max(r["optimizer_energy_j"], 1e-12) for r in records]
+    diff = [abs(r["replay_energy_j"] - r["optimizer_energy_j"]) for r in records]
+    # a relative difference means nothing where the optimum is ~0 J (a free resonance): those get an absolute one
+    rel = [d / r["optimizer_energy_j"] for d, r in zip(diff, records) if r["optimizer_energy_j"] >= RELATIVE_FLOOR_J]
+    tiny = [d for d, r in zip(diff, records) if r["optimizer_energy_j"] < RELATIVE_FLOOR_J]
+    agreement = (f"within {100 * max(rel):.2g} % (largest relative difference)" if rel else "")
+    if tiny:
+        agreement += ("; " if rel else "") + (f"{len(tiny)} optim{'um' if len(tiny) == 1 else 'a'} below "
+                                               f"{RELATIVE_FLOOR_J * 1e3:g} mJ within {max(tiny):.2g} J")
     times = [r["solve_time_s"] for r in records]
     lines = [f"{len(conv)} of {len(records)} solves converged (IPOPT `Solve_Succeeded` or acceptable level from "
              "at least one start); the rest are listed below and their rows are the last iterate's replay.",
-             f"Replayed open loop in the env, energy agrees with the optimizer's within {100 * max(rel):.2g} % "
-             f"(largest relative difference), RMS error at most {_fmt(max(r['replay_rms_error_deg'] for r in records))}"
+             f"Replayed open loop in the env, energy agrees with the optimizer's {agreement}, RMS error at most "
+             f"{_fmt(max(r['replay_rms_error_deg'] for r in records))}"
              f" deg; {sum(r['replay_terminated'] for r in records)} replays terminated early.",
              f"Solve time per case (all starts): median {np.median(times):.0f} s, max {max(times):.0f} s."]
     for r in records:
