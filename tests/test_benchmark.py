@@ -182,8 +182,9 @@ def test_the_optimal_method_is_replayed_bounded_by_the_baseline_and_reported(tmp
 def test_replay_agreement_of_a_zero_energy_optimum_is_stated_in_joules_not_percent():
     from vts_rl.benchmark.report import optimal_checks
 
-    base = {"purpose": "episode", "scenario": "nominal", "seed": 0, "converged": True, "solver_status": "Solve_Succeeded",
-            "replay_rms_error_deg": 0.1, "replay_terminated": 0, "solve_time_s": 10.0}
+    base = {"purpose": "episode", "scenario": "nominal", "seed": 0, "converged": True,
+            "solver_status": "Solve_Succeeded", "replay_rms_error_deg": 0.1, "replay_terminated": 0,
+            "solve_time_s": 10.0}
     records = [{**base, "reference": "sine 2 Hz", "optimizer_energy_j": 2.0, "replay_energy_j": 2.0002},
                {**base, "reference": "sine 3.5 Hz", "optimizer_energy_j": 1.5e-13, "replay_energy_j": 3.5e-10}]
     line = optimal_checks(records)[1]
