@@ -62,7 +62,7 @@ def main() -> None:
                         help="solve each case interpreted and compiled to C; report the time ratio")
     args = parser.parse_args()
     if args.compare_compiled:
-        compare_compiled(args, [CASES[i] for i in (picks_of(args))])
+        compare_compiled(args, [CASES[i] for i in picks_of(args)])
         return
     out = []
     for i in picks_of(args):
@@ -98,13 +98,13 @@ def ipopt_seconds(sol: optimal.OptimalSolution) -> float:
 
 
 def compare_compiled(args: argparse.Namespace, cases: list) -> None:
+    if not compiled.available():
+        raise SystemExit("--compare-compiled: no gcc on the PATH")
     out = []
     for name, ref, kwargs in cases:
         row: dict = {"case": name, "horizon_s": args.horizon}
-        if not compiled.available():
-            raise SystemExit("--compare-compiled: no gcc on the PATH")
         for label, flag in (("interpreted", False), ("compiled", True)):
-            os.environ[compiled.COMPILE_ENV] = "1" if flag else "0"
+            os.environ[compiled.COMPILE_ENV] = "1" if flag else "0"  # read when the problem is built
             sol = optimal.solve(ref, duration_s=args.horizon, **kwargs)
             row[label] = {"solver_status": sol.solver_status, "total_energy_j": sol.total_energy_j,
                           "ipopt_s": ipopt_seconds(sol), "iterations": sum(a["iterations"] for a in sol.attempts)}

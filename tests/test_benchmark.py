@@ -46,8 +46,8 @@ def test_shipped_suites_validate_and_hold_out_the_plant_not_the_references():
     assert with_optimal["references"] == suite["references"] and "optimal" in with_optimal["baselines"]
     assert with_optimal["optimal"]["tolerance"] == "antiresonance"
     main_optimal = load_suite(ROOT / "configs" / "benchmark_suite_optimal.yaml")  # the main suite + optimal
-    assert {**main_optimal, "baselines": [b for b in main_optimal["baselines"] if b != "optimal"],
-            "optimal": suite.get("optimal")} == {**suite, "optimal": None}
+    without = {k: v for k, v in main_optimal.items() if k != "optimal"}
+    assert {**without, "baselines": [b for b in without["baselines"] if b != "optimal"]} == suite
 
 
 def test_a_suite_with_optimal_needs_its_tolerance_baseline():

@@ -142,10 +142,11 @@ def optimal_checks(records: Sequence[dict[str, Any]]) -> list[str]:
     # a relative difference means nothing where the optimum is ~0 J (a free resonance): those get an absolute one
     rel = [d / r["optimizer_energy_j"] for d, r in zip(diff, records) if r["optimizer_energy_j"] >= RELATIVE_FLOOR_J]
     tiny = [d for d, r in zip(diff, records) if r["optimizer_energy_j"] < RELATIVE_FLOOR_J]
-    agreement = (f"within {100 * max(rel):.2g} % (largest relative difference)" if rel else "")
+    parts = [f"within {100 * max(rel):.2g} % (largest relative difference)"] if rel else []
     if tiny:
-        agreement += ("; " if rel else "") + (f"{len(tiny)} optim{'um' if len(tiny) == 1 else 'a'} below "
-                                               f"{RELATIVE_FLOOR_J * 1e3:g} mJ within {max(tiny):.2g} J")
+        parts.append(f"{len(tiny)} optim{'um' if len(tiny) == 1 else 'a'} below {RELATIVE_FLOOR_J * 1e3:g} mJ "
+                     f"within {max(tiny):.2g} J")
+    agreement = "; ".join(parts)
     times = [r["solve_time_s"] for r in records]
     lines = [f"{len(conv)} of {len(records)} solves converged (IPOPT `Solve_Succeeded` or acceptable level from "
              "at least one start); the rest are listed below and their rows are the last iterate's replay.",

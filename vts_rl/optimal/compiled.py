@@ -18,6 +18,7 @@ libraries live in one temporary folder per process, removed at exit.
 from __future__ import annotations
 
 import atexit
+import functools
 import os
 import shutil
 import tempfile
@@ -29,9 +30,6 @@ COMPILE_ENV = "VTS_RL_OPTIMAL_COMPILE"
 COMPILER = "gcc"  # CasADi's shell compiler calls gcc
 FLAGS = ["-O2"]
 
-_FOLDER: list[str] = []
-
-
 def available() -> bool:
     """Whether gcc is on the PATH."""
     return shutil.which(COMPILER) is not None
@@ -42,12 +40,12 @@ def enabled() -> bool:
     return os.environ.get(COMPILE_ENV, "0") == "1" and available()
 
 
+@functools.cache
 def _folder() -> str:
-    if not _FOLDER:
-        folder = tempfile.mkdtemp(prefix="vts_rl_casadi_")
-        atexit.register(shutil.rmtree, folder, True)
-        _FOLDER.append(folder)
-    return _FOLDER[0]
+    """This process's folder for generated sources and libraries."""
+    folder = tempfile.mkdtemp(prefix="vts_rl_casadi_")
+    atexit.register(shutil.rmtree, folder, True)
+    return folder
 
 
 def compiled(function: ca.Function) -> ca.Function:

@@ -66,7 +66,6 @@ class PeriodNLP:
         self.rms_constraint = rms_constraint
         n_terms = TERMS_PER_SUBSTEP * n_sub
         self.layout = lay = Layout(n_periods, n_terms)
-        self.compile_c = compile_c
         self.period = _period_map(n_sub, dt_sub_s, compile_c)
         w = ca.MX.sym("w", lay.size)
         # model constants, the uniform-bearing flag, the RMS bound [rad], q_d at the period ends 1..N,
