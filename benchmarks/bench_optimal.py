@@ -3,6 +3,7 @@
     python benchmarks/bench_optimal.py                 # 2 s horizons (about a minute)
     python benchmarks/bench_optimal.py --horizon 10    # the benchmark's 10 s episodes (many minutes)
     python benchmarks/bench_optimal.py --compare-compiled   # each case interpreted and compiled to C
+    python benchmarks/bench_optimal.py --horizon 10 --only 0,1,2,5,3,6   # docs/optimal.md's free-start table
 
 For each case: the optimizer's energy, the replayed energy and its relative difference, the solve
 time (all starts) and that time as a multiple of simulating the same episode once with the
@@ -41,6 +42,12 @@ CASES = [
                                   "amplitude_deg": 10.0}, {"tracking": "exact", "initial_state": "free"}),
     ("sine 2 Hz, RMS <= 0.3 deg, episode start seed 0", {"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0},
      {"tracking": {"rms_deg": 0.3}, "initial_state": "episode", "seed": 0}),
+    ("multi-sine, exact, free start, constant stiffness", {"kind": "multisine", "amplitudes_deg": [7.0, 3.0],
+     "frequencies_hz": [1.5, 2.7], "phases_rad": [0.0, 0.0]},
+     {"tracking": "exact", "initial_state": "free", "stiffness": "constant"}),
+    ("chirp, exact, free start, constant stiffness", {"kind": "chirp", "f_start_hz": 0.5, "f_end_hz": 3.5,
+     "duration_s": 10.0, "amplitude_deg": 10.0},
+     {"tracking": "exact", "initial_state": "free", "stiffness": "constant"}),
 ]
 
 

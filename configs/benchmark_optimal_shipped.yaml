@@ -1,5 +1,5 @@
 # configs/benchmark_optimal.yaml restricted to the references whose optimal-control solutions
-# ship in vts_rl/data/optimal (the seven sines and the multi-sine): the suite of
+# ship in vts_rl/data/optimal (the seven sines, the chirp and the multi-sine): the suite of
 # docs/benchmark_optimal/report.md, which runs in about a minute.
 version: 1
 seeds:
@@ -28,6 +28,11 @@ references:
   amplitude_deg: 10.0
 - kind: sine
   frequency_hz: 3.5
+  amplitude_deg: 10.0
+- kind: chirp
+  f_start_hz: 0.5
+  f_end_hz: 3.5
+  duration_s: 10.0
   amplitude_deg: 10.0
 - kind: multisine
   amplitudes_deg:
