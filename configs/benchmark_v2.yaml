@@ -12,6 +12,9 @@ references:
   - {kind: gait, joint: knee, cadence_hz: 0.8, amplitude_deg: 10.0}
   - {kind: gait, joint: knee, cadence_hz: 1.0, amplitude_deg: 10.0}
   - {kind: gait, joint: knee, cadence_hz: 1.2, amplitude_deg: 10.0}
+  # and hip angle of normal gait (vts_rl/gait.py: Olshen et al. 1989, 39 boys) at two cadences
+  - {kind: gait, joint: hip, cadence_hz: 0.8, amplitude_deg: 10.0}
+  - {kind: gait, joint: hip, cadence_hz: 1.2, amplitude_deg: 10.0}
   # sines outside the trained frequency band, and inside it at amplitudes outside the trained range
   - {kind: sine, frequency_hz: 0.3, amplitude_deg: 10.0}
   - {kind: sine, frequency_hz: 4.0, amplitude_deg: 10.0}
@@ -36,7 +39,7 @@ agents: [agents/ppo_vts, agents/seeds/ppo_vts/seed_1, agents/seeds/ppo_vts/seed_
 # 0.27-6.9 deg, the laws' 0.89-0.96, at the bound itself, so every score came out 0. This choice of
 # evaluation references was made after seeing that; no method was tuned on any test reference.)
 ladders:
-  references: [0, 5]
+  references: [0, 7]
   error_bound_deg: 1.0
   friction: [0, 0.25, 0.5, 1.0, 1.5]
   mismatch: [0, 0.05, 0.1, 0.2, 0.3]

@@ -1,7 +1,7 @@
 # Benchmark v2's held-out test set with the optimal-control bound: nominal plant, evaluation seed 0,
-# the nine test references of configs/benchmark_v2.yaml; per episode the least energy from that
+# the eleven test references of configs/benchmark_v2.yaml; per episode the least energy from that
 # episode's start at an RMS error no larger than the antiresonance baseline's (vts_rl.optimal), so
-# every method's energy reads as a multiple of the optimum. None of the nine solutions ships: the
+# every method's energy reads as a multiple of the optimum. None of the eleven solutions ships: the
 # 0.8 Hz gait's (formulation 1, 4841 s of solver wall time beside nine training runs) was withdrawn
 # with every formulation-1 solution when the objective scaling changed the optima (docs/optimal.md).
 # They are solved on first use or ahead of time with
@@ -16,6 +16,9 @@ references:
   - {kind: gait, joint: knee, cadence_hz: 0.8, amplitude_deg: 10.0}
   - {kind: gait, joint: knee, cadence_hz: 1.0, amplitude_deg: 10.0}
   - {kind: gait, joint: knee, cadence_hz: 1.2, amplitude_deg: 10.0}
+  # and hip angle of normal gait (vts_rl/gait.py: Olshen et al. 1989, 39 boys) at two cadences
+  - {kind: gait, joint: hip, cadence_hz: 0.8, amplitude_deg: 10.0}
+  - {kind: gait, joint: hip, cadence_hz: 1.2, amplitude_deg: 10.0}
   # sines outside the trained frequency band, and inside it at amplitudes outside the trained range
   - {kind: sine, frequency_hz: 0.3, amplitude_deg: 10.0}
   - {kind: sine, frequency_hz: 4.0, amplitude_deg: 10.0}

@@ -39,7 +39,8 @@ def test_v2_test_references_lie_outside_the_training_family_and_cover_what_the_i
     assert not any(family_draws(family, r) for r in refs)
     kinds = [r["kind"] for r in refs]
     gait = [r for r in refs if r["kind"] == "gait"]
-    assert len({r["cadence_hz"] for r in gait}) >= 2
+    for joint in ("knee", "hip"):  # the issue: knee and hip angle of walking, at two or more cadences each
+        assert len({r["cadence_hz"] for r in gait if r["joint"] == joint}) >= 2
     sines = [r for r in refs if r["kind"] == "sine"]
     assert any(not 0.5 <= r["frequency_hz"] <= 3.5 for r in sines)
     assert any(not 5.0 <= r["amplitude_deg"] <= 15.0 for r in sines)
@@ -49,7 +50,8 @@ def test_v2_test_references_lie_outside_the_training_family_and_cover_what_the_i
 def test_a_test_reference_inside_the_family_is_refused():
     suite = yaml.safe_load(V2.read_text())
     suite["references"].append({"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0})
-    with pytest.raises(UserError, match=r"references\[9\] \('sine 2 Hz'\) lies inside training_family"):
+    last = len(suite["references"]) - 1
+    with pytest.raises(UserError, match=rf"references\[{last}\] \('sine 2 Hz'\) lies inside training_family"):
         validate_suite(suite, "v2.yaml")
 
 
