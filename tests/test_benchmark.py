@@ -180,7 +180,7 @@ def test_the_optimal_method_is_replayed_bounded_by_the_baseline_and_reported(tmp
 
 
 def test_replay_agreement_of_a_zero_energy_optimum_is_stated_in_joules_not_percent():
-    from vts_rl.benchmark.report import optimal_checks
+    from vts_rl.benchmark.optimal_report import optimal_checks
 
     base = {"purpose": "episode", "scenario": "nominal", "seed": 0, "converged": True,
             "solver_status": "Solve_Succeeded", "replay_rms_error_deg": 0.1, "replay_terminated": 0,

@@ -8,14 +8,14 @@ import json
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Sequence
 
-import numpy as np
-
 from .. import analysis
 from ..atomic import atomic_folder, replaceable_folder, write_text
 from ..errors import UserError
-from ..typing_aliases import ArrayLike, PathLike, Row
+from ..typing_aliases import PathLike, Row
 from .ladders import PERTURBATIONS, ladder_summary, ladder_wins
+from .markdown import fmt, table
 from .metrics import EPISODE_METRICS, METRIC_NAMES, mean_ci
+from .optimal_report import distance_to_optimum, energy_multiples, geometric_mean, md_fronts, optimal_checks
 from .plots import front_plot, ladder_plots, suite_plots
 from .run import by, column
 from .suite import reference_label
@@ -28,18 +28,7 @@ if TYPE_CHECKING:
 
 REPORT_FILE = "report.md"
 ROW_KEYS = ("method", "kind", "env_id", "scenario", "reference", "frequency_hz", "seed", "training_seed", "steps")
-RELATIVE_FLOOR_J = 1e-3  # replay agreement of optima below this is stated in J, not relative
 EXTRA_KEYS = ("energy_x_optimal",)  # total energy over the optimal method's on the same episode
-
-
-def _fmt(x, digits=3):
-    if x is None:
-        return "-"
-    if abs(x) >= 100:
-        return f"{x:.0f}"
-    if abs(x) >= 10:
-        return f"{x:.1f}"
-    return f"{x:.{digits}f}"
 
 
 def summarize(rows: Sequence[Row], methods: Sequence[Method], scenarios: Sequence[str]) -> dict[tuple[str, str], Any]:
@@ -78,86 +67,12 @@ def honest_answer(rows: Sequence[Row], methods: Sequence[Method], scenarios: Seq
             at, bt = summary[(a.name, sc)]["rms_error_deg"][0], summary[(best, sc)]["rms_error_deg"][0]
             wins_track += at < bt
             wins_energy += ae < be
-            parts.append(f"{sc} (vs {best}): RMS error {_fmt(at)} vs {_fmt(bt)} deg, energy {_fmt(ae)} vs {_fmt(be)} J "
+            parts.append(f"{sc} (vs {best}): RMS error {fmt(at)} vs {fmt(bt)} deg, energy {fmt(ae)} vs {fmt(be)} J "
                          f"({'+' if ae >= be else ''}{100 * (ae - be) / max(be, 1e-12):.0f} %)")
         n = len(parts)
         lines.append(f"**{a.name}** ({a.description}) against the model-based baseline with the least energy "
                      f"in each scenario (of {' / '.join(baselines)}): better tracking in {wins_track} of {n} "
                      f"scenarios, lower energy in {wins_energy} of {n}. " + "; ".join(parts) + ".")
-    return lines
-
-
-def _table(header, body):
-    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    out += ["| " + " | ".join(str(c) for c in row) + " |" for row in body]
-    return "\n".join(out)
-
-
-def geometric_mean(values: ArrayLike) -> float:
-    x = np.asarray(values, dtype=float)
-    return float(np.exp(np.mean(np.log(x))))
-
-
-def energy_multiples(rows: Sequence[Row], methods: Sequence[Method],
-                     scenarios: Sequence[str]) -> dict[tuple[str, str], Any]:
-    """{(method, scenario): (geometric mean, min, max, n)} of energy_x_optimal over the episodes."""
-    out = {}
-    for m in methods:
-        for sc in scenarios:
-            x = [r["energy_x_optimal"] for r in by(rows, method=m.name, scenario=sc)
-                 if r.get("energy_x_optimal") is not None]
-            if x:
-                out[(m.name, sc)] = (geometric_mean(x), float(min(x)), float(max(x)), len(x))
-    return out
-
-
-def distance_to_optimum(methods: Sequence[Method], scenarios: Sequence[str],
-                        multiples: dict[tuple[str, str], Any]) -> list[str]:
-    """Sentences: how far the best law and the best agent are from the optimum, per scenario."""
-    if not multiples:
-        return []
-    lines = []
-    for sc in scenarios:
-        parts = []
-        for label, group in (("best model-based baseline", [m.name for m in methods if m.kind == "baseline"]),
-                             ("best agent", [m.name for m in methods if m.kind == "agent"])):
-            group = [name for name in group if (name, sc) in multiples]
-            if not group:
-                continue
-            best = min(group, key=lambda name: multiples[(name, sc)][0])
-            g, lo, hi, n = multiples[(best, sc)]
-            parts.append(f"{label} {best} {_fmt(g)}x optimal ({n} episodes, {_fmt(lo)}x-{_fmt(hi)}x)")
-        if parts:
-            lines.append(f"`{sc}`: " + "; ".join(parts) + " (geometric mean of the per-episode energy "
-                         "over the optimum's)")
-    return lines
-
-
-def optimal_checks(records: Sequence[dict[str, Any]]) -> list[str]:
-    """Lines on the optimal method's own solves: convergence, replay agreement, solve times."""
-    if not records:
-        return []
-    conv = [r for r in records if r["converged"]]
-    diff = [abs(r["replay_energy_j"] - r["optimizer_energy_j"]) for r in records]
-    # a relative difference means nothing where the optimum is ~0 J (a free resonance): those get an absolute one
-    rel = [d / r["optimizer_energy_j"] for d, r in zip(diff, records) if r["optimizer_energy_j"] >= RELATIVE_FLOOR_J]
-    tiny = [d for d, r in zip(diff, records) if r["optimizer_energy_j"] < RELATIVE_FLOOR_J]
-    parts = [f"within {100 * max(rel):.2g} % (largest relative difference)"] if rel else []
-    if tiny:
-        parts.append(f"{len(tiny)} optim{'um' if len(tiny) == 1 else 'a'} below {RELATIVE_FLOOR_J * 1e3:g} mJ "
-                     f"within {max(tiny):.2g} J")
-    agreement = "; ".join(parts)
-    times = [r["solve_time_s"] for r in records]
-    lines = [f"{len(conv)} of {len(records)} solves converged (IPOPT `Solve_Succeeded` or acceptable level from "
-             "at least one start); the rest are listed below and their rows are the last iterate's replay.",
-             f"Replayed open loop in the env, energy agrees with the optimizer's {agreement}, RMS error at most "
-             f"{_fmt(max(r['replay_rms_error_deg'] for r in records))}"
-             f" deg; {sum(r['replay_terminated'] for r in records)} replays terminated early.",
-             f"Solve time per case (all starts): median {np.median(times):.0f} s, max {max(times):.0f} s."]
-    for r in records:
-        if not r["converged"]:
-            lines.append(f"not converged: {r['purpose']} {r['scenario']} / {r['reference']} / seed {r['seed']}: "
-                         f"{r['solver_status']}")
     return lines
 
 
@@ -207,7 +122,7 @@ def _write_report(out, suite, result, command) -> None:
         plots += ladder_plots(out, lsum, methods)
         labels = [reference_label(suite["references"][j]) for j in suite["ladders"]["references"]]
         md += _md_ladders(lsum, methods, suite["ladders"], bound, labels)
-    md += _md_fronts(result.fronts, scenarios[0], suite["seeds"][0])
+    md += md_fronts(result.fronts, scenarios[0], suite["seeds"][0])
     checks = optimal_checks(result.optimal + result.fronts)
     if checks:
         md += ["", "## Optimal-control checks", ""] + [f"- {line}" for line in checks]
@@ -268,11 +183,11 @@ def _md_head(suite, result, command, summary, multiples, verdicts) -> list:
            f"({suite['episode_steps']} steps each). "
            "Means with 95 % bootstrap intervals over the episodes of a scenario.", "", "## Methods", ""]
     if suite.get("training_family") is None:
-        md.append(_table(["method", "kind", "env", "what it is"],
+        md.append(table(["method", "kind", "env", "what it is"],
                          [[m.name, m.kind, m.env_id, m.description] for m in methods]))
         return md
     held = {True: "yes", False: "NO: trained outside training_family", None: "unknown (no config)"}
-    md.append(_table(["method", "kind", "env", "what it is", "held out from the test references"],
+    md.append(table(["method", "kind", "env", "what it is", "held out from the test references"],
                      [[m.name, m.kind, m.env_id, m.description, held[m.held_out] if m.kind == "agent" else "-"]
                       for m in methods]))
     return md + _md_split(suite)
@@ -298,7 +213,7 @@ def _md_ladders(lsum, methods, lad, bound, labels) -> list:
           f"Each perturbation alone on the nominal plant, at each level: references "
           f"{', '.join(labels)}, evaluation seeds as the suite's; score = fraction of levels at which every episode "
           f"stays within {bound:g} deg RMS without terminating (`ladders.json`).", "",
-          _table(["method"] + [f"{p} score" for p in perts],
+          table(["method"] + [f"{p} score" for p in perts],
                  [[n] + [f"{lsum[(n, p)]['score']:.2f}" if (n, p) in lsum else "-" for p in perts] for n in names])]
     for p in perts:
         levels = lsum[(names[0], p)]["levels"]
@@ -306,9 +221,9 @@ def _md_ladders(lsum, methods, lad, bound, labels) -> list:
         for n in names:
             d = lsum.get((n, p))
             if d:
-                body.append([n] + [_fmt(r) + (f" ({t})" if t else "") for r, t in zip(d["rms"], d["terminations"])])
+                body.append([n] + [fmt(r) + (f" ({t})" if t else "") for r, t in zip(d["rms"], d["terminations"])])
         md += ["", f"### {PERTURBATIONS[p]}: mean RMS error [deg] (terminated episodes)", "",
-               _table(["method"] + [f"{v:g}" for v in levels], body)]
+               table(["method"] + [f"{v:g}" for v in levels], body)]
     return md + _md_ladder_wins(lsum, methods, perts)
 
 
@@ -329,7 +244,7 @@ def _md_ladder_wins(lsum, methods, perts) -> list:
     return ["", "### Levels at which an agent beats every model-based method", "",
             f"Less mean energy, no larger mean RMS error and no more terminated episodes than each of {baselines} "
             "at that level (won levels in brackets).", "",
-            _table(["agent"] + list(perts), [[n] + [cell(n, p) for p in perts] for n in agents])]
+            table(["agent"] + list(perts), [[n] + [cell(n, p) for p in perts] for n in agents])]
 
 
 def _md_nonfinite(rows) -> list:
@@ -352,15 +267,15 @@ def _md_scenario(sc, methods, summary, multiples) -> list:
         cells = [m.name]
         for k in METRIC_NAMES:
             mean, lo, hi = d[k]
-            cells.append(f"{_fmt(mean)} [{_fmt(lo)}, {_fmt(hi)}]" if k in ("rms_error_deg", "total_energy_j")
-                         else _fmt(mean))
+            cells.append(f"{fmt(mean)} [{fmt(lo)}, {fmt(hi)}]" if k in ("rms_error_deg", "total_energy_j")
+                         else fmt(mean))
         if multiples:
             g = multiples.get((m.name, sc))
-            cells.append(f"{_fmt(g[0])} [{_fmt(g[1])}, {_fmt(g[2])}]" if g else "-")
+            cells.append(f"{fmt(g[0])} [{fmt(g[1])}, {fmt(g[2])}]" if g else "-")
         body.append(cells)
     header = ["method"] + [label for _, label in EPISODE_METRICS]
     return ["", f"## Scenario `{sc}`", "",
-            _table(header + (["x optimal: geometric mean [min, max]"] if multiples else []), body)]
+            table(header + (["x optimal: geometric mean [min, max]"] if multiples else []), body)]
 
 
 def _md_per_reference(rows, methods, scenario, multiples) -> list:
@@ -374,29 +289,11 @@ def _md_per_reference(rows, methods, scenario, multiples) -> list:
         for ref in refs:
             sel = by(rows, method=m.name, scenario=scenario, reference=ref)
             ratio = [r["energy_x_optimal"] for r in sel if r.get("energy_x_optimal") is not None]
-            cells.append(f"{_fmt(column(sel, 'rms_error_deg').mean())} / {_fmt(column(sel, 'total_energy_j').mean())}"
-                         f" / {_fmt(column(sel, 'mean_stiffness_nm_per_rad').mean())}"
-                         + (f" / {_fmt(geometric_mean(ratio))}x" if ratio else "") if sel else "-")
+            cells.append(f"{fmt(column(sel, 'rms_error_deg').mean())} / {fmt(column(sel, 'total_energy_j').mean())}"
+                         f" / {fmt(column(sel, 'mean_stiffness_nm_per_rad').mean())}"
+                         + (f" / {fmt(geometric_mean(ratio))}x" if ratio else "") if sel else "-")
         body.append(cells)
-    md.append(_table(["method"] + refs, body))
-    return md
-
-
-def _md_fronts(fronts, scenario, seed) -> list:
-    """The optimizer's least energy at each RMS-error bound, per reference."""
-    if not fronts:
-        return []
-    md = ["", f"## The optimizer's energy-vs-error front (scenario `{scenario}`, seed {seed}, "
-          "episode start): least energy [J] at each RMS-error bound, replayed in the env", ""]
-    bounds = sorted({f["tolerance_rms_deg"] for f in fronts})
-    body = []
-    for ref in dict.fromkeys(f["reference"] for f in fronts):
-        cells = [ref]
-        for b in bounds:
-            f = [x for x in fronts if x["reference"] == ref and x["tolerance_rms_deg"] == b][0]
-            cells.append(f"{_fmt(f['replay_energy_j'])}" + ("" if f["converged"] else " (not converged)"))
-        body.append(cells)
-    md.append(_table(["reference"] + [f"RMS <= {b:g} deg" for b in bounds], body))
+    md.append(table(["method"] + refs, body))
     return md
 
 

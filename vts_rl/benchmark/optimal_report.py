@@ -1,0 +1,104 @@
+"""The report's optimal-control sections: energy as a multiple of the optimum, how far the best law
+and agent are from it, the optimizer's own checks (convergence, replay agreement, solve times) and its
+energy-vs-error fronts."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Sequence
+
+import numpy as np
+
+from ..typing_aliases import ArrayLike, Row
+from .markdown import fmt, table
+from .run import by
+
+if TYPE_CHECKING:
+    from ..benchmark.suite import Method
+
+RELATIVE_FLOOR_J = 1e-3  # replay agreement of optima below this is stated in J, not relative
+
+
+def geometric_mean(values: ArrayLike) -> float:
+    x = np.asarray(values, dtype=float)
+    return float(np.exp(np.mean(np.log(x))))
+
+
+def energy_multiples(rows: Sequence[Row], methods: Sequence[Method],
+                     scenarios: Sequence[str]) -> dict[tuple[str, str], Any]:
+    """{(method, scenario): (geometric mean, min, max, n)} of energy_x_optimal over the episodes."""
+    out = {}
+    for m in methods:
+        for sc in scenarios:
+            x = [r["energy_x_optimal"] for r in by(rows, method=m.name, scenario=sc)
+                 if r.get("energy_x_optimal") is not None]
+            if x:
+                out[(m.name, sc)] = (geometric_mean(x), float(min(x)), float(max(x)), len(x))
+    return out
+
+
+def distance_to_optimum(methods: Sequence[Method], scenarios: Sequence[str],
+                        multiples: dict[tuple[str, str], Any]) -> list[str]:
+    """Sentences: how far the best law and the best agent are from the optimum, per scenario."""
+    if not multiples:
+        return []
+    lines = []
+    for sc in scenarios:
+        parts = []
+        for label, group in (("best model-based baseline", [m.name for m in methods if m.kind == "baseline"]),
+                             ("best agent", [m.name for m in methods if m.kind == "agent"])):
+            group = [name for name in group if (name, sc) in multiples]
+            if not group:
+                continue
+            best = min(group, key=lambda name: multiples[(name, sc)][0])
+            g, lo, hi, n = multiples[(best, sc)]
+            parts.append(f"{label} {best} {fmt(g)}x optimal ({n} episodes, {fmt(lo)}x-{fmt(hi)}x)")
+        if parts:
+            lines.append(f"`{sc}`: " + "; ".join(parts) + " (geometric mean of the per-episode energy "
+                         "over the optimum's)")
+    return lines
+
+
+def optimal_checks(records: Sequence[dict[str, Any]]) -> list[str]:
+    """Lines on the optimal method's own solves: convergence, replay agreement, solve times."""
+    if not records:
+        return []
+    conv = [r for r in records if r["converged"]]
+    diff = [abs(r["replay_energy_j"] - r["optimizer_energy_j"]) for r in records]
+    # a relative difference means nothing where the optimum is ~0 J (a free resonance): those get an absolute one
+    rel = [d / r["optimizer_energy_j"] for d, r in zip(diff, records) if r["optimizer_energy_j"] >= RELATIVE_FLOOR_J]
+    tiny = [d for d, r in zip(diff, records) if r["optimizer_energy_j"] < RELATIVE_FLOOR_J]
+    parts = [f"within {100 * max(rel):.2g} % (largest relative difference)"] if rel else []
+    if tiny:
+        parts.append(f"{len(tiny)} optim{'um' if len(tiny) == 1 else 'a'} below {RELATIVE_FLOOR_J * 1e3:g} mJ "
+                     f"within {max(tiny):.2g} J")
+    agreement = "; ".join(parts)
+    times = [r["solve_time_s"] for r in records]
+    lines = [f"{len(conv)} of {len(records)} solves converged (IPOPT `Solve_Succeeded` or acceptable level from "
+             "at least one start); the rest are listed below and their rows are the last iterate's replay.",
+             f"Replayed open loop in the env, energy agrees with the optimizer's {agreement}, RMS error at most "
+             f"{fmt(max(r['replay_rms_error_deg'] for r in records))}"
+             f" deg; {sum(r['replay_terminated'] for r in records)} replays terminated early.",
+             f"Solve time per case (all starts): median {np.median(times):.0f} s, max {max(times):.0f} s."]
+    for r in records:
+        if not r["converged"]:
+            lines.append(f"not converged: {r['purpose']} {r['scenario']} / {r['reference']} / seed {r['seed']}: "
+                         f"{r['solver_status']}")
+    return lines
+
+
+def md_fronts(fronts, scenario, seed) -> list:
+    """The optimizer's least energy at each RMS-error bound, per reference."""
+    if not fronts:
+        return []
+    md = ["", f"## The optimizer's energy-vs-error front (scenario `{scenario}`, seed {seed}, "
+          "episode start): least energy [J] at each RMS-error bound, replayed in the env", ""]
+    bounds = sorted({f["tolerance_rms_deg"] for f in fronts})
+    body = []
+    for ref in dict.fromkeys(f["reference"] for f in fronts):
+        cells = [ref]
+        for b in bounds:
+            f = [x for x in fronts if x["reference"] == ref and x["tolerance_rms_deg"] == b][0]
+            cells.append(f"{fmt(f['replay_energy_j'])}" + ("" if f["converged"] else " (not converged)"))
+        body.append(cells)
+    md.append(table(["reference"] + [f"RMS <= {b:g} deg" for b in bounds], body))
+    return md
