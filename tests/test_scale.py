@@ -95,6 +95,26 @@ def test_a_two_trial_study_writes_trials_a_journal_and_a_best_config_that_trains
     assert len(optuna.load_study(study_name="ppo_stiffness", storage=storage).trials) == 3
 
 
+def test_with_base_the_unchanged_config_is_one_finished_trial_of_the_study(tmp_path, tiny_suite, capsys):
+    import optuna
+    from optuna.storages import JournalStorage
+    from optuna.storages.journal import JournalFileBackend
+
+    assert _tune(tmp_path, tiny_suite, 1, ["--with-base"]) == 0
+    assert "the base config, unchanged" in capsys.readouterr().out
+    storage = JournalStorage(JournalFileBackend(str(tmp_path / "study" / "study.journal")))
+    trials = optuna.load_study(study_name="ppo_stiffness", storage=storage).trials
+    assert len(trials) == 2 and trials[0].user_attrs["base"] is True and trials[0].params == {}
+    base = trials[0]
+    assert base.state == optuna.trial.TrialState.COMPLETE and base.value == base.user_attrs["last_check"]["score"]
+    trained = yaml.safe_load((tmp_path / "study" / "base" / "config.yaml").read_text())
+    expected = load_config(ROOT / "configs" / "ppo_stiffness.yaml", SMALL_PPO + ["total_timesteps=256"])
+    assert trained["model_kwargs"] == expected["model_kwargs"]  # unchanged but for the budget
+    assert _tune(tmp_path, tiny_suite, 1, ["--with-base"]) == 0  # a second worker: no second base trial
+    trials = optuna.load_study(study_name="ppo_stiffness", storage=storage).trials
+    assert len(trials) == 3 and sum(bool(t.user_attrs.get("base")) for t in trials) == 1
+
+
 def test_tune_input_errors_are_one_line(tmp_path, tiny_suite, capsys):
     assert cli.main(["tune", str(ROOT / "configs" / "ppo_stiffness.yaml"), "--trials", "0"]) == 2
     assert "--trials must be >= 1" in capsys.readouterr().err

@@ -214,7 +214,7 @@ def _tune(args) -> None:
         require_ray()
     study = tune(base, args.trials, out, storage=args.storage, study_name=args.study or config_path.stem,
                  timesteps=args.timesteps, check_freq=args.check_freq, suite=suite, sampler_seed=args.sampler_seed,
-                 backend=args.backend, address=args.address, progress=not args.no_progress)
+                 backend=args.backend, address=args.address, progress=not args.no_progress, with_base=args.with_base)
     print(summary_table(study))
     best = out / "best_config.yaml"
     print(best if best.exists() else f"{out}: no trial finished")
@@ -273,6 +273,9 @@ def build_parser() -> argparse.ArgumentParser:
     tu.add_argument("--suite", default=None, help="suite the checks run (default configs/benchmark_nominal.yaml)")
     tu.add_argument("--sampler-seed", type=int, default=None, help="seed of the TPE sampler (one worker)")
     tu.add_argument("--no-progress", action="store_true")
+    tu.add_argument("--with-base", action="store_true",
+                    help="first train the base config unchanged with the same budget and checks, as a trial of "
+                         "the study (once), so that the best trial is compared with it")
     _backend_arguments(tu, "trials")
     tu.set_defaults(run=_tune)
     return parser

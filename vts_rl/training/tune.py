@@ -122,6 +122,40 @@ def make_objective(base: dict[str, Any], out_dir: Path, timesteps: int | None, c
     return objective
 
 
+BASE_ATTR = "base"  # user attribute of the trial that trained the base config unchanged
+
+
+def add_base_trial(study: optuna.Study, base: dict[str, Any], out_dir: Path, timesteps: int | None,
+                   check_freq: int, suite: dict[str, Any] | None) -> optuna.trial.FrozenTrial:
+    """Train the base config unchanged, with the trials' budget and checks, and add it to the study as a
+    finished trial without parameters (once per study): the best trial is then judged against the
+    config it would replace, in the same study, and the median pruner compares trials with it too.
+    TPE ignores it (it has none of the sampled parameters)."""
+    import optuna
+
+    for t in study.trials:
+        if t.user_attrs.get(BASE_ATTR):
+            return t
+    overrides = [f"total_timesteps={timesteps}"] if timesteps is not None else []
+    config = validate_config(apply_overrides(base, overrides, origin="base config"), origin="base config")
+    trial_dir = out_dir / "base"
+    trial_dir.mkdir(parents=True, exist_ok=True)
+    text = yaml.safe_dump(config, sort_keys=False)
+    write_text(trial_dir / "config.yaml", text)
+    t0 = time.perf_counter()
+    checks = run_trial(config, trial_dir, check_freq, suite, lambda check: True)
+    if not checks:
+        raise RuntimeError(f"base config: no quick-suite check ran; lower --check-freq below total_timesteps "
+                           f"{config['total_timesteps']}")
+    trial = optuna.trial.create_trial(
+        value=checks[-1].score, params={}, distributions={},
+        intermediate_values={c.timesteps: c.score for c in checks},
+        user_attrs={BASE_ATTR: True, "overrides": overrides, "config_yaml": text,
+                    "last_check": checks[-1].as_dict(), "wall_s": time.perf_counter() - t0})
+    study.add_trial(trial)
+    return study.trials[-1]
+
+
 def _ray_worker(storage_arg, out_dir, study_name, sampler_seed, base, timesteps, check_freq, suite):
     """One trial in a Ray task, against the shared study (one numba and torch thread)."""
     import numba
@@ -134,7 +168,7 @@ def _ray_worker(storage_arg, out_dir, study_name, sampler_seed, base, timesteps,
 def tune(base: dict[str, Any], trials: int, out_dir: PathLike, storage: str | None = None,
          study_name: str = "vts_rl", timesteps: int | None = None, check_freq: int = 100_000,
          suite: dict[str, Any] | None = None, sampler_seed: int | None = None, backend: str = "local",
-         address: str | None = None, progress: bool = True) -> optuna.Study:
+         address: str | None = None, progress: bool = True, with_base: bool = False) -> optuna.Study:
     """Run `trials` trials of the study (adding to it if it exists); returns the study.
 
     :param base: a validated training config (the search space overrides its model_kwargs)
@@ -149,10 +183,14 @@ def tune(base: dict[str, Any], trials: int, out_dir: PathLike, storage: str | No
     :param backend: "local" (trials one after another in this process) or "ray" (trials as tasks)
     :param address: with backend "ray": a running cluster's address (default: a local Ray)
     :param progress: show a progress bar
+    :param with_base: first train the base config unchanged as a trial of the study (`add_base_trial`;
+        skipped if the study has it)
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     study = open_study(open_storage(storage, out_dir), study_name, sampler_seed)
+    if with_base:
+        add_base_trial(study, base, out_dir, timesteps, check_freq, suite)
     if backend == "ray":
         from ..distributed import ray_map
 
@@ -188,7 +226,8 @@ def summary_table(study: optuna.Study) -> str:
     for t in study.trials:
         check = t.user_attrs.get("last_check", {})
         score = f"{t.value:.4f}" if t.value is not None else "-"
+        params = "the base config, unchanged" if t.user_attrs.get(BASE_ATTR) else json.dumps(t.params)
         lines.append(f"{t.number:>5} {t.state.name:9} {score:>8} {check.get('energy_ratio', float('nan')):9.3f} "
                      f"{check.get('rms_ratio', float('nan')):7.3f} {check.get('timesteps', 0):9d} "
-                     f"{t.user_attrs.get('wall_s', float('nan')):8.1f}  {json.dumps(t.params)}")
+                     f"{t.user_attrs.get('wall_s', float('nan')):8.1f}  {params}")
     return "\n".join(lines)
