@@ -107,6 +107,10 @@ def test_with_base_the_unchanged_config_is_one_finished_trial_of_the_study(tmp_p
     assert len(trials) == 2 and trials[0].user_attrs["base"] is True and trials[0].params == {}
     base = trials[0]
     assert base.state == optuna.trial.TrialState.COMPLETE and base.value == base.user_attrs["last_check"]["score"]
+    # the pruner compares trials at the same step: steps are check numbers, whatever timesteps a check fell on
+    # (a trial's sampled n_steps may make its rollouts longer than the budget: one check)
+    assert set(base.intermediate_values) == {1, 2}
+    assert set(trials[1].intermediate_values) == set(range(1, len(trials[1].intermediate_values) + 1))
     trained = yaml.safe_load((tmp_path / "study" / "base" / "config.yaml").read_text())
     expected = load_config(ROOT / "configs" / "ppo_stiffness.yaml", SMALL_PPO + ["total_timesteps=256"])
     assert trained["model_kwargs"] == expected["model_kwargs"]  # unchanged but for the budget

@@ -87,6 +87,13 @@ def run_trial(config: dict[str, Any], trial_dir: Path, check_freq: int, suite: d
     return callback.checks
 
 
+# Trials report their scores to the pruner by check number (1, 2, ...), not by timesteps: a check
+# falls on the first rollout boundary past each multiple of --check-freq, which depends on the trial's
+# train_freq and n_envs (300,000 or 300,032 steps), and the median pruner only compares values
+# reported at the same step, so a trial would be judged against the few that happen to share its
+# boundary (seen: a trial pruned at its last check with a score below the base config's).
+
+
 def make_objective(base: dict[str, Any], out_dir: Path, timesteps: int | None, check_freq: int,
                    suite: dict[str, Any] | None) -> Callable[[optuna.Trial], float]:
     def objective(trial):
@@ -99,10 +106,12 @@ def make_objective(base: dict[str, Any], out_dir: Path, timesteps: int | None, c
         write_text(trial_dir / "config.yaml", text)
         trial.set_user_attr("overrides", overrides)
         trial.set_user_attr("config_yaml", text)  # in the study: a worker on another machine wrote the file
-        pruned = []
+        pruned: list = []
+        reported: list = []
 
         def report(check):
-            trial.report(check.score, check.timesteps)
+            reported.append(check)
+            trial.report(check.score, len(reported))  # by check number (see above make_objective)
             trial.set_user_attr("last_check", check.as_dict())
             if trial.should_prune():
                 pruned.append(check)
@@ -149,7 +158,7 @@ def add_base_trial(study: optuna.Study, base: dict[str, Any], out_dir: Path, tim
                            f"{config['total_timesteps']}")
     trial = optuna.trial.create_trial(
         value=checks[-1].score, params={}, distributions={},
-        intermediate_values={c.timesteps: c.score for c in checks},
+        intermediate_values={n: c.score for n, c in enumerate(checks, start=1)},
         user_attrs={BASE_ATTR: True, "overrides": overrides, "config_yaml": text,
                     "last_check": checks[-1].as_dict(), "wall_s": time.perf_counter() - t0})
     study.add_trial(trial)
