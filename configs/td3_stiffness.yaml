@@ -1,6 +1,10 @@
 # TD3 on vts_rl/VTSStiffness-v0 (stiffness only; the feedback-linearization baseline tracks).
 # Vectorized collection as configs/sac_stiffness.yaml: 16 copies, 2 gradient steps per 16
 # transitions (measured with benchmarks/bench_training.py; see README "Training at scale").
+# Tuned and kept as it was: an Optuna study (9 trials incl. this config, 300,000 steps each;
+#   vts-rl tune configs/td3_stiffness.yaml --trials 8 --with-base --timesteps 300000 --check-freq 100000 --sampler-seed 0)
+# found nothing better: this config scored 3.86 on the quick suite (energy 1.30x the law's, RMS 1.72x),
+# the best trial 4.98, the others 6.4-194.
 env_id: vts_rl/VTSStiffness-v0
 env_kwargs: {scenario: wide_band, reward_shape: log}
 algo: td3
