@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+from typing import Any, Sequence
 
-def fmt(x, digits=3):
+
+def fmt(x: float | None, digits: int = 3) -> str:
     """A number with 3 significant-ish digits (0 decimals from 100, 1 from 10); "-" for None."""
     if x is None:
         return "-"
@@ -14,7 +16,7 @@ def fmt(x, digits=3):
     return f"{x:.{digits}f}"
 
 
-def table(header, body):
+def table(header: Sequence[str], body: Sequence[Sequence[Any]]) -> str:
     """A markdown table from a header and rows of cells."""
     out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     out += ["| " + " | ".join(str(c) for c in row) + " |" for row in body]

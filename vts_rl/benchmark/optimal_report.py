@@ -86,7 +86,7 @@ def optimal_checks(records: Sequence[dict[str, Any]]) -> list[str]:
     return lines
 
 
-def md_fronts(fronts, scenario, seed) -> list:
+def md_fronts(fronts: Sequence[dict[str, Any]], scenario: str, seed: int) -> list[str]:
     """The optimizer's least energy at each RMS-error bound, per reference."""
     if not fronts:
         return []

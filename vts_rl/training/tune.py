@@ -106,8 +106,8 @@ def make_objective(base: dict[str, Any], out_dir: Path, timesteps: int | None, c
         write_text(trial_dir / "config.yaml", text)
         trial.set_user_attr("overrides", overrides)
         trial.set_user_attr("config_yaml", text)  # in the study: a worker on another machine wrote the file
-        pruned: list = []
-        reported: list = []
+        pruned = []
+        reported = []
 
         def report(check):
             reported.append(check)
