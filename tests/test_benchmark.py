@@ -193,12 +193,12 @@ def test_replay_agreement_of_a_zero_energy_optimum_is_stated_in_joules_not_perce
 
 def test_every_solution_of_the_shipped_optimal_suite_ships():
     """The README's optimal report must not start hours of solves on a fresh clone: every problem of
-    configs/benchmark_optimal_shipped.yaml (tolerances from its antiresonance episodes) has a shipped
+    configs/benchmark_optimal.yaml (tolerances from its antiresonance episodes) has a shipped
     solution, found by the same key the benchmark computes."""
     from vts_rl.optimal import cache
     from vts_rl.optimal.batch import suite_problems
 
-    suite = load_suite(ROOT / "configs" / "benchmark_optimal_shipped.yaml")
+    suite = load_suite(ROOT / "configs" / "benchmark_optimal.yaml")
     tolerance_name = suite["optimal"]["tolerance"]
     rows = run_suite({**suite, "baselines": [tolerance_name], "agents": []}).rows
     tolerance = {(r["scenario"], r["reference"], r["seed"]): r["rms_error_deg"] for r in rows}
