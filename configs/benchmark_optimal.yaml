@@ -1,11 +1,11 @@
-# The quick suite (nominal, seed 0, the ten references of benchmark_suite.yaml) with the
+# The main suite's nominal scenario (both evaluation seeds, the ten references of benchmark_suite.yaml) with the
 # optimal-control method: per episode the least energy from that episode's start at an RMS error
-# no larger than the antiresonance baseline's (vts_rl.optimal). All ten solutions ship in
+# no larger than the antiresonance baseline's (vts_rl.optimal). All twenty solutions ship in
 # vts_rl/data/optimal (a test checks it), so its report (docs/benchmark_optimal) takes about a
 # minute; they were computed with
 #   VTS_RL_OPTIMAL_COMPILE=1 vts-rl optimal --suite configs/benchmark_optimal.yaml --out vts_rl/data/optimal --jobs 2
 version: 1
-seeds: [0]
+seeds: [0, 1]
 episode_steps: 1000
 scenarios: [nominal]
 references:
