@@ -195,14 +195,14 @@ def test_every_solution_of_the_shipped_optimal_suite_ships():
     """The README's optimal report must not start hours of solves on a fresh clone: every problem of
     configs/benchmark_optimal.yaml (tolerances from its antiresonance episodes) has a shipped
     solution, found by the same key the benchmark computes."""
+    from vts_rl.benchmark.run import rms_error_by_episode
     from vts_rl.optimal import cache
     from vts_rl.optimal.batch import suite_problems
 
     suite = load_suite(ROOT / "configs" / "benchmark_optimal.yaml")
     tolerance_name = suite["optimal"]["tolerance"]
     rows = run_suite({**suite, "baselines": [tolerance_name], "agents": []}).rows
-    tolerance = {(r["scenario"], r["reference"], r["seed"]): r["rms_error_deg"] for r in rows}
-    problems = suite_problems(suite, tolerance)
+    problems = suite_problems(suite, rms_error_by_episode(rows, tolerance_name))
     assert len(problems) == len(suite["references"]) * len(suite["scenarios"]) * len(suite["seeds"])
     missing = [p["reference"] for _, p in problems if cache.lookup(cache.problem_key(p), []) is None]
     assert not missing

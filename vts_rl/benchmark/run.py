@@ -135,15 +135,18 @@ def _run_suite(suite, methods, progress, optimal_cache, jobs, solve_progress, ba
     return result
 
 
+def rms_error_by_episode(rows: Sequence[Row], method: str) -> dict[tuple[str, str, int], float]:
+    """{(scenario, reference label, seed): RMS error [deg]} of `method`'s episodes (the optimal method's
+    tolerance table, `optimal.batch.suite_problems`)."""
+    return {(r["scenario"], r["reference"], r["seed"]): r["rms_error_deg"] for r in by(rows, method=method)}
+
+
 def _run_optimal(suite, method, result, optimal_cache, jobs, solve_progress, backend="local", address=None):
     """Replay the optimal solution of every episode (solving the missing ones) and of every front point."""
     from ..optimal import cache, replay
     from ..optimal.batch import solve_all, suite_problems
 
-    tol_name = suite["optimal"]["tolerance"]
-    tolerance = {(r["scenario"], r["reference"], r["seed"]): r["rms_error_deg"]
-                 for r in by(result.rows, method=tol_name)}
-    problems = suite_problems(suite, tolerance)
+    problems = suite_problems(suite, rms_error_by_episode(result.rows, suite["optimal"]["tolerance"]))
     folder = optimal_cache if optimal_cache is not None else cache.default_cache_dir()
     solutions = solve_all([p for _, p in problems], folder, jobs=jobs, progress=solve_progress, backend=backend,
                           address=address)

@@ -59,12 +59,30 @@ def open_study(storage: Any, study_name: str, sampler_seed: int | None) -> optun
 def trial_config(base: dict[str, Any], trial: optuna.Trial,
                  timesteps: int | None) -> tuple[dict[str, Any], list[str]]:
     """The base config with the trial's suggestions (and the trial budget) applied, validated."""
-    overrides = trial_overrides(trial, base["algo"])
-    if timesteps is not None:
-        overrides.append(f"total_timesteps={timesteps}")
+    overrides = trial_overrides(trial, base["algo"]) + _budget(timesteps)
     config = validate_config(apply_overrides(base, overrides, origin=f"trial {trial.number}"),
                              origin=f"trial {trial.number}")
     return config, overrides
+
+
+def _budget(timesteps: int | None) -> list[str]:
+    """The override that gives a trial the study's budget (none: the config's own)."""
+    return [] if timesteps is None else [f"total_timesteps={timesteps}"]
+
+
+def _write_trial_config(trial_dir: Path, config: dict[str, Any]) -> str:
+    """Create the trial's folder and write the config it trains there; returns the YAML text."""
+    trial_dir.mkdir(parents=True, exist_ok=True)
+    text = yaml.safe_dump(config, sort_keys=False)
+    write_text(trial_dir / "config.yaml", text)
+    return text
+
+
+def _last_check(checks: list[QuickCheck], who: str, config: dict[str, Any]) -> QuickCheck:
+    if not checks:
+        raise RuntimeError(f"{who}: no quick-suite check ran; lower --check-freq below total_timesteps "
+                           f"{config['total_timesteps']}")
+    return checks[-1]
 
 
 def run_trial(config: dict[str, Any], trial_dir: Path, check_freq: int, suite: dict[str, Any] | None,
@@ -101,9 +119,7 @@ def make_objective(base: dict[str, Any], out_dir: Path, timesteps: int | None, c
 
         config, overrides = trial_config(base, trial, timesteps)
         trial_dir = out_dir / f"trial_{trial.number}"
-        trial_dir.mkdir(parents=True, exist_ok=True)
-        text = yaml.safe_dump(config, sort_keys=False)
-        write_text(trial_dir / "config.yaml", text)
+        text = _write_trial_config(trial_dir, config)
         trial.set_user_attr("overrides", overrides)
         trial.set_user_attr("config_yaml", text)  # in the study: a worker on another machine wrote the file
         pruned = []
@@ -123,10 +139,7 @@ def make_objective(base: dict[str, Any], out_dir: Path, timesteps: int | None, c
         trial.set_user_attr("wall_s", time.perf_counter() - t0)
         if pruned:
             raise optuna.TrialPruned(f"score {pruned[0].score:.3f} at {pruned[0].timesteps} steps")
-        if not checks:
-            raise RuntimeError(f"trial {trial.number}: no quick-suite check ran; lower --check-freq "
-                               f"below total_timesteps {config['total_timesteps']}")
-        return checks[-1].score
+        return _last_check(checks, f"trial {trial.number}", config).score
 
     return objective
 
@@ -145,22 +158,18 @@ def add_base_trial(study: optuna.Study, base: dict[str, Any], out_dir: Path, tim
     for t in study.trials:
         if t.user_attrs.get(BASE_ATTR):
             return t
-    overrides = [f"total_timesteps={timesteps}"] if timesteps is not None else []
+    overrides = _budget(timesteps)
     config = validate_config(apply_overrides(base, overrides, origin="base config"), origin="base config")
     trial_dir = out_dir / "base"
-    trial_dir.mkdir(parents=True, exist_ok=True)
-    text = yaml.safe_dump(config, sort_keys=False)
-    write_text(trial_dir / "config.yaml", text)
+    text = _write_trial_config(trial_dir, config)
     t0 = time.perf_counter()
     checks = run_trial(config, trial_dir, check_freq, suite, lambda check: True)
-    if not checks:
-        raise RuntimeError(f"base config: no quick-suite check ran; lower --check-freq below total_timesteps "
-                           f"{config['total_timesteps']}")
+    last = _last_check(checks, "base config", config)
     trial = optuna.trial.create_trial(
-        value=checks[-1].score, params={}, distributions={},
+        value=last.score, params={}, distributions={},
         intermediate_values={n: c.score for n, c in enumerate(checks, start=1)},
         user_attrs={BASE_ATTR: True, "overrides": overrides, "config_yaml": text,
-                    "last_check": checks[-1].as_dict(), "wall_s": time.perf_counter() - t0})
+                    "last_check": last.as_dict(), "wall_s": time.perf_counter() - t0})
     study.add_trial(trial)
     return study.trials[-1]
 
