@@ -130,3 +130,18 @@ def test_cache_round_trip_and_keys(tmp_path, sine_free):
     assert cache.problem_key(other) != key
     assert tolerance_deg(0.2921234) == pytest.approx(0.292124) and tolerance_deg(0.3) == 0.3
     assert math.isclose(tolerance_deg(0.1234561), 0.123457)
+
+
+def test_a_worker_loads_a_solution_saved_meanwhile_instead_of_solving_it_again(tmp_path, sine_free, monkeypatch):
+    from vts_rl.optimal import batch
+
+    prob = sine_free.problem
+    assert prob["starts"] == list(STARTS)  # the record names the starts (part of the key)
+    cache.save(tmp_path, cache.problem_key(prob), sine_free)
+
+    def no_solve(**_):
+        raise AssertionError("solved a problem whose solution is in the folder")
+
+    monkeypatch.setattr(batch, "solve", no_solve)
+    key, sol = batch._solve_and_save(prob, str(tmp_path))
+    assert key == cache.problem_key(prob) and sol.total_energy_j == sine_free.total_energy_j

@@ -71,6 +71,9 @@ def suite_problems(suite: dict, tolerance_rms_deg: dict) -> list:
 
 def _solve_and_save(prob: dict, folder: str):
     key = cache.problem_key(prob)
+    found = cache.lookup(key, [folder])
+    if found is not None:  # solved meanwhile by another run sharing the folder
+        return key, found
     solution = solve(**prob)
     cache.save(folder, key, solution)
     return key, solution

@@ -260,7 +260,7 @@ def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, contr
         problem={"reference": reference if isinstance(reference, dict) else repr(reference),
                  "duration_s": duration_s, "control_hz": control_hz, "tracking": tracking,
                  "initial_state": initial_state, "env_kwargs": dict(env_kwargs or {}), "seed": seed,
-                 "params": _params_dict(params), "stiffness": stiffness})
+                 "params": _params_dict(params), "stiffness": stiffness, "starts": list(starts)})
 
 
 def _solve_from(nlp, model, q_d, bounds, start, reach, dx_max, rms_bound):
