@@ -189,20 +189,3 @@ def test_replay_agreement_of_a_zero_energy_optimum_is_stated_in_joules_not_perce
                {**base, "reference": "sine 3.5 Hz", "optimizer_energy_j": 1.5e-13, "replay_energy_j": 3.5e-10}]
     line = optimal_checks(records)[1]
     assert "within 0.01 % (largest relative difference); 1 optimum below 1 mJ within 3.5e-10 J" in line, line
-
-
-def test_every_solution_of_the_shipped_optimal_suite_ships():
-    """The README's optimal report must not start hours of solves on a fresh clone: every problem of
-    configs/benchmark_optimal.yaml (tolerances from its antiresonance episodes) has a shipped
-    solution, found by the same key the benchmark computes."""
-    from vts_rl.benchmark.run import rms_error_by_episode
-    from vts_rl.optimal import cache
-    from vts_rl.optimal.batch import suite_problems
-
-    suite = load_suite(ROOT / "configs" / "benchmark_optimal.yaml")
-    tolerance_name = suite["optimal"]["tolerance"]
-    rows = run_suite({**suite, "baselines": [tolerance_name], "agents": []}).rows
-    problems = suite_problems(suite, rms_error_by_episode(rows, tolerance_name))
-    assert len(problems) == len(suite["references"]) * len(suite["scenarios"]) * len(suite["seeds"])
-    missing = [p["reference"] for _, p in problems if cache.lookup(cache.problem_key(p), []) is None]
-    assert not missing

@@ -1,0 +1,67 @@
+"""The optimal-control solutions that ship in the package (vts_rl/data/optimal), checked as data.
+
+Each file must be what its name says (the key of the problem it records), belong to a shipped suite
+(no orphans in the wheel) and replay in its own env to the optimizer's energy and within its RMS
+bound; and the README's optimal report must find every solution it needs without solving.
+"""
+
+from pathlib import Path
+
+import pytest
+
+from vts_rl.benchmark import load_suite, run_suite
+from vts_rl.benchmark.run import rms_error_by_episode
+from vts_rl.optimal import cache
+from vts_rl.optimal.batch import SUITE_STARTS, suite_problems
+from vts_rl.optimal.replay import replay
+
+ROOT = Path(__file__).resolve().parents[1]
+# the suites whose solutions the package may ship (benchmark_optimal.yaml is a part of the first)
+SOLVED_SUITES = ("benchmark_suite_optimal.yaml", "benchmark_v2_optimal.yaml")
+SHIPPED_FILES = sorted(cache.SHIPPED.rglob("*.npz"))
+ENERGY_RTOL = 0.01  # the issue's replay bound
+ENERGY_ATOL_J = 1e-3  # optima of ~0 J (a free resonance) are compared absolutely
+RMS_RTOL = 1e-4  # IPOPT's constraint tolerance on the RMS bound, relative
+
+
+def _problems(suite_file: str) -> list:
+    suite = load_suite(ROOT / "configs" / suite_file)
+    tolerance_name = suite["optimal"]["tolerance"]
+    rows = run_suite({**suite, "baselines": [tolerance_name], "agents": []}).rows
+    return suite_problems(suite, rms_error_by_episode(rows, tolerance_name))
+
+
+def _recorded_problem(solution) -> dict:
+    problem = dict(solution.problem)
+    problem.setdefault("starts", list(SUITE_STARTS))  # records written before the starts were recorded
+    return problem
+
+
+def test_every_solution_of_the_shipped_optimal_suite_ships():
+    """The README's optimal report must not start hours of solves on a fresh clone: every problem of
+    configs/benchmark_optimal.yaml (tolerances from its antiresonance episodes) has a shipped
+    solution, found by the same key the benchmark computes."""
+    suite = load_suite(ROOT / "configs" / "benchmark_optimal.yaml")
+    problems = _problems("benchmark_optimal.yaml")
+    assert len(problems) == len(suite["references"]) * len(suite["scenarios"]) * len(suite["seeds"])
+    missing = [p["reference"] for _, p in problems if cache.lookup(cache.problem_key(p), []) is None]
+    assert not missing
+
+
+def test_every_shipped_solution_is_named_by_its_problem_and_belongs_to_a_shipped_suite():
+    assert SHIPPED_FILES
+    keys = {cache.problem_key(p) for name in SOLVED_SUITES for _, p in _problems(name)}
+    for path in SHIPPED_FILES:
+        assert cache.problem_key(_recorded_problem(cache.load(path))) == path.stem, path
+    orphans = [path.name for path in SHIPPED_FILES if path.stem not in keys]
+    assert not orphans, f"shipped solutions no shipped suite asks for: {orphans}"
+
+
+@pytest.mark.parametrize("path", SHIPPED_FILES, ids=[p.stem[:8] for p in SHIPPED_FILES])
+def test_every_shipped_solution_replays_in_its_env(path):
+    solution = cache.load(path)
+    _, metrics = replay(solution)
+    assert metrics["terminated"] == 0
+    assert metrics["total_energy_j"] == pytest.approx(solution.total_energy_j, rel=ENERGY_RTOL, abs=ENERGY_ATOL_J)
+    bound_deg = solution.problem["tracking"]["rms_deg"]
+    assert metrics["rms_error_deg"] <= bound_deg * (1 + RMS_RTOL)
