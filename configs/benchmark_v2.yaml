@@ -33,6 +33,14 @@ agents: [agents/ppo_vts, agents/seeds/ppo_vts/seed_1, agents/seeds/ppo_vts/seed_
          agents/ppo_residual, agents/seeds/ppo_residual/seed_1, agents/seeds/ppo_residual/seed_2,
          agents/seeds/ppo_residual/seed_3, agents/seeds/ppo_residual/seed_4,
          agents/ppo_robust]
+# the benchmark-v2 issue's targets, measured here (vts_rl/benchmark/targets.py; report section "Targets"):
+# the stiffness agents within 20 % of the least-energy model-based method on every single sine and below it
+# on every other reference, at no worse tracking (nominal plant); the VTS-v0 agent at most 0.5 deg RMS
+# (nominal plant); the robust agent below the model-based opponent on energy and tracking under drive friction.
+targets:
+  - {kind: energy_per_reference, agents: [ppo_stiffness], scenario: nominal, single_sine_within: 0.2}
+  - {kind: rms_at_most, agents: [ppo_vts], scenario: nominal, rms_deg: 0.5}
+  - {kind: beats_opponent, agents: [ppo_robust], scenario: friction}
 # robustness ladders: each perturbation alone on the nominal plant (vts_rl/benchmark/ladders.py), on the
 # 0.8 Hz gait and the 20 deg sine at 1.7 Hz; score = fraction of levels within 1 deg RMS without terminating.
 # (First tried: the 1 Hz gait and the descending chirp; on the chirp every method's nominal RMS error is

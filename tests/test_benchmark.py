@@ -68,7 +68,8 @@ def test_two_references_with_one_label_are_an_error_not_a_merged_column():
 
 
 def test_report_on_a_tiny_suite_has_every_column_and_plot(tmp_path):
-    suite = validate_suite(TINY)
+    suite = validate_suite({**TINY, "targets": [{"kind": "rms_at_most", "agents": ["ppo_stiffness"],
+                                                 "scenario": "nominal", "rms_deg": 0.5}]})
     result = run_suite(suite, root=ROOT)
     rows = result.rows
     assert len(rows) == 5 * 2 * 3 * 2
@@ -87,6 +88,9 @@ def test_report_on_a_tiny_suite_has_every_column_and_plot(tmp_path):
     assert len(table) == len(rows) and set(METRIC_NAMES) <= set(table[0])
     assert {r["method"] for r in table} == {"antiresonance", "second_mode", "stiff", "oracle", "ppo_stiffness"}
     assert json.loads((tmp_path / "episodes.json").read_text()) == json.loads(json.dumps(rows))
+    # the suite's target, measured and written into the report and the results file
+    (target,) = json.loads((tmp_path / "results.json").read_text())["targets"]
+    assert target["agent"] == "ppo_stiffness" and target["kind"] == "rms_at_most" and "## Targets" in text
 
 
 def test_report_is_deterministic_under_its_seeds(tmp_path):

@@ -5,7 +5,7 @@
 
 Replaces everything between `<!-- results:start -->` and `<!-- results:end -->` (with a block name
 N: `<!-- results-N:start -->` ...) in the README with the report's command, its episode count and its
-"The honest answer" section, verbatim.
+"The honest answer" section, verbatim, and the sentences of its "Targets" section where it has one.
 """
 
 from __future__ import annotations
@@ -32,11 +32,25 @@ def results_block(report_text: str, report_link: str, name: str = "") -> str:
     count = next((ln for ln in lines if " episodes: " in ln and "methods x" in ln), "")
     i = lines.index("## The honest answer")
     j = next(k for k in range(i + 1, len(lines)) if lines[k].startswith("## ") or lines[k] == count)
-    answer = lines[i + 1:j]
+    answer = lines[i + 1:j] + _target_bullets(lines)
     out = [f"## {TITLES.get(name, name)}", "",
            f"Generated from [`{report_link}`]({report_link}) by `python -m vts_rl.benchmark.readme`; "
            f"{command[0].lower() + command[1:] if command else ''}", "", count, ""]
     return "\n".join(out + answer).rstrip() + "\n"
+
+
+def _target_bullets(lines: list[str]) -> list[str]:
+    """The report's "Targets" sentences (not its tables), under a heading line, or nothing."""
+    if "## Targets" not in lines:
+        return []
+    k = lines.index("## Targets") + 1
+    while k < len(lines) and not lines[k].startswith("- "):
+        k += 1
+    bullets = []
+    while k < len(lines) and lines[k].startswith("- "):
+        bullets.append(lines[k])
+        k += 1
+    return ["", "Targets (the report's \"Targets\" section):", ""] + bullets
 
 
 def update_readme(report_path: PathLike, readme_path: PathLike, name: str = "") -> None:

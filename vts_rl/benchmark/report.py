@@ -19,6 +19,7 @@ from .optimal_report import distance_to_optimum, energy_multiples, geometric_mea
 from .plots import front_plot, ladder_plots, suite_plots
 from .run import by, column
 from .suite import reference_label
+from .targets import evaluate_targets, target_lines
 from .verdicts import verdict_lines, write_results
 
 if TYPE_CHECKING:
@@ -106,11 +107,12 @@ def _write_report(out, suite, result, command) -> None:
     summary = summarize(rows, methods, scenarios)
     multiples = energy_multiples(rows, methods, scenarios)
     _write_data(out, rows, summary, result)
-    verdicts = write_results(out, suite, rows, methods) if any(m.kind == "agent" for m in methods) else []
+    targets = evaluate_targets(suite, rows, methods)
+    verdicts = write_results(out, suite, rows, methods, targets) if any(m.kind == "agent" for m in methods) else []
     plots = suite_plots(out, rows, result.traces, methods, summary)
     if result.fronts:
         plots.append(front_plot(out, rows, methods, result.fronts, scenarios[0], suite["seeds"][0]))
-    md = _md_head(suite, result, command, summary, multiples, verdicts)
+    md = _md_head(suite, result, command, summary, multiples, verdicts) + target_lines(targets)
     for sc in scenarios:
         md += _md_scenario(sc, methods, summary, multiples)
     md += _md_per_reference(rows, methods, scenarios[0], multiples)

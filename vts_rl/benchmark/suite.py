@@ -21,7 +21,7 @@ if TYPE_CHECKING:
 
 
 SUITE_KEYS = ("version", "seeds", "episode_steps", "scenarios", "references", "baselines", "agents", "optimal",
-              "training_family", "ladders")
+              "training_family", "ladders", "targets")
 OPTIMAL_KEYS = ("tolerance", "front_rms_deg")
 OPTIMAL = "optimal"
 BASELINES = {
@@ -142,6 +142,10 @@ def validate_suite(suite: Any, origin: str = "suite") -> dict[str, Any]:
     validate_split(suite, origin)
     if "ladders" in suite:
         suite["ladders"] = validate_ladders(suite["ladders"], len(suite["references"]), origin)
+    if "targets" in suite:
+        from .targets import validate_targets
+
+        suite["targets"] = validate_targets(suite["targets"], suite, origin)
     return suite
 
 

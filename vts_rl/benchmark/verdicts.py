@@ -77,11 +77,17 @@ def opponents(rows: Sequence[Row], methods: Sequence[Method]) -> dict[tuple[str,
     return out
 
 
+def group_name(agent_path: str) -> str:
+    """A group's name from its first member's path: the folder, or the folder holding seed_N folders."""
+    import re
+
+    path = Path(agent_path)
+    return path.parent.name if re.fullmatch(r"seed_?\d+", path.name) else path.name
+
+
 def seed_groups(methods: Sequence[Method]) -> dict[str, list[str]]:
     """{group name: [agent method names]}: agents whose training configs are equal but for the seed.
     The group is named after its first member's folder (or the folder holding seed_N folders)."""
-    import re
-
     import yaml
 
     from ..agents import _run_config
@@ -93,8 +99,7 @@ def seed_groups(methods: Sequence[Method]) -> dict[str, list[str]]:
             continue
         config, _ = _run_config(Path(m.agent_path) if Path(m.agent_path).is_file() else _model_in(m.agent_path))
         key = yaml.safe_dump({k: v for k, v in config.items() if k != "seed"}, sort_keys=True) if config else m.name
-        path = Path(m.agent_path)
-        names.setdefault(key, path.parent.name if re.fullmatch(r"seed_?\d+", path.name) else path.name)
+        names.setdefault(key, group_name(m.agent_path))
         groups.setdefault(key, []).append(m.name)
     return {names[k]: v for k, v in groups.items()}
 
@@ -287,13 +292,16 @@ def leaderboard_md(results: dict, results_name: str = "results.json") -> str:
     return "\n".join(head + table) + "\n"
 
 
-def write_results(out: Path, suite: dict[str, Any], rows: Sequence[Row],
-                  methods: Sequence[Method]) -> list[dict[str, Any]]:
-    """results.json and leaderboard.md into `out` (a report folder being built); returns the verdicts."""
+def write_results(out: Path, suite: dict[str, Any], rows: Sequence[Row], methods: Sequence[Method],
+                  targets: Sequence[dict[str, Any]] = ()) -> list[dict[str, Any]]:
+    """results.json and leaderboard.md into `out` (a report folder being built); returns the verdicts.
+    With the suite's measured `targets` (`targets.evaluate_targets`) the file has a "targets" key too."""
     from ..atomic import write_text
 
     vs = verdicts(rows, methods)
     data = results_json(suite, rows, methods, vs)
+    if targets:
+        data["targets"] = list(targets)
     write_text(out / "results.json", json.dumps(data, indent=1) + "\n")
     write_text(out / "leaderboard.md", leaderboard_md(data))
     return vs

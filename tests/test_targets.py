@@ -1,0 +1,121 @@
+"""A suite's targets: measured from synthetic rows with known answers, and the suite section's checks."""
+
+import numpy as np
+import pytest
+import yaml
+from rliable import metrics
+
+from vts_rl.benchmark.suite import Method, validate_suite
+from vts_rl.benchmark.targets import evaluate_targets, target_lines
+from vts_rl.errors import UserError
+
+REFS = [{"kind": "sine", "frequency_hz": 1.0, "amplitude_deg": 10.0},
+        {"kind": "multisine", "amplitudes_deg": [5.0, 5.0], "frequencies_hz": [1.0, 2.0]}]
+SINE, MULTI = "sine 1 Hz", "multisine 1+2 Hz"
+
+
+def _row(method, scenario, reference, energy, rms, terminated=0, seed=0):
+    return {"method": method, "scenario": scenario, "reference": reference, "seed": seed,
+            "total_energy_j": energy, "rms_error_deg": rms, "terminated": terminated}
+
+
+def _setup(tmp_path, plan, terminated=()):
+    """Baseline b (10 J, 1 deg in every case) and a group `grp` of len(plan) seeds; plan[seed] maps
+    (scenario, reference) to (energy [J], RMS [deg])."""
+    methods = [Method("b", "baseline", "vts_rl/VTS-v0", "law")]
+    rows = []
+    for sc in ("nominal", "friction"):
+        for ref in (SINE, MULTI):
+            rows += [_row("b", sc, ref, 10.0, 1.0, seed=s) for s in (0, 1)]
+    for s, cases in enumerate(plan):
+        folder = tmp_path / "grp" / f"seed_{s}"
+        folder.mkdir(parents=True)
+        (folder / "config.yaml").write_text(yaml.safe_dump({"algo": "ppo", "env_id": "vts_rl/VTS-v0", "seed": s}))
+        (folder / "final_model.zip").write_bytes(b"")
+        methods.append(Method(f"grp/seed_{s}", "agent", "vts_rl/VTS-v0", "agent", str(folder), s))
+        for (sc, ref), (e, rms) in cases.items():
+            rows += [_row(f"grp/seed_{s}", sc, ref, e, rms, int((s, sc, ref) in terminated), seed=k) for k in (0, 1)]
+    suite = {"version": 1, "references": REFS, "scenarios": ["nominal", "friction"], "agents": [],
+             "baselines": ["antiresonance"]}
+    return suite, rows, methods
+
+
+def _plan(sine_e, multi_e, rms=0.5, friction=(5.0, 0.5)):
+    return [{("nominal", SINE): (e1, rms), ("nominal", MULTI): (e2, rms), ("friction", SINE): friction,
+             ("friction", MULTI): friction} for e1, e2 in zip(sine_e, multi_e)]
+
+
+def test_energy_per_reference_bounds_single_sines_and_needs_less_on_the_others(tmp_path):
+    # sine: energies 11, 12, 13, 11.5, 11.8 J against the baseline's 10: IQM of x = mean of the middle three
+    suite, rows, methods = _setup(tmp_path, _plan([11, 12, 13, 11.5, 11.8], [10, 10, 10, 11, 9]))
+    suite["targets"] = [{"kind": "energy_per_reference", "agents": ["grp"], "scenario": "nominal",
+                         "single_sine_within": 0.2}]
+    (res,) = evaluate_targets(suite, rows, methods)
+    sine, multi = res["references"]
+    assert sine["single_sine"] and not multi["single_sine"] and sine["opponent"] == "b"
+    expected = metrics.aggregate_iqm(np.array([[1.1], [1.2], [1.3], [1.15], [1.18]]))
+    assert sine["iqm_energy_x_opponent"][0] == pytest.approx(expected) and expected == pytest.approx(1.1767, 1e-3)
+    assert sine["met"] and sine["energy_bound_x"] == 1.2
+    # the multi-sine's IQM energy is 1.0x the opponent's: not below it
+    assert multi["iqm_energy_x_opponent"][0] == pytest.approx(1.0)
+    assert not multi["met"] and res["met_count"] == 1 and not res["met"]
+    text = "\n".join(target_lines([res]))
+    assert "not met (met on 1 of 2 references)" in text and "| sine 1 Hz | single sine | b |" in text
+    # within 0.1 the sine fails; worse tracking than the opponent fails it
+    suite["targets"][0]["single_sine_within"] = 0.1
+    assert not evaluate_targets(suite, rows, methods)[0]["references"][0]["met"]
+    suite, rows, methods = _setup(tmp_path / "b", _plan([11] * 5, [9] * 5, rms=1.5))
+    suite["targets"] = [{"kind": "energy_per_reference", "agents": ["grp"], "scenario": "nominal",
+                         "single_sine_within": 0.2}]
+    assert [p["met"] for p in evaluate_targets(suite, rows, methods)[0]["references"]] == [False, False]
+
+
+def test_rms_target_is_an_iqm_over_seeds_and_references_and_a_termination_fails_it(tmp_path):
+    plan = _plan([5] * 4, [5] * 4)
+    for s, rms in enumerate((0.2, 0.3, 0.4, 0.9)):
+        plan[s][("nominal", SINE)] = (5, rms)
+    suite, rows, methods = _setup(tmp_path, plan)
+    suite["targets"] = [{"kind": "rms_at_most", "agents": ["grp"], "scenario": "nominal", "rms_deg": 0.5}]
+    (res,) = evaluate_targets(suite, rows, methods)
+    m = np.array([[0.2, 0.5], [0.3, 0.5], [0.4, 0.5], [0.9, 0.5]])
+    assert res["iqm_rms_error_deg"][0] == pytest.approx(metrics.aggregate_iqm(m)) and res["met"]
+    suite, rows, methods = _setup(tmp_path / "t", plan, terminated={(3, "nominal", MULTI)})
+    suite["targets"] = [{"kind": "rms_at_most", "agents": ["grp"], "scenario": "nominal", "rms_deg": 0.5}]
+    (res,) = evaluate_targets(suite, rows, methods)
+    assert res["episodes_terminated"] == 1 and not res["met"]
+    assert "terminated (seed, reference) pairs: 1" in "\n".join(target_lines([res]))
+
+
+def test_beats_opponent_needs_both_energy_and_tracking_below_it(tmp_path):
+    suite, rows, methods = _setup(tmp_path, _plan([5] * 3, [5] * 3, friction=(5.0, 0.5)))
+    suite["targets"] = [{"kind": "beats_opponent", "agents": ["grp"], "scenario": "friction"}]
+    (res,) = evaluate_targets(suite, rows, methods)
+    assert res["iqm_energy_x_opponent"][0] == pytest.approx(0.5) and res["iqm_rms_x_opponent"][0] == pytest.approx(0.5)
+    assert res["met"]
+    suite, rows, methods = _setup(tmp_path / "w", _plan([5] * 3, [5] * 3, friction=(5.0, 1.2)))
+    suite["targets"] = [{"kind": "beats_opponent", "agents": ["grp"], "scenario": "friction"}]
+    (res,) = evaluate_targets(suite, rows, methods)
+    assert not res["met"] and "below the opponent on energy and on RMS error: not met" in target_lines([res])[-1]
+
+
+BASE = {"version": 1, "references": REFS, "scenarios": ["nominal"], "baselines": ["antiresonance"],
+        "agents": ["agents/ppo_stiffness", "agents/seeds/ppo_stiffness/seed_1"]}
+
+
+@pytest.mark.parametrize("targets, fragment", [
+    ([{"kind": "fastest", "agents": ["ppo_stiffness"], "scenario": "nominal"}], "targets[0]: a target is a mapping"),
+    ([{"kind": "rms_at_most", "agents": ["ppo_vts"], "scenario": "nominal", "rms_deg": 0.5}],
+     "targets[0].agents: 'ppo_vts' is no agent group of the suite; its groups: ppo_stiffness"),
+    ([{"kind": "rms_at_most", "agents": ["ppo_stiffness"], "scenario": "friction", "rms_deg": 0.5}],
+     "targets[0].scenario: 'friction'"),
+    ([{"kind": "rms_at_most", "agents": ["ppo_stiffness"], "scenario": "nominal"}], "targets[0]: needs rms_deg"),
+    ([{"kind": "rms_at_most", "agents": ["ppo_stiffness"], "scenario": "nominal", "rms_deg": -1}],
+     "targets[0].rms_deg"),
+    ([{"kind": "beats_opponent", "agents": ["ppo_stiffness"], "scenario": "nominal", "rms_deg": 1}],
+     "unknown key 'rms_deg' for kind beats_opponent"),
+    ([], "targets must be a non-empty list"),
+])
+def test_bad_target_sections_are_one_line_errors_naming_file_and_key(targets, fragment):
+    with pytest.raises(UserError, match="^s.yaml: ") as err:
+        validate_suite({**BASE, "targets": targets}, "s.yaml")
+    assert fragment in str(err.value) and "\n" not in str(err.value)

@@ -1,0 +1,195 @@
+"""A suite's stated targets, measured from the rows: met or not, with the numbers.
+
+A suite may list `targets`, each naming the agent groups it applies to (a group
+is the training seeds of one config, `verdicts.seed_groups`, named after its
+first member's folder) and the scenario it is measured in. Every statistic is
+an IQM over the group's training seeds (rliable, stratified-bootstrap 95 %
+interval); per case the episodes are averaged over the evaluation seeds and the
+opponent is the verdicts' one: the least-energy model-based method that did not
+terminate. Three kinds:
+
+- `energy_per_reference`: on every reference of the scenario, IQM energy at most
+  (1 + `single_sine_within`) x the opponent's on a single sine and below the
+  opponent's (x < 1) on every other reference (multi-component: multi-sines,
+  chirps, steps, gait curves), at an IQM RMS error no larger than the opponent's
+  and without a terminated episode.
+- `rms_at_most`: IQM over (seeds x the scenario's references) of the RMS error
+  at most `rms_deg` [deg], without a terminated episode.
+- `beats_opponent`: IQM over (seeds x the scenario's references) of the energy
+  as a multiple of the opponent's below 1 and of the RMS error as a multiple of
+  the opponent's below 1, without a terminated episode.
+
+A target is met or not from these numbers alone; nothing here is written by hand.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Sequence
+
+import numpy as np
+
+from ..errors import UserError, check_number
+from ..typing_aliases import Row
+from .markdown import table
+from .verdicts import EPS_J, _case_means, group_name, iqm_interval, opponents, seed_groups
+
+if TYPE_CHECKING:
+    from .suite import Method
+
+TARGET_KEYS = {"energy_per_reference": ("single_sine_within",), "rms_at_most": ("rms_deg",), "beats_opponent": ()}
+COMMON_KEYS = ("kind", "agents", "scenario")
+
+
+def validate_targets(targets: Any, suite: dict[str, Any], origin: str) -> list[dict[str, Any]]:
+    """The suite's `targets` list, checked against its scenarios and agents."""
+    if not isinstance(targets, list) or not targets:
+        raise UserError(f"{origin}: targets must be a non-empty list of targets, got {targets!r}")
+    groups = {group_name(a) for a in suite["agents"]}
+    for j, t in enumerate(targets):
+        where = f"{origin}: targets[{j}]"
+        if not isinstance(t, dict) or t.get("kind") not in TARGET_KEYS:
+            raise UserError(f"{where}: a target is a mapping whose kind is one of {', '.join(TARGET_KEYS)}, got {t!r}")
+        for key in t:
+            if key not in COMMON_KEYS + TARGET_KEYS[t["kind"]]:
+                raise UserError(f"{where}: unknown key {key!r} for kind {t['kind']}; known: "
+                                f"{', '.join(COMMON_KEYS + TARGET_KEYS[t['kind']])}")
+        for key in COMMON_KEYS + TARGET_KEYS[t["kind"]]:
+            if key not in t:
+                raise UserError(f"{where}: needs {key}")
+        agents = t["agents"]
+        if not isinstance(agents, list) or not agents or not all(isinstance(a, str) for a in agents):
+            raise UserError(f"{where}.agents must be a non-empty list of agent group names, got {agents!r}")
+        for a in agents:
+            if a not in groups:
+                raise UserError(f"{where}.agents: {a!r} is no agent group of the suite; its groups: "
+                                f"{', '.join(sorted(groups)) or 'none'}")
+        if t["scenario"] not in suite["scenarios"]:
+            raise UserError(f"{where}.scenario: {t['scenario']!r} is not one of the suite's scenarios "
+                            f"{suite['scenarios']}")
+        if t["kind"] == "energy_per_reference":
+            check_number(t["single_sine_within"], f"{where}.single_sine_within", low=0.0)
+        if t["kind"] == "rms_at_most":
+            check_number(t["rms_deg"], f"{where}.rms_deg", low=0.0)
+    return targets
+
+
+def _members_means(rows, members):
+    return [_case_means(rows, m) for m in members]
+
+
+def _energy_per_reference(target, labels, kinds, opp, means) -> dict[str, Any]:
+    within = float(target["single_sine_within"])
+    per_ref = []
+    for label in labels:
+        case = (target["scenario"], label)
+        if case not in opp or not all(case in m for m in means):
+            per_ref.append({"reference": label, "evaluated": False, "met": False})
+            continue
+        name, opp_e, opp_rms = opp[case]
+        ratio = np.array([[max(m[case][0], EPS_J) / max(opp_e, EPS_J)] for m in means])
+        rms = np.array([[m[case][1]] for m in means])
+        terminated = sum(bool(m[case][2]) for m in means)
+        single = kinds[label] == "sine"
+        bound = 1.0 + within if single else 1.0
+        e = iqm_interval(ratio)
+        r = iqm_interval(rms)
+        energy_ok = e[0] <= bound if single else e[0] < bound
+        per_ref.append({"reference": label, "evaluated": True, "single_sine": single, "opponent": name,
+                        "opponent_energy_j": opp_e, "opponent_rms_deg": opp_rms, "energy_bound_x": bound,
+                        "iqm_energy_x_opponent": e, "iqm_rms_error_deg": r, "seeds_terminated": terminated,
+                        "met": bool(energy_ok and r[0] <= opp_rms and terminated == 0)})
+    return {"references": per_ref, "met_count": sum(p["met"] for p in per_ref), "met": all(p["met"] for p in per_ref)}
+
+
+def _matrix(target, labels, opp, means, what) -> tuple[np.ndarray, int]:
+    """(seeds, cases) of RMS [deg] ("rms"), energy x opponent ("energy") or RMS x opponent ("rms_x"), and
+    the number of (seed, case) pairs with a terminated episode."""
+    cases = [(target["scenario"], label) for label in labels]
+    cases = [c for c in cases if c in opp and all(c in m for m in means)]
+    out = np.empty((len(means), len(cases)))
+    for i, m in enumerate(means):
+        for j, c in enumerate(cases):
+            e, rms, _ = m[c]
+            out[i, j] = (rms if what == "rms" else max(e, EPS_J) / max(opp[c][1], EPS_J) if what == "energy"
+                         else rms / max(opp[c][2], 1e-12))
+    terminated = sum(bool(m[c][2]) for m in means for c in cases)
+    return out, terminated
+
+
+def evaluate_targets(suite: dict[str, Any], rows: Sequence[Row], methods: Sequence[Method]) -> list[dict[str, Any]]:
+    """One result per (target, agent group) of the suite's `targets` (module docstring); groups absent from
+    this run (say with --no-shipped-agents) are left out."""
+    from .suite import reference_label
+
+    groups = seed_groups(methods)
+    labels = [reference_label(r) for r in suite["references"]]
+    kinds = {reference_label(r): r["kind"] for r in suite["references"]}
+    opp = opponents(rows, methods)
+    out = []
+    for target in suite.get("targets", []):
+        for name in target["agents"]:
+            if name not in groups:
+                continue
+            means = _members_means(rows, groups[name])
+            res: dict[str, Any] = {**{k: v for k, v in target.items() if k != "agents"}, "agent": name,
+                                   "seeds": len(groups[name])}
+            if target["kind"] == "energy_per_reference":
+                res.update(_energy_per_reference(target, labels, kinds, opp, means))
+            elif target["kind"] == "rms_at_most":
+                rms, term = _matrix(target, labels, opp, means, "rms")
+                res.update({"iqm_rms_error_deg": iqm_interval(rms), "episodes_terminated": term,
+                            "met": bool(iqm_interval(rms)[0] <= float(target["rms_deg"]) and term == 0)})
+            else:
+                energy, term = _matrix(target, labels, opp, means, "energy")
+                rms_x, _ = _matrix(target, labels, opp, means, "rms_x")
+                e, r = iqm_interval(energy), iqm_interval(rms_x)
+                res.update({"iqm_energy_x_opponent": e, "iqm_rms_x_opponent": r, "episodes_terminated": term,
+                            "met": bool(e[0] < 1.0 and r[0] < 1.0 and term == 0)})
+            out.append(res)
+    return out
+
+
+def _ci(v) -> str:
+    return f"{v[0]:.3g} [{v[1]:.3g}, {v[2]:.3g}]"
+
+
+def _yes(met: bool) -> str:
+    return "**met**" if met else "not met"
+
+
+def target_lines(results: Sequence[dict[str, Any]]) -> list[str]:
+    """The report's "Targets" section: one generated sentence per result, and the per-reference tables."""
+    if not results:
+        return []
+    md = ["", "## Targets", "",
+          "The suite's stated targets, measured on its references (IQM over training seeds with rliable's "
+          "95 % intervals; the opponent per case is the least-energy model-based method that did not terminate; "
+          "`vts_rl/benchmark/targets.py`):", ""]
+    tables = []
+    for r in results:
+        who = f"**{r['agent']}** ({r['seeds']} seed{'s' if r['seeds'] > 1 else ''}), scenario `{r['scenario']}`"
+        if r["kind"] == "energy_per_reference":
+            n = len(r["references"])
+            md.append(f"- {who}: energy at most {1 + r['single_sine_within']:g}x the opponent's on every single "
+                      f"sine and below it on every other reference, at no worse RMS error: {_yes(r['met'])} "
+                      f"(met on {r['met_count']} of {n} references).")
+            rows = [[p["reference"], "single sine" if p.get("single_sine") else "multi-component",
+                     p.get("opponent", "-"),
+                     f"{p['opponent_energy_j']:.3g} / {p['opponent_rms_deg']:.3g}" if p["evaluated"] else "-",
+                     f"{p['energy_bound_x']:g}" if p["evaluated"] else "-",
+                     _ci(p["iqm_energy_x_opponent"]) if p["evaluated"] else "-",
+                     _ci(p["iqm_rms_error_deg"]) if p["evaluated"] else "-",
+                     p.get("seeds_terminated", "-"), "yes" if p["met"] else "no"] for p in r["references"]]
+            tables += ["", f"{r['agent']}, `{r['scenario']}`, per reference:", "",
+                       table(["reference", "class", "opponent", "opponent energy [J] / RMS [deg]",
+                              "energy bound [x]", "IQM energy x opponent [CI]", "IQM RMS error [deg] [CI]",
+                              "seeds terminated", "met"], rows)]
+        elif r["kind"] == "rms_at_most":
+            md.append(f"- {who}: RMS error at most {r['rms_deg']:g} deg: {_yes(r['met'])} (IQM "
+                      f"{_ci(r['iqm_rms_error_deg'])} deg; terminated (seed, reference) pairs: "
+                      f"{r['episodes_terminated']}).")
+        else:
+            md.append(f"- {who}: below the opponent on energy and on RMS error: {_yes(r['met'])} (IQM energy "
+                      f"{_ci(r['iqm_energy_x_opponent'])}x, RMS error {_ci(r['iqm_rms_x_opponent'])}x the "
+                      f"opponent's; terminated (seed, reference) pairs: {r['episodes_terminated']}).")
+    return md + tables
