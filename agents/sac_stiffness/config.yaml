@@ -1,0 +1,31 @@
+env_kwargs:
+  scenario: wide_band
+  reward_shape: log
+n_envs: 16
+seed: 0
+normalize:
+  norm_obs: true
+  norm_reward: false
+eval:
+  freq: 50000
+  episodes: 3
+  env_kwargs: {}
+checkpoint_freq: 50000
+torch_threads: 1
+env_id: vts_rl/VTSStiffness-v0
+algo: sac
+total_timesteps: 1000000
+model_kwargs:
+  policy: MlpPolicy
+  learning_rate: 0.0016319488770709706
+  buffer_size: 500000
+  learning_starts: 5000
+  batch_size: 256
+  tau: 0.01
+  gamma: 0.995
+  train_freq: 16
+  gradient_steps: 4
+  policy_kwargs:
+    net_arch:
+    - 128
+    - 128
