@@ -1,19 +1,23 @@
-# TD3 on vts_rl/VTS-v0. Budget: about 100-300 env-steps/s on the 2-core machine.
+# TD3 on vts_rl/VTS-v0 (torque and stiffness). The settings of configs/td3_stiffness.yaml (16 copies in
+# the native VecEnv, 2 gradient steps per 16 transitions, Gaussian action noise 0.1) with the references
+# and reward of configs/ppo_vts.yaml (wide_band, quadratic).
+# Not tuned on this task yet (the SAC study on it, configs/sac_vts.yaml, found no trial that tracks
+# within 1M steps).
 env_id: vts_rl/VTS-v0
-env_kwargs: {}
+env_kwargs: {scenario: wide_band}
 algo: td3
-n_envs: 4
-total_timesteps: 100000
+n_envs: 16
+total_timesteps: 1000000
 seed: 0
 normalize: {norm_obs: true, norm_reward: false}
-eval: {freq: 20000, episodes: 3}
-checkpoint_freq: 20000
+eval: {freq: 50000, episodes: 3}
+checkpoint_freq: 50000
 torch_threads: 1
 model_kwargs:
   policy: MlpPolicy
   learning_rate: 0.0003
-  buffer_size: 200000
-  learning_starts: 5000
+  buffer_size: 500000
+  learning_starts: 10000
   batch_size: 256
   tau: 0.005
   gamma: 0.99

@@ -31,16 +31,17 @@ def small(algo):
 
 
 def test_every_shipped_config_validates():
-    assert len(CONFIGS) == 11  # ppo, sac, td3 per task, tqc on the stiffness task, ppo_robust (residual)
+    assert len(CONFIGS) == 12  # ppo, sac, td3 per task, tqc on the stiffness task and VTS-v0, ppo_robust
     seen = set()
     for path in CONFIGS:
         cfg = load_config(path)
         seen.add((cfg["algo"], cfg["env_id"]))
     tasks = ("vts_rl/VTS-v0", "vts_rl/VTSStiffness-v0", "vts_rl/VTSResidual-v0")
-    assert seen == {(a, t) for a in ("ppo", "sac", "td3") for t in tasks} | {("tqc", "vts_rl/VTSStiffness-v0")}
+    assert seen == ({(a, t) for a in ("ppo", "sac", "td3") for t in tasks}
+                    | {("tqc", "vts_rl/VTSStiffness-v0"), ("tqc", "vts_rl/VTS-v0")})
 
 
-@pytest.mark.parametrize("algo", ["ppo", "sac", "td3"])
+@pytest.mark.parametrize("algo", ["ppo", "sac", "td3", "tqc"])
 def test_short_training_writes_logs_checkpoints_and_a_model_that_acts(algo, tmp_path):
     cfg = load_config(ROOT / "configs" / f"{algo}_vts.yaml", small(algo) + ["total_timesteps=800"])
     run = train(cfg, tmp_path / "run", command=["pytest"], progress_bar=False)
