@@ -280,7 +280,8 @@ def test_commands_are_written_relative_to_the_project():
 TINY_RUN = {"ppo": {"n_steps": 32, "batch_size": 64}, "off_policy": {"learning_starts": 32, "batch_size": 32}}
 
 
-@pytest.mark.parametrize("agent", ["ppo_stiffness", "ppo_vts", "ppo_residual", "ppo_robust", "sac_stiffness"])
+@pytest.mark.parametrize("agent", ["ppo_stiffness", "ppo_vts", "ppo_residual", "ppo_robust", "sac_stiffness",
+                                   "td3_stiffness"])
 def test_shipped_agent_commands_rerun(agent, tmp_path):
     """Each shipped agent's command.txt, run from the project root with a tiny budget, trains the
     same config (the agent's own config.yaml, budget and output folder aside)."""
