@@ -281,7 +281,7 @@ TINY_RUN = {"ppo": {"n_steps": 32, "batch_size": 64}, "off_policy": {"learning_s
 
 
 @pytest.mark.parametrize("agent", ["ppo_stiffness", "ppo_vts", "ppo_residual", "ppo_robust", "sac_stiffness",
-                                   "td3_stiffness"])
+                                   "td3_stiffness", "tqc_stiffness"])
 def test_shipped_agent_commands_rerun(agent, tmp_path):
     """Each shipped agent's command.txt, run from the project root with a tiny budget, trains the
     same config (the agent's own config.yaml, budget and output folder aside)."""
