@@ -25,20 +25,28 @@ references:
   - {kind: multisine, amplitudes_deg: [7.0, 3.0], frequencies_hz: [0.4, 1.9], phases_rad: [0.0, 1.0]}
 baselines: [antiresonance, second_mode, stiff, oracle]
 # every PPO agent over five training seeds (seed 0 is the shipped agent, seeds 1-4 in agents/seeds;
-# agents/README.md), and the robust agent (domain randomization, configs/ppo_robust.yaml; one seed)
+# agents/README.md), the robust agent (domain randomization, configs/ppo_robust.yaml; one seed), and the
+# off-policy agents on the stiffness task (SAC, TD3, TQC; five seeds each)
 agents: [agents/ppo_vts, agents/seeds/ppo_vts/seed_1, agents/seeds/ppo_vts/seed_2, agents/seeds/ppo_vts/seed_3,
          agents/seeds/ppo_vts/seed_4,
          agents/ppo_stiffness, agents/seeds/ppo_stiffness/seed_1, agents/seeds/ppo_stiffness/seed_2,
          agents/seeds/ppo_stiffness/seed_3, agents/seeds/ppo_stiffness/seed_4,
          agents/ppo_residual, agents/seeds/ppo_residual/seed_1, agents/seeds/ppo_residual/seed_2,
          agents/seeds/ppo_residual/seed_3, agents/seeds/ppo_residual/seed_4,
-         agents/ppo_robust]
+         agents/ppo_robust,
+         agents/sac_stiffness, agents/seeds/sac_stiffness/seed_1, agents/seeds/sac_stiffness/seed_2,
+         agents/seeds/sac_stiffness/seed_3, agents/seeds/sac_stiffness/seed_4,
+         agents/td3_stiffness, agents/seeds/td3_stiffness/seed_1, agents/seeds/td3_stiffness/seed_2,
+         agents/seeds/td3_stiffness/seed_3, agents/seeds/td3_stiffness/seed_4,
+         agents/tqc_stiffness, agents/seeds/tqc_stiffness/seed_1, agents/seeds/tqc_stiffness/seed_2,
+         agents/seeds/tqc_stiffness/seed_3, agents/seeds/tqc_stiffness/seed_4]
 # the benchmark-v2 issue's targets, measured here (vts_rl/benchmark/targets.py; report section "Targets"):
-# the stiffness agents within 20 % of the least-energy model-based method on every single sine and below it
+# the stiffness agents (every algorithm) within 20 % of the least-energy model-based method on every single sine and below it
 # on every other reference, at no worse tracking (nominal plant); the VTS-v0 agent at most 0.5 deg RMS
 # (nominal plant); the robust agent below the model-based opponent on energy and tracking under drive friction.
 targets:
-  - {kind: energy_per_reference, agents: [ppo_stiffness], scenario: nominal, single_sine_within: 0.2}
+  - {kind: energy_per_reference, agents: [ppo_stiffness, sac_stiffness, td3_stiffness, tqc_stiffness],
+     scenario: nominal, single_sine_within: 0.2}
   - {kind: rms_at_most, agents: [ppo_vts], scenario: nominal, rms_deg: 0.5}
   - {kind: beats_opponent, agents: [ppo_robust], scenario: friction}
 # robustness ladders: each perturbation alone on the nominal plant (vts_rl/benchmark/ladders.py), on the
