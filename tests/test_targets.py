@@ -7,6 +7,7 @@ from rliable import metrics
 
 from vts_rl.benchmark.suite import Method, validate_suite
 from vts_rl.benchmark.targets import evaluate_targets, target_lines
+from vts_rl.benchmark.verdicts import seed_groups
 from vts_rl.errors import UserError
 
 REFS = [{"kind": "sine", "frequency_hz": 1.0, "amplitude_deg": 10.0},
@@ -50,7 +51,7 @@ def test_energy_per_reference_bounds_single_sines_and_needs_less_on_the_others(t
     suite, rows, methods = _setup(tmp_path, _plan([11, 12, 13, 11.5, 11.8], [10, 10, 10, 11, 9]))
     suite["targets"] = [{"kind": "energy_per_reference", "agents": ["grp"], "scenario": "nominal",
                          "single_sine_within": 0.2}]
-    (res,) = evaluate_targets(suite, rows, methods)
+    (res,) = evaluate_targets(suite, rows, methods, seed_groups(methods))
     sine, multi = res["references"]
     assert sine["single_sine"] and not multi["single_sine"] and sine["opponent"] == "b"
     expected = metrics.aggregate_iqm(np.array([[1.1], [1.2], [1.3], [1.15], [1.18]]))
@@ -63,11 +64,12 @@ def test_energy_per_reference_bounds_single_sines_and_needs_less_on_the_others(t
     assert "not met (met on 1 of 2 references)" in text and "| sine 1 Hz | single sine | b |" in text
     # within 0.1 the sine fails; worse tracking than the opponent fails it
     suite["targets"][0]["single_sine_within"] = 0.1
-    assert not evaluate_targets(suite, rows, methods)[0]["references"][0]["met"]
+    assert not evaluate_targets(suite, rows, methods, seed_groups(methods))[0]["references"][0]["met"]
     suite, rows, methods = _setup(tmp_path / "b", _plan([11] * 5, [9] * 5, rms=1.5))
     suite["targets"] = [{"kind": "energy_per_reference", "agents": ["grp"], "scenario": "nominal",
                          "single_sine_within": 0.2}]
-    assert [p["met"] for p in evaluate_targets(suite, rows, methods)[0]["references"]] == [False, False]
+    (res,) = evaluate_targets(suite, rows, methods, seed_groups(methods))
+    assert [p["met"] for p in res["references"]] == [False, False]
 
 
 def test_rms_target_is_an_iqm_over_seeds_and_references_and_a_termination_fails_it(tmp_path):
@@ -76,12 +78,12 @@ def test_rms_target_is_an_iqm_over_seeds_and_references_and_a_termination_fails_
         plan[s][("nominal", SINE)] = (5, rms)
     suite, rows, methods = _setup(tmp_path, plan)
     suite["targets"] = [{"kind": "rms_at_most", "agents": ["grp"], "scenario": "nominal", "rms_deg": 0.5}]
-    (res,) = evaluate_targets(suite, rows, methods)
+    (res,) = evaluate_targets(suite, rows, methods, seed_groups(methods))
     m = np.array([[0.2, 0.5], [0.3, 0.5], [0.4, 0.5], [0.9, 0.5]])
     assert res["iqm_rms_error_deg"][0] == pytest.approx(metrics.aggregate_iqm(m)) and res["met"]
     suite, rows, methods = _setup(tmp_path / "t", plan, terminated={(3, "nominal", MULTI)})
     suite["targets"] = [{"kind": "rms_at_most", "agents": ["grp"], "scenario": "nominal", "rms_deg": 0.5}]
-    (res,) = evaluate_targets(suite, rows, methods)
+    (res,) = evaluate_targets(suite, rows, methods, seed_groups(methods))
     assert res["episodes_terminated"] == 1 and not res["met"]
     assert "terminated (seed, reference) pairs: 1" in "\n".join(target_lines([res]))
 
@@ -89,12 +91,12 @@ def test_rms_target_is_an_iqm_over_seeds_and_references_and_a_termination_fails_
 def test_beats_opponent_needs_both_energy_and_tracking_below_it(tmp_path):
     suite, rows, methods = _setup(tmp_path, _plan([5] * 3, [5] * 3, friction=(5.0, 0.5)))
     suite["targets"] = [{"kind": "beats_opponent", "agents": ["grp"], "scenario": "friction"}]
-    (res,) = evaluate_targets(suite, rows, methods)
+    (res,) = evaluate_targets(suite, rows, methods, seed_groups(methods))
     assert res["iqm_energy_x_opponent"][0] == pytest.approx(0.5) and res["iqm_rms_x_opponent"][0] == pytest.approx(0.5)
     assert res["met"]
     suite, rows, methods = _setup(tmp_path / "w", _plan([5] * 3, [5] * 3, friction=(5.0, 1.2)))
     suite["targets"] = [{"kind": "beats_opponent", "agents": ["grp"], "scenario": "friction"}]
-    (res,) = evaluate_targets(suite, rows, methods)
+    (res,) = evaluate_targets(suite, rows, methods, seed_groups(methods))
     assert not res["met"] and "below the opponent on energy and on RMS error: not met" in target_lines([res])[-1]
 
 

@@ -21,6 +21,7 @@ from .run import by, column
 from .suite import reference_label
 from .targets import evaluate_targets, target_lines
 from .verdicts import verdict_lines, write_results
+from .verdicts import verdicts as compute_verdicts
 
 if TYPE_CHECKING:
     from ..benchmark.run import SuiteResult
@@ -107,8 +108,10 @@ def _write_report(out, suite, result, command) -> None:
     summary = summarize(rows, methods, scenarios)
     multiples = energy_multiples(rows, methods, scenarios)
     _write_data(out, rows, summary, result)
-    targets = evaluate_targets(suite, rows, methods)
-    verdicts = write_results(out, suite, rows, methods, targets) if any(m.kind == "agent" for m in methods) else []
+    verdicts = compute_verdicts(rows, methods) if any(m.kind == "agent" for m in methods) else []
+    targets = evaluate_targets(suite, rows, methods, {v["agent"]: v["members"] for v in verdicts})
+    if verdicts:
+        write_results(out, suite, rows, methods, verdicts, targets)
     plots = suite_plots(out, rows, result.traces, methods, summary)
     if result.fronts:
         plots.append(front_plot(out, rows, methods, result.fronts, scenarios[0], suite["seeds"][0]))

@@ -31,7 +31,7 @@ import numpy as np
 from ..errors import UserError, check_number
 from ..typing_aliases import Row
 from .markdown import table
-from .verdicts import EPS_J, _case_means, group_name, iqm_interval, opponents, seed_groups
+from .verdicts import _case_means, _score_matrix, group_name, iqm_interval, opponents
 
 if TYPE_CHECKING:
     from .suite import Method
@@ -73,10 +73,6 @@ def validate_targets(targets: Any, suite: dict[str, Any], origin: str) -> list[d
     return targets
 
 
-def _members_means(rows, members):
-    return [_case_means(rows, m) for m in members]
-
-
 def _energy_per_reference(target, labels, kinds, opp, means) -> dict[str, Any]:
     within = float(target["single_sine_within"])
     per_ref = []
@@ -86,8 +82,8 @@ def _energy_per_reference(target, labels, kinds, opp, means) -> dict[str, Any]:
             per_ref.append({"reference": label, "evaluated": False, "met": False})
             continue
         name, opp_e, opp_rms = opp[case]
-        ratio = np.array([[max(m[case][0], EPS_J) / max(opp_e, EPS_J)] for m in means])
-        rms = np.array([[m[case][1]] for m in means])
+        ratio = _score_matrix(means, [case], opp, "energy")
+        rms = _score_matrix(means, [case], opp, "rms")
         terminated = sum(bool(m[case][2]) for m in means)
         single = kinds[label] == "sine"
         bound = 1.0 + within if single else 1.0
@@ -101,27 +97,31 @@ def _energy_per_reference(target, labels, kinds, opp, means) -> dict[str, Any]:
     return {"references": per_ref, "met_count": sum(p["met"] for p in per_ref), "met": all(p["met"] for p in per_ref)}
 
 
-def _matrix(target, labels, opp, means, what) -> tuple[np.ndarray, int]:
-    """(seeds, cases) of RMS [deg] ("rms"), energy x opponent ("energy") or RMS x opponent ("rms_x"), and
-    the number of (seed, case) pairs with a terminated episode."""
+def _scenario_cases(target, labels, opp, means) -> list:
+    """The target's scenario's cases that have an opponent and an episode of every member."""
     cases = [(target["scenario"], label) for label in labels]
-    cases = [c for c in cases if c in opp and all(c in m for m in means)]
-    out = np.empty((len(means), len(cases)))
-    for i, m in enumerate(means):
-        for j, c in enumerate(cases):
-            e, rms, _ = m[c]
-            out[i, j] = (rms if what == "rms" else max(e, EPS_J) / max(opp[c][1], EPS_J) if what == "energy"
-                         else rms / max(opp[c][2], 1e-12))
-    terminated = sum(bool(m[c][2]) for m in means for c in cases)
-    return out, terminated
+    return [c for c in cases if c in opp and all(c in m for m in means)]
 
 
-def evaluate_targets(suite: dict[str, Any], rows: Sequence[Row], methods: Sequence[Method]) -> list[dict[str, Any]]:
-    """One result per (target, agent group) of the suite's `targets` (module docstring); groups absent from
-    this run (say with --no-shipped-agents) are left out."""
+def _terminated(means, cases) -> int:
+    """(seed, case) pairs with a terminated episode."""
+    return sum(bool(m[c][2]) for m in means for c in cases)
+
+
+def _rms_x_opponent(means, cases, opp) -> np.ndarray:
+    """(seeds, cases) of the RMS error as a multiple of the opponent's."""
+    return np.array([[m[c][1] / max(opp[c][2], 1e-12) for c in cases] for m in means])
+
+
+def evaluate_targets(suite: dict[str, Any], rows: Sequence[Row], methods: Sequence[Method],
+                     groups: dict[str, list[str]]) -> list[dict[str, Any]]:
+    """One result per (target, agent group) of the suite's `targets` (module docstring).
+
+    :param groups: {group name: member method names}, as `verdicts.seed_groups` forms them; groups absent
+        from this run (say with --no-shipped-agents) are left out
+    """
     from .suite import reference_label
 
-    groups = seed_groups(methods)
     labels = [reference_label(r) for r in suite["references"]]
     kinds = {reference_label(r): r["kind"] for r in suite["references"]}
     opp = opponents(rows, methods)
@@ -130,19 +130,22 @@ def evaluate_targets(suite: dict[str, Any], rows: Sequence[Row], methods: Sequen
         for name in target["agents"]:
             if name not in groups:
                 continue
-            means = _members_means(rows, groups[name])
+            means = [_case_means(rows, m) for m in groups[name]]
             res: dict[str, Any] = {**{k: v for k, v in target.items() if k != "agents"}, "agent": name,
                                    "seeds": len(groups[name])}
             if target["kind"] == "energy_per_reference":
                 res.update(_energy_per_reference(target, labels, kinds, opp, means))
-            elif target["kind"] == "rms_at_most":
-                rms, term = _matrix(target, labels, opp, means, "rms")
-                res.update({"iqm_rms_error_deg": iqm_interval(rms), "episodes_terminated": term,
-                            "met": bool(iqm_interval(rms)[0] <= float(target["rms_deg"]) and term == 0)})
+                out.append(res)
+                continue
+            cases = _scenario_cases(target, labels, opp, means)
+            term = _terminated(means, cases)
+            if target["kind"] == "rms_at_most":
+                r = iqm_interval(_score_matrix(means, cases, opp, "rms"))
+                res.update({"iqm_rms_error_deg": r, "episodes_terminated": term,
+                            "met": bool(r[0] <= float(target["rms_deg"]) and term == 0)})
             else:
-                energy, term = _matrix(target, labels, opp, means, "energy")
-                rms_x, _ = _matrix(target, labels, opp, means, "rms_x")
-                e, r = iqm_interval(energy), iqm_interval(rms_x)
+                e = iqm_interval(_score_matrix(means, cases, opp, "energy"))
+                r = iqm_interval(_rms_x_opponent(means, cases, opp))
                 res.update({"iqm_energy_x_opponent": e, "iqm_rms_x_opponent": r, "episodes_terminated": term,
                             "met": bool(e[0] < 1.0 and r[0] < 1.0 and term == 0)})
             out.append(res)

@@ -293,15 +293,13 @@ def leaderboard_md(results: dict, results_name: str = "results.json") -> str:
 
 
 def write_results(out: Path, suite: dict[str, Any], rows: Sequence[Row], methods: Sequence[Method],
-                  targets: Sequence[dict[str, Any]] = ()) -> list[dict[str, Any]]:
-    """results.json and leaderboard.md into `out` (a report folder being built); returns the verdicts.
+                  vs: Sequence[dict[str, Any]], targets: Sequence[dict[str, Any]] = ()) -> None:
+    """results.json and leaderboard.md into `out` (a report folder being built) from the `verdicts`.
     With the suite's measured `targets` (`targets.evaluate_targets`) the file has a "targets" key too."""
     from ..atomic import write_text
 
-    vs = verdicts(rows, methods)
     data = results_json(suite, rows, methods, vs)
     if targets:
         data["targets"] = list(targets)
     write_text(out / "results.json", json.dumps(data, indent=1) + "\n")
     write_text(out / "leaderboard.md", leaderboard_md(data))
-    return vs
