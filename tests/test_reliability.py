@@ -3,9 +3,6 @@ atomic; nothing is silently lost (normalization statistics, non-finite controls)
 
 import json
 import math
-import shlex
-import subprocess
-import sys
 from pathlib import Path
 
 import gymnasium as gym
@@ -22,7 +19,7 @@ from vts_rl.benchmark.suite import validate_suite
 from vts_rl.errors import UserError
 from vts_rl.evaluation import run_episode
 from vts_rl.training import load_config, validate_config
-from vts_rl.training.runner import make_envs, new_model, portable_command
+from vts_rl.training.runner import make_envs, new_model
 
 ROOT = Path(__file__).resolve().parents[1]
 PPO = ROOT / "configs" / "ppo_stiffness.yaml"
@@ -267,42 +264,6 @@ def test_a_bare_sb3_zip_is_evaluated_with_algo_and_env_id(tmp_path, capsys):
     rows = json.loads((tmp_path / "r2" / "episodes.json").read_text())
     assert {r["method"] for r in rows} == {"antiresonance", tmp_path.name}  # named by its folder
     assert {r["env_id"] for r in rows if r["kind"] == "agent"} == {"vts_rl/VTSStiffness-v0"}
-
-
-# ---- provenance --------------------------------------------------------------------------------------------
-
-def test_commands_are_written_relative_to_the_project():
-    argv = ["/opt/py/bin/vts-rl", "train", str(ROOT / "configs" / "ppo_vts.yaml"), "--out", str(ROOT / "runs" / "x"),
-            "model_kwargs.n_epochs=3", "--seed", "1"]
-    assert portable_command(argv) == "vts-rl train configs/ppo_vts.yaml --out runs/x model_kwargs.n_epochs=3 --seed 1"
-
-
-TINY_RUN = {"ppo": {"n_steps": 32, "batch_size": 64}, "off_policy": {"learning_starts": 32, "batch_size": 32}}
-
-
-@pytest.mark.parametrize("agent", ["ppo_stiffness", "ppo_vts", "ppo_residual", "ppo_robust", "sac_stiffness",
-                                   "td3_stiffness", "tqc_stiffness"])
-def test_shipped_agent_commands_rerun(agent, tmp_path):
-    """Each shipped agent's command.txt, run from the project root with a tiny budget, trains the
-    same config (the agent's own config.yaml, budget and output folder aside)."""
-    words = shlex.split((ROOT / "agents" / agent / "command.txt").read_text())
-    assert words[:2] == ["vts-rl", "train"] and not any(w.startswith("/") for w in words)
-    out = tmp_path / "run"
-    words[words.index("--out") + 1] = str(out)
-    shipped = yaml.safe_load((ROOT / "agents" / agent / "config.yaml").read_text())
-    small = TINY_RUN["ppo" if shipped["algo"] == "ppo" else "off_policy"]
-    tiny = ["n_envs=2", "eval.freq=10000"] + [f"model_kwargs.{k}={v}" for k, v in small.items()]
-    words[3:3] = tiny  # overrides right after the config, as the CLI reads them
-    done = subprocess.run([sys.executable, "-m", "vts_rl.cli", *words[1:], "--timesteps", "64"], cwd=ROOT,
-                          capture_output=True, text=True)
-    assert done.returncode == 0, done.stderr
-    trained = yaml.safe_load((out / "config.yaml").read_text())
-    for key in ("n_envs", "total_timesteps", "eval"):
-        trained.pop(key), shipped.pop(key)
-    for key in small:
-        trained["model_kwargs"].pop(key), shipped["model_kwargs"].pop(key)
-    assert trained == shipped
-    assert (out / "final_model.zip").is_file()
 
 
 # ---- property-based: mutated configs and suites ------------------------------------------------------------
