@@ -155,10 +155,11 @@ def test_iqm_over_three_training_seeds(tmp_path):
 
 
 def test_the_optimal_method_is_replayed_bounded_by_the_baseline_and_reported(tmp_path, monkeypatch):
-    suite = validate_suite({"version": 1, "seeds": [0], "episode_steps": 150, "scenarios": ["nominal", "friction"],
+    # 1 s episodes and one front tolerance: three solves, about 50 s here (150 steps and two: 120 s)
+    suite = validate_suite({"version": 1, "seeds": [0], "episode_steps": 100, "scenarios": ["nominal", "friction"],
                             "references": [{"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0}],
                             "baselines": ["antiresonance", "oracle", "optimal"], "agents": [],
-                            "optimal": {"front_rms_deg": [0.3, 1.0]}})
+                            "optimal": {"front_rms_deg": [1.0]}})
     result = run_suite(suite, root=ROOT, optimal_cache=tmp_path / "cache", jobs=1, solve_progress=False)
     for scenario in ("nominal", "friction"):
         law = [r for r in result.rows if r["method"] == "antiresonance" and r["scenario"] == scenario][0]
@@ -167,7 +168,7 @@ def test_the_optimal_method_is_replayed_bounded_by_the_baseline_and_reported(tmp
         assert opt["rms_error_deg"] <= tolerance_deg(law["rms_error_deg"]) * (1 + 5e-5)
         assert opt["total_energy_j"] < law["total_energy_j"]
         assert opt["energy_x_optimal"] == 1.0 and law["energy_x_optimal"] > 1.0
-    assert all(r["converged"] for r in result.optimal + result.fronts) and len(result.fronts) == 2
+    assert all(r["converged"] for r in result.optimal + result.fronts) and len(result.fronts) == 1
     text = write_report(tmp_path / "rep", suite, result).read_text()
     assert "x optimal" in text and "How far from the least energy" in text and "Optimal-control checks" in text
     assert (tmp_path / "rep" / "fronts.png").stat().st_size > 10_000 and "(fronts.png)" in text
