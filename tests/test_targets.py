@@ -2,8 +2,8 @@
 
 import numpy as np
 import pytest
-import yaml
 from rliable import metrics
+from synthetic_runs import agent_seed_runs, row
 
 from vts_rl.benchmark.suite import Method, validate_suite
 from vts_rl.benchmark.targets import evaluate_targets, target_lines
@@ -15,11 +15,6 @@ REFS = [{"kind": "sine", "frequency_hz": 1.0, "amplitude_deg": 10.0},
 SINE, MULTI = "sine 1 Hz", "multisine 1+2 Hz"
 
 
-def _row(method, scenario, reference, energy, rms, terminated=0, seed=0):
-    return {"method": method, "scenario": scenario, "reference": reference, "seed": seed,
-            "total_energy_j": energy, "rms_error_deg": rms, "terminated": terminated}
-
-
 def _setup(tmp_path, plan, terminated=()):
     """Baseline b (10 J, 1 deg in every case) and a group `grp` of len(plan) seeds; plan[seed] maps
     (scenario, reference) to (energy [J], RMS [deg])."""
@@ -27,18 +22,14 @@ def _setup(tmp_path, plan, terminated=()):
     rows = []
     for sc in ("nominal", "friction"):
         for ref in (SINE, MULTI):
-            rows += [_row("b", sc, ref, 10.0, 1.0, seed=s) for s in (0, 1)]
-    for s, cases in enumerate(plan):
-        folder = tmp_path / "grp" / f"seed_{s}"
-        folder.mkdir(parents=True)
-        (folder / "config.yaml").write_text(yaml.safe_dump({"algo": "ppo", "env_id": "vts_rl/VTS-v0", "seed": s}))
-        (folder / "final_model.zip").write_bytes(b"")
-        methods.append(Method(f"grp/seed_{s}", "agent", "vts_rl/VTS-v0", "agent", str(folder), s))
+            rows += [row("b", sc, ref, 10.0, 1.0, seed=s) for s in (0, 1)]
+    agents = agent_seed_runs(tmp_path, "grp", range(len(plan)))
+    for s, (m, cases) in enumerate(zip(agents, plan)):
         for (sc, ref), (e, rms) in cases.items():
-            rows += [_row(f"grp/seed_{s}", sc, ref, e, rms, int((s, sc, ref) in terminated), seed=k) for k in (0, 1)]
+            rows += [row(m.name, sc, ref, e, rms, int((s, sc, ref) in terminated), seed=k) for k in (0, 1)]
     suite = {"version": 1, "references": REFS, "scenarios": ["nominal", "friction"], "agents": [],
              "baselines": ["antiresonance"]}
-    return suite, rows, methods
+    return suite, rows, methods + agents
 
 
 def _plan(sine_e, multi_e, rms=0.5, friction=(5.0, 0.5)):

@@ -5,9 +5,9 @@ import json
 
 import numpy as np
 import pytest
-import yaml
 from rliable import library as rly
 from rliable import metrics
+from synthetic_runs import agent_seed_runs, row
 
 from vts_rl.benchmark.metrics import iqm, iqm_stratified_ci
 from vts_rl.benchmark.suite import Method
@@ -26,19 +26,7 @@ CASES = [("nominal", "sine 1 Hz"), ("nominal", "sine 2 Hz"), ("friction", "sine 
 
 
 def _row(method, case, energy, rms, terminated=0, seed=0):
-    return {"method": method, "scenario": case[0], "reference": case[1], "seed": seed, "total_energy_j": energy,
-            "rms_error_deg": rms, "terminated": terminated}
-
-
-def _agents(tmp_path, seeds=(0, 1, 2)):
-    methods = []
-    for s in seeds:
-        folder = tmp_path / "runs" / f"seed_{s}"
-        folder.mkdir(parents=True)
-        (folder / "config.yaml").write_text(yaml.safe_dump({"algo": "ppo", "env_id": "vts_rl/VTS-v0", "seed": s}))
-        (folder / "final_model.zip").write_bytes(b"")
-        methods.append(Method(f"runs/seed_{s}", "agent", "vts_rl/VTS-v0", "test agent", str(folder), s))
-    return methods
+    return row(method, case[0], case[1], energy, rms, terminated, seed)
 
 
 def _synthetic(tmp_path):
@@ -49,7 +37,7 @@ def _synthetic(tmp_path):
         for seed in (0, 1):  # two evaluation seeds, averaged per case
             rows.append(_row("b1", case, 10.0 + seed, 1.0, terminated=int(j == 2)))
             rows.append(_row("b2", case, 20.0 + seed, 0.5))
-    agents = _agents(tmp_path)
+    agents = agent_seed_runs(tmp_path, "runs", (0, 1, 2))
     # seed 0 wins cases 0 and 2; seed 1 wins case 0 only; seed 2 wins case 0 and 2; case 1: energy lower but
     # tracking worse (a loss); case 3 lost on energy
     plan = {0: [(5, 0.9), (5, 2.0), (15, 0.4), (30, 0.1)], 1: [(5, 0.9), (5, 2.0), (25, 0.4), (30, 0.1)],
