@@ -11,8 +11,9 @@ import pytest
 
 from vts_rl.benchmark import load_suite, run_suite
 from vts_rl.benchmark.run import rms_error_by_episode
+from vts_rl.benchmark.suite import reference_label
 from vts_rl.optimal import cache
-from vts_rl.optimal.batch import SUITE_STARTS, suite_problems
+from vts_rl.optimal.batch import SUITE_STARTS, finished_line, suite_problems
 from vts_rl.optimal.replay import replay
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -65,3 +66,15 @@ def test_every_shipped_solution_replays_in_its_env(path):
     assert metrics["total_energy_j"] == pytest.approx(solution.total_energy_j, rel=ENERGY_RTOL, abs=ENERGY_ATOL_J)
     bound_deg = solution.problem["tracking"]["rms_deg"]
     assert metrics["rms_error_deg"] <= bound_deg * (1 + RMS_RTOL)
+
+
+def test_a_finished_solve_is_one_log_line_naming_its_case():
+    """What `vts-rl optimal` prints as each solve of a campaign finishes (hours between lines)."""
+    solution = cache.load(SHIPPED_FILES[0])
+    line = finished_line(solution)
+    problem = solution.problem
+    assert "\n" not in line and line.startswith(f"solved {problem['env_kwargs']['scenario']} | ")
+    for part in (reference_label(problem["reference"]), f"seed {problem['seed']}",
+                 f"RMS <= {problem['tracking']['rms_deg']:g} deg", f"{solution.total_energy_j:.6g} J",
+                 solution.solver_status):
+        assert part in line

@@ -18,8 +18,8 @@ from . import cache
 from .solver import solve
 
 if TYPE_CHECKING:
-    from ..optimal.solution import OptimalSolution
     from ..references import Reference
+    from .solver import OptimalSolution
 
 
 DEFAULT_FRONT_RMS_DEG = (0.1, 0.2, 0.5, 1.0)
@@ -69,6 +69,23 @@ def suite_problems(suite: dict, tolerance_rms_deg: dict) -> list:
     return out
 
 
+def finished_line(solution: OptimalSolution) -> str:
+    """One line per finished solve for a long campaign's log: the case (the solution's problem), its
+    energy [J] at its RMS error [deg], IPOPT's status and the wall time [s]."""
+    from ..benchmark.suite import reference_label
+
+    prob = solution.problem
+    ref = prob["reference"]
+    label = reference_label(ref) if isinstance(ref, dict) else type(ref).__name__
+    tracking = prob["tracking"]
+    bound = f"RMS <= {tracking['rms_deg']:g} deg" if isinstance(tracking, dict) and "rms_deg" in tracking \
+        else str(tracking)
+    scenario = (prob.get("env_kwargs") or {}).get("scenario", "nominal")
+    return (f"solved {scenario} | {label} | seed {prob['seed']} | {bound}: "
+            f"{solution.total_energy_j:.6g} J at {solution.rms_error_deg:.4g} deg, {solution.solver_status}, "
+            f"{solution.solve_time_s:.0f} s")
+
+
 def _solve_and_save(prob: dict, folder: str):
     key = cache.problem_key(prob)
     found = cache.lookup(key, [folder])
@@ -109,6 +126,8 @@ def solve_all(problems: Sequence[dict[str, Any]], folder: PathLike, jobs: int | 
         for key, sol in ray_map(_solve, tasks, address=address, desc="optimal-control solves", progress=progress):
             cache.save(folder, key, sol)
             found[key] = sol
+            if progress:
+                tqdm.write(finished_line(sol))
         return found
     jobs = max(1, min(jobs or os.cpu_count() or 1, len(missing)))
     bar = tqdm(total=len(missing), desc="optimal-control solves", unit="solve", disable=not progress)
@@ -117,6 +136,8 @@ def solve_all(problems: Sequence[dict[str, Any]], folder: PathLike, jobs: int | 
             key, sol = _solve_and_save(prob, str(folder))
             found[key] = sol
             bar.update()
+            if progress:
+                bar.write(finished_line(sol))
     else:
         # One thread per worker: the workers share the cores (numba, BLAS).
         saved = {k: os.environ.get(k) for k in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS")}
@@ -130,6 +151,8 @@ def solve_all(problems: Sequence[dict[str, Any]], folder: PathLike, jobs: int | 
                     key, sol = fut.result()
                     found[key] = sol
                     bar.update()
+                    if progress:
+                        bar.write(finished_line(sol))
         finally:
             for k, v in saved.items():
                 if v is None:
