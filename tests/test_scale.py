@@ -125,6 +125,27 @@ def test_tune_input_errors_are_one_line(tmp_path, tiny_suite, capsys):
     assert not (tmp_path / "study").exists()
 
 
+def test_local_solve_workers_save_each_solution_and_log_it(tmp_path, capsys, monkeypatch):
+    from vts_rl.optimal import batch, cache
+
+    probs = [batch.problem({"kind": "sine", "frequency_hz": f, "amplitude_deg": 10.0}, "nominal", 0, "exact", 20)
+             for f in (1.0, 2.0)]
+    for prob in probs:
+        prob["initial_state"] = "free"
+    solved = batch.solve_all(probs, tmp_path, jobs=2, progress=True)
+    keys = [cache.problem_key(p) for p in probs]
+    assert sorted(solved) == sorted(keys)
+    assert all(cache.lookup(k, [tmp_path]) is not None for k in keys)
+    assert capsys.readouterr().out.count("Solve_Succeeded") == 2  # one line per finished solve
+
+    def no_solving(**_):
+        raise AssertionError("a cached problem was solved again")
+
+    monkeypatch.setattr(batch, "solve", no_solving)
+    again = batch.solve_all(probs, tmp_path, jobs=2, progress=True)
+    assert {k: v.total_energy_j for k, v in again.items()} == {k: v.total_energy_j for k, v in solved.items()}
+
+
 # ----- Ray backend on a local Ray with 2 CPUs -----
 ray = pytest.importorskip("ray")
 
@@ -142,6 +163,21 @@ def _params(path):
     from stable_baselines3 import PPO
 
     return PPO.load(path, device="cpu").policy.state_dict()
+
+
+def test_ray_results_arrive_as_their_tasks_finish(local_ray):
+    """Callers save each result on arrival, so the slow task must not hold back the fast one."""
+    import time
+
+    from vts_rl.distributed import ray_as_completed, ray_map
+
+    def answer_after(value, delay_s):  # local: cloudpickle sends it by value
+        time.sleep(delay_s)
+        return value
+
+    tasks = [("slow", 3.0), ("fast", 0.0)]
+    assert next(ray_as_completed(answer_after, tasks)) == (1, "fast")
+    assert ray_map(answer_after, tasks, progress=False) == ["slow", "fast"]
 
 
 def test_ray_seeds_train_what_the_local_backend_trains(tmp_path, local_ray):

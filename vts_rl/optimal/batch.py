@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 import os
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from typing import TYPE_CHECKING, Any, Sequence
+from typing import TYPE_CHECKING, Any, Iterator, Sequence
 
 from ..typing_aliases import PathLike
 from . import cache
@@ -120,44 +120,49 @@ def solve_all(problems: Sequence[dict[str, Any]], folder: PathLike, jobs: int | 
     if not missing:
         return found
     if backend == "ray":
-        from ..distributed import ray_map
-
-        tasks = [(p,) for p in missing.values()]
-        for key, sol in ray_map(_solve, tasks, address=address, desc="optimal-control solves", progress=progress):
-            cache.save(folder, key, sol)
-            found[key] = sol
-            if progress:
-                tqdm.write(finished_line(sol))
-        return found
-    jobs = max(1, min(jobs or os.cpu_count() or 1, len(missing)))
-    bar = tqdm(total=len(missing), desc="optimal-control solves", unit="solve", disable=not progress)
-    if jobs == 1:
-        for prob in missing.values():
-            key, sol = _solve_and_save(prob, str(folder))
+        solved = _solved_by_ray(list(missing.values()), folder, address)
+    else:
+        solved = _solved_locally(list(missing.values()), folder, jobs)
+    with tqdm(total=len(missing), desc="optimal-control solves", unit="solve", disable=not progress) as bar:
+        for key, sol in solved:
             found[key] = sol
             bar.update()
             if progress:
                 bar.write(finished_line(sol))
-    else:
-        # One thread per worker: the workers share the cores (numba, BLAS).
-        saved = {k: os.environ.get(k) for k in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS")}
-        os.environ.update({k: "1" for k in saved})
-        try:
-            import multiprocessing
-
-            with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
-                futures = [pool.submit(_solve_and_save, prob, str(folder)) for prob in missing.values()]
-                for fut in as_completed(futures):
-                    key, sol = fut.result()
-                    found[key] = sol
-                    bar.update()
-                    if progress:
-                        bar.write(finished_line(sol))
-        finally:
-            for k, v in saved.items():
-                if v is None:
-                    os.environ.pop(k, None)
-                else:
-                    os.environ[k] = v
-    bar.close()
     return found
+
+
+def _solved_by_ray(problems: list[dict[str, Any]], folder: PathLike, address: str | None
+                   ) -> Iterator[tuple[str, OptimalSolution]]:
+    """(key, solution) as each Ray task finishes; the driver saves it (workers may be elsewhere)."""
+    from ..distributed import ray_as_completed
+
+    for _, (key, sol) in ray_as_completed(_solve, [(p,) for p in problems], address=address):
+        cache.save(folder, key, sol)
+        yield key, sol
+
+
+def _solved_locally(problems: list[dict[str, Any]], folder: PathLike, jobs: int | None
+                    ) -> Iterator[tuple[str, OptimalSolution]]:
+    """(key, solution) as each solve finishes in `jobs` worker processes, each saved by its worker."""
+    jobs = max(1, min(jobs or os.cpu_count() or 1, len(problems)))
+    if jobs == 1:
+        for prob in problems:
+            yield _solve_and_save(prob, str(folder))
+        return
+    # One thread per worker: the workers share the cores (numba, BLAS).
+    saved = {k: os.environ.get(k) for k in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS")}
+    os.environ.update({k: "1" for k in saved})
+    try:
+        import multiprocessing
+
+        with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+            futures = [pool.submit(_solve_and_save, prob, str(folder)) for prob in problems]
+            for fut in as_completed(futures):
+                yield fut.result()
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v

@@ -33,8 +33,10 @@ def _train_task(config: dict, run_dir: str, command: list, driver_host: str):
 def train_seeds_ray(configs: list[dict[str, Any]], base: Path, command: Sequence[str] | None = None,
                     address: str | None = None) -> list[Path]:
     """Train each config (one per seed) into base/seed_N as Ray tasks; returns the run directories."""
+    from tqdm import tqdm
+
     from ..atomic import atomic_path
-    from ..distributed import ray_map
+    from ..distributed import ray_as_completed
 
     base = Path(base).resolve()
     for config in configs:
@@ -42,12 +44,13 @@ def train_seeds_ray(configs: list[dict[str, Any]], base: Path, command: Sequence
             raise UserError(f"{base / ('seed_' + str(config['seed']))} already holds a run")
     args = [(config, str(base / f"seed_{config['seed']}"), list(command or []), socket.gethostname())
             for config in configs]
-    out = []
-    for run_dir, files in ray_map(_train_task, args, address=address, desc="training seeds"):
-        for rel, data in (files or {}).items():
-            path = Path(run_dir) / rel
-            path.parent.mkdir(parents=True, exist_ok=True)
-            with atomic_path(path) as tmp:
-                Path(tmp).write_bytes(data)
-        out.append(Path(run_dir))
-    return out
+    # Each seed's files are written as its task finishes: an interrupted run keeps the finished seeds.
+    with tqdm(total=len(args), desc="training seeds") as bar:
+        for _, (run_dir, files) in ray_as_completed(_train_task, args, address=address):
+            bar.update()
+            for rel, data in (files or {}).items():
+                path = Path(run_dir) / rel
+                path.parent.mkdir(parents=True, exist_ok=True)
+                with atomic_path(path) as tmp:
+                    Path(tmp).write_bytes(data)
+    return [Path(a[1]) for a in args]
