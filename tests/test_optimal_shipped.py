@@ -8,12 +8,14 @@ bound; and the README's optimal report must find every solution it needs without
 from pathlib import Path
 
 import pytest
+import yaml
 
-from vts_rl.benchmark import load_suite, run_suite
-from vts_rl.benchmark.run import rms_error_by_episode
+from vts_rl import cli
+from vts_rl.benchmark import load_suite
+from vts_rl.benchmark.run import optimal_problems
 from vts_rl.benchmark.suite import reference_label
 from vts_rl.optimal import cache
-from vts_rl.optimal.batch import SUITE_STARTS, finished_line, suite_problems
+from vts_rl.optimal.batch import SUITE_STARTS, finished_line
 from vts_rl.optimal.replay import replay
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -26,10 +28,7 @@ RMS_RTOL = 1e-4  # IPOPT's constraint tolerance on the RMS bound, relative
 
 
 def _problems(suite_file: str) -> list:
-    suite = load_suite(ROOT / "configs" / suite_file)
-    tolerance_name = suite["optimal"]["tolerance"]
-    rows = run_suite({**suite, "baselines": [tolerance_name], "agents": []}).rows
-    return suite_problems(suite, rms_error_by_episode(rows, tolerance_name))
+    return optimal_problems(load_suite(ROOT / "configs" / suite_file))
 
 
 def _recorded_problem(solution) -> dict:
@@ -78,3 +77,18 @@ def test_a_finished_solve_is_one_log_line_naming_its_case():
                  f"RMS <= {problem['tracking']['rms_deg']:g} deg", f"{solution.total_energy_j:.6g} J",
                  solution.solver_status):
         assert part in line
+
+
+def test_status_lists_the_solved_and_the_missing_problems_and_writes_nothing(tmp_path, capsys):
+    suite = load_suite(ROOT / "configs" / "benchmark_optimal.yaml")
+    suite.update(seeds=[0], references=[{"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0},
+                                        {"kind": "sine", "frequency_hz": 2.2, "amplitude_deg": 10.0}])
+    path = tmp_path / "suite.yaml"
+    path.write_text(yaml.safe_dump(suite))
+    out = tmp_path / "solutions"
+    assert cli.main(["optimal", "--suite", str(path), "--out", str(out), "--status"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("episode solved nominal | sine 2 Hz | seed 0 | RMS <= ")
+    assert lines[1].startswith("episode missing nominal | sine 2.2 Hz | seed 0 | RMS <= ")
+    assert lines[2].startswith("1 of 2 solved; solve time min ")
+    assert not out.exists()

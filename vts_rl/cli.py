@@ -167,6 +167,9 @@ def _optimal(args) -> None:
     keep = {OPTIMAL, suite["optimal"]["tolerance"]}
     suite["baselines"] = [b for b in suite["baselines"] if b in keep]
     suite["agents"] = []
+    if args.status:
+        _optimal_status(suite, Path(args.out))
+        return
     result = run_suite(suite, optimal_cache=Path(args.out), jobs=args.jobs, solve_progress=True,
                        backend=args.backend, address=args.address)
     print(f"{'purpose':8} {'scenario':10} {'reference':28} {'seed':>4} {'RMS bound':>10} {'energy [J]':>11} "
@@ -176,6 +179,28 @@ def _optimal(args) -> None:
               f"{r['optimizer_energy_j']:>11.4f} {r['replay_energy_j']:>11.4f} {r['solve_time_s']:>8.1f}  "
               f"{r['solver_status']}")
     print(args.out)
+
+
+def _optimal_status(suite: dict, folder) -> None:
+    """Which of the suite's problems the caches (`folder`, then the shipped ones) hold, one line each,
+    then the count and the solve times; solves nothing, writes nothing. The tolerances need the
+    tolerance baseline's episodes, which are run (seconds)."""
+    import numpy as np
+
+    from .benchmark.run import optimal_problems
+    from .optimal import cache
+    from .optimal.batch import status_line
+
+    problems = optimal_problems(suite)
+    found = [(purpose, prob, cache.lookup(cache.problem_key(prob), [folder])) for purpose, prob in problems]
+    for purpose, prob, sol in found:
+        print(status_line(purpose, prob, sol))
+    times = np.array([sol.solve_time_s for _, _, sol in found if sol is not None])
+    line = f"{len(times)} of {len(found)} solved"
+    if len(times):
+        line += (f"; solve time min {times.min():.0f} s, median {np.median(times):.0f} s, "
+                 f"max {times.max():.0f} s, total {times.sum() / 3600:.1f} h")
+    print(line)
 
 
 def _check_jobs(args) -> None:
@@ -258,6 +283,8 @@ def build_parser() -> argparse.ArgumentParser:
     op.add_argument("--suite", default=DEFAULT_SUITE, help=f"suite YAML (default {DEFAULT_SUITE})")
     op.add_argument("--out", required=True, help="solution folder (a cache: solved cases are skipped)")
     op.add_argument("--jobs", type=int, default=None, help="worker processes (default: cores)")
+    op.add_argument("--status", action="store_true",
+                    help="list the suite's problems the caches hold and those missing; solve nothing")
     _backend_arguments(op, "solves")
     op.set_defaults(run=_optimal)
     tu = sub.add_parser("tune", help="search hyperparameters with Optuna on the quick-suite score")

@@ -141,6 +141,16 @@ def rms_error_by_episode(rows: Sequence[Row], method: str) -> dict[tuple[str, st
     return {(r["scenario"], r["reference"], r["seed"]): r["rms_error_deg"] for r in by(rows, method=method)}
 
 
+def optimal_problems(suite: dict[str, Any]) -> list:
+    """[(purpose, problem)] of the suite's optimal method (`optimal.batch.suite_problems`), the
+    tolerances measured on its tolerance baseline's episodes, which this runs (seconds)."""
+    from ..optimal.batch import suite_problems
+
+    tolerance = suite["optimal"]["tolerance"]
+    rows = run_suite({**suite, "baselines": [tolerance], "agents": []}).rows
+    return suite_problems(suite, rms_error_by_episode(rows, tolerance))
+
+
 def _run_optimal(suite, method, result, optimal_cache, jobs, solve_progress, backend="local", address=None):
     """Replay the optimal solution of every episode (solving the missing ones) and of every front point."""
     from ..optimal import cache, replay

@@ -86,6 +86,19 @@ def finished_line(solution: OptimalSolution) -> str:
             f"{solution.solve_time_s:.0f} s")
 
 
+def status_line(purpose: str, prob: dict[str, Any], solution: OptimalSolution | None) -> str:
+    """One line per problem of a campaign: its case and, if a cache holds it, what `finished_line`
+    says; else "missing"."""
+    from ..benchmark.suite import reference_label
+
+    if solution is not None:
+        return f"{purpose:7} {finished_line(solution)}"
+    ref = prob["reference"]
+    label = reference_label(ref) if isinstance(ref, dict) else type(ref).__name__
+    return (f"{purpose:7} missing {prob['env_kwargs']['scenario']} | {label} | seed {prob['seed']} | "
+            f"RMS <= {prob['tracking']['rms_deg']:g} deg")
+
+
 def _solve_and_save(prob: dict, folder: str):
     key = cache.problem_key(prob)
     found = cache.lookup(key, [folder])
