@@ -145,3 +145,36 @@ def test_a_worker_loads_a_solution_saved_meanwhile_instead_of_solving_it_again(t
     monkeypatch.setattr(batch, "solve", no_solve)
     key, sol = batch._solve_and_save(prob, str(tmp_path))
     assert key == cache.problem_key(prob) and sol.total_energy_j == sine_free.total_energy_j
+
+
+def test_an_interrupted_solve_resumes_at_its_next_start_with_the_same_solution(tmp_path, monkeypatch):
+    from vts_rl.optimal import solver
+
+    kw = dict(duration_s=0.5, tracking="exact", initial_state="free", starts=STARTS)
+    whole = optimal.solve(SINE, **kw)
+    real = solver._solve_from
+    solved: list = []
+
+    def interrupted_after_one_start(*args, **kwargs):
+        if solved:
+            raise KeyboardInterrupt  # the session ends during the second start
+        solved.append(1)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(solver, "_solve_from", interrupted_after_one_start)
+    with pytest.raises(KeyboardInterrupt):
+        optimal.solve(SINE, **kw, checkpoint_dir=tmp_path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == [f"{STARTS[0]}.npz"]
+
+    def count(*args, **kwargs):
+        solved.append(1)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(solver, "_solve_from", count)
+    resumed = optimal.solve(SINE, **kw, checkpoint_dir=tmp_path)
+    assert len(solved) == 2  # only the second start was solved again
+    for name in optimal.OptimalSolution.ARRAYS:
+        np.testing.assert_array_equal(getattr(resumed, name), getattr(whole, name), err_msg=name)
+    assert resumed.total_energy_j == whole.total_energy_j and resumed.start == whole.start
+    untimed = [[{k: v for k, v in a.items() if k != "solve_time_s"} for a in s.attempts] for s in (resumed, whole)]
+    assert untimed[0] == untimed[1]

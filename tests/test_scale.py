@@ -136,6 +136,7 @@ def test_local_solve_workers_save_each_solution_and_log_it(tmp_path, capsys, mon
     keys = [cache.problem_key(p) for p in probs]
     assert sorted(solved) == sorted(keys)
     assert all(cache.lookup(k, [tmp_path]) is not None for k in keys)
+    assert not tmp_path.with_name(tmp_path.name + ".partial").exists()  # checkpoints gone once saved
     assert capsys.readouterr().out.count("Solve_Succeeded") == 2  # one line per finished solve
 
     def no_solving(**_):

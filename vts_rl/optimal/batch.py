@@ -14,7 +14,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import TYPE_CHECKING, Any, Iterator, Sequence
 
 from ..typing_aliases import PathLike
-from . import cache
+from . import cache, checkpoint
 from .solver import solve
 
 if TYPE_CHECKING:
@@ -104,8 +104,10 @@ def _solve_and_save(prob: dict, folder: str):
     found = cache.lookup(key, [folder])
     if found is not None:  # solved meanwhile by another run sharing the folder
         return key, found
-    solution = solve(**prob)
+    partial = checkpoint.partial_dir(folder, key)  # an interrupted solve resumes at its next start
+    solution = solve(**prob, checkpoint_dir=partial)
     cache.save(folder, key, solution)
+    checkpoint.remove(partial)
     return key, solution
 
 
@@ -117,8 +119,10 @@ def solve_all(problems: Sequence[dict[str, Any]], folder: PathLike, jobs: int | 
               backend: str = "local", address: str | None = None) -> dict[str, OptimalSolution]:
     """{key: solution} for every problem: cached ones loaded, the rest solved in `jobs` worker
     processes (default: the machine's cores) and saved into `folder` as each finishes, so an
-    interrupted run resumes where it stopped. With backend "ray" the solves are Ray tasks
-    (`address`: a running cluster, default a local Ray) and the driver saves their solutions."""
+    interrupted run resumes where it stopped; a solve interrupted between its starts resumes at its
+    next start (`checkpoint`, in FOLDER.partial). With backend "ray" the solves are Ray tasks
+    (`address`: a running cluster, default a local Ray) and the driver saves their solutions (no
+    start checkpoints: a task may run on another machine)."""
     from tqdm import tqdm
 
     found: dict[str, OptimalSolution] = {}

@@ -43,6 +43,8 @@ import numpy as np
 from ..errors import UserError
 from ..layout import M_VMAX
 from ..params import VTSParams
+from ..typing_aliases import PathLike
+from . import checkpoint
 from .model import model_vector, term_groups
 from .transcription import max_bearing_move_m, period_nlp
 
@@ -168,7 +170,7 @@ def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, contr
           tracking: str | dict[str, float] = "exact", initial_state: str = "free",
           env_kwargs: dict[str, Any] | None = None, seed: int | None = None,
           params: VTSParams | dict[str, Any] | None = None, stiffness: str = "free",
-          starts: Sequence[str] = STARTS) -> OptimalSolution:
+          starts: Sequence[str] = STARTS, checkpoint_dir: PathLike | None = None) -> OptimalSolution:
     """Least-energy controls for one episode of `vts_rl/VTS-v0`.
 
     :param reference: a reference spec dict (`references.make_reference`) or object.
@@ -184,6 +186,8 @@ def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, contr
     :param stiffness: "free" (any trajectory within the bearing's limits) or "constant" (no bearing
         motion: the best constant stiffness in the same discretization).
     :param starts: which baseline rollouts to start from (subset of STARTS).
+    :param checkpoint_dir: folder for each finished start (`checkpoint`): a start found there is
+        not solved again, so an interrupted solve resumes at its next start; same solution.
     """
     from ..baselines import find_batch
 
@@ -215,6 +219,7 @@ def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, contr
     attempts: list = []
     best = None
     seen: list = []
+    resumed_s = 0.0  # solve time of the starts taken from checkpoints
     t_start = time.perf_counter()
     for name in starts:
         stiff = 0.5 * (p.stiffness_min_nm_per_rad + p.stiffness_max_nm_per_rad) if name == MID_RANGE else name
@@ -233,13 +238,23 @@ def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, contr
         if any(np.max(np.abs(k_path - other)) < SAME_START_NM_PER_RAD for other in seen):
             continue
         seen.append(k_path)
-        t0 = time.perf_counter()
-        w, f, status, iterations, rounds, pattern = _solve_from(nlp, model, q_d_all[1:], bounds,
-                                                                (states, xs, taus, dxs), reach, dx_max,
-                                                                tol if kind == "rms" else 1.0)
-        ok = status in CONVERGED
-        attempts.append({"start": name, "solver_status": status, "converged": ok, "total_energy_j": f,
-                         "iterations": iterations, "pattern_rounds": rounds, "solve_time_s": time.perf_counter() - t0})
+        done = None if checkpoint_dir is None else checkpoint.load_start(checkpoint_dir, name)
+        if done is None:
+            t0 = time.perf_counter()
+            w, f, status, iterations, rounds, pattern = _solve_from(nlp, model, q_d_all[1:], bounds,
+                                                                    (states, xs, taus, dxs), reach, dx_max,
+                                                                    tol if kind == "rms" else 1.0)
+            attempt = {"start": name, "solver_status": status, "converged": status in CONVERGED,
+                       "total_energy_j": f, "iterations": iterations, "pattern_rounds": rounds,
+                       "solve_time_s": time.perf_counter() - t0}
+            if checkpoint_dir is not None:
+                checkpoint.save_start(checkpoint_dir, name, w, pattern, attempt)
+        else:
+            w, pattern, attempt = done
+            f, status = attempt["total_energy_j"], attempt["solver_status"]
+            resumed_s += attempt["solve_time_s"]
+        attempts.append(attempt)
+        ok = attempt["converged"]
         if best is None or (ok, -f) > (best[0], -best[1]):
             best = (ok, f, w, name, status, pattern)
     assert best is not None  # the first start is never a duplicate
@@ -255,7 +270,7 @@ def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, contr
         total_energy_j=sum(energies.values()), **energies,
         rms_error_deg=math.degrees(float(np.sqrt(np.mean(err ** 2)))),
         max_error_deg=math.degrees(float(np.max(np.abs(err)))),
-        solver_status=status, converged=ok, solve_time_s=time.perf_counter() - t_start, start=name,
+        solver_status=status, converged=ok, solve_time_s=time.perf_counter() - t_start + resumed_s, start=name,
         attempts=attempts,
         problem={"reference": reference if isinstance(reference, dict) else repr(reference),
                  "duration_s": duration_s, "control_hz": control_hz, "tracking": tracking,
