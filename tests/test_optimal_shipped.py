@@ -5,6 +5,7 @@ Each file must be what its name says (the key of the problem it records), belong
 bound; and the README's optimal report must find every solution it needs without solving.
 """
 
+import math
 from pathlib import Path
 
 import pytest
@@ -15,7 +16,7 @@ from vts_rl.benchmark import load_suite
 from vts_rl.benchmark.run import optimal_problems
 from vts_rl.benchmark.suite import reference_label
 from vts_rl.optimal import cache
-from vts_rl.optimal.batch import SUITE_STARTS, finished_line
+from vts_rl.optimal.batch import SUITE_STARTS, finished_line, starts_spread
 from vts_rl.optimal.replay import replay
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -92,3 +93,15 @@ def test_status_lists_the_solved_and_the_missing_problems_and_writes_nothing(tmp
     assert lines[1].startswith("episode missing nominal | sine 2.2 Hz | seed 0 | RMS <= ")
     assert lines[2].startswith("1 of 2 solved; solve time min ")
     assert not out.exists()
+
+
+def test_the_log_line_names_each_start_where_a_solve_had_two():
+    """Where two starts end at different local optima, the line shows both (the solution is the best found)."""
+    two = next(s for s in map(cache.load, SHIPPED_FILES) if [a["converged"] for a in s.attempts] == [True, True])
+    line = finished_line(two)
+    for attempt in two.attempts:
+        assert f"{attempt['start']} {attempt['total_energy_j']:.4g} J" in line
+    low, high = starts_spread(two) or (math.nan, math.nan)
+    energies = sorted(max(a["total_energy_j"], 0.0) for a in two.attempts)
+    assert (low, high) == (energies[0], energies[1])
+    assert two.total_energy_j == pytest.approx(low, rel=1e-6, abs=1e-6)  # the kept solution is the better start

@@ -81,9 +81,22 @@ def finished_line(solution: OptimalSolution) -> str:
     bound = f"RMS <= {tracking['rms_deg']:g} deg" if isinstance(tracking, dict) and "rms_deg" in tracking \
         else str(tracking)
     scenario = (prob.get("env_kwargs") or {}).get("scenario", "nominal")
-    return (f"solved {scenario} | {label} | seed {prob['seed']} | {bound}: "
+    line = (f"solved {scenario} | {label} | seed {prob['seed']} | {bound}: "
             f"{solution.total_energy_j:.6g} J at {solution.rms_error_deg:.4g} deg, {solution.solver_status}, "
             f"{solution.solve_time_s:.0f} s")
+    if len(solution.attempts) > 1:  # where the starts end apart, the problem has several local optima
+        line += " (starts: " + ", ".join(
+            f"{a['start']} {a['total_energy_j']:.4g} J" + ("" if a["converged"] else " not converged")
+            for a in solution.attempts) + ")"
+    return line
+
+
+def starts_spread(solution: OptimalSolution) -> tuple[float, float] | None:
+    """(least, largest) energy [J] of the converged starts of a solve; None with fewer than two.
+    Far apart: IPOPT found different local optima, and the solution is the best found, an upper
+    bound on the least energy rather than a certified minimum."""
+    energies = [max(a["total_energy_j"], 0.0) for a in solution.attempts if a["converged"]]
+    return (min(energies), max(energies)) if len(energies) >= 2 else None
 
 
 def status_line(purpose: str, prob: dict[str, Any], solution: OptimalSolution | None) -> str:
