@@ -194,3 +194,16 @@ def test_replay_agreement_of_a_zero_energy_optimum_is_stated_in_joules_not_perce
                {**base, "reference": "sine 3.5 Hz", "optimizer_energy_j": 1.5e-13, "replay_energy_j": 3.5e-10}]
     line = optimal_checks(records)[1]
     assert "within 0.01 % (largest relative difference); 1 optimum below 1 mJ within 3.5e-10 J" in line, line
+
+
+def test_energy_over_the_optimum_per_scenario_is_an_iqm_that_a_free_resonance_does_not_swamp():
+    """One episode whose optimum is ~0 J (x optimal ~1e11) must not set a scenario's summary."""
+    from vts_rl.benchmark.optimal_report import energy_multiples
+    from vts_rl.benchmark.suite import Method
+
+    law = Method("law", "baseline", "vts_rl/VTS-v0", "a law")
+    multiples = [1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 4e11]
+    rows = [{"method": "law", "scenario": "nominal", "energy_x_optimal": x} for x in multiples]
+    rows.append({"method": "law", "scenario": "nominal", "energy_x_optimal": None})  # no optimum: left out
+    centre, low, high, n = energy_multiples(rows, [law], ["nominal"])[("law", "nominal")]
+    assert centre == pytest.approx(np.mean(sorted(multiples)[2:6])) and (low, high, n) == (1.5, 4e11, 8)

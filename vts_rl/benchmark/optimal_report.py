@@ -10,6 +10,7 @@ import numpy as np
 
 from ..typing_aliases import ArrayLike, Row
 from .markdown import fmt, table
+from .metrics import iqm
 from .run import by
 
 if TYPE_CHECKING:
@@ -25,14 +26,18 @@ def geometric_mean(values: ArrayLike) -> float:
 
 def energy_multiples(rows: Sequence[Row], methods: Sequence[Method],
                      scenarios: Sequence[str]) -> dict[tuple[str, str], Any]:
-    """{(method, scenario): (geometric mean, min, max, n)} of energy_x_optimal over the episodes."""
+    """{(method, scenario): (IQM, min, max, n)} of energy_x_optimal over the episodes.
+
+    The IQM, not a mean: where the optimum is ~0 J (a free resonance of the undamped model, 3.5e-10 J
+    on the nominal 3.5 Hz sine) an episode's multiple is ~1e11, and that one episode in twenty made
+    the oracle's nominal geometric mean 9.39x instead of 3.28x; min and max keep it in sight."""
     out = {}
     for m in methods:
         for sc in scenarios:
             x = [r["energy_x_optimal"] for r in by(rows, method=m.name, scenario=sc)
                  if r.get("energy_x_optimal") is not None]
             if x:
-                out[(m.name, sc)] = (geometric_mean(x), float(min(x)), float(max(x)), len(x))
+                out[(m.name, sc)] = (iqm(x), float(min(x)), float(max(x)), len(x))
     return out
 
 
@@ -53,7 +58,7 @@ def distance_to_optimum(methods: Sequence[Method], scenarios: Sequence[str],
             g, lo, hi, n = multiples[(best, sc)]
             parts.append(f"{label} {best} {fmt(g)}x optimal ({n} episodes, {fmt(lo)}x-{fmt(hi)}x)")
         if parts:
-            lines.append(f"`{sc}`: " + "; ".join(parts) + " (geometric mean of the per-episode energy "
+            lines.append(f"`{sc}`: " + "; ".join(parts) + " (IQM over the episodes of the per-episode energy "
                          "over the optimum's)")
     return lines
 

@@ -280,7 +280,7 @@ def _md_scenario(sc, methods, summary, multiples) -> list:
         body.append(cells)
     header = ["method"] + [label for _, label in EPISODE_METRICS]
     return ["", f"## Scenario `{sc}`", "",
-            table(header + (["x optimal: geometric mean [min, max]"] if multiples else []), body)]
+            table(header + (["x optimal: IQM [min, max]"] if multiples else []), body)]
 
 
 def _md_per_reference(rows, methods, scenario, multiples) -> list:
