@@ -13,7 +13,8 @@ from vts_rl.optimal.model import N_MODEL, model_vector, period_function
 from vts_rl.optimal.solver import make_env
 
 needs_gcc = pytest.mark.skipif(not compiled.available(), reason="no gcc on the PATH")
-N_SUB, DT_SUB_S = 10, 1e-3
+# The env has 10 substeps; the builder is the same for any number, and 3 compile in 13 s instead of 52 s.
+N_SUB, DT_SUB_S = 3, 1e-3
 MULTISINE = {"kind": "multisine", "amplitudes_deg": [7.0, 3.0], "frequencies_hz": [1.5, 2.7], "phases_rad": [0.0, 0.0]}
 
 
