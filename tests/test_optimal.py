@@ -103,10 +103,10 @@ def test_episode_start_with_model_mismatch_uses_the_episodes_true_plant():
 
 def test_an_infeasible_problem_is_reported_not_returned_as_a_number():
     # 0.5 deg of start perturbation cannot be removed within one 10 ms period
-    sol = optimal.solve(SINE, duration_s=0.3, tracking={"max_deg": 1e-3}, initial_state="episode", seed=0,
+    sol = optimal.solve(SINE, duration_s=0.1, tracking={"max_deg": 1e-3}, initial_state="episode", seed=0,
                         starts=("antiresonance",))
     assert not sol.converged
-    assert sol.solver_status not in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+    assert sol.solver_status == "Infeasible_Problem_Detected"
 
 
 @pytest.mark.parametrize("tracking, fragment", [("tight", "tracking must be"), ({"rms_deg": -1}, "tracking must be"),
