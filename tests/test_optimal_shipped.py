@@ -5,6 +5,7 @@ Each file must be what its name says (the key of the problem it records), belong
 bound; and the README's optimal report must find every solution it needs without solving.
 """
 
+import functools
 import math
 from pathlib import Path
 
@@ -28,6 +29,7 @@ ENERGY_ATOL_J = 1e-3  # optima of ~0 J (a free resonance) are compared absolutel
 RMS_RTOL = 1e-4  # IPOPT's constraint tolerance on the RMS bound, relative
 
 
+@functools.lru_cache(maxsize=None)  # several tests read the same suite's problems (its baseline runs: seconds)
 def _problems(suite_file: str) -> list:
     return optimal_problems(load_suite(ROOT / "configs" / suite_file))
 
@@ -105,3 +107,12 @@ def test_the_log_line_names_each_start_where_a_solve_had_two():
     energies = sorted(max(a["total_energy_j"], 0.0) for a in two.attempts)
     assert (low, high) == (energies[0], energies[1])
     assert two.total_energy_j == pytest.approx(low, rel=1e-6, abs=1e-6)  # the kept solution is the better start
+
+
+def test_the_main_suite_names_the_optimal_method_exactly_when_all_its_solutions_ship():
+    """The README's main command must finish in minutes on a fresh clone, so configs/benchmark_suite.yaml may
+    name `optimal` only once every solution of configs/benchmark_suite_optimal.yaml ships, and must then."""
+    missing = [p for _, p in _problems("benchmark_suite_optimal.yaml")
+               if cache.lookup(cache.problem_key(p), []) is None]
+    main = load_suite(ROOT / "configs" / "benchmark_suite.yaml")
+    assert ("optimal" in main["baselines"]) == (not missing), f"{len(missing)} solutions still missing"
