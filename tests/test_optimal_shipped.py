@@ -9,6 +9,7 @@ import functools
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -16,7 +17,7 @@ from vts_rl import cli
 from vts_rl.benchmark import load_suite
 from vts_rl.benchmark.run import optimal_problems
 from vts_rl.benchmark.suite import reference_label
-from vts_rl.optimal import cache
+from vts_rl.optimal import cache, checkpoint
 from vts_rl.optimal.batch import SUITE_STARTS, finished_line, starts_spread
 from vts_rl.optimal.replay import replay
 
@@ -89,10 +90,16 @@ def test_status_lists_the_solved_and_the_missing_problems_and_writes_nothing(tmp
     path = tmp_path / "suite.yaml"
     path.write_text(yaml.safe_dump(suite))
     out = tmp_path / "solutions"
+    (_, unsolved), = [(purpose, p) for purpose, p in optimal_problems(suite) if p["reference"]["frequency_hz"] == 2.2]
+    attempt = {"start": "oracle", "solver_status": "Solve_Succeeded", "converged": True, "total_energy_j": 1.25,
+               "iterations": 9, "pattern_rounds": 1, "solve_time_s": 60.0}  # a start finished before an interruption
+    checkpoint.save_start(checkpoint.partial_dir(out, cache.problem_key(unsolved)), "oracle", np.zeros(3),
+                          np.zeros(2), attempt)
     assert cli.main(["optimal", "--suite", str(path), "--out", str(out), "--status"]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert lines[0].startswith("episode solved nominal | sine 2 Hz | seed 0 | RMS <= ")
     assert lines[1].startswith("episode missing nominal | sine 2.2 Hz | seed 0 | RMS <= ")
+    assert lines[1].endswith(" deg (started; checkpointed: oracle 1.25 J, 60 s)")
     assert lines[2].startswith("1 of 2 solved; solve time min ")
     assert not out.exists()
 

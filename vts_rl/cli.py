@@ -197,7 +197,7 @@ def _optimal_status(suite: dict, folder) -> None:
     problems = optimal_problems(suite)
     found = [(purpose, prob, cache.lookup(cache.problem_key(prob), [folder])) for purpose, prob in problems]
     for purpose, prob, sol in found:
-        print(status_line(purpose, prob, sol))
+        print(status_line(purpose, prob, sol, folder))
     solved = [sol for _, _, sol in found if sol is not None]
     times = np.array([sol.solve_time_s for sol in solved])
     line = f"{len(times)} of {len(found)} solved"

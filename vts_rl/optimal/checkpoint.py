@@ -14,7 +14,7 @@ from __future__ import annotations
 import json
 import shutil
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -45,6 +45,17 @@ def load_start(directory: PathLike, start: str) -> tuple[np.ndarray, np.ndarray,
         return None
     with np.load(path, allow_pickle=False) as data:
         return data["w"], data["pattern"], json.loads(str(data["attempt"]))
+
+
+def finished_attempts(directory: PathLike, starts: Sequence[str]) -> dict[str, dict[str, Any]]:
+    """{start: its attempt record} of the `starts` checkpointed in `directory` (the arrays unread)."""
+    out = {}
+    for start in starts:
+        path = Path(directory) / f"{start}.npz"
+        if path.is_file():
+            with np.load(path, allow_pickle=False) as data:
+                out[start] = json.loads(str(data["attempt"]))
+    return out
 
 
 def remove(directory: PathLike) -> None:
