@@ -29,10 +29,13 @@ def partial_dir(folder: PathLike, key: str) -> Path:
     return folder.with_name(folder.name + ".partial") / key
 
 
+def _path(directory: PathLike, start: str) -> Path:
+    return Path(directory) / f"{start}.npz"
+
+
 def save_start(directory: PathLike, start: str, w: np.ndarray, pattern: np.ndarray, attempt: dict[str, Any]) -> None:
     """Write one finished start atomically: decision vector `w`, bearing `pattern`, `attempt` record."""
-    path = Path(directory) / f"{start}.npz"
-    with atomic_path(path) as tmp:
+    with atomic_path(_path(directory, start)) as tmp:
         with open(tmp, "wb") as fh:
             np.savez_compressed(fh, w=np.asarray(w, dtype=np.float64), pattern=np.asarray(pattern),
                                 attempt=np.array(json.dumps(attempt)))
@@ -40,7 +43,7 @@ def save_start(directory: PathLike, start: str, w: np.ndarray, pattern: np.ndarr
 
 def load_start(directory: PathLike, start: str) -> tuple[np.ndarray, np.ndarray, dict[str, Any]] | None:
     """(w, pattern, attempt) of a finished start, or None if it has no checkpoint."""
-    path = Path(directory) / f"{start}.npz"
+    path = _path(directory, start)
     if not path.is_file():
         return None
     with np.load(path, allow_pickle=False) as data:
@@ -51,7 +54,7 @@ def finished_attempts(directory: PathLike, starts: Sequence[str]) -> dict[str, d
     """{start: its attempt record} of the `starts` checkpointed in `directory` (the arrays unread)."""
     out = {}
     for start in starts:
-        path = Path(directory) / f"{start}.npz"
+        path = _path(directory, start)
         if path.is_file():
             with np.load(path, allow_pickle=False) as data:
                 out[start] = json.loads(str(data["attempt"]))

@@ -187,7 +187,9 @@ def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, contr
         motion: the best constant stiffness in the same discretization).
     :param starts: which baseline rollouts to start from (subset of STARTS).
     :param checkpoint_dir: folder for each finished start (`checkpoint`): a start found there is
-        not solved again, so an interrupted solve resumes at its next start; same solution.
+        not solved again, so an interrupted solve resumes at its next start; same solution. One
+        folder per problem (`checkpoint.partial_dir` names it by the problem's cache key): a
+        checkpoint found there is taken as this problem's.
     """
     from ..baselines import find_batch
 
