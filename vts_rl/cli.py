@@ -168,7 +168,9 @@ def _optimal(args) -> None:
     suite["baselines"] = [b for b in suite["baselines"] if b in keep]
     suite["agents"] = []
     if args.status:
-        _optimal_status(suite, Path(args.out))
+        from .optimal.campaign import status_lines
+
+        print("\n".join(status_lines(suite, Path(args.out))))
         return
     result = run_suite(suite, optimal_cache=Path(args.out), jobs=args.jobs, solve_progress=True,
                        backend=args.backend, address=args.address)
@@ -179,41 +181,6 @@ def _optimal(args) -> None:
               f"{r['optimizer_energy_j']:>11.4f} {r['replay_energy_j']:>11.4f} {r['solve_time_s']:>8.1f}  "
               f"{r['solver_status']}")
     print(args.out)
-
-
-NEGLIGIBLE_J = 1e-6  # energies below this are "~0 J" (a free resonance), not divided by
-
-
-def _optimal_status(suite: dict, folder) -> None:
-    """Which of the suite's problems the caches (`folder`, then the shipped ones) hold, one line each,
-    then the count and the solve times; solves nothing, writes nothing. The tolerances need the
-    tolerance baseline's episodes, which are run (seconds)."""
-    import numpy as np
-
-    from .benchmark.run import optimal_problems
-    from .optimal import cache
-    from .optimal.batch import starts_spread, status_line
-
-    problems = optimal_problems(suite)
-    found = [(purpose, prob, cache.lookup(cache.problem_key(prob), [folder])) for purpose, prob in problems]
-    for purpose, prob, sol in found:
-        print(status_line(purpose, prob, sol, folder))
-    solved = [sol for _, _, sol in found if sol is not None]
-    times = np.array([sol.solve_time_s for sol in solved])
-    line = f"{len(times)} of {len(found)} solved"
-    if len(times):
-        line += (f"; solve time min {times.min():.0f} s, median {np.median(times):.0f} s, "
-                 f"max {times.max():.0f} s, total {times.sum() / 3600:.1f} h")
-    print(line)
-    spreads = [x for x in (starts_spread(sol) for sol in solved) if x is not None]
-    if spreads:
-        apart = [(low, high) for low, high in spreads if high > 1.01 * low + NEGLIGIBLE_J]
-        ratios = [high / low for low, high in apart if low > NEGLIGIBLE_J]
-        line = f"{len(spreads)} solved from two converged starts; they end more than 1 % apart on {len(apart)}"
-        if ratios:
-            line += f" (largest over least energy: median {np.median(ratios):.3g}x, max {max(ratios):.3g}x"
-            line += f"; {len(apart) - len(ratios)} with one start at ~0 J)" if len(ratios) < len(apart) else ")"
-        print(line + (": local optima, each solution the best found" if apart else ""))
 
 
 def _check_jobs(args) -> None:

@@ -99,27 +99,6 @@ def starts_spread(solution: OptimalSolution) -> tuple[float, float] | None:
     return (min(energies), max(energies)) if len(energies) >= 2 else None
 
 
-def status_line(purpose: str, prob: dict[str, Any], solution: OptimalSolution | None,
-                folder: PathLike | None = None) -> str:
-    """One line per problem of a campaign: its case and, if a cache holds it, what `finished_line`
-    says; else "missing", with the starts already checkpointed in `folder`'s partial folder."""
-    from ..benchmark.suite import reference_label
-
-    if solution is not None:
-        return f"{purpose:7} {finished_line(solution)}"
-    ref = prob["reference"]
-    label = reference_label(ref) if isinstance(ref, dict) else type(ref).__name__
-    line = (f"{purpose:7} missing {prob['env_kwargs']['scenario']} | {label} | seed {prob['seed']} | "
-            f"RMS <= {prob['tracking']['rms_deg']:g} deg")
-    if folder is not None:
-        partial = checkpoint.partial_dir(folder, cache.problem_key(prob))
-        done = checkpoint.finished_attempts(partial, prob.get("starts", ()))
-        if done:
-            line += " (started; checkpointed: " + ", ".join(
-                f"{name} {a['total_energy_j']:.4g} J, {a['solve_time_s']:.0f} s" for name, a in done.items()) + ")"
-    return line
-
-
 def _solve_and_save(prob: dict, folder: str):
     key = cache.problem_key(prob)
     found = cache.lookup(key, [folder])
