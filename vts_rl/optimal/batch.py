@@ -69,19 +69,23 @@ def suite_problems(suite: dict, tolerance_rms_deg: dict) -> list:
     return out
 
 
-def finished_line(solution: OptimalSolution) -> str:
-    """One line per finished solve for a long campaign's log: the case (the solution's problem), its
-    energy [J] at its RMS error [deg], IPOPT's status and the wall time [s]."""
+def case_label(prob: dict[str, Any]) -> str:
+    """A problem's case in one line: "scenario | reference | seed N | tracking bound"."""
     from ..benchmark.suite import reference_label
 
-    prob = solution.problem
     ref = prob["reference"]
     label = reference_label(ref) if isinstance(ref, dict) else type(ref).__name__
     tracking = prob["tracking"]
     bound = f"RMS <= {tracking['rms_deg']:g} deg" if isinstance(tracking, dict) and "rms_deg" in tracking \
         else str(tracking)
     scenario = (prob.get("env_kwargs") or {}).get("scenario", "nominal")
-    line = (f"solved {scenario} | {label} | seed {prob['seed']} | {bound}: "
+    return f"{scenario} | {label} | seed {prob['seed']} | {bound}"
+
+
+def finished_line(solution: OptimalSolution) -> str:
+    """One line per finished solve for a long campaign's log: the case (the solution's problem), its
+    energy [J] at its RMS error [deg], IPOPT's status and the wall time [s]."""
+    line = (f"solved {case_label(solution.problem)}: "
             f"{solution.total_energy_j:.6g} J at {solution.rms_error_deg:.4g} deg, {solution.solver_status}, "
             f"{solution.solve_time_s:.0f} s")
     if len(solution.attempts) > 1:  # where the starts end apart, the problem has several local optima

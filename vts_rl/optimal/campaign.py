@@ -10,7 +10,7 @@ import numpy as np
 
 from ..typing_aliases import PathLike
 from . import cache, checkpoint
-from .batch import finished_line, starts_spread
+from .batch import case_label, finished_line, starts_spread
 
 if TYPE_CHECKING:
     from .solver import OptimalSolution
@@ -56,14 +56,9 @@ def status_line(purpose: str, prob: dict[str, Any], solution: OptimalSolution | 
                 folder: PathLike | None = None) -> str:
     """One line per problem of a campaign: its case and, if a cache holds it, what `finished_line`
     says; else "missing", with the starts already checkpointed in `folder`'s partial folder."""
-    from ..benchmark.suite import reference_label
-
     if solution is not None:
         return f"{purpose:7} {finished_line(solution)}"
-    ref = prob["reference"]
-    label = reference_label(ref) if isinstance(ref, dict) else type(ref).__name__
-    line = (f"{purpose:7} missing {prob['env_kwargs']['scenario']} | {label} | seed {prob['seed']} | "
-            f"RMS <= {prob['tracking']['rms_deg']:g} deg")
+    line = f"{purpose:7} missing {case_label(prob)}"
     if folder is not None:
         partial = checkpoint.partial_dir(folder, cache.problem_key(prob))
         done = checkpoint.finished_attempts(partial, prob.get("starts", ()))

@@ -42,8 +42,9 @@ def train_seeds_ray(configs: list[dict[str, Any]], base: Path, command: Sequence
     for config in configs:
         if (base / f"seed_{config['seed']}" / "checkpoints" / "latest.json").exists():
             raise UserError(f"{base / ('seed_' + str(config['seed']))} already holds a run")
-    args = [(config, str(base / f"seed_{config['seed']}"), list(command or []), socket.gethostname())
-            for config in configs]
+    run_dirs = [base / f"seed_{config['seed']}" for config in configs]
+    args = [(config, str(run_dir), list(command or []), socket.gethostname())
+            for config, run_dir in zip(configs, run_dirs)]
     # Each seed's files are written as its task finishes: an interrupted run keeps the finished seeds.
     with tqdm(total=len(args), desc="training seeds") as bar:
         for _, (run_dir, files) in ray_as_completed(_train_task, args, address=address):
@@ -53,4 +54,4 @@ def train_seeds_ray(configs: list[dict[str, Any]], base: Path, command: Sequence
                 path.parent.mkdir(parents=True, exist_ok=True)
                 with atomic_path(path) as tmp:
                     Path(tmp).write_bytes(data)
-    return [Path(a[1]) for a in args]
+    return run_dirs
