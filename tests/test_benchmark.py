@@ -169,6 +169,12 @@ def test_the_optimal_method_is_replayed_bounded_by_the_baseline_and_reported(tmp
         assert opt["total_energy_j"] < law["total_energy_j"]
         assert opt["energy_x_optimal"] == 1.0 and law["energy_x_optimal"] > 1.0
     assert all(r["converged"] for r in result.optimal + result.fronts) and len(result.fronts) == 1
+    # the front point's bound (1 deg) is looser than the episode's: it never shows more energy
+    from vts_rl.benchmark.optimal_report import reported_point
+
+    nominal = [r for r in result.optimal if r["scenario"] == "nominal"][0]
+    assert nominal["tolerance_rms_deg"] < 1.0
+    assert reported_point(result.fronts[0])[0] <= reported_point(nominal)[0] * (1 + 1e-6)
     text = write_report(tmp_path / "rep", suite, result).read_text()
     assert "x optimal" in text and "How far from the least energy" in text and "Optimal-control checks" in text
     assert (tmp_path / "rep" / "fronts.png").stat().st_size > 10_000 and "(fronts.png)" in text
@@ -194,6 +200,26 @@ def test_replay_agreement_of_a_zero_energy_optimum_is_stated_in_joules_not_perce
                {**base, "reference": "sine 3.5 Hz", "optimizer_energy_j": 1.5e-13, "replay_energy_j": 3.5e-10}]
     line = optimal_checks(records)[1]
     assert "within 0.01 % (largest relative difference); 1 optimum below 1 mJ within 3.5e-10 J" in line, line
+
+
+def test_the_front_table_names_a_tighter_solve_that_found_less_energy_and_the_episodes_own_point():
+    from vts_rl.benchmark.optimal_report import md_fronts, optimal_checks
+
+    base = {"scenario": "nominal", "seed": 0, "reference": "sine 2 Hz", "converged": True,
+            "solver_status": "Solve_Succeeded", "replay_terminated": 0, "solve_time_s": 10.0}
+    episode = {**base, "purpose": "episode", "tolerance_rms_deg": 0.17, "optimizer_energy_j": 1.78,
+               "replay_energy_j": 1.78, "replay_rms_error_deg": 0.17}
+    loose = {**base, "purpose": "front", "tolerance_rms_deg": 0.5, "optimizer_energy_j": 2.5, "replay_energy_j": 2.5,
+             "replay_rms_error_deg": 0.5, "reported": {"from_rms_deg": 0.17, "converged": True,
+                                                       "optimizer_energy_j": 1.78, "replay_energy_j": 1.78,
+                                                       "replay_rms_error_deg": 0.17}}
+    own = {**loose, "tolerance_rms_deg": 1.0, "optimizer_energy_j": 0.9, "replay_energy_j": 0.9,
+           "replay_rms_error_deg": 1.0}
+    del own["reported"]
+    text = "\n".join(md_fronts([loose, own], [episode], "nominal", 0))
+    assert "| sine 2 Hz | 1.780 at RMS <= 0.17 deg | 1.780 (the RMS <= 0.17 deg solve) | 0.900 |" in text, text
+    assert ("a tighter bound's solve found less energy: front nominal / sine 2 Hz / seed 0 at RMS <= 0.5 deg: "
+            "own solve 2.500 J, the RMS <= 0.17 deg solve 1.780 J (reported)") in optimal_checks([episode, loose, own])
 
 
 def test_energy_over_the_optimum_per_scenario_is_an_iqm_that_a_free_resonance_does_not_swamp():

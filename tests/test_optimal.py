@@ -178,3 +178,32 @@ def test_an_interrupted_solve_resumes_at_its_next_start_with_the_same_solution(t
     assert resumed.total_energy_j == whole.total_energy_j and resumed.start == whole.start
     untimed = [[{k: v for k, v in a.items() if k != "solve_time_s"} for a in s.attempts] for s in (resumed, whole)]
     assert untimed[0] == untimed[1]
+
+
+def test_a_bound_reports_the_least_energy_found_at_it_or_any_tighter_bound_of_the_same_episode():
+    """A trajectory meeting RMS <= 0.2 deg meets 0.5 deg: the looser bound never shows more energy. Only
+    the same episode counts (another seed's cheaper solution does not), converged beats not, and a
+    tie keeps the problem's own solution."""
+    from types import SimpleNamespace
+
+    from vts_rl.optimal.batch import least_energy_found, problem
+
+    ref = {"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0}
+
+    def case(bound, seed=0):
+        return problem(ref, "nominal", seed, {"rms_deg": bound}, 1000)
+
+    probs = [case(0.2), case(0.5), case(1.0), case(2.0), case(0.1, seed=1), case(0.05, seed=1), case(0.5, seed=1)]
+    energy = [1.0, 1.5, 0.8, 0.8, 5.0, 0.1, 7.0]
+    converged = [True, True, True, True, True, False, True]
+    keys = [cache.problem_key(p) for p in probs]
+    sols = {k: SimpleNamespace(total_energy_j=e, converged=c) for k, e, c in zip(keys, energy, converged)}
+    chosen = least_energy_found(probs, sols)
+    assert chosen[keys[0]] == keys[0]  # nothing tighter
+    assert chosen[keys[1]] == keys[0]  # its own solve found a worse local optimum than the 0.2 deg one
+    assert chosen[keys[2]] == keys[2] and chosen[keys[3]] == keys[3]  # 0.8 J at 1 deg; 2 deg ties: its own
+    assert chosen[keys[4]] == keys[4]  # the tighter 0.1 J did not converge
+    assert chosen[keys[6]] == keys[4]  # seed 1 takes seed 1's solutions, never seed 0's cheaper ones
+    exact = problem(ref, "nominal", 0, "exact", 1000)
+    assert least_energy_found([exact], {cache.problem_key(exact): sols[keys[0]]}) == {
+        cache.problem_key(exact): cache.problem_key(exact)}

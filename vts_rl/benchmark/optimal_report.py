@@ -88,22 +88,60 @@ def optimal_checks(records: Sequence[dict[str, Any]]) -> list[str]:
         if not r["converged"]:
             lines.append(f"not converged: {r['purpose']} {r['scenario']} / {r['reference']} / seed {r['seed']}: "
                          f"{r['solver_status']}")
+    for r in records:
+        energy, _, _, tighter = reported_point(r)
+        if tighter is not None:
+            lines.append(f"a tighter bound's solve found less energy: {r['purpose']} {r['scenario']} / {r['reference']}"
+                         f" / seed {r['seed']} at RMS <= {r['tolerance_rms_deg']:g} deg: own solve "
+                         f"{fmt(r['replay_energy_j'])} J, the RMS <= {tighter:g} deg solve {fmt(energy)} J (reported)")
     return lines
 
 
-def md_fronts(fronts: Sequence[dict[str, Any]], scenario: str, seed: int) -> list[str]:
-    """The optimizer's least energy at each RMS-error bound, per reference."""
+def reported_point(record: dict[str, Any]) -> tuple[float, float, bool, float | None]:
+    """(energy [J], RMS error [deg], converged, bound [deg] of the tighter solve it came from or None) of
+    what the report shows for an optimal record: its own solve's replay, or a tighter bound's solve on
+    the same episode where that found less energy (`optimal.batch.least_energy_found`)."""
+    better = record.get("reported")
+    if better is None:
+        return record["replay_energy_j"], record["replay_rms_error_deg"], record["converged"], None
+    return better["replay_energy_j"], better["replay_rms_error_deg"], better["converged"], better["from_rms_deg"]
+
+
+def front_records(fronts: Sequence[dict[str, Any]], episodes: Sequence[dict[str, Any]], scenario: str,
+                  seed: int) -> list[dict[str, Any]]:
+    """The front's points: the front solves and the episode solve of the same scenario and seed (a point
+    at the tolerance baseline's own error)."""
+    return [*fronts, *(e for e in episodes if e["scenario"] == scenario and e["seed"] == seed
+                       and e["reference"] in {f["reference"] for f in fronts})]
+
+
+def _front_cell(record: dict[str, Any]) -> str:
+    energy, _, converged, tighter = reported_point(record)
+    notes = [] if converged else ["not converged"]
+    if tighter is not None:
+        notes.append(f"the RMS <= {tighter:g} deg solve")
+    return fmt(energy) + (f" ({'; '.join(notes)})" if notes else "")
+
+
+def md_fronts(fronts: Sequence[dict[str, Any]], episodes: Sequence[dict[str, Any]], scenario: str,
+              seed: int) -> list[str]:
+    """The optimizer's least energy at each RMS-error bound, per reference, beside the episode's own
+    solve at the tolerance baseline's error."""
     if not fronts:
         return []
     md = ["", f"## The optimizer's energy-vs-error front (scenario `{scenario}`, seed {seed}, "
-          "episode start): least energy [J] at each RMS-error bound, replayed in the env", ""]
+          "episode start): least energy [J] found at each RMS-error bound, replayed in the env", "",
+          "A trajectory that meets a bound meets every looser one: each cell is the least energy of the solves "
+          "of that episode at that bound or a tighter one (named where a tighter solve gave it).", ""]
     bounds = sorted({f["tolerance_rms_deg"] for f in fronts})
     body = []
     for ref in dict.fromkeys(f["reference"] for f in fronts):
-        cells = [ref]
+        own = [e for e in episodes if e["reference"] == ref and e["scenario"] == scenario and e["seed"] == seed]
+        cells = [ref, f"{_front_cell(own[0])} at RMS <= {own[0]['tolerance_rms_deg']:g} deg" if own else "-"]
         for b in bounds:
             f = [x for x in fronts if x["reference"] == ref and x["tolerance_rms_deg"] == b][0]
-            cells.append(f"{fmt(f['replay_energy_j'])}" + ("" if f["converged"] else " (not converged)"))
+            cells.append(_front_cell(f))
         body.append(cells)
-    md.append(table(["reference"] + [f"RMS <= {b:g} deg" for b in bounds], body))
+    md.append(table(["reference", "the episode (the tolerance baseline's error)"]
+                    + [f"RMS <= {b:g} deg" for b in bounds], body))
     return md

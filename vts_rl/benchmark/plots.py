@@ -12,6 +12,7 @@ from .. import analysis
 from ..atomic import save_figure
 from ..plotting import pyplot
 from ..typing_aliases import Row
+from .optimal_report import reported_point
 from .run import by, column
 
 if TYPE_CHECKING:
@@ -31,7 +32,7 @@ def front_plot(out: Path, rows: Sequence[Row], methods: Sequence[Method], fronts
     fig, axes = plt.subplots(nrow, ncol, figsize=(3.4 * ncol, 3.0 * nrow), squeeze=False)
     markers = "osD^v<>px*h"
     for ax, ref in zip(axes.ravel(), refs):
-        pts = sorted((f["replay_rms_error_deg"], f["replay_energy_j"]) for f in fronts if f["reference"] == ref)
+        pts = sorted(reported_point(f)[:2] for f in fronts if f["reference"] == ref)
         ax.plot(*zip(*pts), "k-", lw=1.2, marker=".", label="optimal front")
         for i, m in enumerate(methods):
             sel = by(rows, method=m.name, scenario=scenario, reference=ref, seed=seed)

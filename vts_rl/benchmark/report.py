@@ -15,7 +15,14 @@ from ..typing_aliases import PathLike, Row
 from .ladders import PERTURBATIONS, ladder_summary, ladder_wins
 from .markdown import fmt, table
 from .metrics import EPISODE_METRICS, METRIC_NAMES, mean_ci
-from .optimal_report import distance_to_optimum, energy_multiples, geometric_mean, md_fronts, optimal_checks
+from .optimal_report import (
+    distance_to_optimum,
+    energy_multiples,
+    front_records,
+    geometric_mean,
+    md_fronts,
+    optimal_checks,
+)
 from .plots import front_plot, ladder_plots, suite_plots
 from .run import by, column
 from .suite import reference_label
@@ -114,7 +121,8 @@ def _write_report(out, suite, result, command) -> None:
         write_results(out, suite, rows, methods, verdicts, targets)
     plots = suite_plots(out, rows, result.traces, methods, summary)
     if result.fronts:
-        plots.append(front_plot(out, rows, methods, result.fronts, scenarios[0], suite["seeds"][0]))
+        plots.append(front_plot(out, rows, methods, front_records(result.fronts, result.optimal, scenarios[0],
+                                                                  suite["seeds"][0]), scenarios[0], suite["seeds"][0]))
     md = _md_head(suite, result, command, summary, multiples, verdicts) + target_lines(targets)
     for sc in scenarios:
         md += _md_scenario(sc, methods, summary, multiples)
@@ -127,7 +135,7 @@ def _write_report(out, suite, result, command) -> None:
         plots += ladder_plots(out, lsum, methods)
         labels = [reference_label(suite["references"][j]) for j in suite["ladders"]["references"]]
         md += _md_ladders(lsum, methods, suite["ladders"], bound, labels)
-    md += md_fronts(result.fronts, scenarios[0], suite["seeds"][0])
+    md += md_fronts(result.fronts, result.optimal, scenarios[0], suite["seeds"][0])
     checks = optimal_checks(result.optimal + result.fronts)
     if checks:
         md += ["", "## Optimal-control checks", ""] + [f"- {line}" for line in checks]

@@ -154,15 +154,18 @@ def optimal_problems(suite: dict[str, Any]) -> list:
 def _run_optimal(suite, method, result, optimal_cache, jobs, solve_progress, backend="local", address=None):
     """Replay the optimal solution of every episode (solving the missing ones) and of every front point."""
     from ..optimal import cache, replay
-    from ..optimal.batch import solve_all, suite_problems
+    from ..optimal.batch import least_energy_found, solve_all, suite_problems
 
     problems = suite_problems(suite, rms_error_by_episode(result.rows, suite["optimal"]["tolerance"]))
     folder = optimal_cache if optimal_cache is not None else cache.default_cache_dir()
     solutions = solve_all([p for _, p in problems], folder, jobs=jobs, progress=solve_progress, backend=backend,
                           address=address)
+    # a bound's least energy found: its own solve or that of a tighter bound on the same episode
+    chosen = least_energy_found([p for _, p in problems], solutions)
     refs = {reference_label(ref): ref for ref in suite["references"]}
     for purpose, prob in problems:
-        sol = solutions[cache.problem_key(prob)]
+        key = cache.problem_key(prob)
+        sol = solutions[key]
         ep, metrics = replay(sol)
         label = reference_label(prob["reference"])
         scenario, seed = prob["env_kwargs"]["scenario"], prob["seed"]
@@ -172,6 +175,13 @@ def _run_optimal(suite, method, result, optimal_cache, jobs, solve_progress, bac
                   "optimizer_energy_j": sol.total_energy_j, "replay_energy_j": metrics["total_energy_j"],
                   "replay_rms_error_deg": metrics["rms_error_deg"], "replay_terminated": metrics["terminated"],
                   "attempts": sol.attempts}
+        if chosen[key] != key:  # the record stays its own solve's; what the report shows is the better one
+            better = solutions[chosen[key]]
+            ep, metrics = replay(better)
+            record["reported"] = {"from_rms_deg": better.problem["tracking"]["rms_deg"],
+                                  "converged": better.converged, "optimizer_energy_j": better.total_energy_j,
+                                  "replay_energy_j": metrics["total_energy_j"],
+                                  "replay_rms_error_deg": metrics["rms_error_deg"]}
         if purpose == "front":
             result.fronts.append(record)
             continue

@@ -103,6 +103,41 @@ def starts_spread(solution: OptimalSolution) -> tuple[float, float] | None:
     return (min(energies), max(energies)) if len(energies) >= 2 else None
 
 
+def _rms_bound_deg(prob: dict[str, Any]) -> float | None:
+    tracking = prob["tracking"]
+    return float(tracking["rms_deg"]) if isinstance(tracking, dict) and "rms_deg" in tracking else None
+
+
+def least_energy_found(problems: Sequence[dict[str, Any]], solutions: dict[str, OptimalSolution]) -> dict[str, str]:
+    """{problem key: key of the solution to report for it}: the best of the solutions of the same
+    episode (every argument equal but the RMS bound) whose bound is no looser than its own.
+
+    Why: a trajectory that meets RMS <= b' meets every looser bound b >= b', so the least energy
+    found at b is the least over all of them. The solver finds local optima; without this a front
+    point at 1 deg could show more energy than the episode's own solution at 0.2 deg, a front that
+    rises as the bound loosens. "Best" is the solver's own rule: converged before not, then the
+    least energy. A problem without an RMS bound keeps its own solution."""
+    def case(prob):
+        return cache.problem_key({**prob, "tracking": None})
+
+    by_case: dict[str, list[tuple[float, str]]] = {}
+    for prob in problems:
+        bound = _rms_bound_deg(prob)
+        if bound is not None:
+            by_case.setdefault(case(prob), []).append((bound, cache.problem_key(prob)))
+    chosen = {}
+    for prob in problems:
+        key, bound = cache.problem_key(prob), _rms_bound_deg(prob)
+        if bound is None:
+            chosen[key] = key
+            continue
+        feasible = [k for b, k in by_case[case(prob)] if b <= bound]
+        # max over (converged, -energy); the own key first, so that a tie keeps it
+        chosen[key] = max([key] + [k for k in feasible if k != key],
+                          key=lambda k: (solutions[k].converged, -solutions[k].total_energy_j))
+    return chosen
+
+
 def _solve_and_save(prob: dict, folder: str):
     key = cache.problem_key(prob)
     found = cache.lookup(key, [folder])
