@@ -143,7 +143,7 @@ def test_a_worker_loads_a_solution_saved_meanwhile_instead_of_solving_it_again(t
         raise AssertionError("solved a problem whose solution is in the folder")
 
     monkeypatch.setattr(batch, "solve", no_solve)
-    key, sol = batch._solve_and_save(prob, str(tmp_path))
+    key, sol = batch._solve_and_save(prob, str(tmp_path), {})
     assert key == cache.problem_key(prob) and sol.total_energy_j == sine_free.total_energy_j
 
 
@@ -204,6 +204,61 @@ def test_a_bound_reports_the_least_energy_found_at_it_or_any_tighter_bound_of_th
     assert chosen[keys[2]] == keys[2] and chosen[keys[3]] == keys[3]  # 0.8 J at 1 deg; 2 deg ties: its own
     assert chosen[keys[4]] == keys[4]  # the tighter 0.1 J did not converge
     assert chosen[keys[6]] == keys[4]  # seed 1 takes seed 1's solutions, never seed 0's cheaper ones
+    other_starts = problem(ref, "nominal", 0, {"rms_deg": 3.0}, 1000, starts=("mid_range",))
+    sols[cache.problem_key(other_starts)] = SimpleNamespace(total_energy_j=2.0, converged=True)
+    # the same episode solved from other starts is the same episode
+    assert least_energy_found(probs + [other_starts], sols)[cache.problem_key(other_starts)] == keys[2]
     exact = problem(ref, "nominal", 0, "exact", 1000)
     assert least_energy_found([exact], {cache.problem_key(exact): sols[keys[0]]}) == {
         cache.problem_key(exact): cache.problem_key(exact)}
+
+
+def test_a_looser_bound_starts_from_the_tighter_solution_once_it_is_solved(tmp_path, capsys):
+    """solve_all solves a problem that starts from another's solution after that one (listed first or
+    not, two workers), from its trajectory: feasible at the looser bound, so never more energy."""
+    from vts_rl.optimal import batch
+    from vts_rl.optimal.solver import solution_start
+
+    tight = batch.problem(SINE, "nominal", 0, {"rms_deg": 0.2}, 50, starts=("oracle",))
+    loose = batch.problem(SINE, "nominal", 0, {"rms_deg": 1.0}, 50,
+                          starts=(solution_start(cache.problem_key(tight)),))
+    solved = batch.solve_all([loose, tight], tmp_path, jobs=2, progress=True)
+    a, b = solved[cache.problem_key(tight)], solved[cache.problem_key(loose)]
+    assert a.converged and b.converged and b.start == loose["starts"][0]
+    assert b.total_energy_j <= a.total_energy_j * (1 + 1e-6) and b.rms_error_deg <= 1.0 * (1 + 5e-5)
+    log = capsys.readouterr().out
+    assert log.index("RMS <= 0.2 deg") < log.index("RMS <= 1 deg") and "(starts: solution " in log
+    _, metrics = optimal.replay(b)
+    assert metrics["total_energy_j"] == pytest.approx(b.total_energy_j, rel=1e-4)  # issue: 1 %
+    # a start from a solution of another episode (seed 1: another start state) is refused
+    with pytest.raises(optimal.solver.UserError, match="another horizon or start state"):
+        optimal.solve(**{**loose, "seed": 1}, start_solutions={cache.problem_key(tight): a})
+    with pytest.raises(ValueError, match="neither solved nor among the problems"):
+        batch.solve_all([loose], tmp_path / "empty", jobs=1, progress=False)
+
+
+def test_each_front_point_starts_from_the_next_tighter_bound_of_its_episode():
+    from vts_rl.benchmark.suite import reference_label
+    from vts_rl.optimal.batch import SUITE_STARTS, suite_problems
+    from vts_rl.optimal.solver import solution_start
+
+    refs = [SINE, {"kind": "sine", "frequency_hz": 3.5, "amplitude_deg": 10.0}]
+    suite = {"scenarios": ["nominal"], "seeds": [0], "episode_steps": 1000, "references": refs,
+             "optimal": {"front_rms_deg": [2.0, 0.5, 1.0]}}
+    tol = {("nominal", reference_label(refs[0]), 0): 0.2, ("nominal", reference_label(refs[1]), 0): 0.98}
+    probs = suite_problems(suite, tol)
+    episodes = {reference_label(p["reference"]): p for purpose, p in probs if purpose == "episode"}
+    fronts = {(reference_label(p["reference"]), p["tracking"]["rms_deg"]): p for purpose, p in probs
+              if purpose == "front"}
+    assert all(p["starts"] == list(SUITE_STARTS) for p in episodes.values())
+
+    def from_(p):
+        return [solution_start(cache.problem_key(p))]
+
+    a, b = (reference_label(r) for r in refs)
+    assert fronts[(a, 0.5)]["starts"] == from_(episodes[a])
+    assert fronts[(a, 1.0)]["starts"] == from_(fronts[(a, 0.5)])
+    assert fronts[(a, 2.0)]["starts"] == from_(fronts[(a, 1.0)])
+    assert fronts[(b, 0.5)]["starts"] == list(SUITE_STARTS)  # tighter than the episode's own bound
+    assert fronts[(b, 1.0)]["starts"] == from_(episodes[b])
+    assert fronts[(b, 2.0)]["starts"] == from_(fronts[(b, 1.0)])

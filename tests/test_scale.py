@@ -206,14 +206,18 @@ def test_ray_solves_what_the_local_solver_solves(tmp_path, local_ray):
     from vts_rl.optimal import cache
     from vts_rl.optimal.batch import problem, solve_all
 
+    from vts_rl.optimal.solver import solution_start
+
     prob = problem({"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0}, "nominal", 0, "exact", 100)
     prob["initial_state"] = "free"
-    local = solve_all([prob], tmp_path / "local", jobs=1, progress=False)
-    remote = solve_all([prob], tmp_path / "ray", progress=False, backend="ray")
-    key = cache.problem_key(prob)
-    assert local[key].total_energy_j == remote[key].total_energy_j
-    np.testing.assert_array_equal(local[key].stiffness_nm_per_rad, remote[key].stiffness_nm_per_rad)
-    assert cache.lookup(key, [tmp_path / "ray"]) is not None  # the driver saved it
+    # and one that starts from its solution (solved in a second wave)
+    looser = {**prob, "tracking": {"rms_deg": 0.5}, "starts": [solution_start(cache.problem_key(prob))]}
+    local = solve_all([looser, prob], tmp_path / "local", jobs=1, progress=False)
+    remote = solve_all([looser, prob], tmp_path / "ray", progress=False, backend="ray")
+    for key in (cache.problem_key(prob), cache.problem_key(looser)):
+        assert local[key].total_energy_j == remote[key].total_energy_j
+        np.testing.assert_array_equal(local[key].stiffness_nm_per_rad, remote[key].stiffness_nm_per_rad)
+        assert cache.lookup(key, [tmp_path / "ray"]) is not None  # the driver saved it
 
 
 def test_a_ray_task_on_another_machine_returns_the_run_files_without_checkpoints(tmp_path):

@@ -3,19 +3,21 @@
 For every (scenario, reference, seed) episode of the suite: the least energy from the episode's own
 start with the episode's true plant, at the suite's tracking tolerance (default: RMS error no larger
 than the antiresonance baseline's on that episode). For every reference, on the first scenario and
-seed: the energy-versus-RMS-error front at the suite's `front_rms_deg` tolerances.
+seed: the energy-versus-RMS-error front at the suite's `front_rms_deg` tolerances, each point started
+from the solution of the next tighter bound of its episode (feasible for it).
 """
 
 from __future__ import annotations
 
 import math
 import os
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import TYPE_CHECKING, Any, Iterator, Sequence
 
+from ..errors import UserError
 from ..typing_aliases import PathLike
 from . import cache, checkpoint
-from .solver import solve
+from .solver import SOLUTION_START, solution_start, solve, start_solution_keys
 
 if TYPE_CHECKING:
     from ..references import Reference
@@ -37,14 +39,15 @@ def tolerance_deg(measured_rms_deg: float) -> float:
 
 
 def problem(reference: dict[str, Any] | Reference, scenario: str, seed: int, tracking: str | dict[str, float],
-            episode_steps: int, control_hz: float = 100.0, initial_state: str = "episode") -> dict[str, Any]:
+            episode_steps: int, control_hz: float = 100.0, initial_state: str = "episode",
+            starts: Sequence[str] = SUITE_STARTS) -> dict[str, Any]:
     """The keyword arguments of `solve` for one suite case (also the cache key's content; a suite's
     `name` for the reference is a label, not part of the problem)."""
     if isinstance(reference, dict):
         reference = {k: v for k, v in reference.items() if k != "name"}
     return {"reference": reference, "duration_s": episode_steps / control_hz, "control_hz": control_hz,
             "tracking": tracking, "initial_state": initial_state, "env_kwargs": {"scenario": scenario},
-            "seed": seed, "params": None, "stiffness": "free", "starts": list(SUITE_STARTS)}
+            "seed": seed, "params": None, "stiffness": "free", "starts": list(starts)}
 
 
 def suite_problems(suite: dict, tolerance_rms_deg: dict) -> list:
@@ -62,10 +65,16 @@ def suite_problems(suite: dict, tolerance_rms_deg: dict) -> list:
             for seed in suite["seeds"]:
                 tol = tolerance_deg(tolerance_rms_deg[(scenario, reference_label(ref), seed)])
                 out.append(("episode", problem(ref, scenario, seed, {"rms_deg": tol}, steps)))
+    front_scenario, front_seed = suite["scenarios"][0], suite["seeds"][0]
     for ref in suite["references"]:
-        for tol in opt["front_rms_deg"]:
-            out.append(("front", problem(ref, suite["scenarios"][0], suite["seeds"][0], {"rms_deg": float(tol)},
-                                         steps)))
+        episode_tol = tolerance_deg(tolerance_rms_deg[(front_scenario, reference_label(ref), front_seed)])
+        tighter = {episode_tol: problem(ref, front_scenario, front_seed, {"rms_deg": episode_tol}, steps)}
+        for tol in sorted(float(t) for t in opt["front_rms_deg"]):
+            below = [b for b in tighter if b < tol]
+            starts = [solution_start(cache.problem_key(tighter[max(below)]))] if below else SUITE_STARTS
+            prob = problem(ref, front_scenario, front_seed, {"rms_deg": tol}, steps, starts=starts)
+            tighter[tol] = prob
+            out.append(("front", prob))
     return out
 
 
@@ -88,11 +97,18 @@ def finished_line(solution: OptimalSolution) -> str:
     line = (f"solved {case_label(solution.problem)}: "
             f"{solution.total_energy_j:.6g} J at {solution.rms_error_deg:.4g} deg, {solution.solver_status}, "
             f"{solution.solve_time_s:.0f} s")
-    if len(solution.attempts) > 1:  # where the starts end apart, the problem has several local optima
+    attempts = solution.attempts
+    if len(attempts) > 1 or any(a["start"].startswith(SOLUTION_START) for a in attempts):
+        # where the starts end apart, the problem has several local optima
         line += " (starts: " + ", ".join(
-            f"{a['start']} {a['total_energy_j']:.4g} J" + ("" if a["converged"] else " not converged")
-            for a in solution.attempts) + ")"
+            f"{start_label(a['start'])} {a['total_energy_j']:.4g} J" + ("" if a["converged"] else " not converged")
+            for a in attempts) + ")"
     return line
+
+
+def start_label(start: str) -> str:
+    """A start's name for a log line: a "solution:KEY" start by the key's first 10 digits."""
+    return f"solution {start[len(SOLUTION_START):][:10]}" if start.startswith(SOLUTION_START) else start
 
 
 def starts_spread(solution: OptimalSolution) -> tuple[float, float] | None:
@@ -117,8 +133,8 @@ def least_energy_found(problems: Sequence[dict[str, Any]], solutions: dict[str, 
     point at 1 deg could show more energy than the episode's own solution at 0.2 deg, a front that
     rises as the bound loosens. "Best" is the solver's own rule: converged before not, then the
     least energy. A problem without an RMS bound keeps its own solution."""
-    def case(prob):
-        return cache.problem_key({**prob, "tracking": None})
+    def case(prob):  # the episode: the problem but its bound and the solver's starts
+        return cache.problem_key({**prob, "tracking": None, "starts": None})
 
     by_case: dict[str, list[tuple[float, str]]] = {}
     for prob in problems:
@@ -138,20 +154,20 @@ def least_energy_found(problems: Sequence[dict[str, Any]], solutions: dict[str, 
     return chosen
 
 
-def _solve_and_save(prob: dict, folder: str):
+def _solve_and_save(prob: dict, folder: str, start_solutions: dict[str, OptimalSolution]):
     key = cache.problem_key(prob)
     found = cache.lookup(key, [folder])
     if found is not None:  # solved meanwhile by another run sharing the folder
         return key, found
     partial = checkpoint.partial_dir(folder, key)  # an interrupted solve resumes at its next start
-    solution = solve(**prob, checkpoint_dir=partial)
+    solution = solve(**prob, checkpoint_dir=partial, start_solutions=start_solutions)
     cache.save(folder, key, solution)
     checkpoint.remove(partial)
     return key, solution
 
 
-def _solve(prob: dict):
-    return cache.problem_key(prob), solve(**prob)
+def _solve(prob: dict, start_solutions: dict[str, OptimalSolution]):
+    return cache.problem_key(prob), solve(**prob, start_solutions=start_solutions)
 
 
 def solve_all(problems: Sequence[dict[str, Any]], folder: PathLike, jobs: int | None = None, progress: bool = True,
@@ -159,9 +175,10 @@ def solve_all(problems: Sequence[dict[str, Any]], folder: PathLike, jobs: int | 
     """{key: solution} for every problem: cached ones loaded, the rest solved in `jobs` worker
     processes (default: the machine's cores) and saved into `folder` as each finishes, so an
     interrupted run resumes where it stopped; a solve interrupted between its starts resumes at its
-    next start (`checkpoint`, in FOLDER.partial). With backend "ray" the solves are Ray tasks
-    (`address`: a running cluster, default a local Ray) and the driver saves their solutions (no
-    start checkpoints: a task may run on another machine)."""
+    next start (`checkpoint`, in FOLDER.partial). A problem that starts from another's solution
+    ("solution:KEY", the fronts) is solved once that one is. With backend "ray" the solves are Ray
+    tasks (`address`: a running cluster, default a local Ray) and the driver saves their solutions
+    (no start checkpoints: a task may run on another machine)."""
     from tqdm import tqdm
 
     found: dict[str, OptimalSolution] = {}
@@ -173,14 +190,16 @@ def solve_all(problems: Sequence[dict[str, Any]], folder: PathLike, jobs: int | 
             found[key] = sol
         else:
             missing.setdefault(key, prob)
+    for key, prob in missing.items():
+        absent = [k for k in start_solution_keys(prob.get("starts", ())) if k not in found and k not in missing]
+        if absent:
+            raise UserError(f"optimal: {case_label(prob)} starts from the solution of problem {absent[0]}, which is "
+                            "neither solved nor among the problems")
     if not missing:
         return found
-    if backend == "ray":
-        solved = _solved_by_ray(list(missing.values()), folder, address)
-    else:
-        solved = _solved_locally(list(missing.values()), folder, jobs)
+    solver = _solved_by_ray if backend == "ray" else _solved_locally
     with tqdm(total=len(missing), desc="optimal-control solves", unit="solve", disable=not progress) as bar:
-        for key, sol in solved:
+        for key, sol in solver(missing, found, folder, jobs=jobs, address=address):
             found[key] = sol
             bar.update()
             if progress:
@@ -188,23 +207,42 @@ def solve_all(problems: Sequence[dict[str, Any]], folder: PathLike, jobs: int | 
     return found
 
 
-def _solved_by_ray(problems: list[dict[str, Any]], folder: PathLike, address: str | None
-                   ) -> Iterator[tuple[str, OptimalSolution]]:
-    """(key, solution) as each Ray task finishes; the driver saves it (workers may be elsewhere)."""
+def _ready(missing: dict[str, dict[str, Any]], found: dict[str, OptimalSolution]
+           ) -> list[tuple[dict[str, Any], dict[str, OptimalSolution]]]:
+    """Remove and return the missing problems whose start solutions are all found, each with them."""
+    out = []
+    for key in list(missing):
+        needs = start_solution_keys(missing[key].get("starts", ()))
+        if all(k in found for k in needs):
+            out.append((missing.pop(key), {k: found[k] for k in needs}))
+    return out
+
+
+def _solved_by_ray(missing: dict[str, dict[str, Any]], found: dict[str, OptimalSolution], folder: PathLike,
+                   jobs: int | None, address: str | None) -> Iterator[tuple[str, OptimalSolution]]:
+    """(key, solution) as each Ray task finishes; the driver saves it (workers may be elsewhere). In
+    waves: the problems whose start solutions are known, then those that start from theirs."""
     from ..distributed import ray_as_completed
 
-    for _, (key, sol) in ray_as_completed(_solve, [(p,) for p in problems], address=address):
-        cache.save(folder, key, sol)
-        yield key, sol
+    while missing:
+        wave = _ready(missing, found)
+        for _, (key, sol) in ray_as_completed(_solve, wave, address=address):
+            cache.save(folder, key, sol)
+            found[key] = sol
+            yield key, sol
 
 
-def _solved_locally(problems: list[dict[str, Any]], folder: PathLike, jobs: int | None
-                    ) -> Iterator[tuple[str, OptimalSolution]]:
-    """(key, solution) as each solve finishes in `jobs` worker processes, each saved by its worker."""
-    jobs = max(1, min(jobs or os.cpu_count() or 1, len(problems)))
+def _solved_locally(missing: dict[str, dict[str, Any]], found: dict[str, OptimalSolution], folder: PathLike,
+                    jobs: int | None, address: str | None) -> Iterator[tuple[str, OptimalSolution]]:
+    """(key, solution) as each solve finishes in `jobs` worker processes, each saved by its worker; a
+    problem is submitted once the solutions it starts from are found."""
+    jobs = max(1, min(jobs or os.cpu_count() or 1, len(missing)))
     if jobs == 1:
-        for prob in problems:
-            yield _solve_and_save(prob, str(folder))
+        while missing:
+            for prob, starts in _ready(missing, found):
+                key, sol = _solve_and_save(prob, str(folder), starts)
+                found[key] = sol
+                yield key, sol
         return
     # One thread per worker: the workers share the cores (numba, BLAS).
     saved = {k: os.environ.get(k) for k in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS")}
@@ -213,9 +251,18 @@ def _solved_locally(problems: list[dict[str, Any]], folder: PathLike, jobs: int 
         import multiprocessing
 
         with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
-            futures = [pool.submit(_solve_and_save, prob, str(folder)) for prob in problems]
-            for fut in as_completed(futures):
-                yield fut.result()
+            def submit_ready():
+                return {pool.submit(_solve_and_save, prob, str(folder), starts)
+                        for prob, starts in _ready(missing, found)}
+
+            running = submit_ready()
+            while running:
+                done, running = wait(running, return_when=FIRST_COMPLETED)
+                for fut in done:
+                    key, sol = fut.result()
+                    found[key] = sol
+                    yield key, sol
+                running |= submit_ready()
     finally:
         for k, v in saved.items():
             if v is None:

@@ -30,7 +30,7 @@ def partial_dir(folder: PathLike, key: str) -> Path:
 
 
 def _path(directory: PathLike, start: str) -> Path:
-    return Path(directory) / f"{start}.npz"
+    return Path(directory) / f"{start.replace(':', '_')}.npz"  # "solution:KEY" starts: no colon in a file name
 
 
 def save_start(directory: PathLike, start: str, w: np.ndarray, pattern: np.ndarray, attempt: dict[str, Any]) -> None:

@@ -36,7 +36,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Sequence
+from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
 import numpy as np
 
@@ -57,6 +57,18 @@ if TYPE_CHECKING:
 ENV_ID = "vts_rl/VTS-v0"
 MID_RANGE = "mid_range"
 STARTS = ("antiresonance", "oracle", MID_RANGE)  # rollouts the NLP is started from
+SOLUTION_START = "solution:"  # a start "solution:KEY": the trajectory of a solved problem with the same start
+
+
+def solution_start(key: str) -> str:
+    """The start that begins from the solution of problem `key` (`cache.problem_key`), e.g. the same
+    episode at a tighter RMS bound: its trajectory is feasible for every looser one."""
+    return SOLUTION_START + key
+
+
+def start_solution_keys(starts: Sequence[str]) -> list[str]:
+    """The problem keys whose solutions the `starts` begin from."""
+    return [name[len(SOLUTION_START):] for name in starts if name.startswith(SOLUTION_START)]
 SAME_START_NM_PER_RAD = 1.0  # two starts whose stiffness stays this close are one start
 PATTERN_ROUNDS = 4  # re-solves that let moves fill one more (or one fewer) substep
 CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
@@ -170,7 +182,8 @@ def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, contr
           tracking: str | dict[str, float] = "exact", initial_state: str = "free",
           env_kwargs: dict[str, Any] | None = None, seed: int | None = None,
           params: VTSParams | dict[str, Any] | None = None, stiffness: str = "free",
-          starts: Sequence[str] = STARTS, checkpoint_dir: PathLike | None = None) -> OptimalSolution:
+          starts: Sequence[str] = STARTS, checkpoint_dir: PathLike | None = None,
+          start_solutions: Mapping[str, OptimalSolution] | None = None) -> OptimalSolution:
     """Least-energy controls for one episode of `vts_rl/VTS-v0`.
 
     :param reference: a reference spec dict (`references.make_reference`) or object.
@@ -185,11 +198,15 @@ def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, contr
     :param params: `VTSParams` or a dict of fields (nominal model of the env).
     :param stiffness: "free" (any trajectory within the bearing's limits) or "constant" (no bearing
         motion: the best constant stiffness in the same discretization).
-    :param starts: which baseline rollouts to start from (subset of STARTS).
+    :param starts: which baseline rollouts to start from (of STARTS), or "solution:KEY"
+        (`solution_start`): the trajectory of that solved problem, which must have this problem's
+        start state, horizon and plant (e.g. the same episode at a tighter RMS bound).
     :param checkpoint_dir: folder for each finished start (`checkpoint`): a start found there is
         not solved again, so an interrupted solve resumes at its next start; same solution. One
         folder per problem (`checkpoint.partial_dir` names it by the problem's cache key): a
         checkpoint found there is taken as this problem's.
+    :param start_solutions: {key: solution} for the "solution:KEY" starts (not part of the problem:
+        its key names them).
     """
     from ..baselines import find_batch
 
@@ -224,18 +241,11 @@ def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, contr
     resumed_s = 0.0  # solve time of the starts taken from checkpoints
     t_start = time.perf_counter()
     for name in starts:
-        stiff = 0.5 * (p.stiffness_min_nm_per_rad + p.stiffness_max_nm_per_rad) if name == MID_RANGE else name
-        extra = {}
-        if initial_state == "free":  # start the rollout on the reference at its own stiffness
-            from ..baselines import command_stiffness, make_stiffness_policy
-
-            t_zero = np.zeros(1)
-            k_first = float(command_stiffness(make_stiffness_policy(stiff), t_zero, ref.sample(t_zero)[:, 5], p, [ref],
-                                              duration_s, config.friction)[0])
-            extra = {"initial_stiffness_nm_per_rad": k_first, "initial_perturbation_rad": 0.0}
-        roll_env = make_env(reference, duration_s, control_hz, env_kwargs, params, **extra)
-        states, xs, taus, dxs = _rollout(roll_env, stiff, seed, steps)
-        roll_env.close()
+        if name.startswith(SOLUTION_START):
+            states, xs, taus, dxs = _solution_trajectory(name, start_solutions, steps, s0, x0)
+        else:
+            states, xs, taus, dxs = _baseline_start(name, reference, duration_s, control_hz, env_kwargs, params,
+                                                    initial_state, seed, steps, ref, config)
         k_path = p.torsional_rigidity_nm2 / (xs + p.length_offset_m)
         if any(np.max(np.abs(k_path - other)) < SAME_START_NM_PER_RAD for other in seen):
             continue
@@ -278,6 +288,41 @@ def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, contr
                  "duration_s": duration_s, "control_hz": control_hz, "tracking": tracking,
                  "initial_state": initial_state, "env_kwargs": dict(env_kwargs or {}), "seed": seed,
                  "params": _params_dict(params), "stiffness": stiffness, "starts": list(starts)})
+
+
+def _baseline_start(name, reference, duration_s, control_hz, env_kwargs, params, initial_state, seed, steps, ref,
+                    config):
+    """(states, xs, taus, dxs) of the baseline rollout a start names, in the problem's env."""
+    p = config.params
+    stiff = 0.5 * (p.stiffness_min_nm_per_rad + p.stiffness_max_nm_per_rad) if name == MID_RANGE else name
+    extra = {}
+    if initial_state == "free":  # start the rollout on the reference at its own stiffness
+        from ..baselines import command_stiffness, make_stiffness_policy
+
+        t_zero = np.zeros(1)
+        k_first = float(command_stiffness(make_stiffness_policy(stiff), t_zero, ref.sample(t_zero)[:, 5], p, [ref],
+                                          duration_s, config.friction)[0])
+        extra = {"initial_stiffness_nm_per_rad": k_first, "initial_perturbation_rad": 0.0}
+    roll_env = make_env(reference, duration_s, control_hz, env_kwargs, params, **extra)
+    try:
+        return _rollout(roll_env, stiff, seed, steps)
+    finally:
+        roll_env.close()
+
+
+def _solution_trajectory(name, start_solutions, steps, s0, x0):
+    """(states, xs, taus, dxs) of the solved problem a "solution:KEY" start names."""
+    key = name[len(SOLUTION_START):]
+    sol = (start_solutions or {}).get(key)
+    if sol is None:
+        raise UserError(f"optimal: start {name!r} needs that problem's solution (start_solutions has none)")
+    if len(sol.input_torque_nm) != steps or (s0 is not None and not (
+            np.array_equal(sol.state[0], s0) and sol.bearing_position_m[0] == x0)):
+        raise UserError(f"optimal: start {name!r}: that solution has another horizon or start state than this "
+                        "problem's")
+    xs = np.asarray(sol.bearing_position_m, dtype=float)
+    return (np.asarray(sol.state, dtype=float), xs, np.asarray(sol.input_torque_nm, dtype=float),
+            np.asarray(sol.bearing_target_m, dtype=float) - xs[:-1])
 
 
 def _solve_from(nlp, model, q_d, bounds, start, reach, dx_max, rms_bound):
