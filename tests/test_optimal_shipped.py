@@ -87,10 +87,12 @@ def test_status_lists_the_solved_and_the_missing_problems_and_writes_nothing(tmp
     suite = load_suite(ROOT / "configs" / "benchmark_optimal.yaml")
     suite.update(seeds=[0], references=[{"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0},
                                         {"kind": "sine", "frequency_hz": 2.2, "amplitude_deg": 10.0}])
+    suite["optimal"]["front_rms_deg"] = [0.5, 1.0]  # the 2 Hz ones ship (the main suite's front)
     path = tmp_path / "suite.yaml"
     path.write_text(yaml.safe_dump(suite))
     out = tmp_path / "solutions"
-    (_, unsolved), = [(purpose, p) for purpose, p in optimal_problems(suite) if p["reference"]["frequency_hz"] == 2.2]
+    unsolved, = [p for purpose, p in optimal_problems(suite)
+                 if p["reference"]["frequency_hz"] == 2.2 and purpose == "episode"]
     attempt = {"start": "oracle", "solver_status": "Solve_Succeeded", "converged": True, "total_energy_j": 1.25,
                "iterations": 9, "pattern_rounds": 1, "solve_time_s": 60.0}  # a start finished before an interruption
     checkpoint.save_start(checkpoint.partial_dir(out, cache.problem_key(unsolved)), "oracle", np.zeros(3),
@@ -100,7 +102,14 @@ def test_status_lists_the_solved_and_the_missing_problems_and_writes_nothing(tmp
     assert lines[0].startswith("episode solved nominal | sine 2 Hz | seed 0 | RMS <= ")
     assert lines[1].startswith("episode missing nominal | sine 2.2 Hz | seed 0 | RMS <= ")
     assert lines[1].endswith(" deg (started; checkpointed: oracle 1.25 J, 60 s)")
-    assert lines[2].startswith("1 of 2 solved; solve time min ")
+    assert lines[2].startswith("front   solved nominal | sine 2 Hz | seed 0 | RMS <= 0.5 deg: ")
+    assert "Solve_Succeeded" in lines[2] and " (starts: solution " in lines[2]  # started from the episode's
+    assert lines[3].startswith("front   solved nominal | sine 2 Hz | seed 0 | RMS <= 1 deg: ")
+    waits = " (waits for the {} deg solve it starts from)"
+    assert lines[4] == "front   missing nominal | sine 2.2 Hz | seed 0 | RMS <= 0.5 deg" + waits.format(
+        unsolved["tracking"]["rms_deg"])
+    assert lines[5] == "front   missing nominal | sine 2.2 Hz | seed 0 | RMS <= 1 deg" + waits.format(0.5)
+    assert lines[6].startswith("3 of 6 solved; solve time min ")
     assert not out.exists()
 
 

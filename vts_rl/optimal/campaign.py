@@ -10,7 +10,8 @@ import numpy as np
 
 from ..typing_aliases import PathLike
 from . import cache, checkpoint
-from .batch import case_label, finished_line, starts_spread
+from .batch import case_label, finished_line, start_label, starts_spread
+from .solver import start_solution_keys
 
 if TYPE_CHECKING:
     from .solver import OptimalSolution
@@ -27,7 +28,15 @@ def status_lines(suite: dict[str, Any], folder: PathLike) -> list[str]:
 
     found = [(purpose, prob, cache.lookup(cache.problem_key(prob), [folder]))
              for purpose, prob in optimal_problems(suite)]
-    lines = [status_line(purpose, prob, sol, folder) for purpose, prob, sol in found]
+    by_key = {cache.problem_key(prob): (prob, sol) for _, prob, sol in found}
+    lines = []
+    for purpose, prob, sol in found:
+        line = status_line(purpose, prob, sol, folder)
+        if sol is None:  # a front point waits for the solve it starts from
+            for key in start_solution_keys(prob.get("starts", ())):
+                if key in by_key and by_key[key][1] is None:
+                    line += f" (waits for the {by_key[key][0]['tracking']['rms_deg']:g} deg solve it starts from)"
+        lines.append(line)
     solved = [sol for _, _, sol in found if sol is not None]
     return lines + summary_lines(solved, len(found))
 
@@ -64,5 +73,6 @@ def status_line(purpose: str, prob: dict[str, Any], solution: OptimalSolution | 
         done = checkpoint.finished_attempts(partial, prob.get("starts", ()))
         if done:
             line += " (started; checkpointed: " + ", ".join(
-                f"{name} {a['total_energy_j']:.4g} J, {a['solve_time_s']:.0f} s" for name, a in done.items()) + ")"
+                f"{start_label(name)} {a['total_energy_j']:.4g} J, {a['solve_time_s']:.0f} s"
+                for name, a in done.items()) + ")"
     return line
