@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any, Iterator, Sequence
 from ..errors import UserError
 from ..typing_aliases import PathLike
 from . import cache, checkpoint
-from .solver import SOLUTION_START, solution_start, solve, start_solution_keys
+from .solver import solution_key, solution_start, solve, start_solution_keys
 
 if TYPE_CHECKING:
     from ..references import Reference
@@ -78,15 +78,19 @@ def suite_problems(suite: dict, tolerance_rms_deg: dict) -> list:
     return out
 
 
+def _rms_bound_deg(prob: dict[str, Any]) -> float | None:
+    tracking = prob["tracking"]
+    return float(tracking["rms_deg"]) if isinstance(tracking, dict) and "rms_deg" in tracking else None
+
+
 def case_label(prob: dict[str, Any]) -> str:
     """A problem's case in one line: "scenario | reference | seed N | tracking bound"."""
     from ..benchmark.suite import reference_label
 
     ref = prob["reference"]
     label = reference_label(ref) if isinstance(ref, dict) else type(ref).__name__
-    tracking = prob["tracking"]
-    bound = f"RMS <= {tracking['rms_deg']:g} deg" if isinstance(tracking, dict) and "rms_deg" in tracking \
-        else str(tracking)
+    rms_deg = _rms_bound_deg(prob)
+    bound = f"RMS <= {rms_deg:g} deg" if rms_deg is not None else str(prob["tracking"])
     scenario = (prob.get("env_kwargs") or {}).get("scenario", "nominal")
     return f"{scenario} | {label} | seed {prob['seed']} | {bound}"
 
@@ -98,7 +102,7 @@ def finished_line(solution: OptimalSolution) -> str:
             f"{solution.total_energy_j:.6g} J at {solution.rms_error_deg:.4g} deg, {solution.solver_status}, "
             f"{solution.solve_time_s:.0f} s")
     attempts = solution.attempts
-    if len(attempts) > 1 or any(a["start"].startswith(SOLUTION_START) for a in attempts):
+    if len(attempts) > 1 or any(solution_key(a["start"]) is not None for a in attempts):
         # where the starts end apart, the problem has several local optima
         line += " (starts: " + ", ".join(
             f"{start_label(a['start'])} {a['total_energy_j']:.4g} J" + ("" if a["converged"] else " not converged")
@@ -108,7 +112,8 @@ def finished_line(solution: OptimalSolution) -> str:
 
 def start_label(start: str) -> str:
     """A start's name for a log line: a "solution:KEY" start by the key's first 10 digits."""
-    return f"solution {start[len(SOLUTION_START):][:10]}" if start.startswith(SOLUTION_START) else start
+    key = solution_key(start)
+    return start if key is None else f"solution {key[:10]}"
 
 
 def starts_spread(solution: OptimalSolution) -> tuple[float, float] | None:
@@ -117,11 +122,6 @@ def starts_spread(solution: OptimalSolution) -> tuple[float, float] | None:
     bound on the least energy rather than a certified minimum."""
     energies = [max(a["total_energy_j"], 0.0) for a in solution.attempts if a["converged"]]
     return (min(energies), max(energies)) if len(energies) >= 2 else None
-
-
-def _rms_bound_deg(prob: dict[str, Any]) -> float | None:
-    tracking = prob["tracking"]
-    return float(tracking["rms_deg"]) if isinstance(tracking, dict) and "rms_deg" in tracking else None
 
 
 def least_energy_found(problems: Sequence[dict[str, Any]], solutions: dict[str, OptimalSolution]) -> dict[str, str]:
@@ -133,21 +133,19 @@ def least_energy_found(problems: Sequence[dict[str, Any]], solutions: dict[str, 
     point at 1 deg could show more energy than the episode's own solution at 0.2 deg, a front that
     rises as the bound loosens. "Best" is the solver's own rule: converged before not, then the
     least energy. A problem without an RMS bound keeps its own solution."""
-    def case(prob):  # the episode: the problem but its bound and the solver's starts
-        return cache.problem_key({**prob, "tracking": None, "starts": None})
-
+    # (key, episode, bound): the episode is the problem but its bound and the solver's starts
+    entries = [(cache.problem_key(prob), cache.problem_key({**prob, "tracking": None, "starts": None}),
+                _rms_bound_deg(prob)) for prob in problems]
     by_case: dict[str, list[tuple[float, str]]] = {}
-    for prob in problems:
-        bound = _rms_bound_deg(prob)
+    for key, case, bound in entries:
         if bound is not None:
-            by_case.setdefault(case(prob), []).append((bound, cache.problem_key(prob)))
+            by_case.setdefault(case, []).append((bound, key))
     chosen = {}
-    for prob in problems:
-        key, bound = cache.problem_key(prob), _rms_bound_deg(prob)
+    for key, case, bound in entries:
         if bound is None:
             chosen[key] = key
             continue
-        feasible = [k for b, k in by_case[case(prob)] if b <= bound]
+        feasible = [k for b, k in by_case[case] if b <= bound]
         # max over (converged, -energy); the own key first, so that a tie keeps it
         chosen[key] = max([key] + [k for k in feasible if k != key],
                           key=lambda k: (solutions[k].converged, -solutions[k].total_energy_j))
@@ -199,8 +197,7 @@ def solve_all(problems: Sequence[dict[str, Any]], folder: PathLike, jobs: int | 
         return found
     solver = _solved_by_ray if backend == "ray" else _solved_locally
     with tqdm(total=len(missing), desc="optimal-control solves", unit="solve", disable=not progress) as bar:
-        for key, sol in solver(missing, found, folder, jobs=jobs, address=address):
-            found[key] = sol
+        for _, sol in solver(missing, found, folder, jobs=jobs, address=address):  # each adds to `found`
             bar.update()
             if progress:
                 bar.write(finished_line(sol))

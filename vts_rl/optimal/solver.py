@@ -58,6 +58,9 @@ ENV_ID = "vts_rl/VTS-v0"
 MID_RANGE = "mid_range"
 STARTS = ("antiresonance", "oracle", MID_RANGE)  # rollouts the NLP is started from
 SOLUTION_START = "solution:"  # a start "solution:KEY": the trajectory of a solved problem with the same start
+SAME_START_NM_PER_RAD = 1.0  # two starts whose stiffness stays this close are one start
+PATTERN_ROUNDS = 4  # re-solves that let moves fill one more (or one fewer) substep
+CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 
 
 def solution_start(key: str) -> str:
@@ -66,12 +69,14 @@ def solution_start(key: str) -> str:
     return SOLUTION_START + key
 
 
+def solution_key(start: str) -> str | None:
+    """The problem key a "solution:KEY" start begins from; None for a baseline rollout."""
+    return start[len(SOLUTION_START):] if start.startswith(SOLUTION_START) else None
+
+
 def start_solution_keys(starts: Sequence[str]) -> list[str]:
     """The problem keys whose solutions the `starts` begin from."""
-    return [name[len(SOLUTION_START):] for name in starts if name.startswith(SOLUTION_START)]
-SAME_START_NM_PER_RAD = 1.0  # two starts whose stiffness stays this close are one start
-PATTERN_ROUNDS = 4  # re-solves that let moves fill one more (or one fewer) substep
-CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+    return [key for key in map(solution_key, starts) if key is not None]
 
 
 @dataclass
@@ -241,8 +246,9 @@ def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, contr
     resumed_s = 0.0  # solve time of the starts taken from checkpoints
     t_start = time.perf_counter()
     for name in starts:
-        if name.startswith(SOLUTION_START):
-            states, xs, taus, dxs = _solution_trajectory(name, start_solutions, steps, s0, x0)
+        key = solution_key(name)
+        if key is not None:
+            states, xs, taus, dxs = _solution_trajectory(name, key, start_solutions, steps, s0, x0)
         else:
             states, xs, taus, dxs = _baseline_start(name, reference, duration_s, control_hz, env_kwargs, params,
                                                     initial_state, seed, steps, ref, config)
@@ -310,9 +316,8 @@ def _baseline_start(name, reference, duration_s, control_hz, env_kwargs, params,
         roll_env.close()
 
 
-def _solution_trajectory(name, start_solutions, steps, s0, x0):
+def _solution_trajectory(name, key, start_solutions, steps, s0, x0):
     """(states, xs, taus, dxs) of the solved problem a "solution:KEY" start names."""
-    key = name[len(SOLUTION_START):]
     sol = (start_solutions or {}).get(key)
     if sol is None:
         raise UserError(f"optimal: start {name!r} needs that problem's solution (start_solutions has none)")
