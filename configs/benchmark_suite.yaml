@@ -3,6 +3,13 @@
 # drawn from the wide_band family (sines, chirps, multi-sines, steps; 0.5-3.5 Hz; 5-15 deg): the
 # references below are fixed members of that family, not held out. What is held out is the
 # plant: drive friction, model mismatch and sensor noise are never seen in training.
+# `optimal` is the trajectory optimum per episode (that episode's own start and true plant, RMS error
+# no larger than the antiresonance baseline's), the energy every "x optimal" divides by, and per
+# reference the energy-vs-RMS-error front (nominal, seed 0) at 0.5, 1 and 2 deg, where the agents'
+# errors lie. Its 110 solutions ship in the package, solved ahead of time (hours each for some; the
+# same command with --status lists them with their solve times; docs/optimal.md) with
+#   VTS_RL_OPTIMAL_COMPILE=1 vts-rl optimal --suite configs/benchmark_suite.yaml --out vts_rl/data/optimal --jobs 2
+# which resumes, so the benchmark only replays them (a fresh clone solves nothing).
 version: 1
 seeds: [0, 1]
 episode_steps: 1000
@@ -18,5 +25,8 @@ references:
   - {kind: chirp, f_start_hz: 0.5, f_end_hz: 3.5, duration_s: 10.0, amplitude_deg: 10.0}
   - {kind: multisine, amplitudes_deg: [7.0, 3.0], frequencies_hz: [1.5, 2.7], phases_rad: [0.0, 0.0]}
   - {kind: steps, frequencies_hz: [1.5, 2.5, 2.0], hold_s: 3.0, transition_s: 0.5, amplitude_deg: 10.0}
-baselines: [antiresonance, second_mode, stiff, oracle]
+baselines: [antiresonance, second_mode, stiff, oracle, optimal]
+optimal:
+  tolerance: antiresonance
+  front_rms_deg: [0.5, 1.0, 2.0]
 agents: [agents/ppo_vts, agents/ppo_stiffness, agents/ppo_residual]

@@ -45,9 +45,8 @@ def test_shipped_suites_validate_and_hold_out_the_plant_not_the_references():
     with_optimal = load_suite(ROOT / "configs" / "benchmark_optimal.yaml")
     assert with_optimal["references"] == suite["references"] and "optimal" in with_optimal["baselines"]
     assert with_optimal["optimal"]["tolerance"] == "antiresonance"
-    main_optimal = load_suite(ROOT / "configs" / "benchmark_suite_optimal.yaml")  # the main suite + optimal
-    without = {k: v for k, v in main_optimal.items() if k != "optimal"}
-    assert {**without, "baselines": [b for b in without["baselines"] if b != "optimal"]} == suite
+    assert "optimal" in suite["baselines"] and suite["optimal"]["tolerance"] == "antiresonance"
+    assert with_optimal["optimal"]["front_rms_deg"] == []  # the quick optimal suite: the main one's episodes
 
 
 def test_a_suite_with_optimal_needs_its_tolerance_baseline():

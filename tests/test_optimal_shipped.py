@@ -23,7 +23,7 @@ from vts_rl.optimal.replay import replay
 
 ROOT = Path(__file__).resolve().parents[1]
 # the suites whose solutions the package may ship (benchmark_optimal.yaml is a part of the first)
-SOLVED_SUITES = ("benchmark_suite_optimal.yaml", "benchmark_v2_optimal.yaml")
+SOLVED_SUITES = ("benchmark_suite.yaml", "benchmark_v2_optimal.yaml")
 SHIPPED_FILES = sorted(cache.SHIPPED.rglob("*.npz"))
 ENERGY_RTOL = 0.01  # the issue's replay bound
 ENERGY_ATOL_J = 1e-3  # optima of ~0 J (a free resonance) are compared absolutely
@@ -125,10 +125,13 @@ def test_the_log_line_names_each_start_where_a_solve_had_two():
     assert two.total_energy_j == pytest.approx(low, rel=1e-6, abs=1e-6)  # the kept solution is the better start
 
 
-def test_the_main_suite_names_the_optimal_method_exactly_when_all_its_solutions_ship():
-    """The README's main command must finish in minutes on a fresh clone, so configs/benchmark_suite.yaml may
-    name `optimal` only once every solution of configs/benchmark_suite_optimal.yaml ships, and must then."""
-    missing = [p for _, p in _problems("benchmark_suite_optimal.yaml")
-               if cache.lookup(cache.problem_key(p), []) is None]
+def test_every_solution_of_the_main_suite_ships():
+    """The README's main command must finish in minutes on a fresh clone: configs/benchmark_suite.yaml names
+    `optimal`, and every one of its episodes and front points has a shipped solution."""
     main = load_suite(ROOT / "configs" / "benchmark_suite.yaml")
-    assert ("optimal" in main["baselines"]) == (not missing), f"{len(missing)} solutions still missing"
+    assert "optimal" in main["baselines"] and main["optimal"]["front_rms_deg"]
+    problems = _problems("benchmark_suite.yaml")
+    episodes = len(main["references"]) * len(main["scenarios"]) * len(main["seeds"])
+    assert len(problems) == episodes + len(main["references"]) * len(main["optimal"]["front_rms_deg"])
+    missing = [p for _, p in problems if cache.lookup(cache.problem_key(p), []) is None]
+    assert not missing, f"{len(missing)} solutions of the main suite missing"
