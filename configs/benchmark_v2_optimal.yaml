@@ -1,9 +1,9 @@
 # Benchmark v2's held-out test set with the optimal-control bound: nominal plant, evaluation seed 0,
 # the eleven test references of configs/benchmark_v2.yaml; per episode the least energy from that
 # episode's start at an RMS error no larger than the antiresonance baseline's (vts_rl.optimal), so
-# every method's energy reads as a multiple of the optimum. None of the eleven solutions ships: the
-# 0.8 Hz gait's (formulation 1, 4841 s of solver wall time beside nine training runs) was withdrawn
-# with every formulation-1 solution when the objective scaling changed the optima (docs/optimal.md).
+# every method's energy reads as a multiple of the optimum. Not all eleven solutions ship yet (the
+# --status command lists them; the 0.8 Hz gait's formulation-1 solution, 4841 s, was withdrawn with
+# every formulation-1 solution when the objective scaling changed the optima: docs/optimal.md).
 # They are solved on first use or ahead of time with
 #   vts-rl optimal --suite configs/benchmark_v2_optimal.yaml --out vts_rl/data/optimal
 version: 1
