@@ -46,6 +46,7 @@ def test_shipped_suites_validate_and_hold_out_the_plant_not_the_references():
     assert with_optimal["references"] == suite["references"] and "optimal" in with_optimal["baselines"]
     assert with_optimal["optimal"]["tolerance"] == "antiresonance"
     assert "optimal" in suite["baselines"] and suite["optimal"]["tolerance"] == "antiresonance"
+    assert suite["optimal"]["front_rms_deg"]  # the main report's fronts
     assert with_optimal["optimal"]["front_rms_deg"] == []  # the quick optimal suite: the main one's episodes
 
 

@@ -41,15 +41,19 @@ def _recorded_problem(solution) -> dict:
     return problem
 
 
-def test_every_solution_of_the_shipped_optimal_suite_ships():
-    """The README's optimal report must not start hours of solves on a fresh clone: every problem of
-    configs/benchmark_optimal.yaml (tolerances from its antiresonance episodes) has a shipped
-    solution, found by the same key the benchmark computes."""
-    suite = load_suite(ROOT / "configs" / "benchmark_optimal.yaml")
-    problems = _problems("benchmark_optimal.yaml")
-    assert len(problems) == len(suite["references"]) * len(suite["scenarios"]) * len(suite["seeds"])
-    missing = [p["reference"] for _, p in problems if cache.lookup(cache.problem_key(p), []) is None]
-    assert not missing
+@pytest.mark.parametrize("suite_file", ["benchmark_suite.yaml", "benchmark_optimal.yaml"])
+def test_every_solution_of_a_suite_the_readme_runs_ships(suite_file):
+    """The README's commands must finish in minutes on a fresh clone, not start hours of solves: the main
+    suite and the quick optimal one name `optimal`, and every one of their episodes (tolerances from
+    their antiresonance episodes) and front points has a shipped solution, found by the same key the
+    benchmark computes."""
+    suite = load_suite(ROOT / "configs" / suite_file)
+    assert "optimal" in suite["baselines"]
+    problems = _problems(suite_file)
+    episodes = len(suite["references"]) * len(suite["scenarios"]) * len(suite["seeds"])
+    assert len(problems) == episodes + len(suite["references"]) * len(suite["optimal"]["front_rms_deg"])
+    missing = [p for _, p in problems if cache.lookup(cache.problem_key(p), []) is None]
+    assert not missing, f"{len(missing)} solutions of {suite_file} missing"
 
 
 def test_every_shipped_solution_is_named_by_its_problem_and_belongs_to_a_shipped_suite():
@@ -123,15 +127,3 @@ def test_the_log_line_names_each_start_where_a_solve_had_two():
     energies = sorted(max(a["total_energy_j"], 0.0) for a in two.attempts)
     assert (low, high) == (energies[0], energies[1])
     assert two.total_energy_j == pytest.approx(low, rel=1e-6, abs=1e-6)  # the kept solution is the better start
-
-
-def test_every_solution_of_the_main_suite_ships():
-    """The README's main command must finish in minutes on a fresh clone: configs/benchmark_suite.yaml names
-    `optimal`, and every one of its episodes and front points has a shipped solution."""
-    main = load_suite(ROOT / "configs" / "benchmark_suite.yaml")
-    assert "optimal" in main["baselines"] and main["optimal"]["front_rms_deg"]
-    problems = _problems("benchmark_suite.yaml")
-    episodes = len(main["references"]) * len(main["scenarios"]) * len(main["seeds"])
-    assert len(problems) == episodes + len(main["references"]) * len(main["optimal"]["front_rms_deg"])
-    missing = [p for _, p in problems if cache.lookup(cache.problem_key(p), []) is None]
-    assert not missing, f"{len(missing)} solutions of the main suite missing"
