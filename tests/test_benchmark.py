@@ -59,6 +59,22 @@ def test_a_suite_with_optimal_needs_its_tolerance_baseline():
         validate_suite({**TINY, "baselines": ["antiresonance", "optimal"], "optimal": {"front_rms_deg": [0]}})
 
 
+def test_the_optimal_method_may_solve_a_subset_of_the_scenarios_and_seeds():
+    suite = {**TINY, "baselines": ["antiresonance", "optimal"], "scenarios": ["nominal", "friction"],
+             "seeds": [0, 1, 2]}
+    full = validate_suite(suite)["optimal"]
+    assert full["scenarios"] == ["nominal", "friction"] and full["seeds"] == [0, 1, 2]  # default: every one
+    part = validate_suite({**suite, "optimal": {"scenarios": ["friction"], "seeds": [2, 0]}})["optimal"]
+    assert part["scenarios"] == ["friction"] and part["seeds"] == [0, 2]  # in the suite's order
+    for bad in ({"scenarios": ["noise"]}, {"seeds": [3]}, {"seeds": []}, {"seeds": [0, 0]}, {"seeds": [True]},
+                {"scenarios": "nominal"}):
+        key = next(iter(bad))
+        with pytest.raises(ValueError, match=f"optimal.{key} must be a non-empty list of the suite's {key}"):
+            validate_suite({**suite, "optimal": bad})
+    with pytest.raises(ValueError, match="optimal must be a mapping"):
+        validate_suite({**suite, "optimal": [1]})
+
+
 def test_two_references_with_one_label_are_an_error_not_a_merged_column():
     a = {"kind": "multisine", "amplitudes_deg": [7.0, 3.0], "frequencies_hz": [1.5, 2.7], "phases_rad": [0.0, 0.0]}
     b = {**a, "amplitudes_deg": [3.0, 7.0]}  # other amplitudes, the same frequencies: the same label
@@ -188,6 +204,14 @@ def test_the_optimal_method_is_replayed_bounded_by_the_baseline_and_reported(tmp
     monkeypatch.setattr(batch, "_solve_and_save", no_solve)
     again = run_suite(suite, root=ROOT, optimal_cache=tmp_path / "cache", jobs=1, solve_progress=False)
     assert [r for r in again.rows if r["method"] == "optimal"] == [r for r in result.rows if r["method"] == "optimal"]
+    # the optimum on one scenario only (its episode is cached): the other's episodes carry no multiple
+    part = validate_suite({**suite, "optimal": {"front_rms_deg": [], "scenarios": ["friction"]}})
+    some = run_suite(part, root=ROOT, optimal_cache=tmp_path / "cache", jobs=1, solve_progress=False)
+    assert [r["scenario"] for r in some.rows if r["method"] == "optimal"] == ["friction"] and not some.fronts
+    assert all((r["energy_x_optimal"] is None) == (r["scenario"] == "nominal") for r in some.rows)
+    text = write_report(tmp_path / "part", part, some).read_text()
+    assert ("5 episodes: 2 methods x 2 scenarios x 1 references x 1 seeds (100 steps each), and the optimal "
+            "method's 1 (scenarios friction; seeds 0).") in text
 
 
 def test_replay_agreement_of_a_zero_energy_optimum_is_stated_in_joules_not_percent():

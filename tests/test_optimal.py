@@ -262,3 +262,18 @@ def test_each_front_point_starts_from_the_next_tighter_bound_of_its_episode():
     assert fronts[(b, 0.5)]["starts"] == list(SUITE_STARTS)  # tighter than the episode's own bound
     assert fronts[(b, 1.0)]["starts"] == from_(episodes[b])
     assert fronts[(b, 2.0)]["starts"] == from_(fronts[(b, 1.0)])
+
+
+def test_a_suite_may_solve_the_optimum_on_some_scenarios_and_seeds_only():
+    from vts_rl.benchmark.suite import reference_label
+    from vts_rl.optimal.batch import suite_problems
+
+    suite = {"scenarios": ["nominal", "friction"], "seeds": [0, 1], "episode_steps": 1000, "references": [SINE],
+             "optimal": {"front_rms_deg": [1.0], "scenarios": ["friction"], "seeds": [1]}}
+    tol = {(sc, reference_label(SINE), seed): 0.3 for sc in suite["scenarios"] for seed in suite["seeds"]}
+    probs = suite_problems(suite, tol)
+    assert [(purpose, p["env_kwargs"]["scenario"], p["seed"]) for purpose, p in probs] == [
+        ("episode", "friction", 1), ("front", "friction", 1)]  # the front on the first solved case
+    full = suite_problems({**suite, "optimal": {"front_rms_deg": []}}, tol)
+    assert [(p["env_kwargs"]["scenario"], p["seed"]) for _, p in full] == [
+        ("nominal", 0), ("nominal", 1), ("friction", 0), ("friction", 1)]  # default: every episode

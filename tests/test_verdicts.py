@@ -131,4 +131,23 @@ def test_energy_as_a_multiple_of_the_optimum_where_the_suite_ran_it(tmp_path):
     assert v["iqm_energy_x_optimal"][0] == pytest.approx(metrics.aggregate_iqm(plan))
     lo, hi = v["iqm_energy_x_optimal"][1:]
     assert lo <= v["iqm_energy_x_optimal"][0] <= hi
-    assert "the optimum" in verdict_lines([v])[0]
+    assert "the optimum" in verdict_lines([v])[0] and "x_optimal_cases" not in v  # every case
+
+
+def test_energy_over_the_optimum_where_it_was_solved_in_some_cases_and_seeds_only(tmp_path):
+    rows, methods = _synthetic(tmp_path)
+    # the bound solved on evaluation seed 1 of the nominal cases only
+    rows += [{**_row("optimal", c, 2.5, 0.1), "seed": 1} for c in CASES[:2]]
+    methods = methods + [Method("optimal", "optimal", "vts_rl/VTS-v0", "trajectory optimum")]
+    for r in rows:  # the agents spend 1 J more on evaluation seed 1: the ratio must read that seed only
+        if r["method"].startswith("runs/") and r["seed"] == 1:
+            r["total_energy_j"] += 1.0
+    v = group_verdict(rows, methods, "runs", seed_groups(methods)["runs"])
+    assert v["cases"] == 4 and v["x_optimal_cases"] == 2
+    assert v["iqm_energy_x_optimal"][0] == pytest.approx(metrics.aggregate_iqm(np.full((3, 2), 6 / 2.5)))
+    line = verdict_lines([v])[0]
+    assert "2.4x the optimum" in line and "(over the 2 cases it was solved in)" in line
+    suite = {"version": 1, "references": [], "scenarios": ["nominal", "friction"], "seeds": [0, 1],
+             "episode_steps": 10}
+    assert "2.4 [2.4, 2.4] (2 cases)" in leaderboard_md(json.loads(json.dumps(results_json(suite, rows, methods,
+                                                                                           [v]))))

@@ -120,9 +120,10 @@ def _write_report(out, suite, result, command) -> None:
     if verdicts:
         write_results(out, suite, rows, methods, verdicts, targets)
     plots = suite_plots(out, rows, result.traces, methods, summary)
+    front_scenario, front_seed = _front_case(suite)
     if result.fronts:
-        plots.append(front_plot(out, rows, methods, front_records(result.fronts, result.optimal, scenarios[0],
-                                                                  suite["seeds"][0]), scenarios[0], suite["seeds"][0]))
+        plots.append(front_plot(out, rows, methods, front_records(result.fronts, result.optimal, front_scenario,
+                                                                  front_seed), front_scenario, front_seed))
     md = _md_head(suite, result, command, summary, multiples, verdicts) + target_lines(targets)
     for sc in scenarios:
         md += _md_scenario(sc, methods, summary, multiples)
@@ -135,7 +136,7 @@ def _write_report(out, suite, result, command) -> None:
         plots += ladder_plots(out, lsum, methods)
         labels = [reference_label(suite["references"][j]) for j in suite["ladders"]["references"]]
         md += _md_ladders(lsum, methods, suite["ladders"], bound, labels)
-    md += md_fronts(result.fronts, result.optimal, scenarios[0], suite["seeds"][0])
+    md += md_fronts(result.fronts, result.optimal, front_scenario, front_seed)
     checks = optimal_checks(result.optimal + result.fronts)
     if checks:
         md += ["", "## Optimal-control checks", ""] + [f"- {line}" for line in checks]
@@ -144,6 +145,31 @@ def _write_report(out, suite, result, command) -> None:
            + (", `optimal.json` (the optimal method's solves: status, starts, times, replay agreement)."
               if result.optimal else ".")]
     write_text(out / REPORT_FILE, "\n".join(md) + "\n")
+
+
+def _front_case(suite) -> tuple[str, int]:
+    """(scenario, seed) of the optimal method's fronts: the first it solves (`optimal.batch.optimal_cases`)."""
+    if "optimal" not in suite:
+        return suite["scenarios"][0], suite["seeds"][0]
+    from ..optimal.batch import optimal_cases
+
+    scenarios, seeds = optimal_cases(suite)
+    return scenarios[0], seeds[0]
+
+
+def _episode_count_line(suite, rows, methods) -> str:
+    """"N episodes: M methods x ...", the optimal method's episodes counted apart where it solves a subset."""
+    n_sc, n_ref, n_seed = len(suite["scenarios"]), len(suite["references"]), len(suite["seeds"])
+    opt = [m for m in methods if m.kind == "optimal"]
+    n_opt = len([r for r in rows if r["kind"] == "optimal"])
+    size = f"{n_sc} scenarios x {n_ref} references x {n_seed} seeds ({suite['episode_steps']} steps each)"
+    if opt and n_opt != n_sc * n_ref * n_seed:
+        from ..optimal.batch import optimal_cases
+
+        scenarios, seeds = optimal_cases(suite)
+        return (f"{len(rows)} episodes: {len(methods) - 1} methods x {size}, and the optimal method's "
+                f"{n_opt} (scenarios {', '.join(scenarios)}; seeds {', '.join(map(str, seeds))}).")
+    return f"{len(rows)} episodes: {len(methods)} methods x {size}."
 
 
 def _write_data(out, rows, summary, result) -> None:
@@ -191,10 +217,8 @@ def _md_head(suite, result, command, summary, multiples, verdicts) -> list:
                "optimization with the episode's true plant and start, at an RMS error no larger than the "
                f"{suite['optimal']['tolerance']} baseline's on the same episode):", ""]
         md += [f"- {line}" for line in distance]
-    md += ["", f"{len(rows)} episodes: {len(methods)} methods x {len(scenarios)} scenarios x "
-           f"{len(suite['references'])} references x {len(suite['seeds'])} seeds "
-           f"({suite['episode_steps']} steps each). "
-           "Means with 95 % bootstrap intervals over the episodes of a scenario.", "", "## Methods", ""]
+    md += ["", _episode_count_line(suite, rows, methods)
+           + " Means with 95 % bootstrap intervals over the episodes of a scenario.", "", "## Methods", ""]
     if suite.get("training_family") is None:
         md.append(table(["method", "kind", "env", "what it is"],
                          [[m.name, m.kind, m.env_id, m.description] for m in methods]))

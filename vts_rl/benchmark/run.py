@@ -147,7 +147,8 @@ def optimal_problems(suite: dict[str, Any]) -> list:
     from ..optimal.batch import suite_problems
 
     tolerance = suite["optimal"]["tolerance"]
-    rows = run_suite({**suite, "baselines": [tolerance], "agents": []}).rows
+    bare = {k: v for k, v in suite.items() if k != "ladders"}  # the tolerances come from the episodes alone
+    rows = run_suite({**bare, "baselines": [tolerance], "agents": []}).rows
     return suite_problems(suite, rms_error_by_episode(rows, tolerance))
 
 

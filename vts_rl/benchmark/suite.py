@@ -22,7 +22,9 @@ if TYPE_CHECKING:
 
 SUITE_KEYS = ("version", "seeds", "episode_steps", "scenarios", "references", "baselines", "agents", "optimal",
               "training_family", "ladders", "targets")
-OPTIMAL_KEYS = ("tolerance", "front_rms_deg")
+# scenarios / seeds: the episodes that get an optimum (default: all of the suite's; a subset keeps a
+# suite of many episodes within the hours its solves take, and the report says which cases it covers)
+OPTIMAL_KEYS = ("tolerance", "front_rms_deg", "scenarios", "seeds")
 OPTIMAL = "optimal"
 BASELINES = {
     # name: (stiffness policy of FeedbackLinearizationPolicy, description)
@@ -123,9 +125,7 @@ def validate_suite(suite: Any, origin: str = "suite") -> dict[str, Any]:
     _names(suite, "baselines", tuple(BASELINES), origin)
     if not suite["scenarios"] or not suite["baselines"] and not suite["agents"]:
         raise UserError(f"{origin}: a suite needs at least one scenario and one baseline or agent")
-    if OPTIMAL in suite["baselines"]:
-        suite["optimal"] = _validate_optimal(suite.get("optimal"), suite["baselines"], origin)
-    elif "optimal" in suite:
+    if "optimal" in suite and OPTIMAL not in suite["baselines"]:
         raise UserError(f"{origin}: optimal is set but baselines does not list {OPTIMAL!r}")
     seeds = suite["seeds"]
     if not isinstance(seeds, list) or not seeds:
@@ -135,6 +135,8 @@ def validate_suite(suite: Any, origin: str = "suite") -> dict[str, Any]:
     if len(set(seeds)) != len(seeds):
         raise UserError(f"{origin}: seeds lists a seed twice: {seeds!r}")
     check_number(suite["episode_steps"], f"{origin}: episode_steps", integer=True, low=1)
+    if OPTIMAL in suite["baselines"]:
+        suite["optimal"] = _validate_optimal(suite.get("optimal"), suite, origin)
     agents = suite["agents"]
     if not isinstance(agents, list) or not all(isinstance(a, str) and a for a in agents):
         raise UserError(f"{origin}: agents must be a list of paths (run or agent folders, model .zip), "
@@ -149,16 +151,27 @@ def validate_suite(suite: Any, origin: str = "suite") -> dict[str, Any]:
     return suite
 
 
-def _validate_optimal(opt, baselines, origin) -> dict:
-    """The suite's `optimal` section with its defaults: tolerance baseline and front tolerances."""
+def _validate_optimal(opt, suite, origin) -> dict:
+    """The suite's `optimal` section with its defaults: tolerance baseline, front tolerances, and the
+    scenarios and seeds whose episodes it solves (the suite's own, in the suite's order)."""
     from ..optimal.batch import DEFAULT_FRONT_RMS_DEG
 
-    opt = {"tolerance": "antiresonance", "front_rms_deg": list(DEFAULT_FRONT_RMS_DEG), **(opt or {})}
+    if opt is not None and not isinstance(opt, dict):
+        raise UserError(f"{origin}: optimal must be a mapping of {', '.join(OPTIMAL_KEYS)}, got {opt!r}")
+    opt = {"tolerance": "antiresonance", "front_rms_deg": list(DEFAULT_FRONT_RMS_DEG),
+           "scenarios": list(suite["scenarios"]), "seeds": list(suite["seeds"]), **(opt or {})}
     for key in opt:
         if key not in OPTIMAL_KEYS:
             raise UserError(f"{origin}: optimal: unknown key {key!r}; known: {', '.join(OPTIMAL_KEYS)}")
+    for key in ("scenarios", "seeds"):
+        chosen = opt[key]
+        if (not isinstance(chosen, list) or not chosen or len(set(map(str, chosen))) != len(chosen)
+                or not all(c in suite[key] and not isinstance(c, bool) for c in chosen)):
+            raise UserError(f"{origin}: optimal.{key} must be a non-empty list of the suite's {key} "
+                            f"({suite[key]!r}), each once, got {chosen!r}")
+        opt[key] = [c for c in suite[key] if c in chosen]  # the suite's order: the front is on the first
     tol = opt["tolerance"]
-    if tol not in baselines or tol == OPTIMAL:
+    if tol not in suite["baselines"] or tol == OPTIMAL:
         raise UserError(f"{origin}: optimal.tolerance must name another baseline of the suite, got {tol!r}")
     front = opt["front_rms_deg"]
     if not isinstance(front, list) or not all(

@@ -17,7 +17,9 @@ training configs are equal but for the seed (`seed_groups`). For each group:
 - IQM over (seeds x cases) of the energy as a multiple of the opponent's and of
   the RMS error [deg], with rliable's stratified-bootstrap 95 % intervals;
 - rliable's probability of improvement over each baseline (lower energy is
-  better), with its interval.
+  better), with its interval;
+- with the optimal method: the IQM of the energy as a multiple of the optimum's,
+  over the cases (and evaluation seeds) it was solved in.
 
 `results_json` gathers them in a fixed schema (RESULTS_SCHEMA) and
 `leaderboard_md` writes docs/leaderboard.md from that file alone, so any user's
@@ -46,11 +48,12 @@ BOOTSTRAP_REPS = 2000
 EPS_J = 1e-9  # energies are floored here before ratios (an optimum can be ~0 J on a lossless mode)
 
 
-def _case_means(rows, method):
-    """{(scenario, reference): (energy [J], RMS [deg], terminated any)} averaged over evaluation seeds."""
+def _case_means(rows, method, episodes=None):
+    """{(scenario, reference): (energy [J], RMS [deg], terminated any)} averaged over evaluation seeds
+    (with `episodes`, a set of (scenario, reference, seed): over those episodes only)."""
     out: dict = {}
     for r in rows:
-        if r["method"] == method:
+        if r["method"] == method and (episodes is None or (r["scenario"], r["reference"], r["seed"]) in episodes):
             out.setdefault((r["scenario"], r["reference"]), []).append(r)
     return {case: (float(np.mean([r["total_energy_j"] for r in rs])), float(np.mean([r["rms_error_deg"] for r in rs])),
                    any(r["terminated"] for r in rs)) for case, rs in out.items()}
@@ -201,20 +204,26 @@ def group_verdict(rows: Sequence[Row], methods: Sequence[Method], name: str, mem
             "won_cases": [case(c) for c, w in zip(cases, won.mean(axis=0)) if w > 0.5],
             "lost_cases": [case(c) for c, w in zip(cases, won.mean(axis=0)) if w <= 0.5],
             "iqm_energy_x_opponent": iqm_interval(energy, seed), "iqm_rms_error_deg": iqm_interval(rms, seed),
-            "probability_of_lower_energy": improvement, **_x_optimal(rows, methods, member_means, cases, seed)}
+            "probability_of_lower_energy": improvement, **_x_optimal(rows, methods, members, cases, seed)}
 
 
-def _x_optimal(rows, methods, member_means, cases, seed) -> dict:
-    """{"iqm_energy_x_optimal": IQM interval of energy / the optimal-control bound's} where the suite ran the
-    optimal method in every case, else {} (the key is absent: results files without it stay as they were)."""
+def _x_optimal(rows, methods, members, cases, seed) -> dict:
+    """{"iqm_energy_x_optimal": IQM interval of energy / the optimal-control bound's} over the cases where
+    the suite ran the optimal method, each case's energies averaged over the episodes the bound has (a
+    suite may solve a subset: `optimal.scenarios` / `seeds`; then "x_optimal_cases" says how many cases);
+    {} without an optimal method or case (the keys are absent: results files without them stay as they were)."""
     bound = next((m.name for m in methods if m.kind == "optimal"), None)
     if bound is None:
         return {}
+    solved = {(r["scenario"], r["reference"], r["seed"]) for r in rows if r["method"] == bound}
     om = _case_means(rows, bound)
-    if not all(c in om for c in cases):
+    covered = [c for c in cases if c in om]
+    if not covered:
         return {}
-    x = np.array([[max(means[c][0], EPS_J) / max(om[c][0], EPS_J) for c in cases] for means in member_means])
-    return {"iqm_energy_x_optimal": iqm_interval(x, seed)}
+    means = [_case_means(rows, m, solved) for m in members]
+    x = np.array([[max(mm[c][0], EPS_J) / max(om[c][0], EPS_J) for c in covered] for mm in means])
+    partial = {"x_optimal_cases": len(covered)} if len(covered) != len(cases) else {}
+    return {"iqm_energy_x_optimal": iqm_interval(x, seed), **partial}
 
 
 def verdicts(rows: Sequence[Row], methods: Sequence[Method]) -> list[dict[str, Any]]:
@@ -231,11 +240,19 @@ def verdict_lines(vs: Sequence[dict[str, Any]]) -> list[str]:
                      f"least-energy model-based method on energy at no worse tracking in {v['won_mean']:.1f} of "
                      f"{v['cases']} cases (95 % CI over seeds [{lo:.1f}, {hi:.1f}]; per seed "
                      f"{v['won_per_seed']}); IQM energy {e:.3g}x the opponent's [{elo:.3g}, {ehi:.3g}]"
-                     + (" and {:.3g}x the optimum [{:.3g}, {:.3g}]".format(*v["iqm_energy_x_optimal"])
-                        if "iqm_energy_x_optimal" in v else "") + ". "
+                     + _x_optimal_phrase(v) + ". "
                      f"Wins (in most seeds): {_by_reference(v['won_cases'])}. "
                      f"Loses: {_by_reference(v['lost_cases'])}.")
     return lines
+
+
+def _x_optimal_phrase(v: dict[str, Any]) -> str:
+    """' and 1.5x the optimum [1.4, 1.6]' (+ ' over the N cases it was solved in' where that is not all)."""
+    if "iqm_energy_x_optimal" not in v:
+        return ""
+    n = v.get("x_optimal_cases", v["cases"])
+    return (" and {:.3g}x the optimum [{:.3g}, {:.3g}]".format(*v["iqm_energy_x_optimal"])
+            + (f" (over the {n} cases it was solved in)" if n != v["cases"] else ""))
 
 
 def _by_reference(cases) -> str:
@@ -281,8 +298,9 @@ def leaderboard_md(results: dict, results_name: str = "results.json") -> str:
                      f"{worst[0]}: {worst[1][0]:.2f}" if worst else "-", f"{best_p[0]}: {best_p[1][0]:.2f}"
                      if best_p else "-"])
         if any("iqm_energy_x_optimal" in w for w in results["verdicts"]):
+            n = v.get("x_optimal_cases", v["cases"])
             body[-1].append("{:.3g} [{:.3g}, {:.3g}]".format(*v["iqm_energy_x_optimal"])
-                            if "iqm_energy_x_optimal" in v else "-")
+                            + (f" ({n} cases)" if n != v["cases"] else "") if "iqm_energy_x_optimal" in v else "-")
     columns = ["agent", "seeds", "cases won [CI]", "IQM energy x opponent [CI]", "IQM RMS error deg [CI]",
                "P(lower energy), hardest baseline", "easiest baseline"]
     if any("iqm_energy_x_optimal" in w for w in results["verdicts"]):

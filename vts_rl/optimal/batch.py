@@ -1,9 +1,10 @@
 """The optimal-control problems of a benchmark suite, solved in parallel worker processes and cached.
 
-For every (scenario, reference, seed) episode of the suite: the least energy from the episode's own
+For every (scenario, reference, seed) episode of the suite (or of the scenarios and seeds its
+`optimal` section names): the least energy from the episode's own
 start with the episode's true plant, at the suite's tracking tolerance (default: RMS error no larger
-than the antiresonance baseline's on that episode). For every reference, on the first scenario and
-seed: the energy-versus-RMS-error front at the suite's `front_rms_deg` tolerances, each point started
+than the antiresonance baseline's on that episode). For every reference, on the first of those scenarios
+and seeds: the energy-versus-RMS-error front at the suite's `front_rms_deg` tolerances, each point started
 from the solution of the next tighter bound of its episode (feasible for it).
 """
 
@@ -50,6 +51,13 @@ def problem(reference: dict[str, Any] | Reference, scenario: str, seed: int, tra
             "seed": seed, "params": None, "stiffness": "free", "starts": list(starts)}
 
 
+def optimal_cases(suite: dict) -> tuple[list, list]:
+    """(scenarios, seeds) whose episodes the suite's optimal method solves: its `optimal` section's, by
+    default the suite's own. The front is on the first of each."""
+    opt = suite["optimal"]
+    return list(opt.get("scenarios", suite["scenarios"])), list(opt.get("seeds", suite["seeds"]))
+
+
 def suite_problems(suite: dict, tolerance_rms_deg: dict) -> list:
     """[(purpose, problem)]: the `optimal` method's episodes, then the fronts.
 
@@ -59,13 +67,14 @@ def suite_problems(suite: dict, tolerance_rms_deg: dict) -> list:
 
     opt = suite["optimal"]
     steps = suite["episode_steps"]
+    scenarios, seeds = optimal_cases(suite)
     out = []
-    for scenario in suite["scenarios"]:
+    for scenario in scenarios:
         for ref in suite["references"]:
-            for seed in suite["seeds"]:
+            for seed in seeds:
                 tol = tolerance_deg(tolerance_rms_deg[(scenario, reference_label(ref), seed)])
                 out.append(("episode", problem(ref, scenario, seed, {"rms_deg": tol}, steps)))
-    front_scenario, front_seed = suite["scenarios"][0], suite["seeds"][0]
+    front_scenario, front_seed = scenarios[0], seeds[0]
     for ref in suite["references"]:
         episode_tol = tolerance_deg(tolerance_rms_deg[(front_scenario, reference_label(ref), front_seed)])
         tighter = {episode_tol: problem(ref, front_scenario, front_seed, {"rms_deg": episode_tol}, steps)}
