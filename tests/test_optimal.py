@@ -4,7 +4,14 @@ Horizons are 2 s (200 control periods) so that the suite stays fast; the 10 s nu
 suite are in docs/optimal.md, produced by `vts-rl optimal`.
 """
 
+import contextlib
 import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -277,3 +284,45 @@ def test_a_suite_may_solve_the_optimum_on_some_scenarios_and_seeds_only():
     full = suite_problems({**suite, "optimal": {"front_rms_deg": []}}, tol)
     assert [(p["env_kwargs"]["scenario"], p["seed"]) for _, p in full] == [
         ("nominal", 0), ("nominal", 1), ("friction", 0), ("friction", 1)]  # default: every episode
+
+
+def test_a_terminated_solve_campaign_stops_its_worker_processes(tmp_path):
+    """`kill PID` of `vts-rl optimal --jobs 2`: the workers (minutes-long solves) stop with it. (Frequencies
+    no shipped solution has: both are solved, in two workers.)"""
+    import yaml
+
+    refs = [{**SINE, "frequency_hz": 2.2}, {**SINE, "frequency_hz": 1.3}]
+    suite = {"version": 1, "seeds": [0], "episode_steps": 1000, "scenarios": ["nominal"], "references": refs,
+             "baselines": ["antiresonance", "optimal"], "optimal": {"front_rms_deg": []}}
+    (tmp_path / "suite.yaml").write_text(yaml.safe_dump(suite))
+    proc = subprocess.Popen([sys.executable, "-m", "vts_rl.cli", "optimal", "--suite", str(tmp_path / "suite.yaml"),
+                             "--out", str(tmp_path / "out"), "--jobs", "2"], stderr=subprocess.PIPE,
+                            start_new_session=True)
+    try:
+        _terminate_and_check(proc)
+    finally:  # a failure leaves nothing running: the campaign and its workers are one process group
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+
+
+def _terminate_and_check(proc):
+    children_file = Path(f"/proc/{proc.pid}/task/{proc.pid}/children")
+    deadline = time.time() + 120
+    children: list = []
+    while len(children) < 3 and time.time() < deadline and proc.poll() is None:  # two workers + their tracker
+        time.sleep(0.2)
+        children = [int(c) for c in children_file.read_text().split()]
+    time.sleep(3.0)  # inside their solves
+    assert proc.poll() is None and len(children) >= 3
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and b"interrupted" in err, err.decode()
+
+    def alive():
+        return {c: Path(f"/proc/{c}/cmdline").read_bytes().replace(b"\0", b" ")[:120] for c in children
+                if Path(f"/proc/{c}").exists()}
+
+    deadline = time.time() + 10  # the resource tracker ends once it sees its parent gone
+    while alive() and time.time() < deadline:
+        time.sleep(0.2)
+    assert not alive(), f"outlived its campaign: {alive()}"

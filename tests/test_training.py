@@ -1,3 +1,4 @@
+import contextlib
 import io
 import json
 import os
@@ -243,3 +244,37 @@ def test_smooth_ppo_without_weight_is_sb3_ppo_and_with_weight_smooths_the_mean(t
     jitter_smooth = _mean_step_change(load_agent(smooth), "vts_rl/VTSStiffness-v0")
     assert jitter_smooth < 0.5 * jitter_plain, (jitter_smooth, jitter_plain)
     assert build_model_kwargs(cfg)["learning_rate"] == 0.003
+
+
+def test_a_terminated_seeds_launcher_stops_and_checkpoints_every_seed(tmp_path):
+    """`kill PID` of `vts-rl train --seeds`: each seed checkpoints and stops, none is left running."""
+    cli = [sys.executable, "-m", "vts_rl.cli", "train", str(ROOT / "configs" / "ppo_stiffness.yaml"), *small("ppo"),
+           "total_timesteps=10000000", "checkpoint_freq=500", "--seeds", "0-1", "--out", str(tmp_path)]
+    proc = subprocess.Popen(cli, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    try:
+        _terminate_seeds_and_check(proc, tmp_path)
+    finally:  # a failure leaves nothing running (the seeds run in sessions of their own)
+        proc.kill()
+        for seed in (0, 1):
+            pid_file = tmp_path / f"seed_{seed}.pid"
+            if pid_file.exists():
+                with contextlib.suppress(ProcessLookupError):
+                    os.kill(int(pid_file.read_text()), signal.SIGKILL)
+
+
+def _terminate_seeds_and_check(proc, tmp_path):
+    latest = [tmp_path / f"seed_{s}" / "checkpoints" / "latest.json" for s in (0, 1)]
+    deadline = time.time() + 120
+    while not all(p.exists() for p in latest) and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    children = [int(c) for c in Path(f"/proc/{proc.pid}/task/{proc.pid}/children").read_text().split()]
+    for seed, pid in enumerate(children):  # for the clean-up after a failure
+        (tmp_path / f"seed_{seed}.pid").write_text(str(pid))
+    assert len(children) == 2
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err.decode()
+    for s in (0, 1):
+        status = json.loads((tmp_path / f"seed_{s}" / "status.json").read_text())
+        assert status["state"] == "interrupted" and status["timesteps"] < 10_000_000
+    assert not [c for c in children if Path(f"/proc/{c}").exists()], "a seed outlived its launcher"

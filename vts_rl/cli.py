@@ -97,6 +97,10 @@ def _train_seeds(args, seeds) -> None:
         print(_seeds_table(base, seeds))
         print(base)
         return
+    import signal
+
+    from .interrupt import sigterm_as_interrupt
+
     env = {**os.environ, "NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
     procs = []
     for seed in seeds:
@@ -104,8 +108,19 @@ def _train_seeds(args, seeds) -> None:
                "--out", str(base / f"seed_{seed}"), "--no-progress"]
         if args.timesteps is not None:
             cmd += ["--timesteps", str(args.timesteps)]
-        procs.append((seed, subprocess.Popen(cmd, env=env)))
-    failed = [seed for seed, p in procs if p.wait() != 0]
+        # a session of its own: Ctrl-C reaches this process only, which forwards one SIGTERM to each seed
+        # (a second signal would make a seed abort without its checkpoint)
+        procs.append((seed, subprocess.Popen(cmd, env=env, start_new_session=True)))
+    try:
+        with sigterm_as_interrupt():  # `kill PID` reaches the seeds (vts_rl.interrupt)
+            failed = [seed for seed, p in procs if p.wait() != 0]
+    except BaseException:  # interrupted: each seed checkpoints and stops (its own handler), then this ends
+        for _, p in procs:
+            if p.poll() is None:
+                p.send_signal(signal.SIGTERM)
+        for _, p in procs:
+            p.wait()
+        raise
     print(_seeds_table(base, seeds))
     if failed:
         raise UserError(f"seeds {failed} failed; see their output above")

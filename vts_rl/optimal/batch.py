@@ -16,6 +16,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import TYPE_CHECKING, Any, Iterator, Sequence
 
 from ..errors import UserError
+from ..interrupt import sigterm_as_interrupt
 from ..typing_aliases import PathLike
 from . import cache, checkpoint
 from .solver import solution_key, solution_start, solve, start_solution_keys
@@ -224,6 +225,20 @@ def _ready(missing: dict[str, dict[str, Any]], found: dict[str, OptimalSolution]
     return out
 
 
+def _stop_workers(pool: ProcessPoolExecutor) -> None:
+    """Kill the pool's workers: on an interrupt the pool's own exit would wait for their solves (hours),
+    and a killed parent would leave them running. Their finished starts are checkpointed already
+    (`checkpoint`), so the next run resumes there. Python 3.14 has `terminate_workers`; 3.11 has only
+    the private process table."""
+    terminate = getattr(pool, "terminate_workers", None)
+    if terminate is not None:
+        terminate()
+        return
+    for proc in list((getattr(pool, "_processes", None) or {}).values()):
+        proc.terminate()
+    pool.shutdown(wait=True, cancel_futures=True)
+
+
 def _solved_by_ray(missing: dict[str, dict[str, Any]], found: dict[str, OptimalSolution], folder: PathLike,
                    jobs: int | None, address: str | None) -> Iterator[tuple[str, OptimalSolution]]:
     """(key, solution) as each Ray task finishes; the driver saves it (workers may be elsewhere). In
@@ -261,14 +276,19 @@ def _solved_locally(missing: dict[str, dict[str, Any]], found: dict[str, Optimal
                 return {pool.submit(_solve_and_save, prob, str(folder), starts)
                         for prob, starts in _ready(missing, found)}
 
-            running = submit_ready()
-            while running:
-                done, running = wait(running, return_when=FIRST_COMPLETED)
-                for fut in done:
-                    key, sol = fut.result()
-                    found[key] = sol
-                    yield key, sol
-                running |= submit_ready()
+            try:
+                with sigterm_as_interrupt():  # `kill PID` stops the workers too (vts_rl.interrupt)
+                    running = submit_ready()
+                    while running:
+                        done, running = wait(running, return_when=FIRST_COMPLETED)
+                        for fut in done:
+                            key, sol = fut.result()
+                            found[key] = sol
+                            yield key, sol
+                        running |= submit_ready()
+            except BaseException:
+                _stop_workers(pool)
+                raise
     finally:
         for k, v in saved.items():
             if v is None:
