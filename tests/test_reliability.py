@@ -363,3 +363,22 @@ def test_mutated_suites_validate_or_fail_in_one_line_and_what_validates_runs(pat
                            max_episode_steps=resolved["episode_steps"])
             env.reset(seed=resolved["seeds"][0])
             env.close()
+
+
+def test_atomic_files_and_folders_get_the_mode_a_new_file_would(tmp_path):
+    """Not mkstemp's private 0600 / mkdtemp's 0700: a report is readable as any file the user writes."""
+    import os
+    import stat
+
+    from vts_rl.atomic import atomic_folder, write_text
+
+    previous = os.umask(0o022)
+    try:
+        write_text(tmp_path / "a.md", "x")
+        with atomic_folder(tmp_path / "rep") as tmp:
+            write_text(tmp / "report.md", "y")
+    finally:
+        os.umask(previous)
+    assert stat.S_IMODE((tmp_path / "a.md").stat().st_mode) == 0o644
+    assert stat.S_IMODE((tmp_path / "rep").stat().st_mode) == 0o755
+    assert stat.S_IMODE((tmp_path / "rep" / "report.md").stat().st_mode) == 0o644

@@ -16,6 +16,12 @@ from typing import Any, Iterator
 from .typing_aliases import PathLike
 
 
+def _umask() -> int:
+    mask = os.umask(0)  # reading the umask means setting it: set straight back
+    os.umask(mask)
+    return mask
+
+
 @contextlib.contextmanager
 def atomic_path(path: PathLike) -> Iterator[Path]:
     """Yield a temporary path in the target's folder; rename it onto `path` on success."""
@@ -23,6 +29,8 @@ def atomic_path(path: PathLike) -> Iterator[Path]:
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix or ".tmp", dir=path.parent)
     os.close(fd)
+    # mkstemp makes the file private (0600); the target gets the mode any new file would (0644 at umask 022)
+    os.chmod(tmp, 0o666 & ~_umask())
     try:
         yield Path(tmp)
         os.replace(tmp, path)
@@ -64,6 +72,7 @@ def atomic_folder(path: PathLike) -> Iterator[Path]:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent))
+    os.chmod(tmp, 0o777 & ~_umask())  # as a new folder's mode, not mkdtemp's private 0700
     try:
         yield tmp
     except BaseException:
