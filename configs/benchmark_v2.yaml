@@ -25,7 +25,7 @@ references:
   - {kind: multisine, amplitudes_deg: [7.0, 3.0], frequencies_hz: [0.4, 1.9], phases_rad: [0.0, 1.0]}
 baselines: [antiresonance, second_mode, stiff, oracle]
 # every PPO agent over five training seeds (seed 0 is the shipped agent, seeds 1-4 in agents/seeds;
-# agents/README.md), the robust agent (domain randomization, configs/ppo_robust.yaml; one seed), and the
+# agents/README.md), the robust agent (domain randomization, configs/ppo_robust.yaml; five seeds), and the
 # off-policy agents on the stiffness task (SAC, TD3, TQC; five seeds each)
 agents: [agents/ppo_vts, agents/seeds/ppo_vts/seed_1, agents/seeds/ppo_vts/seed_2, agents/seeds/ppo_vts/seed_3,
          agents/seeds/ppo_vts/seed_4,
@@ -33,7 +33,8 @@ agents: [agents/ppo_vts, agents/seeds/ppo_vts/seed_1, agents/seeds/ppo_vts/seed_
          agents/seeds/ppo_stiffness/seed_3, agents/seeds/ppo_stiffness/seed_4,
          agents/ppo_residual, agents/seeds/ppo_residual/seed_1, agents/seeds/ppo_residual/seed_2,
          agents/seeds/ppo_residual/seed_3, agents/seeds/ppo_residual/seed_4,
-         agents/ppo_robust,
+         agents/ppo_robust, agents/seeds/ppo_robust/seed_1, agents/seeds/ppo_robust/seed_2,
+         agents/seeds/ppo_robust/seed_3, agents/seeds/ppo_robust/seed_4,
          agents/sac_stiffness, agents/seeds/sac_stiffness/seed_1, agents/seeds/sac_stiffness/seed_2,
          agents/seeds/sac_stiffness/seed_3, agents/seeds/sac_stiffness/seed_4,
          agents/td3_stiffness, agents/seeds/td3_stiffness/seed_1, agents/seeds/td3_stiffness/seed_2,

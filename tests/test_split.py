@@ -58,11 +58,11 @@ def test_a_test_reference_inside_the_family_is_refused():
 def test_shipped_agents_trained_inside_the_family_and_are_held_out():
     suite = load_suite(V2)
     agents = [m for m in methods_for(suite, root=ROOT) if m.kind == "agent"]
-    assert len(agents) == 31 and all(m.held_out is True for m in agents)  # 6 x 5 seeds + the robust agent
+    assert len(agents) == 35 and all(m.held_out is True for m in agents)  # 7 configs x 5 seeds
     from vts_rl.benchmark.verdicts import seed_groups
 
     assert {name: len(members) for name, members in seed_groups(agents).items()} == {
-        "ppo_vts": 5, "ppo_stiffness": 5, "ppo_residual": 5, "ppo_robust": 1, "sac_stiffness": 5, "td3_stiffness": 5,
+        "ppo_vts": 5, "ppo_stiffness": 5, "ppo_residual": 5, "ppo_robust": 5, "sac_stiffness": 5, "td3_stiffness": 5,
         "tqc_stiffness": 5}
     for m in agents:  # their own configs say so, read independently of the suite machinery
         cfg = yaml.safe_load((Path(m.agent_path) / "config.yaml").read_text())
