@@ -152,18 +152,19 @@ def validate_suite(suite: Any, origin: str = "suite") -> dict[str, Any]:
 
 
 def _validate_optimal(opt, suite, origin) -> dict:
-    """The suite's `optimal` section with its defaults: tolerance baseline, front tolerances, and the
-    scenarios and seeds whose episodes it solves (the suite's own, in the suite's order)."""
+    """The suite's `optimal` section with its defaults: tolerance baseline and front tolerances; the
+    scenarios and seeds whose episodes it solves, where given, checked and put in the suite's order."""
     from ..optimal.batch import DEFAULT_FRONT_RMS_DEG
 
     if opt is not None and not isinstance(opt, dict):
         raise UserError(f"{origin}: optimal must be a mapping of {', '.join(OPTIMAL_KEYS)}, got {opt!r}")
-    opt = {"tolerance": "antiresonance", "front_rms_deg": list(DEFAULT_FRONT_RMS_DEG),
-           "scenarios": list(suite["scenarios"]), "seeds": list(suite["seeds"]), **(opt or {})}
+    opt = {"tolerance": "antiresonance", "front_rms_deg": list(DEFAULT_FRONT_RMS_DEG), **(opt or {})}
     for key in opt:
         if key not in OPTIMAL_KEYS:
             raise UserError(f"{origin}: optimal: unknown key {key!r}; known: {', '.join(OPTIMAL_KEYS)}")
-    for key in ("scenarios", "seeds"):
+    # absent: all of the suite's (`optimal.batch.optimal_cases`), not filled in, so that a suite changed
+    # after loading (fewer seeds, say) still means all of its own
+    for key in [k for k in ("scenarios", "seeds") if k in opt]:
         chosen = opt[key]
         if (not isinstance(chosen, list) or not chosen or len(set(map(str, chosen))) != len(chosen)
                 or not all(c in suite[key] and not isinstance(c, bool) for c in chosen)):
