@@ -63,7 +63,7 @@ def test_the_optimal_method_may_solve_a_subset_of_the_scenarios_and_seeds():
     suite = {**TINY, "baselines": ["antiresonance", "optimal"], "scenarios": ["nominal", "friction"],
              "seeds": [0, 1, 2]}
     full = validate_suite(suite)["optimal"]
-    assert "scenarios" not in full and "seeds" not in full  # absent: every one (optimal.batch.optimal_cases)
+    assert "scenarios" not in full and "seeds" not in full  # absent: every one (suite.optimal_cases)
     part = validate_suite({**suite, "optimal": {"scenarios": ["friction"], "seeds": [2, 0]}})["optimal"]
     assert part["scenarios"] == ["friction"] and part["seeds"] == [0, 2]  # in the suite's order
     for bad in ({"scenarios": ["noise"]}, {"seeds": [3]}, {"seeds": []}, {"seeds": [0, 0]}, {"seeds": [True]},

@@ -25,7 +25,7 @@ from .optimal_report import (
 )
 from .plots import front_plot, ladder_plots, suite_plots
 from .run import by, column
-from .suite import reference_label
+from .suite import optimal_cases, reference_label
 from .targets import evaluate_targets, target_lines
 from .verdicts import verdict_lines, write_results
 from .verdicts import verdicts as compute_verdicts
@@ -120,7 +120,7 @@ def _write_report(out, suite, result, command) -> None:
     if verdicts:
         write_results(out, suite, rows, methods, verdicts, targets)
     plots = suite_plots(out, rows, result.traces, methods, summary)
-    front_scenario, front_seed = _front_case(suite)
+    front_scenario, front_seed = (cases[0] for cases in optimal_cases(suite))  # the first case it solves
     if result.fronts:
         plots.append(front_plot(out, rows, methods, front_records(result.fronts, result.optimal, front_scenario,
                                                                   front_seed), front_scenario, front_seed))
@@ -147,16 +147,6 @@ def _write_report(out, suite, result, command) -> None:
     write_text(out / REPORT_FILE, "\n".join(md) + "\n")
 
 
-def _front_case(suite) -> tuple[str, int]:
-    """(scenario, seed) of the optimal method's fronts: the first it solves (`optimal.batch.optimal_cases`)."""
-    if "optimal" not in suite:
-        return suite["scenarios"][0], suite["seeds"][0]
-    from ..optimal.batch import optimal_cases
-
-    scenarios, seeds = optimal_cases(suite)
-    return scenarios[0], seeds[0]
-
-
 def _episode_count_line(suite, rows, methods) -> str:
     """"N episodes: M methods x ...", the optimal method's episodes counted apart where it solves a subset."""
     n_sc, n_ref, n_seed = len(suite["scenarios"]), len(suite["references"]), len(suite["seeds"])
@@ -164,8 +154,6 @@ def _episode_count_line(suite, rows, methods) -> str:
     n_opt = len([r for r in rows if r["kind"] == "optimal"])
     size = f"{n_sc} scenarios x {n_ref} references x {n_seed} seeds ({suite['episode_steps']} steps each)"
     if opt and n_opt != n_sc * n_ref * n_seed:
-        from ..optimal.batch import optimal_cases
-
         scenarios, seeds = optimal_cases(suite)
         return (f"{len(rows)} episodes: {len(methods) - 1} methods x {size}, and the optimal method's "
                 f"{n_opt} (scenarios {', '.join(scenarios)}; seeds {', '.join(map(str, seeds))}).")

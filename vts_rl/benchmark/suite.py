@@ -151,6 +151,13 @@ def validate_suite(suite: Any, origin: str = "suite") -> dict[str, Any]:
     return suite
 
 
+def optimal_cases(suite: dict) -> tuple[list, list]:
+    """(scenarios, seeds) whose episodes the suite's optimal method solves: its `optimal` section's, by
+    default (and without one) the suite's own. The front is on the first of each."""
+    opt = suite.get("optimal") or {}
+    return list(opt.get("scenarios", suite["scenarios"])), list(opt.get("seeds", suite["seeds"]))
+
+
 def _validate_optimal(opt, suite, origin) -> dict:
     """The suite's `optimal` section with its defaults: tolerance baseline and front tolerances; the
     scenarios and seeds whose episodes it solves, where given, checked and put in the suite's order."""
@@ -162,7 +169,7 @@ def _validate_optimal(opt, suite, origin) -> dict:
     for key in opt:
         if key not in OPTIMAL_KEYS:
             raise UserError(f"{origin}: optimal: unknown key {key!r}; known: {', '.join(OPTIMAL_KEYS)}")
-    # absent: all of the suite's (`optimal.batch.optimal_cases`), not filled in, so that a suite changed
+    # absent: all of the suite's (`optimal_cases`), not filled in, so that a suite changed
     # after loading (fewer seeds, say) still means all of its own
     for key in [k for k in ("scenarios", "seeds") if k in opt]:
         chosen = opt[key]

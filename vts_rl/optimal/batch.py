@@ -52,19 +52,12 @@ def problem(reference: dict[str, Any] | Reference, scenario: str, seed: int, tra
             "seed": seed, "params": None, "stiffness": "free", "starts": list(starts)}
 
 
-def optimal_cases(suite: dict) -> tuple[list, list]:
-    """(scenarios, seeds) whose episodes the suite's optimal method solves: its `optimal` section's, by
-    default the suite's own. The front is on the first of each."""
-    opt = suite["optimal"]
-    return list(opt.get("scenarios", suite["scenarios"])), list(opt.get("seeds", suite["seeds"]))
-
-
 def suite_problems(suite: dict, tolerance_rms_deg: dict) -> list:
     """[(purpose, problem)]: the `optimal` method's episodes, then the fronts.
 
     tolerance_rms_deg: {(scenario, reference label, seed): RMS error [deg] of the tolerance baseline}.
     """
-    from ..benchmark.suite import reference_label
+    from ..benchmark.suite import optimal_cases, reference_label
 
     opt = suite["optimal"]
     steps = suite["episode_steps"]
