@@ -11,10 +11,10 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
+from processes import alive, child_pids
 
 from vts_rl import analysis, optimal
 from vts_rl.baselines import find_batch
@@ -306,23 +306,17 @@ def test_a_terminated_solve_campaign_stops_its_worker_processes(tmp_path):
 
 
 def _terminate_and_check(proc):
-    children_file = Path(f"/proc/{proc.pid}/task/{proc.pid}/children")
     deadline = time.time() + 120
     children: list = []
     while len(children) < 3 and time.time() < deadline and proc.poll() is None:  # two workers + their tracker
         time.sleep(0.2)
-        children = [int(c) for c in children_file.read_text().split()]
+        children = child_pids(proc.pid)
     time.sleep(3.0)  # inside their solves
     assert proc.poll() is None and len(children) >= 3
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130 and b"interrupted" in err, err.decode()
-
-    def alive():
-        return {c: Path(f"/proc/{c}/cmdline").read_bytes().replace(b"\0", b" ")[:120] for c in children
-                if Path(f"/proc/{c}").exists()}
-
     deadline = time.time() + 10  # the resource tracker ends once it sees its parent gone
-    while alive() and time.time() < deadline:
+    while alive(children) and time.time() < deadline:
         time.sleep(0.2)
-    assert not alive(), f"outlived its campaign: {alive()}"
+    assert not alive(children), f"outlived its campaign: {alive(children)}"

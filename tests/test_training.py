@@ -13,6 +13,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import torch
+from processes import alive, child_pids
 
 from vts_rl.agents import load_agent
 from vts_rl.errors import UserError
@@ -267,7 +268,7 @@ def _terminate_seeds_and_check(proc, tmp_path):
     deadline = time.time() + 120
     while not all(p.exists() for p in latest) and time.time() < deadline and proc.poll() is None:
         time.sleep(0.05)
-    children = [int(c) for c in Path(f"/proc/{proc.pid}/task/{proc.pid}/children").read_text().split()]
+    children = child_pids(proc.pid)
     for seed, pid in enumerate(children):  # for the clean-up after a failure
         (tmp_path / f"seed_{seed}.pid").write_text(str(pid))
     assert len(children) == 2
@@ -277,4 +278,4 @@ def _terminate_seeds_and_check(proc, tmp_path):
     for s in (0, 1):
         status = json.loads((tmp_path / f"seed_{s}" / "status.json").read_text())
         assert status["state"] == "interrupted" and status["timesteps"] < 10_000_000
-    assert not [c for c in children if Path(f"/proc/{c}").exists()], "a seed outlived its launcher"
+    assert not alive(children), f"outlived its launcher: {alive(children)}"
