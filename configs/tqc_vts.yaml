@@ -1,13 +1,16 @@
 # TQC (sb3-contrib) on vts_rl/VTS-v0 (torque and stiffness). The settings of configs/tqc_stiffness.yaml
 # (16 copies, 1 gradient step per 16 transitions, two critics of 10 quantiles, 1 dropped per critic)
 # with the references and reward of configs/ppo_vts.yaml (wide_band, quadratic).
-# Tuned (an Optuna study, 7 trials incl. this config, 300,000 steps each, 18 min here;
+# Tuned and kept as it is: an Optuna study (7 trials incl. this config, 300,000 steps each, 18 min here;
 #   vts-rl tune configs/tqc_vts.yaml --trials 6 --with-base --timesteps 300000 --check-freq 100000 --sampler-seed 0)
-# and kept for now: trial 1 (lr 6.5e-4, batch 128, gamma 0.99, tau 0.01, 1 gradient step per 16 transitions,
-# learning_starts 5000, net 128x128, 2 quantiles dropped per critic) scored 285 on the quick suite against this
-# config's 470 (energy 5.8x / 5.1x, RMS error 7.0x / 9.6x the law's: neither tracks at 300,000 steps), the
-# five others 900-8,680 (pruned). Not yet checked on training seeds it was not chosen on at the full budget
-# (benchmarks/bench_config_seeds.py, as configs/sac_vts.yaml was), so not adopted.
+# found trial 1 (overrides: model_kwargs.learning_rate=0.0006466422717414558 batch_size=128 gamma=0.99 tau=0.01
+# learning_starts=5000 top_quantiles_to_drop_per_net=2, the rest as here) at quick-suite score 285 against this
+# config's 470 (energy 5.8x / 5.1x, RMS error 7.0x / 9.6x the law's: neither tracks at 300,000 steps), the five
+# others 900-8,680 (pruned). On training seeds it was not chosen on, at the study's budget (python
+# benchmarks/bench_config_seeds.py configs/tqc_vts.yaml TRIAL1 --seeds 1,2 --timesteps 300000 --check-freq 100000,
+# TRIAL1 = this file with the overrides above; benchmarks/results/tqc_vts_seeds.json; 7 min per run here) it did
+# not hold: seeds 1/2 scored 409/236 against 213/514 (RMS error 7.8x/6.4x against 7.9x/9.7x the law's, energy
+# 6.7x/5.8x against 3.4x/5.5x). Checked at 300,000 rather than the full 1M steps: 4 runs at 1M are ~1.6 h here.
 env_id: vts_rl/VTS-v0
 env_kwargs: {scenario: wide_band}
 algo: tqc
