@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from .errors import UserError
+from .numerics import pin_blas_numerics
 from .training.config import ALGO_MODULES, ALGOS, algo_class
 from .typing_aliases import PathLike
 from .yaml_files import read_yaml
@@ -107,7 +108,8 @@ def load_agent(path: PathLike, name: str | None = None, algo: str | None = None,
     A model trained with observation normalization is never run without its statistics: they are
     loaded from the file saved with it (`STATS_FILES`) or loading fails. A bare .zip without a config
     uses a vecnormalize.pkl beside it if there is one, else runs on raw observations
-    (`AgentPolicy.normalization` says which).
+    (`AgentPolicy.normalization` says which). MKL is first put into its reproducible mode
+    (`numerics.pin_blas_numerics`), so that episodes are the same on every CPU.
     """
     path = Path(path)
     if not path.exists():
@@ -129,6 +131,7 @@ def load_agent(path: PathLike, name: str | None = None, algo: str | None = None,
     if env_id is None:
         raise UserError(f"{model_file}: no config.yaml says which env it acts in; pass --env-id "
                         "(e.g. vts_rl/VTSStiffness-v0)")
+    pin_blas_numerics()  # before the model's first torch op: portable episodes (vts_rl/numerics.py)
     try:
         model = algo_class(algo).load(model_file, device="cpu")
     except Exception as exc:  # SB3 raises many kinds on a corrupt file: report one line
