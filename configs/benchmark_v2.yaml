@@ -23,7 +23,13 @@ references:
   # a descending chirp over a wider band than trained, and a two-tone outside the band
   - {kind: chirp, f_start_hz: 4.0, f_end_hz: 0.4, duration_s: 10.0, amplitude_deg: 10.0}
   - {kind: multisine, amplitudes_deg: [7.0, 3.0], frequencies_hz: [0.4, 1.9], phases_rad: [0.0, 1.0]}
-baselines: [antiresonance, second_mode, stiff, oracle]
+baselines: [antiresonance, second_mode, stiff, oracle, optimal]
+# `optimal`: the trajectory optimum (vts_rl.optimal) of the nominal plant's seed-0 episodes, the energy of
+# each of the eleven references' "x optimal"; the other 77 episodes (friction, mismatch, noise, seed 1) would
+# be ~30 h of IPOPT here. Least energy from the episode's own start at an RMS error no larger than the
+# antiresonance baseline's. The 11 solutions ship (4.7 h of solves, resumable; --status lists them) from
+#   VTS_RL_OPTIMAL_COMPILE=1 vts-rl optimal --suite configs/benchmark_v2.yaml --out vts_rl/data/optimal --jobs 2
+optimal: {tolerance: antiresonance, front_rms_deg: [], scenarios: [nominal], seeds: [0]}
 # every PPO agent over five training seeds (seed 0 is the shipped agent, seeds 1-4 in agents/seeds;
 # agents/README.md), the robust agent (domain randomization, configs/ppo_robust.yaml; five seeds), and the
 # off-policy agents on the stiffness task (SAC, TD3, TQC; five seeds each)

@@ -16,14 +16,14 @@ import yaml
 from vts_rl import cli
 from vts_rl.benchmark import load_suite
 from vts_rl.benchmark.run import optimal_problems
-from vts_rl.benchmark.suite import reference_label
+from vts_rl.benchmark.suite import optimal_cases, reference_label
 from vts_rl.optimal import cache, checkpoint
 from vts_rl.optimal.batch import SUITE_STARTS, finished_line, starts_spread
 from vts_rl.optimal.replay import replay
 
 ROOT = Path(__file__).resolve().parents[1]
 # the suites whose solutions the package may ship (benchmark_optimal.yaml is a part of the first)
-SOLVED_SUITES = ("benchmark_suite.yaml", "benchmark_v2_optimal.yaml")
+SOLVED_SUITES = ("benchmark_suite.yaml", "benchmark_v2.yaml")
 SHIPPED_FILES = sorted(cache.SHIPPED.rglob("*.npz"))
 ENERGY_RTOL = 0.01  # the issue's replay bound
 ENERGY_ATOL_J = 1e-3  # optima of ~0 J (a free resonance) are compared absolutely
@@ -41,16 +41,17 @@ def _recorded_problem(solution) -> dict:
     return problem
 
 
-@pytest.mark.parametrize("suite_file", ["benchmark_suite.yaml", "benchmark_optimal.yaml"])
+@pytest.mark.parametrize("suite_file", ["benchmark_suite.yaml", "benchmark_optimal.yaml", "benchmark_v2.yaml"])
 def test_every_solution_of_a_suite_the_readme_runs_ships(suite_file):
     """The README's commands must finish in minutes on a fresh clone, not start hours of solves: the main
-    suite and the quick optimal one name `optimal`, and every one of their episodes (tolerances from
-    their antiresonance episodes) and front points has a shipped solution, found by the same key the
-    benchmark computes."""
+    suite, the quick optimal one and v2 name `optimal`, and every one of the episodes it is solved for
+    (tolerances from their antiresonance episodes) and front points has a shipped solution, found by
+    the same key the benchmark computes."""
     suite = load_suite(ROOT / "configs" / suite_file)
     assert "optimal" in suite["baselines"]
     problems = _problems(suite_file)
-    episodes = len(suite["references"]) * len(suite["scenarios"]) * len(suite["seeds"])
+    scenarios, seeds = optimal_cases(suite)
+    episodes = len(suite["references"]) * len(scenarios) * len(seeds)
     assert len(problems) == episodes + len(suite["references"]) * len(suite["optimal"]["front_rms_deg"])
     missing = [p for _, p in problems if cache.lookup(cache.problem_key(p), []) is None]
     assert not missing, f"{len(missing)} solutions of {suite_file} missing"
