@@ -51,9 +51,7 @@ def _episode(mode: str, mkl_cbwr: str | None) -> dict:
 
 @pytest.fixture(scope="module")
 def mkl():
-    import torch  # noqa: F401 (numerics looks for the library torch loaded)
-
-    if numerics._mkl() is None:
+    if numerics.blas_numerics() == numerics.NO_MKL:
         pytest.skip("this torch has no MKL")
 
 

@@ -109,7 +109,7 @@ def load_agent(path: PathLike, name: str | None = None, algo: str | None = None,
     loaded from the file saved with it (`STATS_FILES`) or loading fails. A bare .zip without a config
     uses a vecnormalize.pkl beside it if there is one, else runs on raw observations
     (`AgentPolicy.normalization` says which). MKL is first put into its reproducible mode
-    (`numerics.pin_blas_numerics`), so that episodes are the same on every CPU.
+    (`numerics.pin_blas_numerics`), so that episodes do not depend on the CPU's GEMM kernels.
     """
     path = Path(path)
     if not path.exists():

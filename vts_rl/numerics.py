@@ -25,7 +25,6 @@ from pathlib import Path
 # mkl_cbwr.h
 _MKL_CBWR_BRANCH = 1
 _MKL_CBWR_COMPATIBLE = 3
-_MKL_CBWR_SUCCESS = 0
 
 PINNED = "mkl-cnr-compatible"  # MKL's compatible branch is in effect
 NO_MKL = "no-mkl"  # this torch has no MKL to pin (e.g. a macOS or ARM build): numerics are its BLAS's
@@ -60,9 +59,7 @@ def pin_blas_numerics() -> str:
     episodes are then those of MKL's default kernels for this CPU, and off-policy agents' may differ
     from other processes' and machines' (set MKL_CBWR=COMPATIBLE in the environment to avoid that)."""
     lib = _mkl()
-    if lib is None:
-        return NO_MKL
-    if blas_numerics() == UNPINNED:
+    if lib is not None and blas_numerics() == UNPINNED:
         lib.mkl_serv_cbwr_set(_MKL_CBWR_COMPATIBLE)  # fails (MODE_CHANGE_FAILURE) after MKL's first call
     state = blas_numerics()
     if state == UNPINNED:
