@@ -12,7 +12,7 @@ from __future__ import annotations
 import pickle
 import re
 import zipfile
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -38,6 +38,8 @@ class AgentPolicy:
     algo: str | None = None
     path: str | None = None
     normalization: str = "none"  # the statistics file used, or "none"
+    export_difference: float | None = None  # largest |compiled actor - predict| seen by `batch_policy`
+    _batch_policy: Any = field(default=None, repr=False)
 
     def normalize(self, obs: np.ndarray) -> np.ndarray:
         if self.obs_rms is None:
@@ -45,11 +47,39 @@ class AgentPolicy:
         o = (np.asarray(obs, dtype=np.float64) - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + self.epsilon)
         return np.clip(o, -self.clip_obs, self.clip_obs).astype(np.float32)
 
+    def batch_policy(self) -> Any:
+        """The policy batched evaluation runs: the compiled actor (`compiled_actor.ExportedActor`, whose
+        action for a row does not depend on the other rows or on the CPU's BLAS), checked against this
+        agent's `predict` on first use; an actor it cannot export runs through `predict` itself."""
+        if self._batch_policy is None:
+            import warnings
+
+            from .compiled_actor import NotExportable, check_against_predict, export_actor
+
+            try:
+                actor = export_actor(self)
+                self.export_difference = check_against_predict(actor, self, _check_observations(self.model))
+                self._batch_policy = actor
+            except NotExportable as exc:
+                warnings.warn(f"{self.name}: evaluated through SB3's predict ({exc}); its actions may depend "
+                              "on the batch they are computed in", stacklevel=2)
+                self._batch_policy = self
+        return self._batch_policy
+
     def predict(self, observation: np.ndarray, state: tuple[np.ndarray, ...] | None = None,
                 episode_start: np.ndarray | None = None,
                 deterministic: bool = True) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
         return self.model.predict(self.normalize(observation), state=state, episode_start=episode_start,
                                   deterministic=deterministic)
+
+
+def _check_observations(model: Any, count: int = 64) -> np.ndarray:
+    """Observations the export is checked on: zeros and seeded normal draws, scaled to the space."""
+    shape = model.observation_space.shape
+    rng = np.random.default_rng(0)
+    draws = rng.standard_normal((count - 1, *shape)) * 2.0
+    high = np.asarray(model.observation_space.high, dtype=np.float64)
+    return np.clip(np.concatenate([np.zeros((1, *shape)), draws]), -high, high).astype(np.float32)
 
 
 # the normalization statistics saved with each kind of model file (runner.py writes them)

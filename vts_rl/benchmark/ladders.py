@@ -100,35 +100,36 @@ def validate_ladders(section: Any, n_references: int, origin: str) -> dict[str, 
     return out
 
 
-def ladder_tasks(suite: dict[str, Any], methods: Sequence[Method]) -> list[tuple[Method, str, float, dict, int]]:
-    """(method, perturbation, level, reference, seed) of every ladder episode."""
+def ladder_tasks(suite: dict[str, Any], methods: Sequence[Method]) -> list[tuple[Method, str, float, list, list]]:
+    """(method, perturbation, level, references, seeds) of every ladder level: one batch each."""
     lad = suite.get("ladders")
     if not lad:
         return []
     refs = [suite["references"][j] for j in lad["references"]]
-    return [(m, p, level, ref, seed) for m in methods if m.kind != "optimal" for p in PERTURBATIONS if p in lad
-            for level in lad[p] for ref in refs for seed in suite["seeds"]]
+    return [(m, p, level, refs, list(suite["seeds"])) for m in methods if m.kind != "optimal"
+            for p in PERTURBATIONS if p in lad for level in lad[p]]
 
 
-def ladder_episode(method: Method, perturbation: str, level: float, ref: dict[str, Any], seed: int,
-                   episode_steps: int) -> Row:
-    """One ladder episode: its row (the benchmark's metrics plus the perturbation and level)."""
-    import gymnasium as gym
-
-    from ..evaluation import run_episode
+def ladder_batch(method: Method, perturbation: str, level: float, refs: Sequence[dict[str, Any]], seeds: Sequence[int],
+                 episode_steps: int) -> list[Row]:
+    """Every (reference, seed) episode of one ladder level as copies of one batch: their rows (the
+    benchmark's metrics plus the perturbation and level), reference-major."""
+    from ..evaluation_batch import env_params, run_batch
     from .metrics import episode_metrics
     from .suite import reference_label
 
-    env = gym.make(method.env_id, reference=ref, max_episode_steps=episode_steps,
-                   **level_kwargs(perturbation, level))
-    try:
-        ep = run_episode(env, method.policy(env), seed=seed)
-        metrics = episode_metrics(ep, env.get_wrapper_attr("params").torque_limit_nm)
-    finally:
-        env.close()
-    return {"method": method.name, "perturbation": perturbation, "level": level, "reference": reference_label(ref),
-            "seed": seed, "rms_error_deg": metrics["rms_error_deg"], "total_energy_j": metrics["total_energy_j"],
-            "terminated": metrics["terminated"]}
+    kwargs = level_kwargs(perturbation, level)
+    pairs = [(ref, seed) for ref in refs for seed in seeds]
+    episodes = run_batch(method.env_id, [r for r, _ in pairs], [s for _, s in pairs], method.batch_policy,
+                         episode_steps, kwargs)
+    torque_limit = env_params(kwargs).torque_limit_nm
+    rows = []
+    for (ref, seed), ep in zip(pairs, episodes):
+        metrics = episode_metrics(ep, torque_limit)
+        rows.append({"method": method.name, "perturbation": perturbation, "level": level,
+                     "reference": reference_label(ref), "seed": seed, "rms_error_deg": metrics["rms_error_deg"],
+                     "total_energy_j": metrics["total_energy_j"], "terminated": metrics["terminated"]})
+    return rows
 
 
 def ladder_summary(rows: Sequence[Row], bound_deg: float) -> dict[tuple[str, str], Any]:

@@ -5,12 +5,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Callable, Sequence
 
-import gymnasium as gym
 import numpy as np
 
-from ..evaluation import run_episode
+from ..evaluation_batch import env_params, run_batch
 from ..typing_aliases import PathLike, Row
-from .ladders import ladder_episode, ladder_tasks
+from .ladders import ladder_batch, ladder_tasks
 from .metrics import episode_metrics
 from .suite import OPTIMAL, methods_for, reference_label
 
@@ -89,45 +88,46 @@ def _trace(ep):
             "power_w": (ep.info["motion_energy_j"] / ep.period_s).tolist()}
 
 
-def _episode(method, scenario, ref, seed, episode_steps):
-    """One episode of one method: its row, and its time traces if it is the report's example case."""
-    env = gym.make(method.env_id, scenario=scenario, reference=ref, max_episode_steps=episode_steps)
-    try:
-        ep = run_episode(env, method.policy(env), seed=seed)
-        row = _row(method, scenario, ref, seed, ep, episode_metrics(ep, env.unwrapped.params.torque_limit_nm))
-    finally:
-        env.close()
-    return row, (_trace(ep) if is_trace_case(scenario, ref, seed) else None)
+def _scenario_batch(method, scenario, refs, seeds, episode_steps):
+    """Every (reference, seed) episode of one method in one scenario as copies of one batch
+    (`evaluation_batch.run_batch`): [(row, traces if it is the report's example case, else None)]."""
+    pairs = [(ref, seed) for ref in refs for seed in seeds]
+    episodes = run_batch(method.env_id, [r for r, _ in pairs], [s for _, s in pairs], method.batch_policy,
+                         episode_steps, {"scenario": scenario})
+    torque_limit = env_params({"scenario": scenario}).torque_limit_nm
+    return [(_row(method, scenario, ref, seed, ep, episode_metrics(ep, torque_limit)),
+             _trace(ep) if is_trace_case(scenario, ref, seed) else None) for (ref, seed), ep in zip(pairs, episodes)]
 
 
 def _run_suite(suite, methods, progress, optimal_cache, jobs, solve_progress, backend, address):
-    cases = [(scenario, ref, seed) for scenario in suite["scenarios"] for ref in suite["references"]
-             for seed in suite["seeds"]]
-    tasks = [(method, scenario, ref, seed, suite["episode_steps"]) for method in methods if method.kind != OPTIMAL
-             for scenario, ref, seed in cases]
+    refs, seeds, steps = suite["references"], suite["seeds"], suite["episode_steps"]
+    tasks = [(method, scenario, refs, seeds, steps) for method in methods if method.kind != OPTIMAL
+             for scenario in suite["scenarios"]]
     if backend == "ray":
         from ..distributed import ray_map
 
-        results = ray_map(_episode, tasks, address=address, desc="episodes", progress=progress is not None)
+        batches = ray_map(_scenario_batch, tasks, address=address, desc="batches", progress=progress is not None)
     else:
-        results = []
+        batches = []
         for task in tasks:
-            results.append(_episode(*task))
+            batches.append(_scenario_batch(*task))
             if progress is not None:
-                progress(len(results), len(cases) * len(methods))
+                progress(len(batches), len(tasks))
+    results = [episode for batch in batches for episode in batch]
     rows, traces = [], {}
-    for (method, *_), (row, trace) in zip(tasks, results):
+    for row, trace in results:
         rows.append(row)
         if trace is not None:
-            traces[method.name] = trace
+            traces[row["method"]] = trace
     result = SuiteResult(rows, traces, methods)
     lad = [(*task, suite["episode_steps"]) for task in ladder_tasks(suite, methods)]
     if lad and backend == "ray":
         from ..distributed import ray_map
 
-        result.ladders = ray_map(ladder_episode, lad, address=address, desc="ladders", progress=progress is not None)
+        ladder_batches = ray_map(ladder_batch, lad, address=address, desc="ladders", progress=progress is not None)
     else:
-        result.ladders = [ladder_episode(*task) for task in lad]
+        ladder_batches = [ladder_batch(*task) for task in lad]
+    result.ladders = [row for batch in ladder_batches for row in batch]
     optimal = [m for m in methods if m.kind == OPTIMAL]
     if optimal:
         _run_optimal(suite, optimal[0], result, optimal_cache, jobs, solve_progress, backend, address)

@@ -215,6 +215,12 @@ class Method:
             return FeedbackLinearizationPolicy(env, stiffness=stiffness)
         return _cached_agent(self.agent_path, self.agent_algo, self.env_id)
 
+    def batch_policy(self, env: Any) -> Policy:
+        """The policy of batched evaluation (`evaluation_batch.run_batch`): a baseline acts on every copy
+        of `env`'s batch at once; an agent through its compiled actor (`AgentPolicy.batch_policy`)."""
+        policy = self.policy(env)
+        return policy.batch_policy() if self.kind == "agent" else policy  # type: ignore[attr-defined]
+
 
 _AGENTS: dict = {}
 

@@ -16,7 +16,7 @@ the earlier Python reset, in the same order, so the streams are unchanged.
 from __future__ import annotations
 
 import math
-from typing import Any, NamedTuple, cast
+from typing import Any, NamedTuple, Sequence, cast
 
 import numpy as np
 from numba import njit, typeof
@@ -28,7 +28,17 @@ from ..reference_packing import FAMILY_PARAMS, R_FREQ, empty_reference_arrays
 from ..references import PackedReference, ReferenceFamily, make_reference
 from ..typing_aliases import ArrayLike
 from .config import EnvConfig
-from .kernel import INFO_FIELDS, Constants, CopyArrays, ResetSpec, observe, reset_copies, step_parallel, step_range
+from .kernel import (
+    INFO_FIELDS,
+    Constants,
+    CopyArrays,
+    ResetSpec,
+    observe,
+    reset_copies,
+    step_active,
+    step_parallel,
+    step_range,
+)
 from .packing import config_vector
 from .scenarios import MISMATCH_KEYS
 
@@ -65,9 +75,16 @@ def _fixed_reference_size(reference) -> tuple[int, int]:
 class VTSBatch:
     """State of N environment copies and their compiled step."""
 
-    def __init__(self, config: EnvConfig, num_envs: int) -> None:
+    def __init__(self, config: EnvConfig, num_envs: int, references: Sequence[Any] | None = None) -> None:
+        """:param config: the env configuration every copy shares (scenario, mode, limits)
+        :param num_envs: copies N
+        :param references: one fixed reference (a spec or a reference object) per copy, in place of the
+            config's reference or family (batched evaluation: each copy runs its own episode); a copy's
+            draws are those of a single env with that reference, since a fixed reference draws nothing"""
         if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
+        if references is not None and len(references) != num_envs:
+            raise ValueError(f"VTSBatch: references must have one entry per copy ({num_envs}), got {len(references)}")
         self.config = config
         self.n = n = num_envs
         p = config.params
@@ -78,12 +95,22 @@ class VTSBatch:
             0 if config.baseline_stiffness == "antiresonance" else 1,
             FRICTION_MODES.index(config.friction_mode), bool(config.baseline_dk_terms), config.preview_steps,
             config.preview_stride, bool(self._noise_std().any()))
-        # references: a fixed one packed once into every slot, or the family drawn at each reset
-        self.fixed_reference = (None if config.reference is None
+        # references: a fixed one packed once into every slot, one fixed reference per copy, or the
+        # family drawn at each reset
+        self.fixed_reference = (None if config.reference is None or references is not None
                                 else cast(PackedReference, make_reference(config.reference)))
-        self.family = (None if self.fixed_reference is not None
+        self.family = (None if self.fixed_reference is not None or references is not None
                        else ReferenceFamily.from_mapping(config.reference_family))
-        if self.fixed_reference is not None:
+        per_copy = None if references is None else [cast(PackedReference, make_reference(r)) for r in references]
+        if per_copy is not None:
+            sizes = [_fixed_reference_size(r) for r in per_copy]
+            self.refs = empty_reference_arrays(n, max(c for c, _ in sizes), max(s for _, s in sizes))
+            for i, ref in enumerate(per_copy):
+                for name, value in zip(self.refs._fields, ref.packed):
+                    # zero padding past a reference's own components and segments is never read
+                    # (the evaluators loop over n_components[i] and n_segments[i, c])
+                    getattr(self.refs, name)[(i, *(slice(0, d) for d in value.shape[1:]))] = value[0]
+        elif self.fixed_reference is not None:
             components, segments = _fixed_reference_size(self.fixed_reference)
             self.refs = empty_reference_arrays(n, components, segments)
             for name, value in zip(self.refs._fields, self.fixed_reference.packed):
@@ -93,7 +120,7 @@ class VTSBatch:
             self.refs = empty_reference_arrays(n, self.family.components, self.family.segments)
         self.ref_kind = np.zeros(n, dtype=np.int64)
         self.ref_params = np.zeros((n, FAMILY_PARAMS))
-        self._reference_objects = [self.fixed_reference] * n
+        self._reference_objects: list[Any] = list(per_copy) if per_copy is not None else [self.fixed_reference] * n
         margin = (config.preview_steps + 1) * config.preview_stride + 2  # as the earlier reference tables had
         noise_len = TABLE_STEPS + margin if self.constants.has_noise else 1
         k_max = p.stiffness_max_nm_per_rad
@@ -125,6 +152,7 @@ class VTSBatch:
         self._actions = np.zeros((n, 2))
         self._noisy = bool(self.constants.has_noise)
         self._bind_step()
+        self._step_active: Any = None  # compiled on first use (`advance_active`)
         self._safe_steps = 0  # steps that certainly fit in every noise table before the next check
 
     def _noise_std(self) -> np.ndarray:
@@ -149,6 +177,7 @@ class VTSBatch:
     def __getstate__(self):
         state = self.__dict__.copy()
         del state["_step"]
+        state["_step_active"] = None
         return state
 
     def __setstate__(self, state):
@@ -249,6 +278,20 @@ class VTSBatch:
     def actions(self) -> np.ndarray:
         """(N, 2) float64 buffer the next `advance` acts on (stiffness mode reads column 0 only)."""
         return self._actions
+
+    def advance_active(self, active: np.ndarray) -> None:
+        """Advance, on this thread, only the copies whose `active` flag is set, with the actions already
+        in `actions`; the others keep their state. Each copy's arithmetic is that of `advance` (batched
+        evaluation: a copy whose episode ended is masked, never reset or stepped further).
+
+        :param active: (N,) bool
+        """
+        if self._step_active is None:
+            types = tuple(typeof(a) for a in (self._actions, self.arrays, self.constants, self.refs, active))
+            self._step_active = step_active.compile(types)
+        if self._noisy:
+            self._extend_noise()
+        self._step_active(self._actions, self.arrays, self.constants, self.refs, active)
 
     def advance(self) -> None:
         """Advance every copy one control period with the actions already in `actions`, unchecked

@@ -334,6 +334,23 @@ def step_parallel(actions: np.ndarray, S: CopyArrays, K: Constants, R: Reference
         step_range(actions, S, K, R, c * CHUNK, min(n, (c + 1) * CHUNK))
 
 
+@njit(cache=True)
+def step_active(actions: np.ndarray, S: CopyArrays, K: Constants, R: ReferenceArrays, active: np.ndarray) -> None:
+    """One control period of the copies whose `active` flag is set, in order, each run of consecutive
+    active copies as one `step_range`; the others keep their state (a finished episode stays finished)."""
+    n = S.states.shape[0]
+    i = 0
+    while i < n:
+        if not active[i]:
+            i += 1
+            continue
+        j = i
+        while j < n and active[j]:
+            j += 1
+        step_range(actions, S, K, R, i, j)
+        i = j
+
+
 # ----- reset -----
 @njit(cache=True)
 def _factor(half_range, u):

@@ -3,7 +3,7 @@
 Training runs, time-to-target benchmarks and hyperparameter searches ask one question of a model
 while it trains: on the quick suite (`configs/benchmark_nominal.yaml`: nominal scenario, seed 0,
 ten references), does it spend less energy than the feedback-linearization + antiresonance law at
-no worse tracking? The episodes run through the benchmark's own loop (`evaluation.run_episode`,
+no worse tracking? The episodes run through the benchmark's own batches (`evaluation_batch.run_batch`,
 `benchmark.metrics.episode_metrics`), with the model's current observation normalization, so a
 model saved at a check scores the same numbers in `vts-rl benchmark --suite ...`.
 
@@ -85,23 +85,21 @@ def load_quick_suite(path: PathLike = QUICK_SUITE) -> dict[str, Any]:
 
 
 def suite_means(policy_for: Callable[[Any], Policy], env_id: str, suite: dict[str, Any]) -> SuiteMeans:
-    """Run `policy_for(env)` on every scenario x reference x seed of the suite in `env_id`."""
-    import gymnasium as gym
-
+    """Run `policy_for(batch_env)` on every scenario x reference x seed of the suite in `env_id`, one
+    batch per scenario, as the benchmark runs them (`evaluation_batch.run_batch`)."""
     from ..benchmark.metrics import episode_metrics
-    from ..evaluation import run_episode
+    from ..evaluation_batch import env_params, run_batch
 
     energy, rms, ended = [], [], 0
+    pairs = [(ref, seed) for ref in suite["references"] for seed in suite["seeds"]]
     for scenario in suite["scenarios"]:
-        for ref in suite["references"]:
-            for seed in suite["seeds"]:
-                env = gym.make(env_id, scenario=scenario, reference=ref, max_episode_steps=suite["episode_steps"])
-                torque_limit = env.unwrapped.get_wrapper_attr("params").torque_limit_nm
-                m = episode_metrics(run_episode(env, policy_for(env), seed=seed), torque_limit)
-                env.close()
-                energy.append(m["total_energy_j"])
-                rms.append(m["rms_error_deg"])
-                ended += m["terminated"]
+        torque_limit = env_params({"scenario": scenario}).torque_limit_nm
+        for ep in run_batch(env_id, [r for r, _ in pairs], [s for _, s in pairs], policy_for,
+                            suite["episode_steps"], {"scenario": scenario}):
+            m = episode_metrics(ep, torque_limit)
+            energy.append(m["total_energy_j"])
+            rms.append(m["rms_error_deg"])
+            ended += m["terminated"]
     return SuiteMeans(float(np.mean(energy)), float(np.mean(rms)), ended, len(energy))
 
 
@@ -167,7 +165,8 @@ def quick_suite_callback(env_id: str, check_freq: int, suite: dict[str, Any] | N
                 self._next += check_freq
             t0 = time.perf_counter()
             train_wall = t0 - self._start - self._checking_s
-            means = suite_means(lambda env: live_policy(self.model, self.training_env), env_id, the_suite)
+            means = suite_means(lambda env: live_policy(self.model, self.training_env).batch_policy(), env_id,
+                                the_suite)
             check_s = time.perf_counter() - t0
             self._checking_s += check_s
             check = QuickCheck(int(self.num_timesteps), train_wall, check_s, means.energy_j, means.rms_deg,
