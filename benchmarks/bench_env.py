@@ -14,6 +14,12 @@ triggers compilation:
   Actions are drawn before the timed block, so the figures are the env's cost alone.
 Each row reports env-steps/s, its ratio to Pendulum-v1 and the episodes that ended per 1000
 env-steps (the reset load). The figures go to a JSON file beside the printout.
+
+Threading (its "threading" rows): VTS-v0 at N = 1024 with random actions, with numba's threads and with
+one thread, on the quiet machine and beside one CPU-bound process that this script starts (a busy
+loop at the same priority), as users run training beside IPOPT, Ray or a second seed. The batch
+picks its step by measurement (vts_rl/envs/step_choice.py), so with the other process running the
+2-thread figure should be at least the 1-thread one.
 """
 
 from __future__ import annotations
@@ -96,6 +102,32 @@ def vector_env(env_id: str, kind: str, num_envs: int, env_steps: int) -> dict:
     return {"steps_per_s": best, "ends_per_1000_steps": 1000.0 * ends / (num_envs * batches)}
 
 
+def threading_rows(env_steps: int) -> list[dict]:
+    """N = 1024 VTS-v0 (random actions) with numba's threads and with one, quiet and beside a busy loop."""
+    import subprocess
+    import sys
+
+    import numba
+
+    threads = numba.get_num_threads()
+    rows = []
+    for load in ("quiet", "busy"):
+        other = (subprocess.Popen([sys.executable, "-c", "while True: pass"]) if load == "busy" else None)
+        try:
+            if other is not None:
+                time.sleep(1.0)
+            for k in (threads, 1):
+                numba.set_num_threads(k)  # read when the env's batch binds its step
+                result = vector_env("vts_rl/VTS-v0", "random", 1024, env_steps)
+                rows.append({"load": load, "numba_threads": k, **result})
+        finally:
+            numba.set_num_threads(threads)
+            if other is not None:
+                other.kill()
+                other.wait()
+    return rows
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--steps", type=int, default=50_000, help="single-env steps per case")
@@ -125,6 +157,10 @@ def main():
         for n in SIZES:
             for kind in ACTION_KINDS:
                 report(env_id, f"vector N={n}", kind, vector_env(env_id, kind, n, env_steps if n > 1 else steps))
+    threading = threading_rows(env_steps)
+    for row in threading:
+        print(f"threading: VTS-v0 vector N=1024 random, {row['load']:5s} machine, {row['numba_threads']} thread(s): "
+              f"{row['steps_per_s']:13,.0f} env-steps/s ({row['steps_per_s'] / reference:.2f}x Pendulum-v1)")
     meta = {"numba_threads": numba.get_num_threads(), "threading_layer": numba.threading_layer(),
             "cpu_count": os.cpu_count(), "python": platform.python_version(), "numpy": np.__version__,
             "gymnasium": gym.__version__, "reference": "Pendulum-v1 single env, zero actions",
@@ -133,7 +169,7 @@ def main():
           f"cpus: {meta['cpu_count']}")
     args.json.parent.mkdir(parents=True, exist_ok=True)
     tmp = args.json.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps({"meta": meta, "rows": rows}, indent=1) + "\n")
+    tmp.write_text(json.dumps({"meta": meta, "rows": rows, "threading": threading}, indent=1) + "\n")
     tmp.replace(args.json)
     print(f"wrote {args.json}")
 

@@ -168,6 +168,28 @@ def _benchmark(args) -> None:
     print(write_report(args.out, suite, result, command=command))
 
 
+def _evaluate(args) -> None:
+    """One agent's (or one seed group's) leaderboard row against the suite's model-based methods."""
+    import time
+    from pathlib import Path
+
+    from .benchmark import load_suite
+    from .benchmark.evaluate import evaluate_agents, evaluation_lines, find_report
+
+    t0 = time.perf_counter()
+    if (args.algo is None) != (args.env_id is None):
+        raise UserError("--algo and --env-id go together (a bare SB3 zip needs both)")
+    suite_path = resolve_project_file(args.suite, "suite")
+    suite = load_suite(suite_path)
+    report = Path(args.report) if args.report else find_report({**suite, "agents": []})
+    evaluation = evaluate_agents(suite, args.agents, report, root=suite_path.resolve().parent.parent,
+                                 algo=args.algo, env_id=args.env_id, backend=args.backend, address=args.address)
+    source = (f"model-based episodes reused from {report}" if evaluation["reused"] else
+              "model-based episodes run here" + (f" ({report} is of other episodes or code)" if report else ""))
+    print(f"{suite_path}: {source}; {time.perf_counter() - t0:.0f} s")
+    print("\n".join(evaluation_lines(evaluation)))
+
+
 def _optimal(args) -> None:
     """Solve (and cache) the optimal-control problems of a suite; print a summary table."""
     from pathlib import Path
@@ -274,6 +296,16 @@ def build_parser() -> argparse.ArgumentParser:
     bm.add_argument("--jobs", type=int, default=None, help="worker processes for missing solves (default: cores)")
     _backend_arguments(bm, "episodes and solves")
     bm.set_defaults(run=_benchmark)
+    ev = sub.add_parser("evaluate", help="one agent's leaderboard row against a suite's model-based methods")
+    ev.add_argument("agents", nargs="+", help="agent: run dir, agent dir or model .zip (several: seeds of one group)")
+    ev.add_argument("--suite", default=DEFAULT_SUITE, help=f"suite YAML (default {DEFAULT_SUITE})")
+    ev.add_argument("--report", default=None, metavar="DIR",
+                    help="a report of the suite whose model-based episodes to reuse (default: a shipped one whose "
+                         "episodes_key matches; else they run)")
+    ev.add_argument("--algo", default=None, choices=ALGOS, help="algorithm of a bare SB3 .zip (with --env-id)")
+    ev.add_argument("--env-id", default=None, help="env id of a bare SB3 .zip")
+    _backend_arguments(ev, "episodes")
+    ev.set_defaults(run=_evaluate)
     op = sub.add_parser("optimal", help="solve and cache the optimal-control problems of a suite")
     op.add_argument("--suite", default=DEFAULT_SUITE, help=f"suite YAML (default {DEFAULT_SUITE})")
     op.add_argument("--out", required=True, help="solution folder (a cache: solved cases are skipped)")

@@ -266,7 +266,9 @@ def _by_reference(cases) -> str:
 def results_json(suite: dict[str, Any], rows: Sequence[Row], methods: Sequence[Method],
                  vs: Sequence[dict[str, Any]]) -> dict[str, Any]:
     """The fixed-schema results file: suite identity, methods, per-case means, verdicts."""
-    return {"schema": RESULTS_SCHEMA,
+    from .provenance import episodes_key
+
+    return {"schema": RESULTS_SCHEMA, "episodes_key": episodes_key(suite),
             "suite": {"version": suite["version"], "references": suite["references"],
                       "scenarios": suite["scenarios"], "seeds": suite["seeds"],
                       "episode_steps": suite["episode_steps"], "training_family": suite.get("training_family")},

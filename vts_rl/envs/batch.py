@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 from typing import Any, NamedTuple, Sequence, cast
 
+import numba
 import numpy as np
 from numba import njit, typeof
 
@@ -41,6 +42,7 @@ from .kernel import (
 )
 from .packing import config_vector
 from .scenarios import MISMATCH_KEYS
+from .step_choice import StepChoice
 
 
 class ControllerInputs(NamedTuple):
@@ -189,12 +191,19 @@ class VTSBatch:
         costs more than a single copy's step: it types every array of the tuples at every call).
         Safe because the batch owns every argument and `step` passes actions as float64 (N, 2)."""
         tuples = (self._actions, self.arrays, self.constants, self.refs)
-        if self.n > 1:
+        n = self.n
+        serial = step_range.compile(tuple(typeof(a) for a in (*tuples, 0, n)))
+
+        def on_this_thread():
+            serial(self._actions, self.arrays, self.constants, self.refs, 0, n)
+
+        if n > 1 and numba.get_num_threads() > 1:
             parallel = step_parallel.compile(tuple(typeof(a) for a in tuples))
-            self._step = lambda: parallel(self._actions, self.arrays, self.constants, self.refs)
+            # whichever is faster now: numba's threads, or this thread when the cores are busy
+            self._step = StepChoice(on_this_thread,
+                                    lambda: parallel(self._actions, self.arrays, self.constants, self.refs))
         else:
-            serial = step_range.compile(tuple(typeof(a) for a in (*tuples, 0, 1)))
-            self._step = lambda: serial(self._actions, self.arrays, self.constants, self.refs, 0, 1)
+            self._step = on_this_thread
 
     # ----- reset -----
     def reset_one(self, i: int, rng: np.random.Generator) -> None:

@@ -1,0 +1,96 @@
+"""One agent's leaderboard row on a suite, quickly: `vts-rl evaluate AGENT [AGENT ...] --suite ...`.
+
+Only the given agents' episodes run (batched, `run.run_suite`). The model-based methods' episodes
+(baselines, the optimum's replays, their ladder episodes) are taken from a report of the same suite
+where nothing differs: the report's `episodes_key` (in its results.json) equals this suite's and this
+code's (`episodes_key`); otherwise they run too, and the printout says which it did.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any, Sequence
+
+from ..typing_aliases import PathLike, Row
+from .provenance import episodes_key
+
+MODEL_BASED = ("baseline", "optimal")
+
+
+def reusable_rows(report: PathLike, suite: dict[str, Any]) -> tuple[list[Row], list[Row]] | None:
+    """(episode rows, ladder rows) of the model-based methods from a report folder whose results.json has
+    this suite's `episodes_key`, else None."""
+    folder = Path(report)
+    try:
+        results = json.loads((folder / "results.json").read_text())
+    except (OSError, ValueError):
+        return None
+    if results.get("episodes_key") != episodes_key(suite):
+        return None
+    rows = [r for r in json.loads((folder / "episodes.json").read_text()) if r["kind"] in MODEL_BASED]
+    names = {r["method"] for r in rows}
+    ladders = (json.loads((folder / "ladders.json").read_text()) if (folder / "ladders.json").is_file() else [])
+    return rows, [r for r in ladders if r["method"] in names]
+
+
+def find_report(suite: dict[str, Any]) -> Path | None:
+    """A shipped report folder (docs/*/ of the checkout) whose model-based episodes this suite may reuse."""
+    from ..shipped import shipped_root
+
+    for results in sorted((shipped_root() / "docs").glob("*/results.json")):
+        if reusable_rows(results.parent, suite) is not None:
+            return results.parent
+    return None
+
+
+def evaluation_lines(evaluation: dict[str, Any]) -> list[str]:
+    """The printout of `evaluate_agents`: the leaderboard rows, the verdict sentences, the ladder scores."""
+    from .verdicts import leaderboard_md, verdict_lines
+
+    table = leaderboard_md({"schema": "-", "suite": evaluation["suite"], "verdicts": evaluation["verdicts"]})
+    lines = table.splitlines()[4:]  # the table, without the leaderboard's heading
+    lines += [""] + [f"- {line}" for line in verdict_lines(evaluation["verdicts"])]
+    if evaluation["ladders"]:
+        scores = ", ".join(f"{k} {v:.2f}" for k, v in evaluation["ladders"].items())
+        lines += ["", f"Robustness ladder scores: {scores}"]
+    return lines
+
+
+def evaluate_agents(suite: dict[str, Any], agents: Sequence[PathLike], report: PathLike | None,
+                    root: PathLike | None = None, algo: str | None = None, env_id: str | None = None,
+                    backend: str = "local", address: str | None = None) -> dict[str, Any]:
+    """The agents' verdicts against the suite's model-based methods.
+
+    :param suite: a validated suite (its own agents are ignored)
+    :param agents: agent paths (run or agent folders, model .zip); training seeds of one group are one row
+    :param report: a report folder of this suite whose model-based episodes may be reused, or None
+    :param root: folder the suite's relative paths are read from
+    :param algo: algorithm of bare SB3 .zip files
+    :param env_id: env id of bare SB3 .zip files
+    :returns: {"verdicts", "ladders" (ladder summary rows of the agents), "reused" (bool), "methods"}
+    """
+    from .ladders import ladder_summary
+    from .run import SuiteResult, _add_energy_multiples, run_suite
+    from .suite import methods_for
+    from .verdicts import verdicts
+
+    bare = {**suite, "agents": []}
+    reused = reusable_rows(report, bare) if report is not None else None
+    if reused is None:
+        result = run_suite(bare, extra_agents=agents, root=root, agent_algo=algo, agent_env_id=env_id,
+                           backend=backend, address=address, solve_progress=False)
+    else:
+        only_agents = {**bare, "baselines": []}
+        mine = run_suite(only_agents, extra_agents=agents, root=root, agent_algo=algo, agent_env_id=env_id,
+                         backend=backend, address=address)
+        methods = [m for m in methods_for(bare) if m.kind in MODEL_BASED] + mine.methods
+        rows = [dict(r) for r in reused[0]] + mine.rows
+        _add_energy_multiples(rows)
+        result = SuiteResult(rows, mine.traces, methods, ladders=reused[1] + mine.ladders)
+    vs = verdicts(result.rows, result.methods)
+    agent_names = {m.name for m in result.methods if m.kind == "agent"}
+    lsum = ladder_summary(result.ladders, suite["ladders"]["error_bound_deg"]) if result.ladders else {}
+    return {"verdicts": vs, "reused": reused is not None, "methods": result.methods,
+            "suite": {k: suite[k] for k in ("references", "scenarios", "seeds")},
+            "ladders": {f"{m}/{p}": d["score"] for (m, p), d in lsum.items() if m in agent_names}}

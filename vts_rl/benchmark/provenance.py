@@ -1,0 +1,38 @@
+"""What a suite's model-based episodes depend on, as one key (`episodes_key`), written into results.json.
+
+`vts-rl evaluate` reuses a report's baseline episodes only where its key equals the current one.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+from typing import Any
+
+# the package's folders and files whose code decides an episode (the report's wording does not)
+_EPISODE_CODE_EXCLUDED = ("benchmark/report.py", "benchmark/plots.py", "benchmark/readme.py", "benchmark/markdown.py",
+                          "benchmark/verdicts.py", "benchmark/targets.py", "benchmark/optimal_report.py",
+                          "benchmark/evaluate.py", "cli.py", "figures.py", "plotting.py", "training/")
+
+
+def _code_digest() -> str:
+    root = Path(__file__).resolve().parents[1]
+    h = hashlib.sha256()
+    for path in sorted(root.rglob("*.py")):
+        rel = path.relative_to(root).as_posix()
+        if any(rel == ex or (ex.endswith("/") and rel.startswith(ex)) for ex in _EPISODE_CODE_EXCLUDED):
+            continue
+        h.update(rel.encode() + b"\0" + path.read_bytes() + b"\0")
+    for path in sorted((root / "data").rglob("*.npz")):  # the shipped optima the report replays
+        h.update(path.relative_to(root).as_posix().encode() + b"\0" + path.read_bytes() + b"\0")
+    return h.hexdigest()
+
+
+def episodes_key(suite: dict[str, Any]) -> str:
+    """What the model-based episodes of a suite depend on: its episodes' definition (references, scenarios,
+    seeds, length, baselines, optimum, ladders) and the code and shipped solutions that run them."""
+    parts = {k: suite.get(k) for k in ("references", "scenarios", "seeds", "episode_steps", "baselines", "optimal",
+                                       "ladders")}
+    digest = hashlib.sha256(json.dumps(parts, sort_keys=True, default=str).encode()).hexdigest()
+    return f"{digest[:16]}-{_code_digest()[:16]}"
