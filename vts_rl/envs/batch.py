@@ -16,7 +16,7 @@ the earlier Python reset, in the same order, so the streams are unchanged.
 from __future__ import annotations
 
 import math
-from typing import Any, NamedTuple, Sequence, cast
+from typing import Any, Callable, NamedTuple, Sequence, cast
 
 import numba
 import numpy as np
@@ -197,6 +197,7 @@ class VTSBatch:
         def on_this_thread():
             serial(self._actions, self.arrays, self.constants, self.refs, 0, n)
 
+        self._step: Callable[[], None]
         if n > 1 and numba.get_num_threads() > 1:
             parallel = step_parallel.compile(tuple(typeof(a) for a in tuples))
             # whichever is faster now: numba's threads, or this thread when the cores are busy
