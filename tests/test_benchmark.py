@@ -31,23 +31,23 @@ def test_shipped_suites_validate_and_hold_out_the_plant_not_the_references():
 
     suite = load_suite(ROOT / "configs" / "benchmark_suite.yaml")
     held_out = {"friction", "mismatch", "noise"}
-    assert held_out | {"nominal"} <= set(suite["scenarios"])
+    assert held_out | {"nominal"} <= set(suite.scenarios)
     band = SCENARIOS["wide_band"]["reference_family"]["frequency_hz"]
-    freqs = [r["frequency_hz"] for r in suite["references"] if r["kind"] == "sine"]
+    freqs = [r.spec["frequency_hz"] for r in suite.references if r.kind == "sine"]
     assert band[0] <= min(freqs) and max(freqs) <= band[1]  # fixed members of the training family
-    for agent in suite["agents"]:
+    for agent in suite.agents:
         assert (ROOT / agent / "final_model.zip").is_file() and (ROOT / agent / "command.txt").is_file()
         env_kwargs = yaml.safe_load((ROOT / agent / "config.yaml").read_text())["env_kwargs"]
         scenario = env_kwargs.get("scenario") or []
         assert not held_out & set([scenario] if isinstance(scenario, str) else scenario), agent
     quick = load_suite(ROOT / "configs" / "benchmark_nominal.yaml")
-    assert quick["references"] == suite["references"] and quick["scenarios"] == ["nominal"]
+    assert quick.references == suite.references and quick.scenarios == ("nominal",)
     with_optimal = load_suite(ROOT / "configs" / "benchmark_optimal.yaml")
-    assert with_optimal["references"] == suite["references"] and "optimal" in with_optimal["baselines"]
-    assert with_optimal["optimal"]["tolerance"] == "antiresonance"
-    assert "optimal" in suite["baselines"] and suite["optimal"]["tolerance"] == "antiresonance"
-    assert suite["optimal"]["front_rms_deg"]  # the main report's fronts
-    assert with_optimal["optimal"]["front_rms_deg"] == []  # the quick optimal suite: the main one's episodes
+    assert with_optimal.references == suite.references and "optimal" in with_optimal.baselines
+    assert with_optimal.optimal.tolerance == "antiresonance"
+    assert "optimal" in suite.baselines and suite.optimal.tolerance == "antiresonance"
+    assert suite.optimal.front_rms_deg  # the main report's fronts
+    assert with_optimal.optimal.front_rms_deg == ()  # the quick optimal suite: the main one's episodes
 
 
 def test_a_suite_with_optimal_needs_its_tolerance_baseline():
@@ -62,10 +62,10 @@ def test_a_suite_with_optimal_needs_its_tolerance_baseline():
 def test_the_optimal_method_may_solve_a_subset_of_the_scenarios_and_seeds():
     suite = {**TINY, "baselines": ["antiresonance", "optimal"], "scenarios": ["nominal", "friction"],
              "seeds": [0, 1, 2]}
-    full = validate_suite(suite)["optimal"]
-    assert "scenarios" not in full and "seeds" not in full  # absent: every one (suite.optimal_cases)
-    part = validate_suite({**suite, "optimal": {"scenarios": ["friction"], "seeds": [2, 0]}})["optimal"]
-    assert part["scenarios"] == ["friction"] and part["seeds"] == [0, 2]  # in the suite's order
+    full = validate_suite(suite).optimal
+    assert full.scenarios is None and full.seeds is None  # absent: every one (Suite.optimal_cases)
+    part = validate_suite({**suite, "optimal": {"scenarios": ["friction"], "seeds": [2, 0]}}).optimal
+    assert part.scenarios == ("friction",) and part.seeds == (0, 2)  # in the suite's order
     for bad in ({"scenarios": ["noise"]}, {"seeds": [3]}, {"seeds": []}, {"seeds": [0, 0]}, {"seeds": [True]},
                 {"scenarios": "nominal"}):
         key = next(iter(bad))
@@ -205,7 +205,7 @@ def test_the_optimal_method_is_replayed_bounded_by_the_baseline_and_reported(tmp
     again = run_suite(suite, root=ROOT, optimal_cache=tmp_path / "cache", jobs=1, solve_progress=False)
     assert [r for r in again.rows if r["method"] == "optimal"] == [r for r in result.rows if r["method"] == "optimal"]
     # the optimum on one scenario only (its episode is cached): the other's episodes carry no multiple
-    part = validate_suite({**suite, "optimal": {"front_rms_deg": [], "scenarios": ["friction"]}})
+    part = validate_suite({**suite.as_dict(), "optimal": {"front_rms_deg": [], "scenarios": ["friction"]}})
     some = run_suite(part, root=ROOT, optimal_cache=tmp_path / "cache", jobs=1, solve_progress=False)
     assert [r["scenario"] for r in some.rows if r["method"] == "optimal"] == ["friction"] and not some.fronts
     assert all((r["energy_x_optimal"] is None) == (r["scenario"] == "nominal") for r in some.rows)

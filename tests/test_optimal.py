@@ -245,13 +245,14 @@ def test_a_looser_bound_starts_from_the_tighter_solution_once_it_is_solved(tmp_p
 
 
 def test_each_front_point_starts_from_the_next_tighter_bound_of_its_episode():
-    from vts_rl.benchmark.suite import reference_label
+    from vts_rl.benchmark.suite import reference_label, validate_suite
     from vts_rl.optimal.batch import SUITE_STARTS, suite_problems
     from vts_rl.optimal.solver import solution_start
 
     refs = [SINE, {"kind": "sine", "frequency_hz": 3.5, "amplitude_deg": 10.0}]
-    suite = {"scenarios": ["nominal"], "seeds": [0], "episode_steps": 1000, "references": refs,
-             "optimal": {"front_rms_deg": [2.0, 0.5, 1.0]}}
+    suite = validate_suite({"version": 1, "scenarios": ["nominal"], "seeds": [0], "episode_steps": 1000,
+                            "references": refs, "baselines": ["antiresonance", "optimal"],
+                            "optimal": {"front_rms_deg": [2.0, 0.5, 1.0]}})
     tol = {("nominal", reference_label(refs[0]), 0): 0.2, ("nominal", reference_label(refs[1]), 0): 0.98}
     probs = suite_problems(suite, tol)
     episodes = {reference_label(p["reference"]): p for purpose, p in probs if purpose == "episode"}
@@ -272,16 +273,18 @@ def test_each_front_point_starts_from_the_next_tighter_bound_of_its_episode():
 
 
 def test_a_suite_may_solve_the_optimum_on_some_scenarios_and_seeds_only():
-    from vts_rl.benchmark.suite import reference_label
+    from vts_rl.benchmark.suite import reference_label, validate_suite
     from vts_rl.optimal.batch import suite_problems
 
-    suite = {"scenarios": ["nominal", "friction"], "seeds": [0, 1], "episode_steps": 1000, "references": [SINE],
-             "optimal": {"front_rms_deg": [1.0], "scenarios": ["friction"], "seeds": [1]}}
-    tol = {(sc, reference_label(SINE), seed): 0.3 for sc in suite["scenarios"] for seed in suite["seeds"]}
+    data = {"version": 1, "scenarios": ["nominal", "friction"], "seeds": [0, 1], "episode_steps": 1000,
+            "references": [SINE], "baselines": ["antiresonance", "optimal"],
+            "optimal": {"front_rms_deg": [1.0], "scenarios": ["friction"], "seeds": [1]}}
+    suite = validate_suite(data)
+    tol = {(sc, reference_label(SINE), seed): 0.3 for sc in suite.scenarios for seed in suite.seeds}
     probs = suite_problems(suite, tol)
     assert [(purpose, p["env_kwargs"]["scenario"], p["seed"]) for purpose, p in probs] == [
         ("episode", "friction", 1), ("front", "friction", 1)]  # the front on the first solved case
-    full = suite_problems({**suite, "optimal": {"front_rms_deg": []}}, tol)
+    full = suite_problems(validate_suite({**data, "optimal": {"front_rms_deg": []}}), tol)
     assert [(p["env_kwargs"]["scenario"], p["seed"]) for _, p in full] == [
         ("nominal", 0), ("nominal", 1), ("friction", 0), ("friction", 1)]  # default: every episode
 

@@ -16,7 +16,7 @@ import yaml
 from vts_rl import cli
 from vts_rl.benchmark import load_suite
 from vts_rl.benchmark.run import optimal_problems
-from vts_rl.benchmark.suite import optimal_cases, reference_label
+from vts_rl.benchmark.suite import reference_label, validate_suite
 from vts_rl.optimal import cache, checkpoint
 from vts_rl.optimal.batch import SUITE_STARTS, finished_line, starts_spread
 from vts_rl.optimal.replay import replay
@@ -48,11 +48,11 @@ def test_every_solution_of_a_suite_the_readme_runs_ships(suite_file):
     (tolerances from their antiresonance episodes) and front points has a shipped solution, found by
     the same key the benchmark computes."""
     suite = load_suite(ROOT / "configs" / suite_file)
-    assert "optimal" in suite["baselines"]
+    assert "optimal" in suite.baselines
     problems = _problems(suite_file)
-    scenarios, seeds = optimal_cases(suite)
-    episodes = len(suite["references"]) * len(scenarios) * len(seeds)
-    assert len(problems) == episodes + len(suite["references"]) * len(suite["optimal"]["front_rms_deg"])
+    scenarios, seeds = suite.optimal_cases()
+    episodes = len(suite.references) * len(scenarios) * len(seeds)
+    assert len(problems) == episodes + len(suite.references) * len(suite.optimal.front_rms_deg)
     missing = [p for _, p in problems if cache.lookup(cache.problem_key(p), []) is None]
     assert not missing, f"{len(missing)} solutions of {suite_file} missing"
 
@@ -89,12 +89,13 @@ def test_a_finished_solve_is_one_log_line_naming_its_case():
 
 
 def test_status_lists_the_solved_and_the_missing_problems_and_writes_nothing(tmp_path, capsys):
-    suite = load_suite(ROOT / "configs" / "benchmark_optimal.yaml")
-    suite.update(seeds=[0], references=[{"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0},
-                                        {"kind": "sine", "frequency_hz": 2.2, "amplitude_deg": 10.0}])
-    suite["optimal"]["front_rms_deg"] = [0.5, 1.0]  # the 2 Hz ones ship (the main suite's front)
+    data = load_suite(ROOT / "configs" / "benchmark_optimal.yaml").as_dict()
+    data.update(seeds=[0], references=[{"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0},
+                                       {"kind": "sine", "frequency_hz": 2.2, "amplitude_deg": 10.0}])
+    data["optimal"]["front_rms_deg"] = [0.5, 1.0]  # the 2 Hz ones ship (the main suite's front)
+    suite = validate_suite(data)
     path = tmp_path / "suite.yaml"
-    path.write_text(yaml.safe_dump(suite))
+    path.write_text(yaml.safe_dump(data))
     out = tmp_path / "solutions"
     unsolved, = [p for purpose, p in optimal_problems(suite)
                  if p["reference"]["frequency_hz"] == 2.2 and purpose == "episode"]

@@ -136,7 +136,7 @@ def test_a_named_reference_tells_two_multisines_apart(tmp_path):
     suite = load_suite(_suite_file(tmp_path, references=refs))
     from vts_rl.benchmark.suite import reference_label
 
-    assert [reference_label(r) for r in suite["references"]] == ["mostly 1.5 Hz", "mostly 2.7 Hz"]
+    assert [reference_label(r) for r in suite.references] == ["mostly 1.5 Hz", "mostly 2.7 Hz"]
 
 
 def test_report_folder_must_be_new_empty_or_a_previous_report(tmp_path, capsys):
@@ -355,13 +355,13 @@ def test_mutated_suites_validate_or_fail_in_one_line_and_what_validates_runs(pat
         _rejected_cleanly(exc, f"{path}={value!r} (delete={delete})", suite,
                           lambda file, out: ["benchmark", "--suite", file, "--out", out, "--quiet"], tmp_path)
         return
-    labels = [reference_label(r) for r in resolved["references"]]
+    labels = [reference_label(r) for r in resolved.references]
     assert len(set(labels)) == len(labels)
-    for scenario in resolved["scenarios"]:
-        for ref in resolved["references"]:
+    for scenario in resolved.scenarios:
+        for ref in resolved.reference_specs():
             env = gym.make("vts_rl/VTS-v0", scenario=scenario, reference=ref,
-                           max_episode_steps=resolved["episode_steps"])
-            env.reset(seed=resolved["seeds"][0])
+                           max_episode_steps=resolved.episode_steps)
+            env.reset(seed=resolved.seeds[0])
             env.close()
 
 

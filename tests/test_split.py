@@ -34,8 +34,8 @@ def test_what_the_family_draws(spec, inside):
 
 def test_v2_test_references_lie_outside_the_training_family_and_cover_what_the_issue_asks():
     suite = load_suite(V2)
-    family = ReferenceFamily.from_mapping(suite["training_family"])
-    refs = suite["references"]
+    family = ReferenceFamily.from_mapping(dict(suite.training_family))
+    refs = suite.reference_specs()
     assert not any(family_draws(family, r) for r in refs)
     kinds = [r["kind"] for r in refs]
     gait = [r for r in refs if r["kind"] == "gait"]
@@ -78,7 +78,7 @@ def test_an_agent_trained_on_a_wider_band_is_not_held_out():
 
 
 def test_v2_ladders_sweep_every_perturbation_over_the_issue_ranges():
-    lad = load_suite(V2)["ladders"]
+    lad = load_suite(V2).ladders.as_dict()
     assert (min(lad["friction"]), max(lad["friction"])) == (0, 1.5) and len(lad["friction"]) >= 5
     assert (min(lad["mismatch"]), max(lad["mismatch"])) == (0, 0.3) and len(lad["mismatch"]) >= 5
     assert (min(lad["noise"]), max(lad["noise"])) == (0, 4) and len(lad["noise"]) >= 5

@@ -1,5 +1,7 @@
 """A suite's targets: measured from synthetic rows with known answers, and the suite section's checks."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 from rliable import metrics
@@ -9,6 +11,7 @@ from vts_rl.benchmark.suite import Method, validate_suite
 from vts_rl.benchmark.targets import evaluate_targets, target_lines
 from vts_rl.benchmark.verdicts import seed_groups
 from vts_rl.errors import UserError
+from vts_rl.suite_spec import ReferenceSpec, Suite, Target
 
 REFS = [{"kind": "sine", "frequency_hz": 1.0, "amplitude_deg": 10.0},
         {"kind": "multisine", "amplitudes_deg": [5.0, 5.0], "frequencies_hz": [1.0, 2.0]}]
@@ -27,9 +30,15 @@ def _setup(tmp_path, plan, terminated=()):
     for s, (m, cases) in enumerate(zip(agents, plan)):
         for (sc, ref), (e, rms) in cases.items():
             rows += [row(m.name, sc, ref, e, rms, int((s, sc, ref) in terminated), seed=k) for k in (0, 1)]
-    suite = {"version": 1, "references": REFS, "scenarios": ["nominal", "friction"], "agents": [],
-             "baselines": ["antiresonance"]}
+    suite = Suite(version=1, seeds=(0,), episode_steps=1000, scenarios=("nominal", "friction"),
+                  references=tuple(ReferenceSpec.of(r) for r in REFS), baselines=("antiresonance",))
     return suite, rows, methods + agents
+
+
+def _targeted(suite, *targets):
+    """The suite with these targets (plain mappings as in a suite file), typed."""
+    return suite.replace(targets=[Target(t["kind"], tuple(t["agents"]), t["scenario"], t.get("single_sine_within"),
+                                         t.get("rms_deg")) for t in targets])
 
 
 def _plan(sine_e, multi_e, rms=0.5, friction=(5.0, 0.5)):
@@ -40,8 +49,8 @@ def _plan(sine_e, multi_e, rms=0.5, friction=(5.0, 0.5)):
 def test_energy_per_reference_bounds_single_sines_and_needs_less_on_the_others(tmp_path):
     # sine: energies 11, 12, 13, 11.5, 11.8 J against the baseline's 10: IQM of x = mean of the middle three
     suite, rows, methods = _setup(tmp_path, _plan([11, 12, 13, 11.5, 11.8], [10, 10, 10, 11, 9]))
-    suite["targets"] = [{"kind": "energy_per_reference", "agents": ["grp"], "scenario": "nominal",
-                         "single_sine_within": 0.2}]
+    suite = _targeted(suite, {"kind": "energy_per_reference", "agents": ["grp"], "scenario": "nominal",
+                         "single_sine_within": 0.2})
     (res,) = evaluate_targets(suite, rows, methods, seed_groups(methods))
     sine, multi = res["references"]
     assert sine["single_sine"] and not multi["single_sine"] and sine["opponent"] == "b"
@@ -54,11 +63,11 @@ def test_energy_per_reference_bounds_single_sines_and_needs_less_on_the_others(t
     text = "\n".join(target_lines([res]))
     assert "not met (met on 1 of 2 references)" in text and "| sine 1 Hz | single sine | b |" in text
     # within 0.1 the sine fails; worse tracking than the opponent fails it
-    suite["targets"][0]["single_sine_within"] = 0.1
+    suite = suite.replace(targets=[dataclasses.replace(suite.targets[0], single_sine_within=0.1)])
     assert not evaluate_targets(suite, rows, methods, seed_groups(methods))[0]["references"][0]["met"]
     suite, rows, methods = _setup(tmp_path / "b", _plan([11] * 5, [9] * 5, rms=1.5))
-    suite["targets"] = [{"kind": "energy_per_reference", "agents": ["grp"], "scenario": "nominal",
-                         "single_sine_within": 0.2}]
+    suite = _targeted(suite, {"kind": "energy_per_reference", "agents": ["grp"], "scenario": "nominal",
+                         "single_sine_within": 0.2})
     (res,) = evaluate_targets(suite, rows, methods, seed_groups(methods))
     assert [p["met"] for p in res["references"]] == [False, False]
 
@@ -68,12 +77,12 @@ def test_rms_target_is_an_iqm_over_seeds_and_references_and_a_termination_fails_
     for s, rms in enumerate((0.2, 0.3, 0.4, 0.9)):
         plan[s][("nominal", SINE)] = (5, rms)
     suite, rows, methods = _setup(tmp_path, plan)
-    suite["targets"] = [{"kind": "rms_at_most", "agents": ["grp"], "scenario": "nominal", "rms_deg": 0.5}]
+    suite = _targeted(suite, {"kind": "rms_at_most", "agents": ["grp"], "scenario": "nominal", "rms_deg": 0.5})
     (res,) = evaluate_targets(suite, rows, methods, seed_groups(methods))
     m = np.array([[0.2, 0.5], [0.3, 0.5], [0.4, 0.5], [0.9, 0.5]])
     assert res["iqm_rms_error_deg"][0] == pytest.approx(metrics.aggregate_iqm(m)) and res["met"]
     suite, rows, methods = _setup(tmp_path / "t", plan, terminated={(3, "nominal", MULTI)})
-    suite["targets"] = [{"kind": "rms_at_most", "agents": ["grp"], "scenario": "nominal", "rms_deg": 0.5}]
+    suite = _targeted(suite, {"kind": "rms_at_most", "agents": ["grp"], "scenario": "nominal", "rms_deg": 0.5})
     (res,) = evaluate_targets(suite, rows, methods, seed_groups(methods))
     assert res["episodes_terminated"] == 1 and not res["met"]
     assert "terminated (seed, reference) pairs: 1" in "\n".join(target_lines([res]))
@@ -81,12 +90,12 @@ def test_rms_target_is_an_iqm_over_seeds_and_references_and_a_termination_fails_
 
 def test_beats_opponent_needs_both_energy_and_tracking_below_it(tmp_path):
     suite, rows, methods = _setup(tmp_path, _plan([5] * 3, [5] * 3, friction=(5.0, 0.5)))
-    suite["targets"] = [{"kind": "beats_opponent", "agents": ["grp"], "scenario": "friction"}]
+    suite = _targeted(suite, {"kind": "beats_opponent", "agents": ["grp"], "scenario": "friction"})
     (res,) = evaluate_targets(suite, rows, methods, seed_groups(methods))
     assert res["iqm_energy_x_opponent"][0] == pytest.approx(0.5) and res["iqm_rms_x_opponent"][0] == pytest.approx(0.5)
     assert res["met"]
     suite, rows, methods = _setup(tmp_path / "w", _plan([5] * 3, [5] * 3, friction=(5.0, 1.2)))
-    suite["targets"] = [{"kind": "beats_opponent", "agents": ["grp"], "scenario": "friction"}]
+    suite = _targeted(suite, {"kind": "beats_opponent", "agents": ["grp"], "scenario": "friction"})
     (res,) = evaluate_targets(suite, rows, methods, seed_groups(methods))
     assert not res["met"] and "below the opponent on energy and on RMS error: not met" in target_lines([res])[-1]
 

@@ -21,6 +21,7 @@ from vts_rl.benchmark.verdicts import (
     seed_groups,
     verdict_lines,
 )
+from vts_rl.suite_spec import Suite
 
 CASES = [("nominal", "sine 1 Hz"), ("nominal", "sine 2 Hz"), ("friction", "sine 1 Hz"), ("friction", "sine 2 Hz")]
 
@@ -80,13 +81,13 @@ def test_verdict_counts_cases_per_seed_and_names_the_lost_ones(tmp_path):
 
 def test_results_file_has_the_fixed_schema_and_the_leaderboard_comes_from_it(tmp_path):
     rows, methods = _synthetic(tmp_path)
-    suite = {"version": 1, "references": [], "scenarios": ["nominal", "friction"], "seeds": [0, 1],
-             "episode_steps": 10}
+    suite = Suite(version=1, seeds=(0, 1), episode_steps=10, scenarios=("nominal", "friction"), references=(),
+                  baselines=("b",))
     groups = seed_groups(methods)
     data = results_json(suite, rows, methods, [group_verdict(rows, methods, n, g) for n, g in groups.items()])
     data = json.loads(json.dumps(data))  # what is written is JSON
     assert data["schema"] == RESULTS_SCHEMA
-    assert set(data) == {"schema", "suite", "methods", "cases", "verdicts"}
+    assert set(data) == {"schema", "episodes_key", "suite", "methods", "cases", "verdicts"}
     assert len(data["cases"]) == len(methods) * len(CASES)
     board = leaderboard_md(data)
     assert "| runs | 3 | 1.7 / 4" in board
@@ -147,7 +148,7 @@ def test_energy_over_the_optimum_where_it_was_solved_in_some_cases_and_seeds_onl
     assert v["iqm_energy_x_optimal"][0] == pytest.approx(metrics.aggregate_iqm(np.full((3, 2), 6 / 2.5)))
     line = verdict_lines([v])[0]
     assert "2.4x the optimum" in line and "(over the 2 cases it was solved in)" in line
-    suite = {"version": 1, "references": [], "scenarios": ["nominal", "friction"], "seeds": [0, 1],
-             "episode_steps": 10}
+    suite = Suite(version=1, seeds=(0, 1), episode_steps=10, scenarios=("nominal", "friction"), references=(),
+                  baselines=("b",))
     assert "2.4 [2.4, 2.4] (2 cases)" in leaderboard_md(json.loads(json.dumps(results_json(suite, rows, methods,
                                                                                            [v]))))

@@ -18,9 +18,9 @@ from typing import Any
 
 import numpy as np
 
+from .algos import ALGO_MODULES, ALGOS, algo_class
 from .errors import UserError
 from .numerics import pin_blas_numerics
-from .training.config import ALGO_MODULES, ALGOS, algo_class
 from .typing_aliases import PathLike
 from .yaml_files import read_yaml
 

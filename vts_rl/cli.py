@@ -152,7 +152,7 @@ def _benchmark(args) -> None:
     if (args.algo is None) != (args.env_id is None):
         raise UserError("--algo and --env-id go together (a bare SB3 zip needs both)")
     if args.no_shipped_agents:
-        suite["agents"] = []
+        suite = suite.replace(agents=[])
     root = suite_path.resolve().parent.parent  # agent paths in a suite are relative to the project root
 
     def progress(done, total):
@@ -181,7 +181,7 @@ def _evaluate(args) -> None:
         raise UserError("--algo and --env-id go together (a bare SB3 zip needs both)")
     suite_path = resolve_project_file(args.suite, "suite")
     suite = load_suite(suite_path)
-    report = Path(args.report) if args.report else find_report({**suite, "agents": []})
+    report = Path(args.report) if args.report else find_report(suite.replace(agents=[]))
     evaluation = evaluate_agents(suite, args.agents, report, root=suite_path.resolve().parent.parent,
                                  algo=args.algo, env_id=args.env_id, backend=args.backend, address=args.address)
     source = (f"model-based episodes reused from {report}" if evaluation["reused"] else
@@ -195,15 +195,14 @@ def _optimal(args) -> None:
     from pathlib import Path
 
     from .benchmark import load_suite, run_suite
-    from .benchmark.suite import OPTIMAL
+    from .methods import OPTIMAL
 
     _check_jobs(args)
     suite = load_suite(resolve_project_file(args.suite, "suite"))
-    if OPTIMAL not in suite["baselines"]:
+    if OPTIMAL not in suite.baselines or suite.optimal is None:
         raise UserError(f"{args.suite}: baselines does not list {OPTIMAL!r}; nothing to solve")
-    keep = {OPTIMAL, suite["optimal"]["tolerance"]}
-    suite["baselines"] = [b for b in suite["baselines"] if b in keep]
-    suite["agents"] = []
+    keep = {OPTIMAL, suite.optimal.tolerance}
+    suite = suite.replace(baselines=[b for b in suite.baselines if b in keep], agents=[])
     if args.status:
         from .optimal.campaign import status_lines
 

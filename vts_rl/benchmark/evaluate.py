@@ -12,13 +12,14 @@ import json
 from pathlib import Path
 from typing import Any, Sequence
 
+from ..suite_spec import Suite
 from ..typing_aliases import PathLike, Row
 from .provenance import episodes_key
 
 MODEL_BASED = ("baseline", "optimal")
 
 
-def reusable_rows(report: PathLike, suite: dict[str, Any]) -> tuple[list[Row], list[Row]] | None:
+def reusable_rows(report: PathLike, suite: Suite) -> tuple[list[Row], list[Row]] | None:
     """(episode rows, ladder rows) of the model-based methods from a report folder whose results.json has
     this suite's `episodes_key`, else None."""
     folder = Path(report)
@@ -34,7 +35,7 @@ def reusable_rows(report: PathLike, suite: dict[str, Any]) -> tuple[list[Row], l
     return rows, [r for r in ladders if r["method"] in names]
 
 
-def find_report(suite: dict[str, Any]) -> Path | None:
+def find_report(suite: Suite) -> Path | None:
     """A shipped report folder (docs/*/ of the checkout) whose model-based episodes this suite may reuse."""
     from ..shipped import shipped_root
 
@@ -57,7 +58,7 @@ def evaluation_lines(evaluation: dict[str, Any]) -> list[str]:
     return lines
 
 
-def evaluate_agents(suite: dict[str, Any], agents: Sequence[PathLike], report: PathLike | None,
+def evaluate_agents(suite: Suite, agents: Sequence[PathLike], report: PathLike | None,
                     root: PathLike | None = None, algo: str | None = None, env_id: str | None = None,
                     backend: str = "local", address: str | None = None) -> dict[str, Any]:
     """The agents' verdicts against the suite's model-based methods.
@@ -75,13 +76,13 @@ def evaluate_agents(suite: dict[str, Any], agents: Sequence[PathLike], report: P
     from .suite import methods_for
     from .verdicts import verdicts
 
-    bare = {**suite, "agents": []}
+    bare = suite.replace(agents=[])
     reused = reusable_rows(report, bare) if report is not None else None
     if reused is None:
         result = run_suite(bare, extra_agents=agents, root=root, agent_algo=algo, agent_env_id=env_id,
                            backend=backend, address=address, solve_progress=False)
     else:
-        only_agents = {**bare, "baselines": []}
+        only_agents = bare.replace(baselines=[])
         mine = run_suite(only_agents, extra_agents=agents, root=root, agent_algo=algo, agent_env_id=env_id,
                          backend=backend, address=address)
         methods = [m for m in methods_for(bare) if m.kind in MODEL_BASED] + mine.methods
@@ -90,7 +91,8 @@ def evaluate_agents(suite: dict[str, Any], agents: Sequence[PathLike], report: P
         result = SuiteResult(rows, mine.traces, methods, ladders=reused[1] + mine.ladders)
     vs = verdicts(result.rows, result.methods)
     agent_names = {m.name for m in result.methods if m.kind == "agent"}
-    lsum = ladder_summary(result.ladders, suite["ladders"]["error_bound_deg"]) if result.ladders else {}
+    lsum = ladder_summary(result.ladders, suite.ladders.error_bound_deg) if result.ladders and suite.ladders else {}
     return {"verdicts": vs, "reused": reused is not None, "methods": result.methods,
-            "suite": {k: suite[k] for k in ("references", "scenarios", "seeds")},
+            "suite": {"references": suite.reference_specs(), "scenarios": list(suite.scenarios),
+                      "seeds": list(suite.seeds)},
             "ladders": {f"{m}/{p}": d["score"] for (m, p), d in lsum.items() if m in agent_names}}

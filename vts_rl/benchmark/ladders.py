@@ -24,10 +24,11 @@ from typing import TYPE_CHECKING, Any, Sequence
 from ..envs.scenarios import SCENARIOS
 from ..errors import UserError, check_number
 from ..params import DEFAULT_PARAMS
+from ..suite_spec import LadderSection, ReferenceSpec, Suite
 from ..typing_aliases import Row
 
 if TYPE_CHECKING:
-    from ..benchmark.suite import Method
+    from ..methods import Method
 
 
 PERTURBATIONS = {
@@ -62,7 +63,7 @@ def level_kwargs(perturbation: str, level: float) -> dict:
     return {"params": {"torque_limit_nm": float(level)}}
 
 
-def validate_ladders(section: Any, n_references: int, origin: str) -> dict[str, Any] | None:
+def validate_ladders(section: Any, n_references: int, origin: str) -> LadderSection | None:
     """The suite's `ladders` section with its defaults, or None when the suite has none."""
     if section is None:
         return None
@@ -97,37 +98,37 @@ def validate_ladders(section: Any, n_references: int, origin: str) -> dict[str, 
                 EnvConfig.from_kwargs(**level_kwargs(p, v))
             except UserError as exc:
                 raise UserError(f"{origin}: ladders.{p} level {v!r}: {exc}") from None
-    return out
+    return LadderSection(tuple(int(j) for j in refs), float(out["error_bound_deg"]),
+                         tuple((p, tuple(out[p])) for p in PERTURBATIONS if p in out))
 
 
-def ladder_tasks(suite: dict[str, Any], methods: Sequence[Method]) -> list[tuple[Method, str, float, list, list]]:
-    """(method, perturbation, level, references, seeds) of every ladder level: one batch each."""
-    lad = suite.get("ladders")
-    if not lad:
+def ladder_tasks(suite: Suite, methods: Sequence[Method]) -> list[tuple[Method, str, float, list, list]]:
+    """(method, perturbation, level, reference specs, seeds) of every ladder level: one batch each."""
+    lad = suite.ladders
+    if lad is None:
         return []
-    refs = [suite["references"][j] for j in lad["references"]]
-    return [(m, p, level, refs, list(suite["seeds"])) for m in methods if m.kind != "optimal"
-            for p in PERTURBATIONS if p in lad for level in lad[p]]
+    refs = [suite.references[j] for j in lad.references]
+    return [(m, p, level, refs, list(suite.seeds)) for m in methods if m.kind != "optimal"
+            for p, levels in lad.levels for level in levels]
 
 
-def ladder_batch(method: Method, perturbation: str, level: float, refs: Sequence[dict[str, Any]], seeds: Sequence[int],
-                 episode_steps: int) -> list[Row]:
+def ladder_batch(method: Method, perturbation: str, level: float, refs: Sequence[ReferenceSpec],
+                 seeds: Sequence[int], episode_steps: int) -> list[Row]:
     """Every (reference, seed) episode of one ladder level as copies of one batch: their rows (the
     benchmark's metrics plus the perturbation and level), reference-major."""
     from ..evaluation_batch import env_params, run_batch
     from .metrics import episode_metrics
-    from .suite import reference_label
 
     kwargs = level_kwargs(perturbation, level)
     pairs = [(ref, seed) for ref in refs for seed in seeds]
-    episodes = run_batch(method.env_id, [r for r, _ in pairs], [s for _, s in pairs], method.batch_policy,
+    episodes = run_batch(method.env_id, [r.as_dict() for r, _ in pairs], [s for _, s in pairs], method.batch_policy,
                          episode_steps, kwargs)
     torque_limit = env_params(kwargs).torque_limit_nm
     rows = []
     for (ref, seed), ep in zip(pairs, episodes):
         metrics = episode_metrics(ep, torque_limit)
         rows.append({"method": method.name, "perturbation": perturbation, "level": level,
-                     "reference": reference_label(ref), "seed": seed, "rms_error_deg": metrics["rms_error_deg"],
+                     "reference": ref.label, "seed": seed, "rms_error_deg": metrics["rms_error_deg"],
                      "total_energy_j": metrics["total_energy_j"], "terminated": metrics["terminated"]})
     return rows
 

@@ -8,7 +8,10 @@ from __future__ import annotations
 import hashlib
 import json
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from ..suite_spec import Suite
 
 # the package's folders and files whose code decides an episode (the report's wording does not)
 _EPISODE_CODE_EXCLUDED = ("benchmark/report.py", "benchmark/plots.py", "benchmark/readme.py", "benchmark/markdown.py",
@@ -29,10 +32,11 @@ def _code_digest() -> str:
     return h.hexdigest()
 
 
-def episodes_key(suite: dict[str, Any]) -> str:
+def episodes_key(suite: Suite) -> str:
     """What the model-based episodes of a suite depend on: its episodes' definition (references, scenarios,
     seeds, length, baselines, optimum, ladders) and the code and shipped solutions that run them."""
-    parts = {k: suite.get(k) for k in ("references", "scenarios", "seeds", "episode_steps", "baselines", "optimal",
-                                       "ladders")}
+    data = suite.as_dict()
+    parts = {k: data.get(k) for k in ("references", "scenarios", "seeds", "episode_steps", "baselines", "optimal",
+                                      "ladders")}
     digest = hashlib.sha256(json.dumps(parts, sort_keys=True, default=str).encode()).hexdigest()
     return f"{digest[:16]}-{_code_digest()[:16]}"

@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Any, Sequence
 from .. import analysis
 from ..atomic import atomic_folder, replaceable_folder, write_text
 from ..errors import UserError
+from ..suite_spec import Suite
 from ..typing_aliases import PathLike, Row
 from .ladders import PERTURBATIONS, ladder_summary, ladder_wins
 from .markdown import fmt, table
@@ -25,14 +26,13 @@ from .optimal_report import (
 )
 from .plots import front_plot, ladder_plots, suite_plots
 from .run import by, column
-from .suite import optimal_cases, reference_label
 from .targets import evaluate_targets, target_lines
 from .verdicts import verdict_lines, write_results
 from .verdicts import verdicts as compute_verdicts
 
 if TYPE_CHECKING:
     from ..benchmark.run import SuiteResult
-    from ..benchmark.suite import Method
+    from ..methods import Method
 
 
 REPORT_FILE = "report.md"
@@ -92,7 +92,7 @@ def check_report_folder(out_dir: PathLike) -> None:
                         "subfolders); give a new or empty folder")
 
 
-def write_report(out_dir: PathLike, suite: dict[str, Any], result: SuiteResult, command: str | None = None) -> Path:
+def write_report(out_dir: PathLike, suite: Suite, result: SuiteResult, command: str | None = None) -> Path:
     """Write the episodes (CSV, JSON), the summary, results.json, leaderboard.md, the plots and report.md
     into out_dir, atomically: into a temporary folder that then replaces out_dir.
 
@@ -111,7 +111,7 @@ def write_report(out_dir: PathLike, suite: dict[str, Any], result: SuiteResult, 
 
 def _write_report(out, suite, result, command) -> None:
     rows, methods = result.rows, result.methods
-    scenarios = suite["scenarios"]
+    scenarios = list(suite.scenarios)
     summary = summarize(rows, methods, scenarios)
     multiples = energy_multiples(rows, methods, scenarios)
     _write_data(out, rows, summary, result)
@@ -120,7 +120,7 @@ def _write_report(out, suite, result, command) -> None:
     if verdicts:
         write_results(out, suite, rows, methods, verdicts, targets)
     plots = suite_plots(out, rows, result.traces, methods, summary)
-    front_scenario, front_seed = (cases[0] for cases in optimal_cases(suite))  # the first case it solves
+    front_scenario, front_seed = (cases[0] for cases in suite.optimal_cases())  # the first case it solves
     if result.fronts:
         plots.append(front_plot(out, rows, methods, front_records(result.fronts, result.optimal, front_scenario,
                                                                   front_seed), front_scenario, front_seed))
@@ -130,12 +130,12 @@ def _write_report(out, suite, result, command) -> None:
     md += _md_per_reference(rows, methods, scenarios[0], multiples)
     md += _md_nonfinite(rows)
     if result.ladders:
-        bound = suite["ladders"]["error_bound_deg"]
+        bound = suite.ladders.error_bound_deg
         lsum = ladder_summary(result.ladders, bound)
         write_text(out / "ladders.json", json.dumps(result.ladders, indent=1) + "\n")
         plots += ladder_plots(out, lsum, methods)
-        labels = [reference_label(suite["references"][j]) for j in suite["ladders"]["references"]]
-        md += _md_ladders(lsum, methods, suite["ladders"], bound, labels)
+        labels = [suite.references[j].label for j in suite.ladders.references]
+        md += _md_ladders(lsum, methods, suite.ladders, bound, labels)
     md += md_fronts(result.fronts, result.optimal, front_scenario, front_seed)
     checks = optimal_checks(result.optimal + result.fronts)
     if checks:
@@ -149,12 +149,12 @@ def _write_report(out, suite, result, command) -> None:
 
 def _episode_count_line(suite, rows, methods) -> str:
     """"N episodes: M methods x ...", the optimal method's episodes counted apart where it solves a subset."""
-    n_sc, n_ref, n_seed = len(suite["scenarios"]), len(suite["references"]), len(suite["seeds"])
+    n_sc, n_ref, n_seed = len(suite.scenarios), len(suite.references), len(suite.seeds)
     opt = [m for m in methods if m.kind == "optimal"]
     n_opt = len([r for r in rows if r["kind"] == "optimal"])
-    size = f"{n_sc} scenarios x {n_ref} references x {n_seed} seeds ({suite['episode_steps']} steps each)"
+    size = f"{n_sc} scenarios x {n_ref} references x {n_seed} seeds ({suite.episode_steps} steps each)"
     if opt and n_opt != n_sc * n_ref * n_seed:
-        scenarios, seeds = optimal_cases(suite)
+        scenarios, seeds = suite.optimal_cases()
         return (f"{len(rows)} episodes: {len(methods) - 1} methods x {size}, and the optimal method's "
                 f"{n_opt} (scenarios {', '.join(scenarios)}; seeds {', '.join(map(str, seeds))}).")
     return f"{len(rows)} episodes: {len(methods)} methods x {size}."
@@ -181,8 +181,8 @@ def _write_data(out, rows, summary, result) -> None:
 def _md_head(suite, result, command, summary, multiples, verdicts) -> list:
     """Title, command, the honest answer (per case over training seeds, then per scenario mean), the
     distance to the optimum, the size and the methods."""
-    rows, methods, scenarios = result.rows, result.methods, suite["scenarios"]
-    md = [f"# vts_rl benchmark report (suite v{suite['version']})", ""]
+    rows, methods, scenarios = result.rows, result.methods, list(suite.scenarios)
+    md = [f"# vts_rl benchmark report (suite v{suite.version})", ""]
     if command:
         md += [f"Produced by: `{command}`", ""]
     md += ["## The honest answer", ""]
@@ -203,11 +203,11 @@ def _md_head(suite, result, command, summary, multiples, verdicts) -> list:
     if distance:
         md += ["", "How far from the least energy the hardware allows (the `optimal` method: trajectory "
                "optimization with the episode's true plant and start, at an RMS error no larger than the "
-               f"{suite['optimal']['tolerance']} baseline's on the same episode):", ""]
+               f"{suite.optimal.tolerance} baseline's on the same episode):", ""]
         md += [f"- {line}" for line in distance]
     md += ["", _episode_count_line(suite, rows, methods)
            + " Means with 95 % bootstrap intervals over the episodes of a scenario.", "", "## Methods", ""]
-    if suite.get("training_family") is None:
+    if suite.training_family is None:
         md.append(table(["method", "kind", "env", "what it is"],
                          [[m.name, m.kind, m.env_id, m.description] for m in methods]))
         return md
@@ -220,19 +220,19 @@ def _md_head(suite, result, command, summary, multiples, verdicts) -> list:
 
 def _md_split(suite) -> list:
     """The suite's train/test split as the loader checked it."""
-    fam = suite["training_family"]
+    fam = suite.training_family
     return ["", "## Train/test split", "",
             f"Training family (what agents may train on): kinds {', '.join(fam.get('kinds', ['sine']))}, "
             f"frequencies {fam.get('frequency_hz', [1.0, 3.0])} Hz, "
             f"amplitudes {fam.get('amplitude_deg', [10.0, 10.0])} deg. "
-            f"Every one of the {len(suite['references'])} references lies outside it in kind, a frequency or its "
+            f"Every one of the {len(suite.references)} references lies outside it in kind, a frequency or its "
             "amplitude (checked when the suite loads, `vts_rl/benchmark/split.py`): they are a test set, used for "
             "evaluation only."]
 
 
 def _md_ladders(lsum, methods, lad, bound, labels) -> list:
     """The robustness score per method and perturbation, then per ladder the mean RMS error per level."""
-    perts = [p for p in PERTURBATIONS if p in lad]
+    perts = [p for p in PERTURBATIONS if p in lad.perturbations]
     names = [m.name for m in methods if any((m.name, p) in lsum for p in perts)]
     md = ["", "## Robustness ladders", "",
           f"Each perturbation alone on the nominal plant, at each level: references "

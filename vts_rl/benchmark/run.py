@@ -8,19 +8,21 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from ..evaluation_batch import env_params, run_batch
+from ..methods import OPTIMAL
+from ..suite_spec import ReferenceSpec, Suite, reference_label
 from ..typing_aliases import PathLike, Row
 from .ladders import ladder_batch, ladder_tasks
 from .metrics import episode_metrics
-from .suite import OPTIMAL, methods_for, reference_label
+from .suite import methods_for
 
 # The report's example time traces: the nominal 2 Hz sine of seed 0.
 TRACE_SCENARIO, TRACE_SEED, TRACE_FREQUENCY_HZ = "nominal", 0, 2.0
 
 
-def is_trace_case(scenario: str, ref: dict, seed: int) -> bool:
+def is_trace_case(scenario: str, ref: ReferenceSpec, seed: int) -> bool:
     """Whether an episode is the report's example (matched on the reference spec, not its label)."""
-    return (scenario == TRACE_SCENARIO and seed == TRACE_SEED and ref.get("kind") == "sine"
-            and float(ref.get("frequency_hz", -1.0)) == TRACE_FREQUENCY_HZ)
+    return (scenario == TRACE_SCENARIO and seed == TRACE_SEED and ref.kind == "sine"
+            and float(ref.spec.get("frequency_hz", -1.0)) == TRACE_FREQUENCY_HZ)
 
 
 @dataclass
@@ -36,7 +38,7 @@ class SuiteResult:
     ladders: list = field(default_factory=list)  # one row per robustness-ladder episode (ladders.py)
 
 
-def run_suite(suite: dict[str, Any], extra_agents: Sequence[PathLike] = (), root: PathLike | None = None,
+def run_suite(suite: Suite, extra_agents: Sequence[PathLike] = (), root: PathLike | None = None,
               progress: Callable[[int, int], None] | None = None, optimal_cache: PathLike | None = None,
               jobs: int | None = None, solve_progress: bool = True, backend: str = "local",
               address: str | None = None, agent_algo: str | None = None,
@@ -74,8 +76,8 @@ def run_suite(suite: dict[str, Any], extra_agents: Sequence[PathLike] = (), root
 
 def _row(method, scenario, ref, seed, ep, metrics):
     row = {"method": method.name, "kind": method.kind, "env_id": method.env_id, "scenario": scenario,
-           "reference": reference_label(ref),
-           "frequency_hz": float(ref["frequency_hz"]) if ref["kind"] == "sine" else None,
+           "reference": ref.label,
+           "frequency_hz": float(ref.spec["frequency_hz"]) if ref.kind == "sine" else None,
            "seed": seed, "training_seed": method.training_seed, "steps": ep.steps}
     row.update(metrics)
     return row
@@ -92,7 +94,7 @@ def _scenario_batch(method, scenario, refs, seeds, episode_steps):
     """Every (reference, seed) episode of one method in one scenario as copies of one batch
     (`evaluation_batch.run_batch`): [(row, traces if it is the report's example case, else None)]."""
     pairs = [(ref, seed) for ref in refs for seed in seeds]
-    episodes = run_batch(method.env_id, [r for r, _ in pairs], [s for _, s in pairs], method.batch_policy,
+    episodes = run_batch(method.env_id, [r.as_dict() for r, _ in pairs], [s for _, s in pairs], method.batch_policy,
                          episode_steps, {"scenario": scenario})
     torque_limit = env_params({"scenario": scenario}).torque_limit_nm
     return [(_row(method, scenario, ref, seed, ep, episode_metrics(ep, torque_limit)),
@@ -100,9 +102,9 @@ def _scenario_batch(method, scenario, refs, seeds, episode_steps):
 
 
 def _run_suite(suite, methods, progress, optimal_cache, jobs, solve_progress, backend, address):
-    refs, seeds, steps = suite["references"], suite["seeds"], suite["episode_steps"]
+    refs, seeds, steps = list(suite.references), list(suite.seeds), suite.episode_steps
     tasks = [(method, scenario, refs, seeds, steps) for method in methods if method.kind != OPTIMAL
-             for scenario in suite["scenarios"]]
+             for scenario in suite.scenarios]
     if backend == "ray":
         from ..distributed import ray_map
 
@@ -120,7 +122,7 @@ def _run_suite(suite, methods, progress, optimal_cache, jobs, solve_progress, ba
         if trace is not None:
             traces[row["method"]] = trace
     result = SuiteResult(rows, traces, methods)
-    lad = [(*task, suite["episode_steps"]) for task in ladder_tasks(suite, methods)]
+    lad = [(*task, suite.episode_steps) for task in ladder_tasks(suite, methods)]
     if lad and backend == "ray":
         from ..distributed import ray_map
 
@@ -141,14 +143,15 @@ def rms_error_by_episode(rows: Sequence[Row], method: str) -> dict[tuple[str, st
     return {(r["scenario"], r["reference"], r["seed"]): r["rms_error_deg"] for r in by(rows, method=method)}
 
 
-def optimal_problems(suite: dict[str, Any]) -> list:
+def optimal_problems(suite: Suite) -> list:
     """[(purpose, problem)] of the suite's optimal method (`optimal.batch.suite_problems`), the
     tolerances measured on its tolerance baseline's episodes, which this runs (seconds)."""
     from ..optimal.batch import suite_problems
 
-    tolerance = suite["optimal"]["tolerance"]
-    bare = {k: v for k, v in suite.items() if k != "ladders"}  # the tolerances come from the episodes alone
-    rows = run_suite({**bare, "baselines": [tolerance], "agents": []}).rows
+    assert suite.optimal is not None, "optimal_problems: the suite names no optimal method"
+    tolerance = suite.optimal.tolerance
+    # the tolerances come from the episodes alone
+    rows = run_suite(suite.replace(baselines=[tolerance], agents=[], ladders=None)).rows
     return suite_problems(suite, rms_error_by_episode(rows, tolerance))
 
 
@@ -157,13 +160,13 @@ def _run_optimal(suite, method, result, optimal_cache, jobs, solve_progress, bac
     from ..optimal import cache, replay
     from ..optimal.batch import least_energy_found, solve_all, suite_problems
 
-    problems = suite_problems(suite, rms_error_by_episode(result.rows, suite["optimal"]["tolerance"]))
+    problems = suite_problems(suite, rms_error_by_episode(result.rows, suite.optimal.tolerance))
     folder = optimal_cache if optimal_cache is not None else cache.default_cache_dir()
     solutions = solve_all([p for _, p in problems], folder, jobs=jobs, progress=solve_progress, backend=backend,
                           address=address)
     # a bound's least energy found: its own solve or that of a tighter bound on the same episode
     chosen = least_energy_found([p for _, p in problems], solutions)
-    refs = {reference_label(ref): ref for ref in suite["references"]}
+    refs = {ref.label: ref for ref in suite.references}
     for purpose, prob in problems:
         key = cache.problem_key(prob)
         sol = solutions[key]

@@ -15,7 +15,7 @@ no family draws its kind (five harmonics of a walking curve).
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any, Mapping
+from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
 import gymnasium as gym
 
@@ -61,12 +61,16 @@ def family_within(inner: ReferenceFamily, outer: ReferenceFamily) -> bool:
             and inner.amplitude_deg[1] <= outer.amplitude_deg[1])
 
 
-def validate_split(suite: dict, origin: str) -> None:
-    """The suite's training_family is a valid family and none of its references lies inside it."""
-    from ..envs.config import EnvConfig
-    from .suite import reference_label
+def validate_split(fam: Any, references: Sequence[Mapping[str, Any]], origin: str) -> None:
+    """A suite's training_family is a valid family and none of its references lies inside it.
 
-    fam = suite.get(SPLIT_KEY)
+    :param fam: the suite's `training_family` (None: no split declared)
+    :param references: the suite's reference specs
+    :param origin: the suite file, for the errors
+    """
+    from ..envs.config import EnvConfig
+    from ..suite_spec import reference_label
+
     if fam is None:
         return
     try:
@@ -74,7 +78,7 @@ def validate_split(suite: dict, origin: str) -> None:
     except UserError as exc:
         raise UserError(f"{origin}: {SPLIT_KEY}: {exc}") from None
     family = ReferenceFamily.from_mapping(fam)
-    for j, ref in enumerate(suite["references"]):
+    for j, ref in enumerate(references):
         if family_draws(family, ref):
             raise UserError(f"{origin}: references[{j}] ({reference_label(ref)!r}) lies inside {SPLIT_KEY}; a test "
                             "reference must differ in kind, a frequency or its amplitude")

@@ -4,20 +4,23 @@ from __future__ import annotations
 
 import copy
 import json
-from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Sequence
+from typing import Any, Sequence
 
 from ..envs.scenarios import SCENARIOS
 from ..errors import UserError, check_number
+from ..methods import _AGENTS, BASELINES, OPTIMAL, Method, _cached_agent
 from ..references import ReferenceFamily, make_reference
+from ..suite_spec import DEFAULT_FRONT_RMS_DEG, DEFINING_KEYS, OptimalSection, ReferenceSpec, Suite, reference_label
 from ..typing_aliases import PathLike
 from ..yaml_files import read_yaml
 from .ladders import validate_ladders
 from .split import SPLIT_KEY, trained_within, validate_split
+from .targets import validate_targets
 
-if TYPE_CHECKING:
-    from ..evaluation import Policy
+# re-exported: where the methods and labels were read from before they moved below benchmark/ and optimal/
+__all__ = ["BASELINES", "OPTIMAL", "Method", "_cached_agent", "reference_label", "load_suite", "validate_suite",
+           "methods_for", "Suite"]
 
 
 SUITE_KEYS = ("version", "seeds", "episode_steps", "scenarios", "references", "baselines", "agents", "optimal",
@@ -25,49 +28,12 @@ SUITE_KEYS = ("version", "seeds", "episode_steps", "scenarios", "references", "b
 # scenarios / seeds: the episodes that get an optimum (default: all of the suite's; a subset keeps a
 # suite of many episodes within the hours its solves take, and the report says which cases it covers)
 OPTIMAL_KEYS = ("tolerance", "front_rms_deg", "scenarios", "seeds")
-OPTIMAL = "optimal"
-BASELINES = {
-    # name: (stiffness policy of FeedbackLinearizationPolicy, description)
-    "antiresonance": ("antiresonance", "feedback linearization + antiresonance law (eq. 14)"),
-    "second_mode": ("second_mode", "feedback linearization + second-mode law (eq. 15)"),
-    "stiff": ("k_max", "feedback linearization, stiffness held at k_max (stiffest admissible)"),
-    "oracle": ("oracle", "feedback linearization + best constant stiffness for the episode's reference "
-                         "(inverse dynamics, nominal model)"),
-    "dominant_sine": ("dominant_sine", "feedback linearization + best constant stiffness for a sine at the "
-                                       "dominant frequency (v1's 'oracle')"),
-    OPTIMAL: (None, "trajectory-optimal torque and stiffness for the episode's true plant and start "
-                    "(CasADi/IPOPT), replayed open loop; RMS error bounded by the tolerance baseline's"),
-}
-
-
 SUITE_VERSION = 1
-# what a suite's reference must state (its label is made of these)
-DEFINING_KEYS = {"sine": ("frequency_hz",), "chirp": ("f_start_hz", "f_end_hz"), "steps": ("frequencies_hz",),
-                 "multisine": ("frequencies_hz",), "gait": ("joint", "cadence_hz")}
-
-
-def reference_label(spec: dict) -> str:
-    """The reference's name in the report: the suite's `name`, else kind and frequencies."""
-    if spec.get("name") is not None:
-        return str(spec["name"])
-    ref: Any = make_reference(spec)  # the kind decides which fields it has
-    kind = spec["kind"]
-    if kind == "sine":
-        return f"sine {ref.frequency_hz:g} Hz"
-    if kind == "chirp":
-        return f"chirp {ref.f_start_hz:g}-{ref.f_end_hz:g} Hz"
-    if kind == "multisine":
-        return "multisine " + "+".join(f"{f:g}" for f in ref.frequencies_hz) + " Hz"
-    if kind == "gait":
-        return f"gait {spec['joint']} {spec['cadence_hz']:g} Hz"
-    return "steps " + "/".join(f"{f:g}" for f in ref.frequencies_hz) + " Hz"
-
-
-def load_suite(path: PathLike) -> dict[str, Any]:
+def load_suite(path: PathLike) -> Suite:
     """Read and validate a suite file.
 
     :param path: the suite YAML
-    :returns: the suite with its defaults filled in
+    :returns: the typed suite, its defaults filled in
     :raises UserError: one line naming the file, key and value
     """
     return validate_suite(read_yaml(path, "suite"), str(path))
@@ -109,7 +75,15 @@ def _names(suite, key, known, origin) -> None:
         raise UserError(f"{origin}: {key} lists a name twice: {value!r}")
 
 
-def validate_suite(suite: Any, origin: str = "suite") -> dict[str, Any]:
+def validate_suite(suite: Any, origin: str = "suite") -> Suite:
+    """The typed `Suite` of a suite's plain data (a mapping as in the YAML files).
+
+    :param suite: the mapping (an already built `Suite` is returned as it is)
+    :param origin: where it came from, for the one-line errors (the file name)
+    :raises UserError: one line naming the origin, key and value
+    """
+    if isinstance(suite, Suite):
+        return suite
     if not isinstance(suite, dict):
         raise UserError(f"{origin}: a suite must be a mapping of keys, got {suite!r}")
     for key in suite:
@@ -135,34 +109,25 @@ def validate_suite(suite: Any, origin: str = "suite") -> dict[str, Any]:
     if len(set(seeds)) != len(seeds):
         raise UserError(f"{origin}: seeds lists a seed twice: {seeds!r}")
     check_number(suite["episode_steps"], f"{origin}: episode_steps", integer=True, low=1)
-    if OPTIMAL in suite["baselines"]:
-        suite["optimal"] = _validate_optimal(suite.get("optimal"), suite, origin)
+    optimal = _validate_optimal(suite.get("optimal"), suite, origin) if OPTIMAL in suite["baselines"] else None
     agents = suite["agents"]
     if not isinstance(agents, list) or not all(isinstance(a, str) and a for a in agents):
         raise UserError(f"{origin}: agents must be a list of paths (run or agent folders, model .zip), "
                         f"got {agents!r}")
-    validate_split(suite, origin)
-    if "ladders" in suite:
-        suite["ladders"] = validate_ladders(suite["ladders"], len(suite["references"]), origin)
-    if "targets" in suite:
-        from .targets import validate_targets
-
-        suite["targets"] = validate_targets(suite["targets"], suite, origin)
-    return suite
-
-
-def optimal_cases(suite: dict) -> tuple[list, list]:
-    """(scenarios, seeds) whose episodes the suite's optimal method solves: its `optimal` section's, by
-    default (and without one) the suite's own. The front is on the first of each."""
-    opt = suite.get("optimal") or {}
-    return list(opt.get("scenarios", suite["scenarios"])), list(opt.get("seeds", suite["seeds"]))
+    validate_split(suite.get(SPLIT_KEY), suite["references"], origin)
+    ladders = validate_ladders(suite["ladders"], len(suite["references"]), origin) if "ladders" in suite else None
+    targets = (validate_targets(suite["targets"], suite["agents"], suite["scenarios"], origin)
+               if "targets" in suite else ())
+    return Suite(version=int(suite["version"]), seeds=tuple(int(s) for s in seeds),
+                 episode_steps=int(suite["episode_steps"]), scenarios=tuple(suite["scenarios"]),
+                 references=tuple(ReferenceSpec.of(r) for r in suite["references"]),
+                 baselines=tuple(suite["baselines"]), agents=tuple(agents), optimal=optimal,
+                 training_family=suite.get(SPLIT_KEY), ladders=ladders, targets=targets)
 
 
-def _validate_optimal(opt, suite, origin) -> dict:
+def _validate_optimal(opt, suite, origin) -> OptimalSection:
     """The suite's `optimal` section with its defaults: tolerance baseline and front tolerances; the
     scenarios and seeds whose episodes it solves, where given, checked and put in the suite's order."""
-    from ..optimal.batch import DEFAULT_FRONT_RMS_DEG
-
     if opt is not None and not isinstance(opt, dict):
         raise UserError(f"{origin}: optimal must be a mapping of {', '.join(OPTIMAL_KEYS)}, got {opt!r}")
     opt = {"tolerance": "antiresonance", "front_rms_deg": list(DEFAULT_FRONT_RMS_DEG), **(opt or {})}
@@ -185,78 +150,35 @@ def _validate_optimal(opt, suite, origin) -> dict:
     if not isinstance(front, list) or not all(
             isinstance(v, (int, float)) and not isinstance(v, bool) and 0 < v < 90 for v in front):
         raise UserError(f"{origin}: optimal.front_rms_deg must be a list of RMS errors in (0, 90) deg, got {front!r}")
-    return opt
+    return OptimalSection(str(tol), tuple(float(v) for v in front),
+                          tuple(opt["scenarios"]) if "scenarios" in opt else None,
+                          tuple(int(v) for v in opt["seeds"]) if "seeds" in opt else None)
 
 
-@dataclass(frozen=True)
-class Method:
-    """One compared method: a name, the env id it acts in, and how to build its policy."""
-
-    name: str
-    kind: str          # "baseline" | "agent"
-    env_id: str
-    description: str
-    agent_path: str | None = None
-    training_seed: int | None = None
-    agent_algo: str | None = None  # given for bare model files (--algo); else from their config
-    # with a suite's training_family: whether the agent trained only inside it (None: unknown, a bare zip)
-    held_out: bool | None = None
-
-    def policy(self, env: Any) -> Policy:
-        from ..baselines import FeedbackLinearizationPolicy
-
-        if self.kind == OPTIMAL:
-            raise UserError("the optimal method has no feedback policy: its episodes are replays "
-                             "(vts_rl.benchmark.run)")
-        if self.kind == "baseline":
-            law = BASELINES[self.name][0]
-            assert law is not None  # every baseline but the optimal one has a stiffness policy
-            stiffness: str | float = (env.unwrapped.params.stiffness_max_nm_per_rad if law == "k_max" else law)
-            return FeedbackLinearizationPolicy(env, stiffness=stiffness)
-        return _cached_agent(self.agent_path, self.agent_algo, self.env_id)
-
-    def batch_policy(self, env: Any) -> Policy:
-        """The policy of batched evaluation (`evaluation_batch.run_batch`): a baseline acts on every copy
-        of `env`'s batch at once; an agent through its compiled actor (`AgentPolicy.batch_policy`)."""
-        policy = self.policy(env)
-        return policy.batch_policy() if self.kind == "agent" else policy  # type: ignore[attr-defined]
-
-
-_AGENTS: dict = {}
-
-
-def _cached_agent(path, algo=None, env_id=None):
-    from ..agents import load_agent
-
-    if path not in _AGENTS:
-        _AGENTS[path] = load_agent(path, algo=algo, env_id=env_id)
-    return _AGENTS[path]
-
-
-def _held_out(suite: dict, agent) -> bool | None:
+def _held_out(suite: Suite, agent) -> bool | None:
     """Whether the agent's training references all lie inside the suite's training family."""
     from ..agents import _run_config
 
-    if suite.get(SPLIT_KEY) is None:
+    if suite.training_family is None:
         return None
     config, _ = _run_config(Path(str(agent.path)))
     if not config:
         return None
     return trained_within(str(agent.env_id), config.get("env_kwargs", {}),
-                          ReferenceFamily.from_mapping(suite[SPLIT_KEY]))
+                          ReferenceFamily.from_mapping(dict(suite.training_family)))
 
 
-def methods_for(suite: dict[str, Any], extra_agents: Sequence[PathLike] = (), root: PathLike | None = None,
+def methods_for(suite: Suite, extra_agents: Sequence[PathLike] = (), root: PathLike | None = None,
                 algo: str | None = None, env_id: str | None = None) -> list[Method]:
     """Baselines of the suite, then its agents and any extra agent paths (`algo`, `env_id`: for extra
     agents that are bare SB3 model files without a config beside them)."""
     from ..agents import load_agent
 
     out = [Method(name, OPTIMAL if name == OPTIMAL else "baseline", "vts_rl/VTS-v0", BASELINES[name][1])
-           for name in suite["baselines"]]
+           for name in suite.baselines]
     root = Path(root) if root is not None else Path.cwd()
-    n_suite = len(suite["agents"])
-    for j, raw in enumerate(list(suite["agents"]) + list(extra_agents)):
+    n_suite = len(suite.agents)
+    for j, raw in enumerate(list(suite.agents) + list(extra_agents)):
         path = Path(raw)
         if not path.is_absolute() and not path.exists():
             path = root / path
@@ -272,7 +194,7 @@ def methods_for(suite: dict[str, Any], extra_agents: Sequence[PathLike] = (), ro
                             "references would not be held out")
         out.append(Method(agent.name, "agent", str(agent.env_id), f"{str(agent.algo).upper()} agent on {agent.env_id}",
                           str(path), seed, agent.algo if extra else None, held_out))
-        _AGENTS[str(path)] = agent
+        _AGENTS[str(path)] = agent  # loaded once: Method.policy finds it here
     names = [m.name for m in out]
     dup = {n for n in names if names.count(n) > 1}
     if dup:

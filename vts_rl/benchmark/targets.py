@@ -29,22 +29,24 @@ from typing import TYPE_CHECKING, Any, Sequence
 import numpy as np
 
 from ..errors import UserError, check_number
+from ..suite_spec import Suite, Target
 from ..typing_aliases import Row
 from .markdown import table
 from .verdicts import _case_means, _score_matrix, group_name, iqm_interval, opponents
 
 if TYPE_CHECKING:
-    from .suite import Method
+    from ..methods import Method
 
 TARGET_KEYS = {"energy_per_reference": ("single_sine_within",), "rms_at_most": ("rms_deg",), "beats_opponent": ()}
 COMMON_KEYS = ("kind", "agents", "scenario")
 
 
-def validate_targets(targets: Any, suite: dict[str, Any], origin: str) -> list[dict[str, Any]]:
-    """The suite's `targets` list, checked against its scenarios and agents."""
+def validate_targets(targets: Any, agents: Sequence[str], scenarios: Sequence[str], origin: str) -> tuple[Target, ...]:
+    """The suite's `targets` list, checked against its scenarios and agent paths."""
     if not isinstance(targets, list) or not targets:
         raise UserError(f"{origin}: targets must be a non-empty list of targets, got {targets!r}")
-    groups = {group_name(a) for a in suite["agents"]}
+    groups = {group_name(a) for a in agents}
+    out = []
     for j, t in enumerate(targets):
         where = f"{origin}: targets[{j}]"
         if not isinstance(t, dict) or t.get("kind") not in TARGET_KEYS:
@@ -56,28 +58,32 @@ def validate_targets(targets: Any, suite: dict[str, Any], origin: str) -> list[d
         for key in COMMON_KEYS + TARGET_KEYS[t["kind"]]:
             if key not in t:
                 raise UserError(f"{where}: needs {key}")
-        agents = t["agents"]
-        if not isinstance(agents, list) or not agents or not all(isinstance(a, str) for a in agents):
-            raise UserError(f"{where}.agents must be a non-empty list of agent group names, got {agents!r}")
-        for a in agents:
+        named = t["agents"]
+        if not isinstance(named, list) or not named or not all(isinstance(a, str) for a in named):
+            raise UserError(f"{where}.agents must be a non-empty list of agent group names, got {named!r}")
+        for a in named:
             if a not in groups:
                 raise UserError(f"{where}.agents: {a!r} is no agent group of the suite; its groups: "
                                 f"{', '.join(sorted(groups)) or 'none'}")
-        if t["scenario"] not in suite["scenarios"]:
+        if t["scenario"] not in scenarios:
             raise UserError(f"{where}.scenario: {t['scenario']!r} is not one of the suite's scenarios "
-                            f"{suite['scenarios']}")
+                            f"{list(scenarios)}")
         if t["kind"] == "energy_per_reference":
             check_number(t["single_sine_within"], f"{where}.single_sine_within", low=0.0)
         if t["kind"] == "rms_at_most":
             check_number(t["rms_deg"], f"{where}.rms_deg", low=0.0)
-    return targets
+        out.append(Target(t["kind"], tuple(named), t["scenario"],
+                          float(t["single_sine_within"]) if "single_sine_within" in t else None,
+                          float(t["rms_deg"]) if "rms_deg" in t else None))
+    return tuple(out)
 
 
 def _energy_per_reference(target, labels, kinds, opp, means) -> dict[str, Any]:
-    within = float(target["single_sine_within"])
+    assert target.single_sine_within is not None
+    within = float(target.single_sine_within)
     per_ref = []
     for label in labels:
-        case = (target["scenario"], label)
+        case = (target.scenario, label)
         if case not in opp or not all(case in m for m in means):
             per_ref.append({"reference": label, "evaluated": False, "met": False})
             continue
@@ -99,7 +105,7 @@ def _energy_per_reference(target, labels, kinds, opp, means) -> dict[str, Any]:
 
 def _scenario_cases(target, labels, opp, means) -> list:
     """The target's scenario's cases that have an opponent and an episode of every member."""
-    cases = [(target["scenario"], label) for label in labels]
+    cases = [(target.scenario, label) for label in labels]
     return [c for c in cases if c in opp and all(c in m for m in means)]
 
 
@@ -113,36 +119,34 @@ def _rms_x_opponent(means, cases, opp) -> np.ndarray:
     return np.array([[m[c][1] / max(opp[c][2], 1e-12) for c in cases] for m in means])
 
 
-def evaluate_targets(suite: dict[str, Any], rows: Sequence[Row], methods: Sequence[Method],
+def evaluate_targets(suite: Suite, rows: Sequence[Row], methods: Sequence[Method],
                      groups: dict[str, list[str]]) -> list[dict[str, Any]]:
     """One result per (target, agent group) of the suite's `targets` (module docstring).
 
     :param groups: {group name: member method names}, as `verdicts.seed_groups` forms them; groups absent
         from this run (say with --no-shipped-agents) are left out
     """
-    from .suite import reference_label
-
-    labels = [reference_label(r) for r in suite["references"]]
-    kinds = {reference_label(r): r["kind"] for r in suite["references"]}
+    labels = [r.label for r in suite.references]
+    kinds = {r.label: r.kind for r in suite.references}
     opp = opponents(rows, methods)
     out = []
-    for target in suite.get("targets", []):
-        for name in target["agents"]:
+    for target in suite.targets:
+        for name in target.agents:
             if name not in groups:
                 continue
             means = [_case_means(rows, m) for m in groups[name]]
-            res: dict[str, Any] = {**{k: v for k, v in target.items() if k != "agents"}, "agent": name,
+            res: dict[str, Any] = {**{k: v for k, v in target.as_dict().items() if k != "agents"}, "agent": name,
                                    "seeds": len(groups[name])}
-            if target["kind"] == "energy_per_reference":
+            if target.kind == "energy_per_reference":
                 res.update(_energy_per_reference(target, labels, kinds, opp, means))
                 out.append(res)
                 continue
             cases = _scenario_cases(target, labels, opp, means)
             term = _terminated(means, cases)
-            if target["kind"] == "rms_at_most":
+            if target.kind == "rms_at_most":
                 r = iqm_interval(_score_matrix(means, cases, opp, "rms"))
                 res.update({"iqm_rms_error_deg": r, "episodes_terminated": term,
-                            "met": bool(r[0] <= float(target["rms_deg"]) and term == 0)})
+                            "met": bool(r[0] <= float(target.rms_deg or 0.0) and term == 0)})
             else:
                 e = iqm_interval(_score_matrix(means, cases, opp, "energy"))
                 r = iqm_interval(_rms_x_opponent(means, cases, opp))

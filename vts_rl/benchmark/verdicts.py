@@ -40,7 +40,8 @@ import numpy as np
 from ..typing_aliases import ArrayLike, Row
 
 if TYPE_CHECKING:
-    from ..benchmark.suite import Method
+    from ..methods import Method
+    from ..suite_spec import Suite
 
 
 RESULTS_SCHEMA = "vts_rl.results/1"
@@ -263,15 +264,15 @@ def _by_reference(cases) -> str:
     return "; ".join(f"{ref} [{', '.join(scs)}]" for ref, scs in refs.items()) or "none"
 
 
-def results_json(suite: dict[str, Any], rows: Sequence[Row], methods: Sequence[Method],
+def results_json(suite: Suite, rows: Sequence[Row], methods: Sequence[Method],
                  vs: Sequence[dict[str, Any]]) -> dict[str, Any]:
     """The fixed-schema results file: suite identity, methods, per-case means, verdicts."""
     from .provenance import episodes_key
 
     return {"schema": RESULTS_SCHEMA, "episodes_key": episodes_key(suite),
-            "suite": {"version": suite["version"], "references": suite["references"],
-                      "scenarios": suite["scenarios"], "seeds": suite["seeds"],
-                      "episode_steps": suite["episode_steps"], "training_family": suite.get("training_family")},
+            "suite": {"version": suite.version, "references": suite.reference_specs(),
+                      "scenarios": list(suite.scenarios), "seeds": list(suite.seeds),
+                      "episode_steps": suite.episode_steps, "training_family": suite.training_family},
             "methods": [{"name": m.name, "kind": m.kind, "env_id": m.env_id, "description": m.description,
                          "training_seed": m.training_seed, "held_out": m.held_out} for m in methods],
             "cases": [{"method": m.name, "scenario": c[0], "reference": c[1], "total_energy_j": e,
@@ -312,7 +313,7 @@ def leaderboard_md(results: dict, results_name: str = "results.json") -> str:
     return "\n".join(head + table) + "\n"
 
 
-def write_results(out: Path, suite: dict[str, Any], rows: Sequence[Row], methods: Sequence[Method],
+def write_results(out: Path, suite: Suite, rows: Sequence[Row], methods: Sequence[Method],
                   vs: Sequence[dict[str, Any]], targets: Sequence[dict[str, Any]] = ()) -> None:
     """results.json and leaderboard.md into `out` (a report folder being built) from the `verdicts`.
     With the suite's measured `targets` (`targets.evaluate_targets`) the file has a "targets" key too."""

@@ -1,11 +1,10 @@
 """Gymnasium environments of the VTS benchmark and their registration."""
 
-from .config import MODES, EnvConfig
+from .config import MAX_EPISODE_STEPS, MODES, EnvConfig
 from .scenarios import SCENARIOS
 from .vts_env import VTSEnv
 
 ENV_IDS = {"vts_rl/VTS-v0": "full", "vts_rl/VTSStiffness-v0": "stiffness", "vts_rl/VTSResidual-v0": "residual"}
-MAX_EPISODE_STEPS = 1000  # 10 s at the default 100 Hz
 
 
 def register_envs() -> None:

@@ -28,7 +28,7 @@ from ..mechanism import length_from_stiffness, stiffness_from_length
 from ..reference_packing import FAMILY_PARAMS, R_FREQ, empty_reference_arrays
 from ..references import PackedReference, ReferenceFamily, make_reference
 from ..typing_aliases import ArrayLike
-from .config import EnvConfig
+from .config import MAX_EPISODE_STEPS, EnvConfig
 from .kernel import (
     INFO_FIELDS,
     Constants,
@@ -326,8 +326,6 @@ class VTSBatch:
         :param horizon_s: the episode length [s] if a wrapper limits it (default: the env's own
             `max_episode_steps`, else the registry's 1000 steps)
         """
-        from . import MAX_EPISODE_STEPS
-
         if horizon_s is None:
             horizon_s = float(self.config.max_episode_steps or MAX_EPISODE_STEPS) * self.config.period_s
         law = _residual_law(self.arrays.ref_now[:, R_FREQ].copy(), self.nominal_plant, self.constants.law,

@@ -20,6 +20,8 @@ from ..references import REFERENCE_KINDS, Reference, make_reference
 from .observation import O_PREVIEW
 from .scenarios import MISMATCH_KEYS, NOISE_KEYS, SCENARIOS
 
+MAX_EPISODE_STEPS = 1000  # the registered ids' time limit: 10 s at the default 100 Hz
+
 MODES = ("full", "stiffness", "residual")
 # "quadratic": r = -cost; "log": r = -log(1 + cost), which keeps the small differences near the
 # optimum visible beside the huge costs near a resonance (a training aid; same optimum per step).

@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any, Iterator, Sequence
 
 from ..errors import UserError
 from ..interrupt import sigterm_as_interrupt
+from ..suite_spec import Suite, reference_label
 from ..typing_aliases import PathLike
 from . import cache, checkpoint
 from .solver import solution_key, solution_start, solve, start_solution_keys
@@ -26,7 +27,6 @@ if TYPE_CHECKING:
     from .solver import OptimalSolution
 
 
-DEFAULT_FRONT_RMS_DEG = (0.1, 0.2, 0.5, 1.0)
 TOLERANCE_DIGITS = 6  # tolerances from measured errors are rounded up to 1e-6 deg (stable cache keys)
 # Suite solves start from the two rollouts that carry information about the reference (the law and
 # the best constant stiffness); the mid-range constant start of `solve` is left out for compute:
@@ -52,27 +52,27 @@ def problem(reference: dict[str, Any] | Reference, scenario: str, seed: int, tra
             "seed": seed, "params": None, "stiffness": "free", "starts": list(starts)}
 
 
-def suite_problems(suite: dict, tolerance_rms_deg: dict) -> list:
+def suite_problems(suite: Suite, tolerance_rms_deg: dict) -> list:
     """[(purpose, problem)]: the `optimal` method's episodes, then the fronts.
 
     tolerance_rms_deg: {(scenario, reference label, seed): RMS error [deg] of the tolerance baseline}.
     """
-    from ..benchmark.suite import optimal_cases, reference_label
-
-    opt = suite["optimal"]
-    steps = suite["episode_steps"]
-    scenarios, seeds = optimal_cases(suite)
+    opt = suite.optimal
+    assert opt is not None, "suite_problems: the suite names no optimal method"
+    steps = suite.episode_steps
+    scenarios, seeds = suite.optimal_cases()
     out = []
     for scenario in scenarios:
-        for ref in suite["references"]:
+        for spec in suite.references:
             for seed in seeds:
-                tol = tolerance_deg(tolerance_rms_deg[(scenario, reference_label(ref), seed)])
-                out.append(("episode", problem(ref, scenario, seed, {"rms_deg": tol}, steps)))
+                tol = tolerance_deg(tolerance_rms_deg[(scenario, spec.label, seed)])
+                out.append(("episode", problem(spec.as_dict(), scenario, seed, {"rms_deg": tol}, steps)))
     front_scenario, front_seed = scenarios[0], seeds[0]
-    for ref in suite["references"]:
-        episode_tol = tolerance_deg(tolerance_rms_deg[(front_scenario, reference_label(ref), front_seed)])
+    for spec in suite.references:
+        ref = spec.as_dict()
+        episode_tol = tolerance_deg(tolerance_rms_deg[(front_scenario, spec.label, front_seed)])
         tighter = {episode_tol: problem(ref, front_scenario, front_seed, {"rms_deg": episode_tol}, steps)}
-        for tol in sorted(float(t) for t in opt["front_rms_deg"]):
+        for tol in sorted(float(t) for t in opt.front_rms_deg):
             below = [b for b in tighter if b < tol]
             starts = [solution_start(cache.problem_key(tighter[max(below)]))] if below else SUITE_STARTS
             prob = problem(ref, front_scenario, front_seed, {"rms_deg": tol}, steps, starts=starts)
@@ -88,8 +88,6 @@ def _rms_bound_deg(prob: dict[str, Any]) -> float | None:
 
 def case_label(prob: dict[str, Any]) -> str:
     """A problem's case in one line: "scenario | reference | seed N | tracking bound"."""
-    from ..benchmark.suite import reference_label
-
     ref = prob["reference"]
     label = reference_label(ref) if isinstance(ref, dict) else type(ref).__name__
     rms_deg = _rms_bound_deg(prob)

@@ -14,12 +14,13 @@ from .batch import case_label, finished_line, start_label, starts_spread
 from .solver import start_solution_keys
 
 if TYPE_CHECKING:
+    from ..suite_spec import Suite
     from .solver import OptimalSolution
 
 NEGLIGIBLE_J = 1e-6  # energies below this are "~0 J" (a free resonance), not divided by
 
 
-def status_lines(suite: dict[str, Any], folder: PathLike) -> list[str]:
+def status_lines(suite: Suite, folder: PathLike) -> list[str]:
     """One line per problem of the suite's optimal method (solved: its log line; else missing), then
     the count, the solve times and the starts' spread. The caches are `folder`, then the shipped
     ones; solves nothing, writes nothing. The tolerances need the tolerance baseline's episodes,

@@ -33,7 +33,7 @@ from typing import Any, Iterable
 
 import yaml
 
-from ..algos import ALGO_MODULES, ALGOS  # noqa: F401  (re-exported)
+from ..algos import ALGO_MODULES, ALGOS, algo_class  # noqa: F401  (re-exported)
 from ..errors import UserError, check_number, is_number
 from ..typing_aliases import PathLike
 from ..yaml_files import read_yaml
@@ -66,17 +66,6 @@ ACTIVATIONS = {"tanh": "Tanh", "relu": "ReLU", "elu": "ELU", "leaky_relu": "Leak
 
 class ConfigError(UserError):
     """A bad config: the message names the file and the key."""
-
-
-def algo_class(name: str) -> type[Any]:
-    """The class that trains `algo`; PPO is `SmoothPPO`, which is SB3's PPO unless
-    `model_kwargs.temporal_smoothness` is set; TQC is sb3-contrib's."""
-    from sb3_contrib import TQC
-    from stable_baselines3 import SAC, TD3
-
-    from .smooth_ppo import SmoothPPO
-
-    return {"ppo": SmoothPPO, "sac": SAC, "td3": TD3, "tqc": TQC}[name]
 
 
 # keys this package adds to an algorithm's SB3 constructor kwargs

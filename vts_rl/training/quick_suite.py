@@ -28,6 +28,7 @@ from ..typing_aliases import PathLike
 if TYPE_CHECKING:
     from ..agents import AgentPolicy
     from ..evaluation import Policy
+    from ..suite_spec import Suite
 
 
 QUICK_SUITE = Path(__file__).resolve().parents[2] / "configs" / "benchmark_nominal.yaml"
@@ -78,24 +79,24 @@ class QuickCheck:
                 "score": self.score}
 
 
-def load_quick_suite(path: PathLike = QUICK_SUITE) -> dict[str, Any]:
+def load_quick_suite(path: PathLike = QUICK_SUITE) -> Suite:
     from ..benchmark.suite import load_suite
 
     return load_suite(path)
 
 
-def suite_means(policy_for: Callable[[Any], Policy], env_id: str, suite: dict[str, Any]) -> SuiteMeans:
+def suite_means(policy_for: Callable[[Any], Policy], env_id: str, suite: Suite) -> SuiteMeans:
     """Run `policy_for(batch_env)` on every scenario x reference x seed of the suite in `env_id`, one
     batch per scenario, as the benchmark runs them (`evaluation_batch.run_batch`)."""
     from ..benchmark.metrics import episode_metrics
     from ..evaluation_batch import env_params, run_batch
 
     energy, rms, ended = [], [], 0
-    pairs = [(ref, seed) for ref in suite["references"] for seed in suite["seeds"]]
-    for scenario in suite["scenarios"]:
+    pairs = [(ref, seed) for ref in suite.reference_specs() for seed in suite.seeds]
+    for scenario in suite.scenarios:
         torque_limit = env_params({"scenario": scenario}).torque_limit_nm
         for ep in run_batch(env_id, [r for r, _ in pairs], [s for _, s in pairs], policy_for,
-                            suite["episode_steps"], {"scenario": scenario}):
+                            suite.episode_steps, {"scenario": scenario}):
             m = episode_metrics(ep, torque_limit)
             energy.append(m["total_energy_j"])
             rms.append(m["rms_error_deg"])
@@ -103,7 +104,7 @@ def suite_means(policy_for: Callable[[Any], Policy], env_id: str, suite: dict[st
     return SuiteMeans(float(np.mean(energy)), float(np.mean(rms)), ended, len(energy))
 
 
-def law_means(suite: dict) -> SuiteMeans:
+def law_means(suite: Suite) -> SuiteMeans:
     """The antiresonance law's means on the suite."""
     from ..baselines import FeedbackLinearizationPolicy
 
@@ -124,7 +125,7 @@ def live_policy(model: Any, env: Any) -> AgentPolicy:
     return AgentPolicy("live", model, copy.deepcopy(norm.obs_rms), float(norm.clip_obs), epsilon=float(norm.epsilon))
 
 
-def quick_suite_callback(env_id: str, check_freq: int, suite: dict[str, Any] | None = None,
+def quick_suite_callback(env_id: str, check_freq: int, suite: Suite | None = None,
                          stop_on_target: bool = False,
                          on_check: Callable[[QuickCheck], bool | None] | None = None) -> Any:
     """An SB3 callback that checks the model every `check_freq` timesteps (at rollout ends).
@@ -137,7 +138,7 @@ def quick_suite_callback(env_id: str, check_freq: int, suite: dict[str, Any] | N
     """
     from stable_baselines3.common.callbacks import BaseCallback
 
-    the_suite: dict = suite or load_quick_suite()
+    the_suite: Suite = suite or load_quick_suite()
 
     class QuickSuiteCallback(BaseCallback):
         def __init__(self):

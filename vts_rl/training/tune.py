@@ -32,6 +32,7 @@ from .search_space import trial_overrides
 if TYPE_CHECKING:
     import optuna
 
+    from ..suite_spec import Suite
     from ..training.quick_suite import QuickCheck
 
 
@@ -85,7 +86,7 @@ def _last_check(checks: list[QuickCheck], who: str, config: dict[str, Any]) -> Q
     return checks[-1]
 
 
-def run_trial(config: dict[str, Any], trial_dir: Path, check_freq: int, suite: dict[str, Any] | None,
+def run_trial(config: dict[str, Any], trial_dir: Path, check_freq: int, suite: Suite | None,
               report: Callable[[QuickCheck], bool]) -> list[QuickCheck]:
     """Train one trial's config with quick-suite checks; `report(check)` returns False to stop."""
     import torch
@@ -113,7 +114,7 @@ def run_trial(config: dict[str, Any], trial_dir: Path, check_freq: int, suite: d
 
 
 def make_objective(base: dict[str, Any], out_dir: Path, timesteps: int | None, check_freq: int,
-                   suite: dict[str, Any] | None) -> Callable[[optuna.Trial], float]:
+                   suite: Suite | None) -> Callable[[optuna.Trial], float]:
     def objective(trial):
         import optuna
 
@@ -148,7 +149,7 @@ BASE_ATTR = "base"  # user attribute of the trial that trained the base config u
 
 
 def add_base_trial(study: optuna.Study, base: dict[str, Any], out_dir: Path, timesteps: int | None,
-                   check_freq: int, suite: dict[str, Any] | None) -> optuna.trial.FrozenTrial:
+                   check_freq: int, suite: Suite | None) -> optuna.trial.FrozenTrial:
     """Train the base config unchanged, with the trials' budget and checks, and add it to the study as a
     finished trial without parameters (once per study): the best trial is then judged against the
     config it would replace, in the same study, and the median pruner compares trials with it too.
@@ -185,7 +186,7 @@ def _ray_worker(storage_arg, out_dir, study_name, sampler_seed, base, timesteps,
 
 def tune(base: dict[str, Any], trials: int, out_dir: PathLike, storage: str | None = None,
          study_name: str = "vts_rl", timesteps: int | None = None, check_freq: int = 100_000,
-         suite: dict[str, Any] | None = None, sampler_seed: int | None = None, backend: str = "local",
+         suite: Suite | None = None, sampler_seed: int | None = None, backend: str = "local",
          address: str | None = None, progress: bool = True, with_base: bool = False) -> optuna.Study:
     """Run `trials` trials of the study (adding to it if it exists); returns the study.
 
