@@ -111,6 +111,26 @@ def test_aggregates_are_rliables_on_known_inputs():
         assert probability_of_improvement(x, y) == pytest.approx(metrics.probability_of_improvement(x, y), abs=1e-12)
 
 
+@pytest.mark.parametrize("shape", [(5, 44), (3, 7), (1, 11)])
+def test_the_array_bootstraps_give_rliables_intervals_bit_for_bit(shape):
+    """iqm_interval and improvement_probability draw and reduce rliable's resamples as arrays; the
+    numbers are those of rliable's own (looping) bootstrap under the same seed."""
+    from vts_rl.benchmark.verdicts import BOOTSTRAP_REPS, _rliable_random, improvement_probability, iqm_interval
+
+    rng = np.random.default_rng(sum(shape))
+    x, base = rng.lognormal(size=shape), rng.lognormal(size=(1, shape[1]))
+    x[0, 0] = base[0, 0]  # a tie
+    for seed in (0, 3):
+        with _rliable_random(seed) as rs:
+            point, ci = rly.get_interval_estimates({"x": x}, lambda s: np.array([metrics.aggregate_iqm(s)]),
+                                                   reps=BOOTSTRAP_REPS, random_state=rs)
+        assert iqm_interval(x, seed) == (point["x"][0], ci["x"][0, 0], ci["x"][1, 0])
+        with _rliable_random(seed) as rs:
+            point, ci = rly.get_interval_estimates({"xy": (-x, -base)}, probability_of_improvement,
+                                                   reps=BOOTSTRAP_REPS, random_state=rs)
+        assert improvement_probability(x, base, seed) == (np.ravel(point["xy"])[0], *np.ravel(ci["xy"]))
+
+
 def test_the_optimal_bound_is_not_an_opponent(tmp_path):
     rows, methods = _synthetic(tmp_path)
     rows += [{**_row("optimal", c, 0.1, 0.1), "seed": s} for c in CASES for s in (0, 1)]

@@ -168,18 +168,29 @@ def reference_motion_energy(reference: Reference, stiffness: ArrayLike, duration
     energy or stiffness-change work.
     """
     p = resolve(params)
+    return _motion_energy(_exact_tracking_terms(reference, duration_s, p, dt_s), stiffness, p, friction)
+
+
+def _exact_tracking_terms(reference: Reference, duration_s: float, p: VTSParams, dt_s: float) -> tuple:
+    """What `reference_motion_energy` needs of the reference, whatever the stiffness: (dq, ddq, tau_o and its
+    two derivatives at the midpoints, the step [s]). Computed once per search, not once per stiffness."""
     n = max(1, int(round(duration_s / dt_s)))
     t = (np.arange(n) + 0.5) * (duration_s / n)
     r = reference.sample(t)
     q, dq, ddq, d3q, d4q = (r[:, j] for j in range(5))
     tau_o, d_tau_o, dd_tau_o = link_torque_derivatives(q, dq, ddq, d3q, d4q, p.I_rp, p.mgla)
+    return dq, ddq, tau_o, d_tau_o, dd_tau_o, duration_s / n
+
+
+def _motion_energy(terms: tuple, stiffness: ArrayLike, p: VTSParams, friction: bool) -> np.ndarray:
+    dq, ddq, tau_o, d_tau_o, dd_tau_o, step_s = terms
     c = 1.0 / np.asarray(stiffness, dtype=float)[..., None]
     dq_i = dq + c * d_tau_o
     tau_i = p.I_rm * (ddq + c * dd_tau_o) + tau_o
     if friction:
         tau_i = (tau_i + p.viscous_friction_nm_s_per_rad * dq_i
                  + p.coulomb_friction_nm * np.tanh(dq_i / p.friction_velocity_scale_rad_per_s))
-    return np.sum(np.abs(tau_i * dq_i), axis=-1) * (duration_s / n)
+    return np.sum(np.abs(tau_i * dq_i), axis=-1) * step_s
 
 
 def best_constant_stiffness(reference: Reference, duration_s: float = 10.0, params: VTSParams | None = None,
@@ -201,12 +212,13 @@ def best_constant_stiffness(reference: Reference, duration_s: float = 10.0, para
     """
     p = resolve(params)
     grid = np.linspace(p.stiffness_min_nm_per_rad, p.stiffness_max_nm_per_rad, n_grid)
+    terms = _exact_tracking_terms(reference, duration_s, p, dt_s)  # the reference's part, once
 
     def cost(k):
-        return float(reference_motion_energy(reference, float(k), duration_s, p, friction, dt_s))
+        return float(_motion_energy(terms, float(k), p, friction))
 
     # in chunks of about 100 stiffness values: memory stays ~ 100 x the time samples
-    energies = np.concatenate([reference_motion_energy(reference, chunk, duration_s, p, friction, dt_s)
+    energies = np.concatenate([_motion_energy(terms, chunk, p, friction)
                                for chunk in np.array_split(grid, max(1, n_grid // 100))])
     best = int(np.argmin(energies))
     lo, hi = grid[max(best - 1, 0)], grid[min(best + 1, n_grid - 1)]

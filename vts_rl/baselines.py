@@ -35,7 +35,7 @@ from . import analysis
 from .controller import FRICTION_MODES, fl_torque_batch
 from .envs.actions import action_from_stiffness, residual_stiffness_action, stiffness_from_action
 from .envs.batch import ControllerInputs
-from .mechanism import length_from_stiffness, stiffness_rates
+from .mechanism import length_from_stiffness, stiffness_rates_batch
 from .params import VTSParams
 from .reference_packing import R_FREQ, smoothstep
 from .unwrap import find_layer
@@ -252,8 +252,8 @@ class FeedbackLinearizationController(Controller):
         if not self.include_dk_terms:
             return np.zeros(n), np.zeros(n)
         x_cmd = length_from_stiffness(k_cmd, self._mech)
-        rates = np.array([stiffness_rates(inputs.bearing_position_m[i], x_cmd[i], self.period_s, self._mech)
-                          for i in range(n)])
+        rates = stiffness_rates_batch(np.ascontiguousarray(inputs.bearing_position_m, dtype=np.float64),
+                                      np.ascontiguousarray(x_cmd, dtype=np.float64), self.period_s, self._mech)
         return rates[:, 0], rates[:, 1]
 
     def torque(self, inputs: ControllerInputs, stiffness_command_nm_per_rad: np.ndarray) -> np.ndarray:
@@ -279,15 +279,19 @@ class ControllerPolicy:
         self.config = self.batch.config
         self.params = self.config.params
         self.controller = controller
+        self._horizon_s: float | None = None
 
     @property
     def horizon_s(self) -> float:
-        """The episode length [s]: the time limit of the wrapped env, else the registered 1000 steps."""
-        from .envs import MAX_EPISODE_STEPS
+        """The episode length [s]: the time limit of the wrapped env, else the registered 1000 steps
+        (looked up once: the wrappers of an env do not change under it)."""
+        if self._horizon_s is None:
+            from .envs import MAX_EPISODE_STEPS
 
-        limited = find_layer(self.env, lambda e: getattr(e, "_max_episode_steps", None) is not None)
-        steps = limited._max_episode_steps if limited is not None else None
-        return float(steps or MAX_EPISODE_STEPS) * self.config.period_s
+            limited = find_layer(self.env, lambda e: getattr(e, "_max_episode_steps", None) is not None)
+            steps = limited._max_episode_steps if limited is not None else None
+            self._horizon_s = float(steps or MAX_EPISODE_STEPS) * self.config.period_s
+        return self._horizon_s
 
     def inputs(self) -> ControllerInputs:
         return self.batch.controller_inputs(self.horizon_s)

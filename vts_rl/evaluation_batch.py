@@ -57,8 +57,8 @@ def make_batch(env_id: str, references: Sequence[Any], env_kwargs: dict[str, Any
 
 
 def run_batch(env_id: str, references: Sequence[Any], seeds: Sequence[int], make_policy: Callable[[Any], Policy],
-              episode_steps: int, env_kwargs: dict[str, Any] | None = None,
-              deterministic: bool = True) -> list[Episode]:
+              episode_steps: int, env_kwargs: dict[str, Any] | None = None, deterministic: bool = True,
+              starts: Sequence[dict[str, Any] | None] | None = None) -> list[Episode]:
     """Run one episode per (reference, seed) pair, all as copies of one batch.
 
     :param env_id: a registered vts_rl id (its registry kwargs, then `env_kwargs`, configure every copy)
@@ -68,6 +68,8 @@ def run_batch(env_id: str, references: Sequence[Any], seeds: Sequence[int], make
     :param episode_steps: the time limit (the episode is truncated after this many steps)
     :param env_kwargs: env arguments beside the reference (scenario, perturbations, ...)
     :param deterministic: passed to `predict`
+    :param starts: per episode, None or the reset options of `VTSEnv.reset` (`state`, `bearing_position_m`:
+        a start imposed after the seeded draws, as an optimal-control replay needs)
     :returns: the `Episode` of each pair, in order
     """
     if len(references) != len(seeds) or not references:
@@ -78,6 +80,9 @@ def run_batch(env_id: str, references: Sequence[Any], seeds: Sequence[int], make
     for i, seed in enumerate(seeds):
         batch.rngs[i] = seeding.np_random(int(seed))[0]
     batch.reset(np.arange(n, dtype=np.int64))
+    for i, options in enumerate(starts or ()):
+        if options:
+            batch.set_start(i, options.get("state"), options.get("bearing_position_m"))
     policy = make_policy(BatchEnv(batch, steps))
     dim = batch.config.action_dim
     period = batch.config.period_s
@@ -88,6 +93,7 @@ def run_batch(env_id: str, references: Sequence[Any], seeds: Sequence[int], make
     length = np.zeros(n, dtype=np.int64)
     terminated = np.zeros(n, dtype=bool)
     active = np.ones(n, dtype=bool)
+    everyone = True  # no copy has ended yet
     state, start = None, np.ones((n,), dtype=bool)
     for t in range(steps):
         action, state = policy.predict(batch.obs.copy(), state=state, episode_start=start,
@@ -100,7 +106,7 @@ def run_batch(env_id: str, references: Sequence[Any], seeds: Sequence[int], make
             a = np.where(ok, a, 0.0).astype(a.dtype)
         batch.actions[:, :dim] = a
         batch.advance_active(active)
-        rows = np.nonzero(active)[0]
+        rows = slice(None) if everyone else np.nonzero(active)[0]  # a slice copies without gathering
         info[rows, t] = batch.info[rows]
         nonfinite[rows, t] = bad[rows]
         rewards[rows, t] = batch.rewards[rows]
@@ -109,11 +115,13 @@ def run_batch(env_id: str, references: Sequence[Any], seeds: Sequence[int], make
         q_o[rows, t] = batch.states[rows, 0]
         q_i[rows, t] = batch.states[rows, 2]
         length[rows] = t + 1
-        ended = batch.terminated & active
-        terminated |= ended
-        active &= ~ended
-        if not active.any():
-            break
+        if batch.terminated.any():
+            ended = batch.terminated & active
+            terminated |= ended
+            active &= ~ended
+            everyone = bool(active.all())
+            if not active.any():
+                break
     out = []
     for i in range(n):
         m = int(length[i])

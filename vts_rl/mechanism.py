@@ -59,6 +59,15 @@ def stiffness_rates(x_m: float, x_cmd_m: float, period_s: float, mech: np.ndarra
     return -mech[M_GIT] / (r * r) * x_dot, 2.0 * mech[M_GIT] / (r * r * r) * x_dot * x_dot
 
 
+@njit(cache=True)
+def stiffness_rates_batch(x_m: np.ndarray, x_cmd_m: np.ndarray, period_s: float, mech: np.ndarray) -> np.ndarray:
+    """(N, 2) `stiffness_rates` of N bearings (the same arithmetic, copy by copy, in one call)."""
+    out = np.empty((x_m.shape[0], 2))
+    for i in range(x_m.shape[0]):
+        out[i, 0], out[i, 1] = stiffness_rates(x_m[i], x_cmd_m[i], period_s, mech)
+    return out
+
+
 @njit(cache=True, inline="always")
 def setting_energy_j(torsion_torque_nm: float, dx_m: float, mech: np.ndarray) -> float:
     """Bearing friction energy [J] of moving dx under torsion torque tau_t, eq. (6)."""

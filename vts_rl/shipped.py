@@ -14,7 +14,9 @@ from pathlib import Path
 from .errors import UserError
 
 PACKAGE_DIR = Path(__file__).resolve().parent
-DEFAULT_SUITE = "configs/benchmark_suite.yaml"
+# the main benchmark: held-out test references, every agent group over its training seeds, ladders, the optimum
+# (the in-distribution v1 suite stays available by name: --suite benchmark_suite)
+DEFAULT_SUITE = "configs/benchmark_v2.yaml"
 
 
 def shipped_root() -> Path:

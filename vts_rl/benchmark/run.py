@@ -157,8 +157,9 @@ def optimal_problems(suite: Suite) -> list:
 
 def _run_optimal(suite, method, result, optimal_cache, jobs, solve_progress, backend="local", address=None):
     """Replay the optimal solution of every episode (solving the missing ones) and of every front point."""
-    from ..optimal import cache, replay
+    from ..optimal import cache
     from ..optimal.batch import least_energy_found, solve_all, suite_problems
+    from ..optimal.replay import replay_many
 
     problems = suite_problems(suite, rms_error_by_episode(result.rows, suite.optimal.tolerance))
     folder = optimal_cache if optimal_cache is not None else cache.default_cache_dir()
@@ -167,10 +168,12 @@ def _run_optimal(suite, method, result, optimal_cache, jobs, solve_progress, bac
     # a bound's least energy found: its own solve or that of a tighter bound on the same episode
     chosen = least_energy_found([p for _, p in problems], solutions)
     refs = {ref.label: ref for ref in suite.references}
+    keys = sorted({cache.problem_key(p) for _, p in problems} | set(chosen.values()))
+    replays = dict(zip(keys, replay_many([solutions[k] for k in keys])))  # every replay as batches
     for purpose, prob in problems:
         key = cache.problem_key(prob)
         sol = solutions[key]
-        ep, metrics = replay(sol)
+        ep, metrics = replays[key]
         label = reference_label(prob["reference"])
         scenario, seed = prob["env_kwargs"]["scenario"], prob["seed"]
         record = {"purpose": purpose, "scenario": scenario, "reference": label, "seed": seed,
@@ -181,7 +184,7 @@ def _run_optimal(suite, method, result, optimal_cache, jobs, solve_progress, bac
                   "attempts": sol.attempts}
         if chosen[key] != key:  # the record stays its own solve's; what the report shows is the better one
             better = solutions[chosen[key]]
-            ep, metrics = replay(better)
+            ep, metrics = replays[chosen[key]]
             record["reported"] = {"from_rms_deg": better.problem["tracking"]["rms_deg"],
                                   "converged": better.converged, "optimizer_energy_j": better.total_energy_j,
                                   "replay_energy_j": metrics["total_energy_j"],

@@ -33,9 +33,11 @@ import contextlib
 import json
 import warnings
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Sequence
 
 import numpy as np
+from rliable import metrics
+from scipy import stats
 
 from ..typing_aliases import ArrayLike, Row
 
@@ -141,15 +143,31 @@ def _rliable_random(seed: int):
 
 
 def iqm_interval(scores: np.ndarray, seed: int = 0) -> tuple[float, float, float]:
-    """rliable: IQM of a (runs x tasks) matrix and its stratified-bootstrap 95 % interval."""
-    from rliable import library as rly
-    from rliable import metrics
+    """rliable: IQM of a (runs x tasks) matrix and its stratified-bootstrap 95 % interval.
 
-    with _rliable_random(seed) as rs:
-        point, ci = rly.get_interval_estimates({"x": np.asarray(scores, dtype=float)},
-                                               lambda s: np.array([metrics.aggregate_iqm(s)]), reps=BOOTSTRAP_REPS,
-                                               random_state=rs)
-    return float(point["x"][0]), float(ci["x"][0, 0]), float(ci["x"][1, 0])
+    The numbers of `rliable.library.get_interval_estimates` (stratified bootstrap, percentile method,
+    BOOTSTRAP_REPS, indices drawn from numpy's generator seeded with `seed`, as `_rliable_random` seeds
+    it), bit for bit (tests/test_verdicts.py), with the resamples drawn and reduced as arrays: rliable
+    loops in Python over them (1.2 s per interval of 5 x 44 here, 27 ms this way)."""
+    x = np.asarray(scores, dtype=float)
+    results = _stratified_resamples(x, seed, lambda boot: stats.trim_mean(boot.reshape(len(boot), -1), 0.25, axis=1))
+    return (float(metrics.aggregate_iqm(x)), *_percentile_interval(results))
+
+
+def _stratified_resamples(x: np.ndarray, seed: int, statistic: Callable[[np.ndarray], np.ndarray]) -> np.ndarray:
+    """`statistic` of each of BOOTSTRAP_REPS stratified resamples of x (runs x tasks): runs drawn with
+    replacement within each task, in the order rliable's `StratifiedBootstrap.update_indices` draws them
+    (one np.random.choice of shape (runs, tasks) per resample, consecutively from the seeded generator)."""
+    runs, tasks = x.shape
+    idx = np.random.RandomState(seed).choice(runs, (BOOTSTRAP_REPS, runs, tasks), replace=True)
+    return statistic(x[idx, np.arange(tasks)])
+
+
+def _percentile_interval(results: np.ndarray, size: float = 0.95) -> tuple[float, float]:
+    """arch's percentile interval of bootstrap results (its alpha arithmetic, so the same bits)."""
+    alpha = (1.0 - size) / 2.0
+    lo, hi = np.percentile(results, [100 * alpha, 100 * (1.0 - alpha)])
+    return float(lo), float(hi)
 
 
 def probability_of_improvement(scores_x: ArrayLike, scores_y: ArrayLike) -> float:
@@ -162,15 +180,24 @@ def probability_of_improvement(scores_x: ArrayLike, scores_y: ArrayLike) -> floa
 
 
 def improvement_probability(lower_x: np.ndarray, lower_y: np.ndarray, seed: int = 0) -> tuple[float, float, float]:
-    """rliable: P(X better than Y) for scores where lower is better, with its 95 % interval."""
+    """rliable: P(X better than Y) for scores where lower is better, with its 95 % interval.
+
+    Against a single run Y (a baseline: one "seed") rliable's `StratifiedIndependentBootstrap` draws
+    nothing for Y, so its resamples are X's stratified ones: computed as arrays, the same bits
+    (tests/test_verdicts.py); otherwise rliable's own loop."""
+    x, y = -np.asarray(lower_x, dtype=float), -np.asarray(lower_y, dtype=float)
+    point = probability_of_improvement(x, y)
+    if y.shape[0] == 1:
+        results = _stratified_resamples(x, seed, lambda boot: np.mean(
+            (boot[:, :, None, :] > y[None, None]) + 0.5 * (boot[:, :, None, :] == y[None, None]), axis=(1, 2, 3)))
+        return (point, *_percentile_interval(results))
     from rliable import library as rly
 
-    pair = {"xy": (-np.asarray(lower_x, dtype=float), -np.asarray(lower_y, dtype=float))}
     with _rliable_random(seed) as rs:
-        point, ci = rly.get_interval_estimates(pair, probability_of_improvement, reps=BOOTSTRAP_REPS,
-                                               random_state=rs)
+        _, ci = rly.get_interval_estimates({"xy": (x, y)}, probability_of_improvement, reps=BOOTSTRAP_REPS,
+                                           random_state=rs)
     lo, hi = np.ravel(ci["xy"])
-    return float(np.ravel(point["xy"])[0]), float(lo), float(hi)
+    return point, float(lo), float(hi)
 
 
 def _won(means, cases, opp) -> list:

@@ -10,12 +10,13 @@ period ends.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+import json
+from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
 from ..evaluation import run_episode
-from .solver import OptimalSolution, make_env
+from .solver import ENV_ID, OptimalSolution, make_env
 
 if TYPE_CHECKING:
     import gymnasium as gym
@@ -66,6 +67,49 @@ def replay(solution: OptimalSolution) -> tuple[Episode, dict[str, Any]]:
                           reset_options=reset_options(solution))
     env.close()
     return episode, episode_metrics(episode, params.torque_limit_nm)
+
+
+class OpenLoopBatch:
+    """SB3's `predict` over N fixed action sequences (N, steps, 2), one per copy, step by step."""
+
+    def __init__(self, actions: np.ndarray) -> None:
+        self.actions = np.asarray(actions, dtype=np.float64)
+        self._n = 0
+
+    def predict(self, observation: np.ndarray, state: Any = None, episode_start: np.ndarray | None = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        action = self.actions[:, min(self._n, self.actions.shape[1] - 1)]
+        self._n += 1
+        return action, state
+
+
+def replay_many(solutions: Sequence[OptimalSolution]) -> list[tuple[Episode, dict[str, Any]]]:
+    """`replay` of every solution, those of one env configuration (scenario, plant, rate, horizon) as
+    copies of one batch (`evaluation_batch.run_batch`): the same episodes, in one compiled loop each."""
+    from ..benchmark.metrics import episode_metrics
+    from ..evaluation_batch import env_params, run_batch
+
+    groups: dict[str, list[int]] = {}
+    for j, sol in enumerate(solutions):
+        pr = sol.problem
+        key = json.dumps([pr["duration_s"], pr["control_hz"], pr["env_kwargs"], pr["params"]], sort_keys=True,
+                         default=str)
+        groups.setdefault(key, []).append(j)
+    out: list[Any] = [None] * len(solutions)
+    for members in groups.values():
+        first = solutions[members[0]].problem
+        kwargs = dict(first["env_kwargs"] or {}, control_hz=first["control_hz"])
+        if first["params"] is not None:
+            kwargs["params"] = first["params"]
+        params = env_params(kwargs)
+        steps = int(round(first["duration_s"] * first["control_hz"]))
+        actions = np.stack([solutions[j].actions(params) for j in members])
+        episodes = run_batch(ENV_ID, [solutions[j].problem["reference"] for j in members],
+                             [solutions[j].problem["seed"] for j in members], lambda env: OpenLoopBatch(actions),
+                             steps, kwargs, starts=[reset_options(solutions[j]) for j in members])
+        for j, ep in zip(members, episodes):
+            out[j] = (ep, episode_metrics(ep, params.torque_limit_nm))
+    return out
 
 
 def integrate_independently(solution: OptimalSolution, rtol: float = 1e-10, atol: float = 1e-12) -> np.ndarray:
