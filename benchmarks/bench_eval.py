@@ -75,10 +75,11 @@ def throughput(quick: bool) -> dict:
     from stable_baselines3 import PPO
 
     env_id = "vts_rl/VTSStiffness-v0"
+    shipped = load_agent(ROOT / "agents" / "ppo_stiffness")  # first: it pins MKL before torch computes
     small = AgentPolicy("mlp64", PPO("MlpPolicy", gym.make(env_id), policy_kwargs={"net_arch": [64, 64]}, seed=0,
                                      device="cpu"), env_id=env_id, algo="ppo")
-    agents = {"mlp_64x64": small, "mlp_128x128 (ppo_stiffness)": load_agent(ROOT / "agents" / "ppo_stiffness")}
-    refs = load_suite(ROOT / "configs" / "benchmark_v2.yaml")["references"]
+    agents = {"mlp_64x64": small, "mlp_128x128 (ppo_stiffness)": shipped}
+    refs = load_suite(ROOT / "configs" / "benchmark_v2.yaml").reference_specs()
     seeds = 8
     pairs = [(r, s) for r in refs for s in range(seeds)]
     steps = 200 if quick else 1000
