@@ -26,8 +26,11 @@ from numba import njit
 
 # activation codes of the compiled layers
 IDENTITY, TANH, RELU = 0, 1, 2
-# largest |compiled - SB3 predict| accepted at load (actions in [-1, 1]); measured on the shipped
-# agents: at most a few float32 ulps (see tests/test_compiled_actor.py)
+# largest |compiled - SB3 predict| accepted at load (actions in [-1, 1]). Measured on the shipped agents
+# (`agents.AgentPolicy.batch_policy`'s 64 check observations): PPO 0.9e-7 to 1.8e-7 (one or two float32
+# ulps), SAC 6.6e-7, TQC 4.8e-7, TD3 5.0e-6 (a ReLU network of larger weights); PPO episodes then agree
+# with SB3's path within 1e-6 relative energy, off-policy closed loops only until they separate
+# (tests/test_evaluation_batch.py).
 MAX_ACTION_DIFFERENCE = 1e-5
 
 
