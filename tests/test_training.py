@@ -98,7 +98,9 @@ def test_config_errors_name_the_key_and_file(tmp_path):
                                ("model_kwargs.policy_kwargs.activation_fn=nn.Tanh", "activation_fn"),
                                ("env_id=vts_rl/Nope-v0", "is not registered"),
                                ("model_kwargs.learning_rate={linear: [0.001]}", "learning_rate must be a number or"),
-                               ("model_kwargs.clip_range={cosine: [0.2, 0.0]}", "clip_range must be a number or")]:
+                               ("model_kwargs.clip_range={cosine: [0.2, 0.0]}", "clip_range must be a number or"),
+                               ("model_kwargs.gamma=[0.9,", r"override 'model_kwargs.gamma': value '\[0.9,' is not "
+                                                            "valid YAML")]:
         with pytest.raises(ConfigError, match=fragment) as exc:
             load_config(good, [override])
         assert "\n" not in str(exc.value) and "ppo_vts.yaml" in str(exc.value)

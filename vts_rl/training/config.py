@@ -105,7 +105,12 @@ def apply_overrides(config: dict[str, Any], overrides: Iterable[str],
             node = node.setdefault(part, {})
             if not isinstance(node, dict):
                 raise ConfigError(f"{origin}: override {key!r}: {part!r} is not a mapping")
-        node[parts[-1]] = parse_value(text)
+        try:
+            node[parts[-1]] = parse_value(text)
+        except yaml.YAMLError as exc:  # e.g. an unclosed list: one line, not the parser's traceback
+            problem = getattr(exc, "problem", None) or type(exc).__name__
+            raise ConfigError(f"{origin}: override {key.strip()!r}: value {text!r} is not valid YAML "
+                              f"({problem})") from None
     return config
 
 
