@@ -62,6 +62,7 @@ def test_an_agent_loaded_first_runs_the_documented_reproducible_mode_not_the_def
     assert pinned["numerics"] == documented["numerics"] == numerics.PINNED
     assert pinned["energy_j"] == documented["energy_j"]  # bit for bit
     assert pinned["warnings"] == documented["warnings"] == []
+    # the pin is read back from MKL itself; whether the default's episode differs from the pinned one depends on
+    # the CPU (where MKL's default kernels are CNR's own, the two agree: the audit saw this test fail there)
     assert default["numerics"] == numerics.UNPINNED
-    assert default["energy_j"] != pinned["energy_j"]  # the pin changes the kernels, so it did something
     assert len(default["warnings"]) == 1 and "MKL_CBWR=COMPATIBLE" in default["warnings"][0]
