@@ -94,8 +94,14 @@ def test_report_on_a_tiny_suite_has_every_column_and_plot(tmp_path):
     for label in ("The honest answer", "RMS tracking error [deg]", "total energy [J]", "mean input power [W]",
                   "peak abs torque tau_i [Nm]", "max abs tracking error", "steps at the torque limit",
                   "terminated early", "setting energy",
-                  "stiffness-change work", "123.41", "73.59", "ppo_stiffness"):
+                  "stiffness-change work", "ppo_stiffness"):
         assert label in text, label
+    # the paper points are computed, not the paper's constants printed back: the report's own k_a, k_02
+    from vts_rl import analysis
+
+    k_a, k_02 = float(analysis.antiresonance_stiffness(2.0)), float(analysis.second_mode_stiffness(2.0))
+    assert f"k_a(2 Hz) = {k_a:.3f} Nm/rad" in text and f"k_02(2 Hz) = {k_02:.3f} Nm/rad" in text
+    assert abs(k_a - 123.41) < 0.05 and abs(k_02 - 73.59) < 0.05  # the paper's values, to its digits
     for png in ("error_vs_frequency.png", "energy_vs_frequency.png", "pareto.png", "traces.png"):
         assert (tmp_path / png).stat().st_size > 10_000, png
         assert f"({png})" in text
