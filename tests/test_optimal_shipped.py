@@ -26,7 +26,9 @@ ROOT = Path(__file__).resolve().parents[1]
 SOLVED_SUITES = ("benchmark_suite.yaml", "benchmark_v2.yaml")
 SHIPPED_FILES = sorted(cache.SHIPPED.rglob("*.npz"))
 ENERGY_RTOL = 0.01  # the replay bound
-ENERGY_ATOL_J = 1e-3  # optima of ~0 J (a free resonance) are compared absolutely
+# optima of ~0 J (a free resonance, 1.5e-13 J) are compared absolutely; 1e-3 J was 4 % of the 0.0236 J
+# optimum (the audit); the 121 shipped replays agree within 9.6e-8 J below 0.01 J (7.2e-5 relative above)
+ENERGY_ATOL_J = 1e-6
 RMS_RTOL = 1e-4  # IPOPT's constraint tolerance on the RMS bound, relative
 
 
