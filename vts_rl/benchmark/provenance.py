@@ -5,7 +5,6 @@
 
 from __future__ import annotations
 
-import functools
 import hashlib
 import json
 from pathlib import Path
@@ -20,7 +19,6 @@ _EPISODE_CODE_EXCLUDED = ("benchmark/report.py", "benchmark/plots.py", "benchmar
                           "benchmark/evaluate.py", "cli.py", "figures.py", "plotting.py", "training/")
 
 
-@functools.lru_cache(maxsize=None)  # once per process: the installed code and solutions do not change under it
 def _code_digest() -> str:
     root = Path(__file__).resolve().parents[1]
     h = hashlib.sha256()
