@@ -5,6 +5,7 @@
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 from pathlib import Path
@@ -16,9 +17,11 @@ if TYPE_CHECKING:
 # the package's folders and files whose code decides an episode (the report's wording does not)
 _EPISODE_CODE_EXCLUDED = ("benchmark/report.py", "benchmark/plots.py", "benchmark/readme.py", "benchmark/markdown.py",
                           "benchmark/verdicts.py", "benchmark/targets.py", "benchmark/optimal_report.py",
-                          "benchmark/evaluate.py", "cli.py", "figures.py", "plotting.py", "training/")
+                          "benchmark/evaluate.py", "benchmark/provenance.py", "cli.py", "figures.py", "plotting.py",
+                          "training/")
 
 
+@functools.lru_cache(maxsize=None)  # once per process: the installed code and solutions do not change under it
 def _code_digest() -> str:
     root = Path(__file__).resolve().parents[1]
     h = hashlib.sha256()
