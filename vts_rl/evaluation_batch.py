@@ -85,12 +85,7 @@ def run_batch(env_id: str, references: Sequence[Any], seeds: Sequence[int], make
             batch.set_start(i, options.get("state"), options.get("bearing_position_m"))
     policy = make_policy(BatchEnv(batch, steps))
     dim = batch.config.action_dim
-    period = batch.config.period_s
-    info = np.zeros((n, steps, len(INFO_FIELDS)))
-    nonfinite = np.zeros((n, steps))
-    rewards, times, refs = np.zeros((n, steps)), np.zeros((n, steps)), np.zeros((n, steps))
-    q_o, q_i = np.zeros((n, steps)), np.zeros((n, steps))
-    length = np.zeros(n, dtype=np.int64)
+    records = _Records(n, steps)
     terminated = np.zeros(n, dtype=bool)
     active = np.ones(n, dtype=bool)
     everyone = True  # no copy has ended yet
@@ -106,15 +101,7 @@ def run_batch(env_id: str, references: Sequence[Any], seeds: Sequence[int], make
             a = np.where(ok, a, 0.0).astype(a.dtype)
         batch.actions[:, :dim] = a
         batch.advance_active(active)
-        rows = slice(None) if everyone else np.nonzero(active)[0]  # a slice copies without gathering
-        info[rows, t] = batch.info[rows]
-        nonfinite[rows, t] = bad[rows]
-        rewards[rows, t] = batch.rewards[rows]
-        times[rows, t] = batch.steps[rows] * period
-        refs[rows, t] = batch.arrays.ref_now[rows, 0]
-        q_o[rows, t] = batch.states[rows, 0]
-        q_i[rows, t] = batch.states[rows, 2]
-        length[rows] = t + 1
+        records.add(batch, t, slice(None) if everyone else np.nonzero(active)[0], bad)
         if batch.terminated.any():
             ended = batch.terminated & active
             terminated |= ended
@@ -122,11 +109,36 @@ def run_batch(env_id: str, references: Sequence[Any], seeds: Sequence[int], make
             everyone = bool(active.all())
             if not active.any():
                 break
-    out = []
-    for i in range(n):
-        m = int(length[i])
-        records = {key: info[i, :m, j].copy() for j, key in enumerate(INFO_FIELDS)}
-        records[NONFINITE_ACTION] = nonfinite[i, :m].copy()
-        out.append(Episode(times[i, :m].copy(), records, rewards[i, :m].copy(), bool(terminated[i]),
-                           m >= steps, refs[i, :m].copy(), q_o[i, :m].copy(), q_i[i, :m].copy(), period))
-    return out
+    return records.episodes(terminated, batch.config.period_s)
+
+
+class _Records:
+    """The per-step records of N copies (steps preallocated), cut per copy into `Episode`s."""
+
+    def __init__(self, n: int, steps: int) -> None:
+        self.steps = steps
+        self.info = np.zeros((n, steps, len(INFO_FIELDS)))
+        self.nonfinite, self.rewards, self.times = np.zeros((n, steps)), np.zeros((n, steps)), np.zeros((n, steps))
+        self.refs, self.q_o, self.q_i = np.zeros((n, steps)), np.zeros((n, steps)), np.zeros((n, steps))
+        self.length = np.zeros(n, dtype=np.int64)
+
+    def add(self, batch: VTSBatch, t: int, rows: Any, bad: np.ndarray) -> None:
+        """Step t of the copies `rows` (a slice copies without gathering while every copy runs)."""
+        self.info[rows, t] = batch.info[rows]
+        self.nonfinite[rows, t] = bad[rows]
+        self.rewards[rows, t] = batch.rewards[rows]
+        self.times[rows, t] = batch.steps[rows] * batch.config.period_s
+        self.refs[rows, t] = batch.arrays.ref_now[rows, 0]
+        self.q_o[rows, t] = batch.states[rows, 0]
+        self.q_i[rows, t] = batch.states[rows, 2]
+        self.length[rows] = t + 1
+
+    def episodes(self, terminated: np.ndarray, period_s: float) -> list[Episode]:
+        out = []
+        for i, m in enumerate(self.length.tolist()):
+            info = {key: self.info[i, :m, j].copy() for j, key in enumerate(INFO_FIELDS)}
+            info[NONFINITE_ACTION] = self.nonfinite[i, :m].copy()
+            out.append(Episode(self.times[i, :m].copy(), info, self.rewards[i, :m].copy(), bool(terminated[i]),
+                               m >= self.steps, self.refs[i, :m].copy(), self.q_o[i, :m].copy(),
+                               self.q_i[i, :m].copy(), period_s))
+        return out

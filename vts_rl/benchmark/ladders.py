@@ -116,21 +116,13 @@ def ladder_batch(method: Method, perturbation: str, level: float, refs: Sequence
                  seeds: Sequence[int], episode_steps: int) -> list[Row]:
     """Every (reference, seed) episode of one ladder level as copies of one batch: their rows (the
     benchmark's metrics plus the perturbation and level), reference-major."""
-    from ..evaluation_batch import env_params, run_batch
-    from .metrics import episode_metrics
+    from .metrics import batch_metrics
 
-    kwargs = level_kwargs(perturbation, level)
-    pairs = [(ref, seed) for ref in refs for seed in seeds]
-    episodes = run_batch(method.env_id, [r.as_dict() for r, _ in pairs], [s for _, s in pairs], method.batch_policy,
-                         episode_steps, kwargs)
-    torque_limit = env_params(kwargs).torque_limit_nm
-    rows = []
-    for (ref, seed), ep in zip(pairs, episodes):
-        metrics = episode_metrics(ep, torque_limit)
-        rows.append({"method": method.name, "perturbation": perturbation, "level": level,
-                     "reference": ref.label, "seed": seed, "rms_error_deg": metrics["rms_error_deg"],
-                     "total_energy_j": metrics["total_energy_j"], "terminated": metrics["terminated"]})
-    return rows
+    episodes = batch_metrics(method.env_id, refs, seeds, method.batch_policy, episode_steps,
+                             level_kwargs(perturbation, level))
+    return [{"method": method.name, "perturbation": perturbation, "level": level, "reference": ref.label,
+             "seed": seed, "rms_error_deg": metrics["rms_error_deg"], "total_energy_j": metrics["total_energy_j"],
+             "terminated": metrics["terminated"]} for ref, seed, _, metrics in episodes]
 
 
 def ladder_summary(rows: Sequence[Row], bound_deg: float) -> dict[tuple[str, str], Any]:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Callable, Sequence
 
 import numpy as np
 
@@ -11,6 +11,7 @@ from ..typing_aliases import ArrayLike
 
 if TYPE_CHECKING:
     from ..evaluation import Episode
+    from ..suite_spec import ReferenceSpec
 
 
 EPISODE_METRICS = (
@@ -53,6 +54,20 @@ def episode_metrics(ep: Episode, torque_limit_nm: float) -> dict[str, Any]:
         # the policy's action (evaluation loop) or the env's computed torque (kernel) was NaN/inf
         "nonfinite_controls": int(np.sum((ep.info["nonfinite_action"] > 0) | (ep.info["nonfinite_torque"] > 0))),
     }
+
+
+def batch_metrics(env_id: str, references: Sequence[ReferenceSpec], seeds: Sequence[int],
+                  make_policy: Callable[[Any], Any], episode_steps: int,
+                  env_kwargs: dict[str, Any]) -> list[tuple[ReferenceSpec, int, Episode, dict[str, Any]]]:
+    """Every (reference, seed) episode, reference-major, as copies of one batch (`evaluation_batch.run_batch`):
+    (reference, seed, episode, its EPISODE_METRICS at the torque limit of the env's nominal parameters)."""
+    from ..evaluation_batch import env_params, run_batch
+
+    pairs = [(ref, seed) for ref in references for seed in seeds]
+    episodes = run_batch(env_id, [r.as_dict() for r, _ in pairs], [s for _, s in pairs], make_policy, episode_steps,
+                         env_kwargs)
+    torque_limit = env_params(env_kwargs).torque_limit_nm
+    return [(ref, seed, ep, episode_metrics(ep, torque_limit)) for (ref, seed), ep in zip(pairs, episodes)]
 
 
 def mean_ci(values: ArrayLike, seed: int = 0) -> tuple[float, float, float]:

@@ -7,12 +7,11 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from ..evaluation_batch import env_params, run_batch
 from ..methods import OPTIMAL
 from ..suite_spec import ReferenceSpec, Suite, reference_label
 from ..typing_aliases import PathLike, Row
 from .ladders import ladder_batch, ladder_tasks
-from .metrics import episode_metrics
+from .metrics import batch_metrics
 from .suite import methods_for
 
 # The report's example time traces: the nominal 2 Hz sine of seed 0.
@@ -93,12 +92,9 @@ def _trace(ep):
 def _scenario_batch(method, scenario, refs, seeds, episode_steps):
     """Every (reference, seed) episode of one method in one scenario as copies of one batch
     (`evaluation_batch.run_batch`): [(row, traces if it is the report's example case, else None)]."""
-    pairs = [(ref, seed) for ref in refs for seed in seeds]
-    episodes = run_batch(method.env_id, [r.as_dict() for r, _ in pairs], [s for _, s in pairs], method.batch_policy,
-                         episode_steps, {"scenario": scenario})
-    torque_limit = env_params({"scenario": scenario}).torque_limit_nm
-    return [(_row(method, scenario, ref, seed, ep, episode_metrics(ep, torque_limit)),
-             _trace(ep) if is_trace_case(scenario, ref, seed) else None) for (ref, seed), ep in zip(pairs, episodes)]
+    return [(_row(method, scenario, ref, seed, ep, metrics), _trace(ep) if is_trace_case(scenario, ref, seed) else None)
+            for ref, seed, ep, metrics in batch_metrics(method.env_id, refs, seeds, method.batch_policy, episode_steps,
+                                                        {"scenario": scenario})]
 
 
 def _run_suite(suite, methods, progress, optimal_cache, jobs, solve_progress, backend, address):

@@ -26,7 +26,8 @@ if TYPE_CHECKING:
 
 
 class OpenLoopPolicy:
-    """SB3's `predict` over a fixed action sequence (restarts at every episode start)."""
+    """SB3's `predict` over fixed action sequences: (steps, dim) for one env, or (N, steps, dim), one per
+    copy of a batch; step by step, restarting at every episode start."""
 
     def __init__(self, actions: np.ndarray) -> None:
         self.actions = np.asarray(actions, dtype=np.float64)
@@ -36,9 +37,9 @@ class OpenLoopPolicy:
                 deterministic: bool = True) -> tuple[np.ndarray, Any]:
         if episode_start is not None and np.any(episode_start):
             self._n = 0
-        action = self.actions[min(self._n, len(self.actions) - 1)]
+        step = min(self._n, self.actions.shape[-2] - 1)
         self._n += 1
-        return action, state
+        return self.actions[..., step, :], state
 
 
 def replay_env(solution: OptimalSolution) -> gym.Env:
@@ -69,20 +70,6 @@ def replay(solution: OptimalSolution) -> tuple[Episode, dict[str, Any]]:
     return episode, episode_metrics(episode, params.torque_limit_nm)
 
 
-class OpenLoopBatch:
-    """SB3's `predict` over N fixed action sequences (N, steps, 2), one per copy, step by step."""
-
-    def __init__(self, actions: np.ndarray) -> None:
-        self.actions = np.asarray(actions, dtype=np.float64)
-        self._n = 0
-
-    def predict(self, observation: np.ndarray, state: Any = None, episode_start: np.ndarray | None = None,
-                deterministic: bool = True) -> tuple[np.ndarray, Any]:
-        action = self.actions[:, min(self._n, self.actions.shape[1] - 1)]
-        self._n += 1
-        return action, state
-
-
 def replay_many(solutions: Sequence[OptimalSolution]) -> list[tuple[Episode, dict[str, Any]]]:
     """`replay` of every solution, those of one env configuration (scenario, plant, rate, horizon) as
     copies of one batch (`evaluation_batch.run_batch`): the same episodes, in one compiled loop each."""
@@ -105,7 +92,7 @@ def replay_many(solutions: Sequence[OptimalSolution]) -> list[tuple[Episode, dic
         steps = int(round(first["duration_s"] * first["control_hz"]))
         actions = np.stack([solutions[j].actions(params) for j in members])
         episodes = run_batch(ENV_ID, [solutions[j].problem["reference"] for j in members],
-                             [solutions[j].problem["seed"] for j in members], lambda env: OpenLoopBatch(actions),
+                             [solutions[j].problem["seed"] for j in members], lambda env: OpenLoopPolicy(actions),
                              steps, kwargs, starts=[reset_options(solutions[j]) for j in members])
         for j, ep in zip(members, episodes):
             out[j] = (ep, episode_metrics(ep, params.torque_limit_nm))

@@ -88,16 +88,12 @@ def load_quick_suite(path: PathLike = QUICK_SUITE) -> Suite:
 def suite_means(policy_for: Callable[[Any], Policy], env_id: str, suite: Suite) -> SuiteMeans:
     """Run `policy_for(batch_env)` on every scenario x reference x seed of the suite in `env_id`, one
     batch per scenario, as the benchmark runs them (`evaluation_batch.run_batch`)."""
-    from ..benchmark.metrics import episode_metrics
-    from ..evaluation_batch import env_params, run_batch
+    from ..benchmark.metrics import batch_metrics
 
     energy, rms, ended = [], [], 0
-    pairs = [(ref, seed) for ref in suite.reference_specs() for seed in suite.seeds]
     for scenario in suite.scenarios:
-        torque_limit = env_params({"scenario": scenario}).torque_limit_nm
-        for ep in run_batch(env_id, [r for r, _ in pairs], [s for _, s in pairs], policy_for,
-                            suite.episode_steps, {"scenario": scenario}):
-            m = episode_metrics(ep, torque_limit)
+        for _, _, _, m in batch_metrics(env_id, suite.references, suite.seeds, policy_for, suite.episode_steps,
+                                        {"scenario": scenario}):
             energy.append(m["total_energy_j"])
             rms.append(m["rms_error_deg"])
             ended += m["terminated"]
