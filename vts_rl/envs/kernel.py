@@ -4,7 +4,7 @@ One kernel serves the single env (N = 1, serial) and the native vector env
 (parallel over copies), so both step identical arithmetic. A step is the
 pipeline of one control period, each stage a small inline function:
 
-    action (+ delay) -> commands (agent or baseline: torque [Nm], bearing target [m])
+    action -> commands (agent or in-env law: torque [Nm], bearing target [m]) (+ delay)
       -> plant (bearing + RK4 substeps, three energy terms)
       -> reward -> termination -> measurement -> observation
 
@@ -91,7 +91,7 @@ class CopyArrays(NamedTuple):
     steps: np.ndarray         # (N,) int64 steps since reset
     meas: np.ndarray          # (N, 4) measured state
     ref_now: np.ndarray       # (N, 6) reference row (REF_FIELDS) at the current step
-    delay_buf: np.ndarray     # (N, delay, 2) actions waiting to act
+    delay_buf: np.ndarray     # (N, delay, 2) commands waiting to act: torque [Nm], bearing target [m]
     noise_tab: np.ndarray     # (N, L, 4) sensor noise of steps noise_start .. noise_start + L (L = 1 if none)
     noise_start: np.ndarray   # (N,) int64
     obs: np.ndarray           # (N, obs_dim) float32
@@ -146,20 +146,21 @@ def _obs_value(v):
 
 # ----- step stages (inline; they take the arrays they use) -----
 @njit(cache=True, inline="always")
-def _delayed_action(actions, delay_buf, i):
-    """This step's action pair: the clipped new one, or the one `delay` steps old (FIFO)."""
-    a0 = _clip(actions[i, 0], -1.0, 1.0)
-    a1 = _clip(actions[i, actions.shape[1] - 1], -1.0, 1.0)
+def _delayed_commands(tau, x_cmd, delay_buf, i):
+    """The commands that reach the actuators this step: torque [Nm] and bearing target [m], either the
+    ones just computed or the ones computed `delay` steps ago (FIFO). Every mode delays what reaches
+    the actuators, the in-env torque law of the stiffness and residual tasks included, so a delay
+    perturbs an agent and a baseline alike (protocol v3)."""
     delay = delay_buf.shape[1]
     if delay == 0:
-        return a0, a1
+        return tau, x_cmd
     d0 = delay_buf[i, 0, 0]
     d1 = delay_buf[i, 0, 1]
     for j in range(delay - 1):
         delay_buf[i, j, 0] = delay_buf[i, j + 1, 0]
         delay_buf[i, j, 1] = delay_buf[i, j + 1, 1]
-    delay_buf[i, delay - 1, 0] = a0
-    delay_buf[i, delay - 1, 1] = a1
+    delay_buf[i, delay - 1, 0] = tau
+    delay_buf[i, delay - 1, 1] = x_cmd
     return d0, d1
 
 
@@ -263,14 +264,15 @@ def _step_loop(actions, states, xs, plants, mechs, steps, meas, ref_now, delay_b
                rewards, terminated, info, cfg, nominal_plant, nominal_mech, friction_plant, gains, mode, law,
                friction_mode, dk_terms, preview_steps, preview_stride, has_noise, r_amp, r_nseg, r_breaks, r_coeffs,
                r_theta0, r_terms, r_ncomp, r_dom, start, stop):
-    """action (+ delay) -> commands -> plant -> reference -> reward -> termination -> info -> observation."""
+    """action -> commands (+ delay) -> plant -> reference -> reward -> termination -> info -> observation."""
     period = cfg[C_PERIOD]
     dt_sub = cfg[C_DT_SUB]
     n_sub = int(round(period / dt_sub))
     tau_max = cfg[C_TAU_MAX]
     for i in range(start, stop):
         # commands: torque [Nm] and bearing target [m]
-        a0, a1 = _delayed_action(actions, delay_buf, i)
+        a0 = _clip(actions[i, 0], -1.0, 1.0)
+        a1 = _clip(actions[i, actions.shape[1] - 1], -1.0, 1.0)
         k_cmd = _stiffness_command(mode, law, cfg, nominal_plant, a0, a1, ref_now[i, 5])
         x_cmd = length_from_stiffness(k_cmd, nominal_mech)
         if mode == MODE_FULL:
@@ -284,6 +286,7 @@ def _step_loop(actions, states, xs, plants, mechs, steps, meas, ref_now, delay_b
                                    friction_plant, gains, friction_mode, period, dk, ddk)
             if mode != MODE_STIFFNESS:  # residual torque
                 tau += a0 * cfg[C_RES_TAU]
+        tau, x_cmd = _delayed_commands(tau, x_cmd, delay_buf, i)
         tau = _clip(tau, -tau_max, tau_max)  # the actuator's limit binds agent and baseline alike
         nonfinite = 0.0
         if not math.isfinite(tau):  # a diverged baseline never poisons the state; recorded below
@@ -394,9 +397,11 @@ def reset_copies(indices: np.ndarray, kinds: np.ndarray, uniforms: np.ndarray, p
             S.plants[i, P_VISCOUS] = K.friction_plant[P_VISCOUS] * scale
         S.steps[i] = 0
         S.noise_start[i] = 0
+        # before the first command arrives: no torque and the mid-range stiffness (a zero action's)
+        x_idle = length_from_stiffness(stiffness_from_action(0.0, K.cfg[C_K_MIN], K.cfg[C_K_MAX]), K.nominal_mech)
         for j in range(S.delay_buf.shape[1]):
             S.delay_buf[i, j, 0] = 0.0
-            S.delay_buf[i, j, 1] = 0.0
+            S.delay_buf[i, j, 1] = x_idle
         reference_row(R, i, 0.0, S.ref_now, i)
         if G.on_reference:
             q_i, dq_i = drive_state_on_reference(

@@ -139,7 +139,7 @@ class VTSEnv(gym.Env):
     | `friction_scale_range` | list or None | None | with `friction`: each episode's plant friction is Table I's a, b times a factor drawn uniformly in [low, high] [-] (domain randomization; the baseline keeps Table I's) |
     | `mismatch` | dict | {} | relative half-range [-] per episode of `pendulum_mass`, `pendulum_inertia`, `spring_stiffness`, `drive_inertia` (the baseline keeps the nominal model) |
     | `sensor_noise` | dict | {} | std of `angle_rad` [rad] and `velocity_rad_per_s` [rad/s] on the measurement |
-    | `action_delay_steps` | int | 0 | actions act this many steps late (zeros first) |
+    | `action_delay_steps` | int | 0 | what reaches the actuators (torque, bearing target; the in-env torque law's included) acts this many steps late; before the first arrives: no torque, mid-range stiffness |
     | `initial_state` | str | reference | `reference` (on the reference by inverse dynamics) or `rest` |
     | `initial_perturbation_rad` | float | 0.5 deg | half-range of the uniform start perturbation of q_o and q_i [rad] |
     | `initial_stiffness_nm_per_rad` | float or None | None | start stiffness [Nm/rad]; None draws it uniformly in [k_min, k_max] |
