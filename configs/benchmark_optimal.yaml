@@ -19,7 +19,7 @@ references:
   - {kind: chirp, f_start_hz: 0.5, f_end_hz: 3.5, duration_s: 10.0, amplitude_deg: 10.0}
   - {kind: multisine, amplitudes_deg: [7.0, 3.0], frequencies_hz: [1.5, 2.7], phases_rad: [0.0, 0.0]}
   - {kind: steps, frequencies_hz: [1.5, 2.5, 2.0], hold_s: 3.0, transition_s: 0.5, amplitude_deg: 10.0}
-baselines: [antiresonance, second_mode, oracle, optimal]
+baselines: [antiresonance, second_mode, stiff, oracle, optimal]
 optimal:
   tolerance: antiresonance
   front_rms_deg: []

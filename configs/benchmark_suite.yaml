@@ -11,7 +11,12 @@
 #   VTS_RL_OPTIMAL_COMPILE=1 vts-rl optimal --suite configs/benchmark_suite.yaml --out vts_rl/data/optimal --jobs 2
 # which resumes, so the benchmark only replays them (a fresh clone solves nothing).
 version: 1
-seeds: [0, 1]
+# protocol 3 (vts_rl/benchmark/gate.py): wins need the winner to pass the tracking gate, min(10 % of the
+# reference's own RMS, 1 deg); energies within 1 % tie
+protocol: 3
+gate: {relative: 0.1, max_deg: 1.0, tie_energy: 0.01, tie_rms_deg: 0.01}
+# ten evaluation seeds (starts; plants in `mismatch`); the optimum is shipped for seeds 0 and 1
+seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
 episode_steps: 1000
 scenarios: [nominal, friction, mismatch, noise]
 references:
@@ -29,4 +34,5 @@ baselines: [antiresonance, second_mode, stiff, oracle, optimal]
 optimal:
   tolerance: antiresonance
   front_rms_deg: [0.5, 1.0, 2.0]
+  seeds: [0, 1]
 agents: [agents/ppo_vts, agents/ppo_stiffness, agents/ppo_residual]

@@ -3,8 +3,14 @@
 # frequency or the amplitude (checked when the suite loads: vts_rl/benchmark/split.py), so no agent has
 # trained on any of them. Evaluation only: configs, seeds and hyperparameters are never chosen on these.
 version: 1
+# protocol 3 (vts_rl/benchmark/gate.py, verdicts.py): a method passes a case only if no episode terminated
+# and each episode's RMS error is within min(10 % of the reference's own RMS, 1 deg); wins need the winner to
+# pass; energies within 1 % tie. The gate is the protocol-v3 issue's default, not tuned on any result.
+protocol: 3
+gate: {relative: 0.1, max_deg: 1.0, tie_energy: 0.01, tie_rms_deg: 0.01}
 training_family: {kinds: [sine, multisine, chirp, steps], frequency_hz: [0.5, 3.5], amplitude_deg: [5.0, 15.0]}
-seeds: [0, 1]
+# ten evaluation seeds: each fixes an episode's start and, in `mismatch`, its plant (spring -9.2 % .. +9.5 %)
+seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
 episode_steps: 1000
 scenarios: [nominal, friction, mismatch, noise]
 references:
@@ -23,13 +29,23 @@ references:
   # a descending chirp over a wider band than trained, and a two-tone outside the band
   - {kind: chirp, f_start_hz: 4.0, f_end_hz: 0.4, duration_s: 10.0, amplitude_deg: 10.0}
   - {kind: multisine, amplitudes_deg: [7.0, 3.0], frequencies_hz: [0.4, 1.9], phases_rad: [0.0, 1.0]}
+  # protocol v3: genuinely outside. The distances above (report section "Train/test split") put the gait curves
+  # and the amplitude-only sines inside the trained band; these lie one octave outside it in frequency
+  # (chosen by that rule, before any method ran on them)
+  - {kind: sine, frequency_hz: 0.25, amplitude_deg: 10.0}
+  - {kind: sine, frequency_hz: 7.0, amplitude_deg: 10.0}
+  - {kind: multisine, amplitudes_deg: [7.0, 3.0], frequencies_hz: [0.25, 7.0], phases_rad: [0.0, 0.0]}
+# the IID split: 24 references drawn from training_family by numpy's Generator with this seed (no training run
+# seeds a generator with it), appended after the listed ones as "iid 01: ..." (vts_rl/benchmark/split.py)
+iid_references: {count: 24, seed: 918273645}
 baselines: [antiresonance, second_mode, stiff, oracle, optimal]
-# `optimal`: the trajectory optimum (vts_rl.optimal) of the nominal plant's seed-0 episodes, the energy of
-# each of the eleven references' "x optimal"; the other 77 episodes (friction, mismatch, noise, seed 1) would
-# be ~30 h of IPOPT here. Least energy from the episode's own start at an RMS error no larger than the
+# `optimal`: the trajectory optimum (vts_rl.optimal) of the nominal plant's seed-0 episodes of the eleven
+# first references (the normalized score's 1); the other episodes (friction, mismatch, noise, seeds 1-9, the
+# added and IID references) are the fronts issue's coverage: days of IPOPT at today's solve times. Least energy from the episode's own start at an RMS error no larger than the
 # antiresonance baseline's. The 11 solutions ship (4.7 h of solves, resumable; --status lists them) from
 #   VTS_RL_OPTIMAL_COMPILE=1 vts-rl optimal --suite configs/benchmark_v2.yaml --out vts_rl/data/optimal --jobs 2
-optimal: {tolerance: antiresonance, front_rms_deg: [], scenarios: [nominal], seeds: [0]}
+optimal: {tolerance: antiresonance, front_rms_deg: [], scenarios: [nominal], seeds: [0],
+          references: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10]}
 # every PPO agent over five training seeds (seed 0 is the shipped agent, seeds 1-4 in agents/seeds;
 # agents/README.md), the robust agent (domain randomization, configs/ppo_robust.yaml; five seeds), and the
 # off-policy agents on the stiffness task (SAC, TD3, TQC; five seeds each)
@@ -57,13 +73,13 @@ targets:
   - {kind: rms_at_most, agents: [ppo_vts], scenario: nominal, rms_deg: 0.5}
   - {kind: beats_opponent, agents: [ppo_robust], scenario: friction}
 # robustness ladders: each perturbation alone on the nominal plant (vts_rl/benchmark/ladders.py), on the
-# 0.8 Hz gait and the 20 deg sine at 1.7 Hz; score = fraction of levels within 1 deg RMS without terminating.
+# 0.8 Hz gait and the 20 deg sine at 1.7 Hz; score = fraction of levels at which every episode passes the gate
+# (protocol v3; v2 used a fixed 1 deg bound).
 # (First tried: the 1 Hz gait and the descending chirp; on the chirp every method's nominal RMS error is
 # 0.27-6.9 deg, the laws' 0.89-0.96, at the bound itself, so every score came out 0. This choice of
 # evaluation references was made after seeing that; no method was tuned on any test reference.)
 ladders:
   references: [0, 7]
-  error_bound_deg: 1.0
   friction: [0, 0.25, 0.5, 1.0, 1.5]
   mismatch: [0, 0.05, 0.1, 0.2, 0.3]
   noise: [0, 0.5, 1, 2, 4]

@@ -48,14 +48,17 @@ class ReferenceSpec:
     :param spec: the mapping as the suite states it (kind, its fields in deg/Hz/s, an optional name):
         what the env's `reference` argument and an optimal-control problem receive (its cache key)
     :param label: its name in reports (`reference_label`)
+    :param split: "iid" (drawn from the suite's training family), "ood" (a listed reference of a suite
+        that declares a training family: outside it) or "" (a suite without a split)
     """
 
     spec: Mapping[str, Any] = field(compare=True)
     label: str = ""
+    split: str = ""
 
     @classmethod
-    def of(cls, spec: Mapping[str, Any]) -> ReferenceSpec:
-        return cls(copy.deepcopy(dict(spec)), reference_label(spec))
+    def of(cls, spec: Mapping[str, Any], split: str = "") -> ReferenceSpec:
+        return cls(copy.deepcopy(dict(spec)), reference_label(spec), split)
 
     @property
     def kind(self) -> str:
@@ -67,6 +70,44 @@ class ReferenceSpec:
 
 
 @dataclass(frozen=True)
+class Gate:
+    """Protocol v3's tracking gate and tie tolerances (`benchmark.gate`).
+
+    A method passes a case when none of its episodes terminated and each episode's RMS error is at most
+    min(relative x the reference's own RMS, max_deg). Energies within tie_energy (relative) of each other
+    are a tie; "no worse tracking" allows tie_rms_deg.
+
+    :param relative: the gate as a fraction of the reference's own RMS [-]
+    :param max_deg: the gate's ceiling [deg]
+    :param tie_energy: relative energy difference below which two methods tie [-]
+    :param tie_rms_deg: RMS error difference [deg] that still counts as no worse tracking
+    """
+
+    relative: float = 0.1
+    max_deg: float = 1.0
+    tie_energy: float = 0.01
+    tie_rms_deg: float = 0.01
+
+    def as_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class IIDSection:
+    """References drawn from the training family (the IID test split).
+
+    :param count: how many
+    :param seed: the seed of the numpy Generator that draws them (`ReferenceFamily.draw`)
+    """
+
+    count: int
+    seed: int
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"count": self.count, "seed": self.seed}
+
+
+@dataclass(frozen=True)
 class OptimalSection:
     """The suite's optimal method.
 
@@ -74,12 +115,14 @@ class OptimalSection:
     :param front_rms_deg: RMS bounds [deg] of the energy-vs-error front (on the first solved episode)
     :param scenarios: the scenarios whose episodes are solved (None: all of the suite's)
     :param seeds: the evaluation seeds whose episodes are solved (None: all of the suite's)
+    :param references: indices of the references whose episodes are solved (None: all of the suite's)
     """
 
     tolerance: str
     front_rms_deg: tuple[float, ...]
     scenarios: tuple[str, ...] | None = None
     seeds: tuple[int, ...] | None = None
+    references: tuple[int, ...] | None = None
 
     def as_dict(self) -> dict[str, Any]:
         out: dict[str, Any] = {"tolerance": self.tolerance, "front_rms_deg": list(self.front_rms_deg)}
@@ -87,6 +130,8 @@ class OptimalSection:
             out["scenarios"] = list(self.scenarios)
         if self.seeds is not None:
             out["seeds"] = list(self.seeds)
+        if self.references is not None:
+            out["references"] = list(self.references)
         return out
 
 
@@ -95,12 +140,10 @@ class LadderSection:
     """Robustness ladders (`benchmark.ladders`).
 
     :param references: indices into the suite's references
-    :param error_bound_deg: RMS error [deg] a method must stay within at a level
     :param levels: (perturbation, its levels) pairs, in `ladders.PERTURBATIONS` order
     """
 
     references: tuple[int, ...]
-    error_bound_deg: float
     levels: tuple[tuple[str, tuple[float, ...]], ...]
 
     @property
@@ -111,7 +154,7 @@ class LadderSection:
         return dict(self.levels)[perturbation]
 
     def as_dict(self) -> dict[str, Any]:
-        return {"references": list(self.references), "error_bound_deg": self.error_bound_deg,
+        return {"references": list(self.references),
                 **{p: list(v) for p, v in self.levels}}
 
 
@@ -156,6 +199,9 @@ class Suite:
     :param training_family: the family agents may train on (the env's `reference_family` format), if declared
     :param ladders: robustness ladders, if any
     :param targets: measured targets, if any
+    :param protocol: the benchmark protocol the verdicts follow (3: tracking gate, `benchmark.gate`)
+    :param gate: the tracking gate and tie tolerances
+    :param iid: how the IID references were drawn (they follow the listed ones in `references`), if any
     """
 
     version: int
@@ -169,6 +215,9 @@ class Suite:
     training_family: Mapping[str, Any] | None = None
     ladders: LadderSection | None = None
     targets: tuple[Target, ...] = ()
+    protocol: int = 3
+    gate: Gate = Gate()
+    iid: IIDSection | None = None
 
     def replace(self, **changes: Any) -> Suite:
         """A copy with some fields changed (sequences become tuples)."""
@@ -189,10 +238,19 @@ class Suite:
         seeds = opt.seeds if opt is not None and opt.seeds is not None else self.seeds
         return list(scenarios), list(seeds)
 
+    def optimal_references(self) -> list[ReferenceSpec]:
+        """The references whose episodes the optimal method solves (its section's subset, else all)."""
+        opt = self.optimal
+        if opt is None or opt.references is None:
+            return list(self.references)
+        return [self.references[j] for j in opt.references]
+
     def as_dict(self) -> dict[str, Any]:
         """The suite as plain data (the YAML's keys, defaults filled in)."""
-        out: dict[str, Any] = {"version": self.version, "seeds": list(self.seeds), "episode_steps": self.episode_steps,
-                               "scenarios": list(self.scenarios), "references": self.reference_specs(),
+        out: dict[str, Any] = {"version": self.version, "protocol": self.protocol, "gate": self.gate.as_dict(),
+                               "seeds": list(self.seeds), "episode_steps": self.episode_steps,
+                               "scenarios": list(self.scenarios),
+                               "references": [r.as_dict() for r in self.references if r.split != "iid"],
                                "baselines": list(self.baselines), "agents": list(self.agents)}
         if self.optimal is not None:
             out["optimal"] = self.optimal.as_dict()
@@ -202,4 +260,6 @@ class Suite:
             out["ladders"] = self.ladders.as_dict()
         if self.targets:
             out["targets"] = [t.as_dict() for t in self.targets]
+        if self.iid is not None:
+            out["iid_references"] = self.iid.as_dict()
         return out

@@ -47,10 +47,14 @@ def find_report(suite: Suite) -> Path | None:
 
 def evaluation_lines(evaluation: dict[str, Any]) -> list[str]:
     """The printout of `evaluate_agents`: the leaderboard rows, the verdict sentences, the ladder scores."""
-    from .verdicts import leaderboard_md, verdict_lines
+    from .verdicts import LEADERBOARD_COLUMNS, SPLITS, leaderboard_rows, verdict_lines
 
-    table = leaderboard_md({"schema": "-", "suite": evaluation["suite"], "verdicts": evaluation["verdicts"]})
-    lines = table.splitlines()[4:]  # the table, without the leaderboard's heading
+    lines = []
+    for split in SPLITS:
+        body = leaderboard_rows({"verdicts": evaluation["verdicts"]}, split)
+        if body:
+            lines += [f"Split `{split}`:", "", "| " + " | ".join(LEADERBOARD_COLUMNS) + " |",
+                      "|" + "---|" * len(LEADERBOARD_COLUMNS)] + ["| " + " | ".join(r) + " |" for r in body] + [""]
     lines += [""] + [f"- {line}" for line in verdict_lines(evaluation["verdicts"])]
     if evaluation["ladders"]:
         scores = ", ".join(f"{k} {v:.2f}" for k, v in evaluation["ladders"].items())
@@ -89,10 +93,10 @@ def evaluate_agents(suite: Suite, agents: Sequence[PathLike], report: PathLike |
         rows = [dict(r) for r in reused[0]] + mine.rows
         _add_energy_multiples(rows)
         result = SuiteResult(rows, mine.traces, methods, ladders=reused[1] + mine.ladders)
-    vs = verdicts(result.rows, result.methods)
+    vs = verdicts(result.rows, result.methods, suite)
     agent_names = {m.name for m in result.methods if m.kind == "agent"}
-    lsum = ladder_summary(result.ladders, suite.ladders.error_bound_deg) if result.ladders and suite.ladders else {}
+    lsum = ladder_summary(result.ladders) if result.ladders and suite.ladders else {}
     return {"verdicts": vs, "reused": reused is not None, "methods": result.methods,
             "suite": {"references": suite.reference_specs(), "scenarios": list(suite.scenarios),
-                      "seeds": list(suite.seeds)},
+                      "seeds": list(suite.seeds), "protocol": suite.protocol, "gate": suite.gate.as_dict()},
             "ladders": {f"{m}/{p}": d["score"] for (m, p), d in lsum.items() if m in agent_names}}

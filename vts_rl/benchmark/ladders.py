@@ -4,7 +4,6 @@ A suite's `ladders` section names the perturbations and their levels:
 
     ladders:
       references: [0, 3]          # indices into the suite's references (default: all)
-      error_bound_deg: 1.0        # RMS error a method must stay within at a level (default 1 deg)
       friction: [0, 0.25, 0.5, 1.0, 1.5]      # drive friction, fraction of Table I (a and b)
       mismatch: [0, 0.05, 0.1, 0.2, 0.3]      # fraction by which every plant parameter is off the model
       noise: [0, 0.5, 1, 2, 4]                # sensor noise, multiples of the `noise` scenario's
@@ -13,8 +12,9 @@ A suite's `ladders` section names the perturbations and their levels:
 
 Each level is an env configuration on top of the nominal plant (`level_kwargs`). Every method runs every
 (reference, evaluation seed) at every level through the benchmark's one episode loop. A method's score
-on a ladder is the fraction of its levels at which it stays within the error bound in every episode
-without terminating (the double-pendulum leaderboards' robustness score).
+on a ladder is the fraction of its levels that it passes as it would pass a case (protocol v3, `gate.py`):
+no terminated episode and, on each ladder reference, a mean RMS error within that reference's gate (the
+double-pendulum leaderboards' robustness score with the benchmark's tracking standard).
 """
 
 from __future__ import annotations
@@ -38,9 +38,8 @@ PERTURBATIONS = {
     "delay": "action delay [periods]",
     "torque_limit_nm": "torque limit [Nm]",
 }
-LADDER_KEYS = ("references", "error_bound_deg", *PERTURBATIONS)
+LADDER_KEYS = ("references", *PERTURBATIONS)
 MIN_LEVELS = 5  # the issue's ladders; the delay ladder has 0-3 periods, four levels, the most it names
-DEFAULT_BOUND_DEG = 1.0
 
 
 def level_kwargs(perturbation: str, level: float) -> dict:
@@ -70,15 +69,17 @@ def validate_ladders(section: Any, n_references: int, origin: str) -> LadderSect
     if not isinstance(section, dict):
         raise UserError(f"{origin}: ladders must be a mapping of perturbations to levels, got {section!r}")
     for key in section:
+        if key == "error_bound_deg":
+            raise UserError(f"{origin}: ladders.error_bound_deg: protocol 3 scores a level by the suite's tracking "
+                            "gate (the `gate` key); remove error_bound_deg")
         if key not in LADDER_KEYS:
             raise UserError(f"{origin}: ladders: unknown key {key!r}; known: {', '.join(LADDER_KEYS)}")
-    out = {"references": list(range(n_references)), "error_bound_deg": DEFAULT_BOUND_DEG, **section}
+    out = {"references": list(range(n_references)), **section}
     refs = out["references"]
     if not isinstance(refs, list) or not refs or len(set(refs)) != len(refs):
         raise UserError(f"{origin}: ladders.references must be a list of distinct reference indices, got {refs!r}")
     for j in refs:
         check_number(j, f"{origin}: ladders.references entry", integer=True, low=0, high=n_references - 1)
-    check_number(out["error_bound_deg"], f"{origin}: ladders.error_bound_deg", low=0, low_open=True)
     if not any(p in out for p in PERTURBATIONS):
         raise UserError(f"{origin}: ladders names no perturbation; give one of {', '.join(PERTURBATIONS)}")
     for p in PERTURBATIONS:
@@ -98,7 +99,7 @@ def validate_ladders(section: Any, n_references: int, origin: str) -> LadderSect
                 EnvConfig.from_kwargs(**level_kwargs(p, v))
             except UserError as exc:
                 raise UserError(f"{origin}: ladders.{p} level {v!r}: {exc}") from None
-    return LadderSection(tuple(int(j) for j in refs), float(out["error_bound_deg"]),
+    return LadderSection(tuple(int(j) for j in refs),
                          tuple((p, tuple(out[p])) for p in PERTURBATIONS if p in out))
 
 
@@ -125,9 +126,11 @@ def ladder_batch(method: Method, perturbation: str, level: float, refs: Sequence
              "terminated": metrics["terminated"]} for ref, seed, _, metrics in episodes]
 
 
-def ladder_summary(rows: Sequence[Row], bound_deg: float) -> dict[tuple[str, str], Any]:
+def ladder_summary(rows: Sequence[Row]) -> dict[tuple[str, str], Any]:
     """{(method, perturbation): {"levels": [...], "rms": [...], "energy": [...], "terminations": [...],
-    "score": fraction of levels within the bound in every episode without terminating}}."""
+    "passed": [the level passed: no termination, each reference's mean RMS within its gate],
+    "score": fraction of levels passed}}
+    (rows carry `passed`: `gate.annotate`, protocol v3's tracking gate of each reference)."""
     out: dict = {}
     for r in rows:
         key = (r["method"], r["perturbation"])
@@ -135,19 +138,31 @@ def ladder_summary(rows: Sequence[Row], bound_deg: float) -> dict[tuple[str, str
     summary = {}
     for key, by_level in out.items():
         levels = list(by_level)
-        ok = [all(r["rms_error_deg"] <= bound_deg and not r["terminated"] for r in by_level[v]) for v in levels]
+        # a level passes like a case: no terminated episode, mean RMS error within the (shared) gate
+        ok = [not any(r["terminated"] for r in by_level[v])
+              and all(_mean_rms(by_level[v], ref) <= g for ref, g in _gates(by_level[v]).items()) for v in levels]
         summary[key] = {"levels": levels,
                         "rms": [sum(r["rms_error_deg"] for r in by_level[v]) / len(by_level[v]) for v in levels],
                         "energy": [sum(r["total_energy_j"] for r in by_level[v]) / len(by_level[v]) for v in levels],
                         "terminations": [sum(r["terminated"] for r in by_level[v]) for v in levels],
-                        "score": sum(ok) / len(ok)}
+                        "passed": ok, "score": sum(ok) / len(ok)}
     return summary
 
 
+def _gates(rows: Sequence[Row]) -> dict[str, float]:
+    return {r["reference"]: r["gate_deg"] for r in rows}
+
+
+def _mean_rms(rows: Sequence[Row], reference: str) -> float:
+    values = [r["rms_error_deg"] for r in rows if r["reference"] == reference]
+    return sum(values) / len(values)
+
+
 def ladder_wins(lsum: dict[tuple[str, str], Any], methods: Sequence[Method]) -> dict[tuple[str, str], list[float]]:
-    """{(agent, perturbation): the levels at which the agent beats every model-based method}: less mean
-    energy, no larger mean RMS error and no more terminated episodes than each baseline (kind "baseline")
-    at that level. Computed from `ladder_summary`; agents or baselines without that ladder are skipped."""
+    """{(agent, perturbation): the levels at which the agent beats every model-based method}: it passes the
+    gate at that level, and each baseline (kind "baseline") either fails it or spends more mean energy at
+    no better mean RMS error. Computed from `ladder_summary`; agents or baselines without that ladder are
+    skipped."""
     baselines = [m.name for m in methods if m.kind == "baseline"]
     out: dict[tuple[str, str], list[float]] = {}
     for m in methods:
@@ -160,6 +175,6 @@ def ladder_wins(lsum: dict[tuple[str, str], Any], methods: Sequence[Method]) -> 
                 continue
             out[(m.name, p)] = [
                 level for j, level in enumerate(mine["levels"])
-                if all(mine["energy"][j] < d["energy"][j] and mine["rms"][j] <= d["rms"][j]
-                       and mine["terminations"][j] <= d["terminations"][j] for d in theirs)]
+                if mine["passed"][j] and all(not d["passed"][j] or (mine["energy"][j] < d["energy"][j]
+                                                                    and mine["rms"][j] <= d["rms"][j]) for d in theirs)]
     return out

@@ -13,21 +13,16 @@ from ..atomic import atomic_folder, replaceable_folder, write_text
 from ..errors import UserError
 from ..suite_spec import Suite
 from ..typing_aliases import PathLike, Row
+from .cases_report import md_cases, md_friction, md_plants, md_split, md_spread, md_training_plants
+from .gate import PROTOCOL_VERSION
 from .ladders import PERTURBATIONS, ladder_summary, ladder_wins
 from .markdown import fmt, table
 from .metrics import EPISODE_METRICS, METRIC_NAMES, mean_ci
-from .optimal_report import (
-    distance_to_optimum,
-    energy_multiples,
-    front_records,
-    geometric_mean,
-    md_fronts,
-    optimal_checks,
-)
+from .optimal_report import front_records, md_fronts, optimal_checks
 from .plots import front_plot, ladder_plots, suite_plots
 from .run import by, column
 from .targets import evaluate_targets, target_lines
-from .verdicts import verdict_lines, write_results
+from .verdicts import LEADERBOARD_COLUMNS, SPLITS, leaderboard_rows, verdict_lines, write_results
 from .verdicts import verdicts as compute_verdicts
 
 if TYPE_CHECKING:
@@ -37,7 +32,8 @@ if TYPE_CHECKING:
 
 REPORT_FILE = "report.md"
 ROW_KEYS = ("method", "kind", "env_id", "scenario", "reference", "frequency_hz", "seed", "training_seed", "steps")
-EXTRA_KEYS = ("energy_x_optimal",)  # total energy over the optimal method's on the same episode
+EXTRA_KEYS = ("energy_x_optimal", "reference_rms_deg", "gate_deg", "passed")
+ENERGY_METRICS = ("motion_energy_j", "setting_energy_j", "stiffness_work_j", "total_energy_j", "mean_power_w")
 
 
 def summarize(rows: Sequence[Row], methods: Sequence[Method], scenarios: Sequence[str]) -> dict[tuple[str, str], Any]:
@@ -47,42 +43,11 @@ def summarize(rows: Sequence[Row], methods: Sequence[Method], scenarios: Sequenc
         for sc in scenarios:
             sel = by(rows, method=m.name, scenario=sc)
             if sel:
-                summary[(m.name, sc)] = {k: mean_ci(column(sel, k)) for k in METRIC_NAMES}
+                alive = [r for r in sel if not r["terminated"]]  # a terminated episode has no energy (protocol v3)
+                summary[(m.name, sc)] = {k: (mean_ci(column(alive if k in ENERGY_METRICS else sel, k))
+                                             if alive or k not in ENERGY_METRICS else (float("nan"),) * 3)
+                                         for k in METRIC_NAMES}
     return summary
-
-
-def honest_answer(rows: Sequence[Row], methods: Sequence[Method], scenarios: Sequence[str],
-                  summary: dict[tuple[str, str], Any]) -> list[str]:
-    """Sentences comparing each agent with the strongest model-based baseline, computed from the rows.
-
-    Per scenario the competitor is the model-based baseline (every method of kind "baseline": the
-    laws, the stiffest spring, the oracle) with the least mean energy, whichever it is.
-    """
-    agents = [m for m in methods if m.kind == "agent"]
-    baselines = [m.name for m in methods if m.kind == "baseline"]
-    if not agents:
-        return ["No trained agents were evaluated: this report compares the baselines only."]
-    if not baselines:
-        return ["No model-based baseline was evaluated, so agents are not compared with one."]
-    lines = []
-    for a in agents:
-        parts = []
-        wins_track = wins_energy = 0
-        for sc in scenarios:
-            if (a.name, sc) not in summary:
-                continue
-            best = min(baselines, key=lambda name: summary[(name, sc)]["total_energy_j"][0])
-            ae, be = summary[(a.name, sc)]["total_energy_j"][0], summary[(best, sc)]["total_energy_j"][0]
-            at, bt = summary[(a.name, sc)]["rms_error_deg"][0], summary[(best, sc)]["rms_error_deg"][0]
-            wins_track += at < bt
-            wins_energy += ae < be
-            parts.append(f"{sc} (vs {best}): RMS error {fmt(at)} vs {fmt(bt)} deg, energy {fmt(ae)} vs {fmt(be)} J "
-                         f"({'+' if ae >= be else ''}{100 * (ae - be) / max(be, 1e-12):.0f} %)")
-        n = len(parts)
-        lines.append(f"**{a.name}** ({a.description}) against the model-based baseline with the least energy "
-                     f"in each scenario (of {' / '.join(baselines)}): better tracking in {wins_track} of {n} "
-                     f"scenarios, lower energy in {wins_energy} of {n}. " + "; ".join(parts) + ".")
-    return lines
 
 
 def check_report_folder(out_dir: PathLike) -> None:
@@ -113,35 +78,36 @@ def _write_report(out, suite, result, command) -> None:
     rows, methods = result.rows, result.methods
     scenarios = list(suite.scenarios)
     summary = summarize(rows, methods, scenarios)
-    multiples = energy_multiples(rows, methods, scenarios)
     _write_data(out, rows, summary, result)
-    verdicts = compute_verdicts(rows, methods) if any(m.kind == "agent" for m in methods) else []
-    targets = evaluate_targets(suite, rows, methods, {v["agent"]: v["members"] for v in verdicts})
-    if verdicts:
-        write_results(out, suite, rows, methods, verdicts, targets)
+    verdicts = compute_verdicts(rows, methods, suite, result.fronts)
+    targets = evaluate_targets(suite, rows, methods, {v["group"]: v["members"] for v in verdicts
+                                                      if v["kind"] == "agent"})
+    write_results(out, suite, rows, methods, verdicts, targets)
     plots = suite_plots(out, rows, result.traces, methods, summary)
     front_scenario, front_seed = (cases[0] for cases in suite.optimal_cases())  # the first case it solves
     if result.fronts:
         plots.append(front_plot(out, rows, methods, front_records(result.fronts, result.optimal, front_scenario,
                                                                   front_seed), front_scenario, front_seed))
-    md = _md_head(suite, result, command, summary, multiples, verdicts) + target_lines(targets)
+    lsum = ladder_summary(result.ladders) if result.ladders else {}
+    md = _md_head(suite, result, command, verdicts) + target_lines(targets)
+    md += md_cases(rows, methods, suite) + md_friction(rows, methods, suite, lsum) + md_spread(rows, methods)
+    md += md_plants(suite)
     for sc in scenarios:
-        md += _md_scenario(sc, methods, summary, multiples)
-    md += _md_per_reference(rows, methods, scenarios[0], multiples)
+        md += _md_scenario(sc, methods, summary)
+    md += _md_per_reference(rows, methods, scenarios[0])
     md += _md_nonfinite(rows)
     if result.ladders:
-        bound = suite.ladders.error_bound_deg
-        lsum = ladder_summary(result.ladders, bound)
         write_text(out / "ladders.json", json.dumps(result.ladders, indent=1) + "\n")
         plots += ladder_plots(out, lsum, methods)
         labels = [suite.references[j].label for j in suite.ladders.references]
-        md += _md_ladders(lsum, methods, suite.ladders, bound, labels)
+        md += _md_ladders(lsum, methods, suite.ladders, labels)
     md += md_fronts(result.fronts, result.optimal, front_scenario, front_seed)
     checks = optimal_checks(result.optimal + result.fronts)
     if checks:
         md += ["", "## Optimal-control checks", ""] + [f"- {line}" for line in checks]
     md += _md_paper_points() + ["", "## Plots", ""] + [f"![{p.stem}]({p.name})" for p in plots]
-    md += ["", "Files: `episodes.csv`, `episodes.json` (one row per episode), `summary.json` (means and intervals)"
+    md += ["", "Files: `episodes.csv`, `episodes.json` (one row per episode, with its gate and whether it passed), "
+           "`summary.json` (means and intervals), `results.json` (protocol, cases, verdicts), `leaderboard.md`"
            + (", `optimal.json` (the optimal method's solves: status, starts, times, replay agreement)."
               if result.optimal else ".")]
     write_text(out / REPORT_FILE, "\n".join(md) + "\n")
@@ -178,66 +144,53 @@ def _write_data(out, rows, summary, result) -> None:
                                                     indent=1) + "\n")
 
 
-def _md_head(suite, result, command, summary, multiples, verdicts) -> list:
-    """Title, command, the honest answer (per case over training seeds, then per scenario mean), the
-    distance to the optimum, the size and the methods."""
-    rows, methods, scenarios = result.rows, result.methods, list(suite.scenarios)
-    md = [f"# vts_rl benchmark report (suite v{suite.version})", ""]
+def _md_head(suite, result, command, verdicts) -> list:
+    """Title, command, the verdicts and leaderboard of protocol v3, the size, the methods, the split."""
+    rows, methods = result.rows, result.methods
+    md = [f"# vts_rl benchmark report (suite v{suite.version}, protocol v{PROTOCOL_VERSION})", ""]
     if command:
         md += [f"Produced by: `{command}`", ""]
-    md += ["## The honest answer", ""]
-    shown = methods
-    if verdicts:
-        md += ["Per case (scenario x reference, averaged over the evaluation seeds), over each agent's training "
-               "seeds (`results.json`, `leaderboard.md`):", ""] + [f"- {line}" for line in verdict_lines(verdicts)]
-        if any(v["seeds"] > 1 for v in verdicts):
-            # one line per agent group: its other seeds are in the verdicts above and the tables below
-            first = {v["members"][0] for v in verdicts}
-            shown = [m for m in methods if m.kind != "agent" or m.name in first]
-            md += ["", "Per scenario mean (the first training seed of each agent; every seed is in the "
-                   "verdicts above and the tables below):", ""]
-        else:
-            md += ["", "Per scenario mean:", ""]
-    md += [f"- {line}" for line in honest_answer(rows, shown, scenarios, summary)]
-    distance = distance_to_optimum(methods, scenarios, multiples)
-    if distance:
-        md += ["", "How far from the least energy the hardware allows (the `optimal` method: trajectory "
-               "optimization with the episode's true plant and start, at an RMS error no larger than the "
-               f"{suite.optimal.tolerance} baseline's on the same episode):", ""]
-        md += [f"- {line}" for line in distance]
-    md += ["", _episode_count_line(suite, rows, methods)
-           + " Means with 95 % bootstrap intervals over the episodes of a scenario.", "", "## Methods", ""]
+    g = suite.gate
+    md += ["## Verdicts", "",
+           f"Protocol v{PROTOCOL_VERSION} (`vts_rl/benchmark/gate.py`, `verdicts.py`): a method passes a case "
+           "(scenario x reference) when none of its episodes terminated and each one's RMS error is within "
+           f"min({g.relative:g} x the reference's own RMS, {g.max_deg:g} deg); the opponent is the least-energy "
+           f"model-based method that passes; a win needs the agent to pass and spend less than "
+           f"{1 - g.tie_energy:g}x the opponent's energy at an RMS error at most {g.tie_rms_deg:g} deg above it "
+           f"(within {100 * g.tie_energy:g} %: a tie). Intervals: 95 %, bootstrap over training seeds and the "
+           f"{len(suite.seeds)} evaluation seeds.", ""]
+    md += [f"- {line}" for line in verdict_lines(verdicts)]
+    results = {"verdicts": verdicts}
+    for split in SPLITS:
+        body = leaderboard_rows(results, split)
+        if body:
+            md += ["", f"### Leaderboard, split `{split}`", "", table(LEADERBOARD_COLUMNS, body)]
+    md += ["", "Normalized energy score: (E_stiff - E) / (E_stiff - E*), the stiff actuator 0 and the optimal-control "
+           "optimum 1, per case over the episodes the optimum was solved for, E* the least energy its solves found "
+           "at an RMS error no larger than the method's own on each episode (a method that tracks better than "
+           "every solved bound gets no score there; until the energy-vs-error fronts cover every episode the "
+           "solved bounds are few, so the score is an upper bound of the score at the method's own error). "
+           "x opponent: over the cases where both pass. x optimal: E / E*, same cases as the score."]
+    md += ["", _episode_count_line(suite, rows, methods), "", "## Methods", ""]
     if suite.training_family is None:
         md.append(table(["method", "kind", "env", "what it is"],
                          [[m.name, m.kind, m.env_id, m.description] for m in methods]))
         return md
     held = {True: "yes", False: "NO: trained outside training_family", None: "unknown (no config)"}
-    md.append(table(["method", "kind", "env", "what it is", "held out from the test references"],
+    md.append(table(["method", "kind", "env", "what it is", "held out from the OOD references"],
                      [[m.name, m.kind, m.env_id, m.description, held[m.held_out] if m.kind == "agent" else "-"]
                       for m in methods]))
-    return md + _md_split(suite)
+    return md + md_split(suite) + md_training_plants(suite, methods)
 
 
-def _md_split(suite) -> list:
-    """The suite's train/test split as the loader checked it."""
-    fam = suite.training_family
-    return ["", "## Train/test split", "",
-            f"Training family (what agents may train on): kinds {', '.join(fam.get('kinds', ['sine']))}, "
-            f"frequencies {fam.get('frequency_hz', [1.0, 3.0])} Hz, "
-            f"amplitudes {fam.get('amplitude_deg', [10.0, 10.0])} deg. "
-            f"Every one of the {len(suite.references)} references lies outside it in kind, a frequency or its "
-            "amplitude (checked when the suite loads, `vts_rl/benchmark/split.py`): they are a test set, used for "
-            "evaluation only."]
-
-
-def _md_ladders(lsum, methods, lad, bound, labels) -> list:
+def _md_ladders(lsum, methods, lad, labels) -> list:
     """The robustness score per method and perturbation, then per ladder the mean RMS error per level."""
     perts = [p for p in PERTURBATIONS if p in lad.perturbations]
     names = [m.name for m in methods if any((m.name, p) in lsum for p in perts)]
     md = ["", "## Robustness ladders", "",
           f"Each perturbation alone on the nominal plant, at each level: references "
           f"{', '.join(labels)}, evaluation seeds as the suite's; score = fraction of levels at which every episode "
-          f"stays within {bound:g} deg RMS without terminating (`ladders.json`).", "",
+          "passes the tracking gate (`ladders.json`).", "",
           table(["method"] + [f"{p} score" for p in perts],
                  [[n] + [f"{lsum[(n, p)]['score']:.2f}" if (n, p) in lsum else "-" for p in perts] for n in names])]
     for p in perts:
@@ -267,8 +220,8 @@ def _md_ladder_wins(lsum, methods, perts) -> list:
         return f"{len(won)}/{n}" + (f" ({', '.join(f'{v:g}' for v in won)})" if won else "")
 
     return ["", "### Levels at which an agent beats every model-based method", "",
-            f"Less mean energy, no larger mean RMS error and no more terminated episodes than each of {baselines} "
-            "at that level (won levels in brackets).", "",
+            f"The agent passes the gate at that level and each of {baselines} fails it or spends more mean energy at "
+            "no better mean RMS error (won levels in brackets).", "",
             table(["agent"] + list(perts), [[n] + [cell(n, p) for p in perts] for n in agents])]
 
 
@@ -282,7 +235,7 @@ def _md_nonfinite(rows) -> list:
                  f"{r['nonfinite_controls']} of {r['steps']} steps (0 applied instead)" for r in bad]
 
 
-def _md_scenario(sc, methods, summary, multiples) -> list:
+def _md_scenario(sc, methods, summary) -> list:
     """The table of one scenario: every metric's mean (intervals for RMS error and energy)."""
     body = []
     for m in methods:
@@ -294,29 +247,24 @@ def _md_scenario(sc, methods, summary, multiples) -> list:
             mean, lo, hi = d[k]
             cells.append(f"{fmt(mean)} [{fmt(lo)}, {fmt(hi)}]" if k in ("rms_error_deg", "total_energy_j")
                          else fmt(mean))
-        if multiples:
-            g = multiples.get((m.name, sc))
-            cells.append(f"{fmt(g[0])} [{fmt(g[1])}, {fmt(g[2])}]" if g else "-")
         body.append(cells)
     header = ["method"] + [label for _, label in EPISODE_METRICS]
-    return ["", f"## Scenario `{sc}`", "",
-            table(header + (["x optimal: IQM [min, max]"] if multiples else []), body)]
+    return ["", f"## Scenario `{sc}`", "", "Means over the scenario's episodes with 95 % bootstrap intervals; energies "
+            "over the episodes that did not terminate.", "", table(header, body)]
 
 
-def _md_per_reference(rows, methods, scenario, multiples) -> list:
-    """RMS error / energy / mean stiffness (/ x optimal) per method and reference, first scenario."""
+def _md_per_reference(rows, methods, scenario) -> list:
+    """RMS error / energy / mean stiffness per method and reference, first scenario."""
     md = ["", f"## Per reference (scenario `{scenario}`, mean over seeds): RMS error [deg] / total energy [J] "
-          "/ mean stiffness [Nm/rad]" + (" / x optimal (geometric mean)" if multiples else ""), ""]
+          "/ mean stiffness [Nm/rad]", ""]
     refs = list(dict.fromkeys(r["reference"] for r in rows))
     body = []
     for m in methods:
         cells = [m.name]
         for ref in refs:
             sel = by(rows, method=m.name, scenario=scenario, reference=ref)
-            ratio = [r["energy_x_optimal"] for r in sel if r.get("energy_x_optimal") is not None]
             cells.append(f"{fmt(column(sel, 'rms_error_deg').mean())} / {fmt(column(sel, 'total_energy_j').mean())}"
-                         f" / {fmt(column(sel, 'mean_stiffness_nm_per_rad').mean())}"
-                         + (f" / {fmt(geometric_mean(ratio))}x" if ratio else "") if sel else "-")
+                         f" / {fmt(column(sel, 'mean_stiffness_nm_per_rad').mean())}" if sel else "-")
         body.append(cells)
     md.append(table(["method"] + refs, body))
     return md

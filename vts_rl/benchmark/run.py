@@ -10,6 +10,7 @@ import numpy as np
 from ..methods import OPTIMAL
 from ..suite_spec import ReferenceSpec, Suite, reference_label
 from ..typing_aliases import PathLike, Row
+from .gate import annotate
 from .ladders import ladder_batch, ladder_tasks
 from .metrics import batch_metrics
 from .suite import methods_for
@@ -130,6 +131,8 @@ def _run_suite(suite, methods, progress, optimal_cache, jobs, solve_progress, ba
     if optimal:
         _run_optimal(suite, optimal[0], result, optimal_cache, jobs, solve_progress, backend, address)
         _add_energy_multiples(result.rows)
+    annotate(result.rows, suite)
+    annotate(result.ladders, suite)
     return result
 
 

@@ -11,11 +11,21 @@ from ..envs.scenarios import SCENARIOS
 from ..errors import UserError, check_number
 from ..methods import _AGENTS, BASELINES, OPTIMAL, Method, _cached_agent
 from ..references import ReferenceFamily, make_reference
-from ..suite_spec import DEFAULT_FRONT_RMS_DEG, DEFINING_KEYS, OptimalSection, ReferenceSpec, Suite, reference_label
+from ..suite_spec import (
+    DEFAULT_FRONT_RMS_DEG,
+    DEFINING_KEYS,
+    Gate,
+    IIDSection,
+    OptimalSection,
+    ReferenceSpec,
+    Suite,
+    reference_label,
+)
 from ..typing_aliases import PathLike
 from ..yaml_files import read_yaml
+from .gate import PROTOCOL_VERSION
 from .ladders import validate_ladders
-from .split import SPLIT_KEY, trained_within, validate_split
+from .split import SPLIT_KEY, draw_iid_references, trained_within, validate_split
 from .targets import validate_targets
 
 # re-exported: where the methods and labels were read from before they moved below benchmark/ and optimal/
@@ -24,10 +34,11 @@ __all__ = ["BASELINES", "OPTIMAL", "Method", "_cached_agent", "reference_label",
 
 
 SUITE_KEYS = ("version", "seeds", "episode_steps", "scenarios", "references", "baselines", "agents", "optimal",
-              "training_family", "ladders", "targets")
+              "training_family", "ladders", "targets", "protocol", "gate", "iid_references")
+GATE_KEYS = ("relative", "max_deg", "tie_energy", "tie_rms_deg")
 # scenarios / seeds: the episodes that get an optimum (default: all of the suite's; a subset keeps a
 # suite of many episodes within the hours its solves take, and the report says which cases it covers)
-OPTIMAL_KEYS = ("tolerance", "front_rms_deg", "scenarios", "seeds")
+OPTIMAL_KEYS = ("tolerance", "front_rms_deg", "scenarios", "seeds", "references")
 SUITE_VERSION = 1
 def load_suite(path: PathLike) -> Suite:
     """Read and validate a suite file.
@@ -109,6 +120,11 @@ def validate_suite(suite: Any, origin: str = "suite") -> Suite:
     if len(set(seeds)) != len(seeds):
         raise UserError(f"{origin}: seeds lists a seed twice: {seeds!r}")
     check_number(suite["episode_steps"], f"{origin}: episode_steps", integer=True, low=1)
+    if suite.get("protocol", PROTOCOL_VERSION) != PROTOCOL_VERSION or isinstance(suite.get("protocol"), bool):
+        raise UserError(f"{origin}: protocol must be {PROTOCOL_VERSION} (the verdict rules this package applies), "
+                        f"got {suite['protocol']!r}")
+    gate = _validate_gate(suite.get("gate", {}), origin)
+    iid, iid_refs = _validate_iid(suite.get("iid_references"), suite.get(SPLIT_KEY), origin)
     optimal = _validate_optimal(suite.get("optimal"), suite, origin) if OPTIMAL in suite["baselines"] else None
     agents = suite["agents"]
     if not isinstance(agents, list) or not all(isinstance(a, str) and a for a in agents):
@@ -118,11 +134,43 @@ def validate_suite(suite: Any, origin: str = "suite") -> Suite:
     ladders = validate_ladders(suite["ladders"], len(suite["references"]), origin) if "ladders" in suite else None
     targets = (validate_targets(suite["targets"], suite["agents"], suite["scenarios"], origin)
                if "targets" in suite else ())
+    listed_split = "ood" if suite.get(SPLIT_KEY) is not None else ""
+    references = tuple(ReferenceSpec.of(r, listed_split) for r in suite["references"])
+    references += tuple(ReferenceSpec.of(r, "iid") for r in iid_refs)
+    labels = [r.label for r in references]
+    if len(set(labels)) != len(labels):
+        raise UserError(f"{origin}: iid_references: a drawn reference's label equals a listed one's; name the "
+                        "listed one")
     return Suite(version=int(suite["version"]), seeds=tuple(int(s) for s in seeds),
                  episode_steps=int(suite["episode_steps"]), scenarios=tuple(suite["scenarios"]),
-                 references=tuple(ReferenceSpec.of(r) for r in suite["references"]),
-                 baselines=tuple(suite["baselines"]), agents=tuple(agents), optimal=optimal,
-                 training_family=suite.get(SPLIT_KEY), ladders=ladders, targets=targets)
+                 references=references, baselines=tuple(suite["baselines"]), agents=tuple(agents), optimal=optimal,
+                 training_family=suite.get(SPLIT_KEY), ladders=ladders, targets=targets,
+                 protocol=PROTOCOL_VERSION, gate=gate, iid=iid)
+
+
+def _validate_gate(gate, origin) -> Gate:
+    """The suite's `gate` mapping (any of GATE_KEYS; the rest default) as a `Gate`."""
+    if not isinstance(gate, dict):
+        raise UserError(f"{origin}: gate must be a mapping of {', '.join(GATE_KEYS)}, got {gate!r}")
+    for key, value in gate.items():
+        if key not in GATE_KEYS:
+            raise UserError(f"{origin}: gate: unknown key {key!r}; known: {', '.join(GATE_KEYS)}")
+        check_number(value, f"{origin}: gate.{key}", low=0, low_open=key in ("relative", "max_deg"))
+    return Gate(**{k: float(v) for k, v in gate.items()})
+
+
+def _validate_iid(section, family, origin) -> tuple[IIDSection | None, list]:
+    """The suite's `iid_references: {count, seed}` and the references it draws from the training family."""
+    if section is None:
+        return None, []
+    if family is None:
+        raise UserError(f"{origin}: iid_references draws from training_family, which the suite does not declare")
+    if not isinstance(section, dict) or set(section) != {"count", "seed"}:
+        raise UserError(f"{origin}: iid_references must be {{count: N, seed: S}}, got {section!r}")
+    check_number(section["count"], f"{origin}: iid_references.count", integer=True, low=1)
+    check_number(section["seed"], f"{origin}: iid_references.seed", integer=True, low=0)
+    iid = IIDSection(int(section["count"]), int(section["seed"]))
+    return iid, draw_iid_references(family, iid.count, iid.seed)
 
 
 def _validate_optimal(opt, suite, origin) -> OptimalSection:
@@ -143,6 +191,13 @@ def _validate_optimal(opt, suite, origin) -> OptimalSection:
             raise UserError(f"{origin}: optimal.{key} must be a non-empty list of the suite's {key} "
                             f"({suite[key]!r}), each once, got {chosen!r}")
         opt[key] = [c for c in suite[key] if c in chosen]  # the suite's order: the front is on the first
+    refs = opt.get("references")
+    n_refs = len(suite["references"])
+    if refs is not None and (not isinstance(refs, list) or not refs or len(set(map(str, refs))) != len(refs)
+                             or not all(isinstance(j, int) and not isinstance(j, bool) and 0 <= j < n_refs
+                                        for j in refs)):
+        raise UserError(f"{origin}: optimal.references must be a non-empty list of distinct indices into the "
+                        f"suite's {n_refs} listed references, got {refs!r}")
     tol = opt["tolerance"]
     if tol not in suite["baselines"] or tol == OPTIMAL:
         raise UserError(f"{origin}: optimal.tolerance must name another baseline of the suite, got {tol!r}")
@@ -152,7 +207,8 @@ def _validate_optimal(opt, suite, origin) -> OptimalSection:
         raise UserError(f"{origin}: optimal.front_rms_deg must be a list of RMS errors in (0, 90) deg, got {front!r}")
     return OptimalSection(str(tol), tuple(float(v) for v in front),
                           tuple(opt["scenarios"]) if "scenarios" in opt else None,
-                          tuple(int(v) for v in opt["seeds"]) if "seeds" in opt else None)
+                          tuple(int(v) for v in opt["seeds"]) if "seeds" in opt else None,
+                          tuple(sorted(int(j) for j in refs)) if refs is not None else None)
 
 
 def _held_out(suite: Suite, agent) -> bool | None:

@@ -5,8 +5,9 @@ is the training seeds of one config, `verdicts.seed_groups`, named after its
 first member's folder) and the scenario it is measured in. Every statistic is
 an IQM over the group's training seeds (rliable, stratified-bootstrap 95 %
 interval); per case the episodes are averaged over the evaluation seeds and the
-opponent is the verdicts' one: the least-energy model-based method that did not
-terminate. Three kinds:
+opponent is the verdicts' one (protocol v3): the least-energy model-based method
+that passes the tracking gate; a case without one cannot count for a target
+measured against an opponent. Three kinds:
 
 - `energy_per_reference`: on every reference of the scenario, IQM energy at most
   (1 + `single_sine_within`) x the opponent's on a single sine and below the
@@ -141,9 +142,17 @@ def evaluate_targets(suite: Suite, rows: Sequence[Row], methods: Sequence[Method
                 res.update(_energy_per_reference(target, labels, kinds, opp, means))
                 out.append(res)
                 continue
-            cases = _scenario_cases(target, labels, opp, means)
+            if target.kind == "rms_at_most":  # needs no opponent: every case of the scenario
+                cases = [(target.scenario, label) for label in labels if all((target.scenario, label) in m
+                                                                              for m in means)]
+            else:
+                cases = _scenario_cases(target, labels, opp, means)
             term = _terminated(means, cases)
-            if target.kind == "rms_at_most":
+            res["cases"] = len(cases)
+            if not cases:  # protocol v3: no case where a model-based method passes the gate
+                res.update({"met": False, "not_evaluable": "no case of the scenario has an opponent that passes "
+                            "the tracking gate"})
+            elif target.kind == "rms_at_most":
                 r = iqm_interval(_score_matrix(means, cases, opp, "rms"))
                 res.update({"iqm_rms_error_deg": r, "episodes_terminated": term,
                             "met": bool(r[0] <= float(target.rms_deg or 0.0) and term == 0)})
@@ -170,7 +179,7 @@ def target_lines(results: Sequence[dict[str, Any]]) -> list[str]:
         return []
     md = ["", "## Targets", "",
           "The suite's stated targets, measured on its references (IQM over training seeds with rliable's "
-          "95 % intervals; the opponent per case is the least-energy model-based method that did not terminate; "
+          "95 % intervals; the opponent per case is the least-energy model-based method that passes the tracking gate; "
           "`vts_rl/benchmark/targets.py`):", ""]
     tables = []
     for r in results:
@@ -191,6 +200,8 @@ def target_lines(results: Sequence[dict[str, Any]]) -> list[str]:
                        table(["reference", "class", "opponent", "opponent energy [J] / RMS [deg]",
                               "energy bound [x]", "IQM energy x opponent [CI]", "IQM RMS error [deg] [CI]",
                               "seeds terminated", "met"], rows)]
+        elif "not_evaluable" in r:
+            md.append(f"- {who}, {r['kind']}: not met: {r['not_evaluable']} ({r['cases']} cases).")
         elif r["kind"] == "rms_at_most":
             md.append(f"- {who}: RMS error at most {r['rms_deg']:g} deg: {_yes(r['met'])} (IQM "
                       f"{_ci(r['iqm_rms_error_deg'])} deg; terminated (seed, reference) pairs: "

@@ -1,30 +1,38 @@
-"""Verdicts from per-case statistics over training seeds (rliable), and the results file they live in.
+"""Verdicts under protocol v3: a win needs the winner to track, and the intervals cover the evaluation.
 
-A *case* is one (scenario, reference) pair, its episodes averaged over the
-suite's evaluation seeds. Per case the model-based opponent is the baseline
-(laws, stiffest spring, oracle: every method of kind "baseline") with the
-least energy among those that did not terminate. The `optimal` method is not
-an opponent: it knows the episode's plant and start exactly and is the bound
-every method is measured against ("x optimal" in the report). An agent
-*wins* a case when its energy is lower than that opponent's at no worse RMS
-error.
+A *case* is one (scenario, reference) pair with the suite's evaluation seeds. A method *passes* a case
+when none of its episodes there terminated and its RMS error, the mean over the case's evaluation
+episodes, is within the tracking gate (`gate.py`: min(10 % of the reference's own RMS, 1 deg) by
+default). The report shows apart how many cases pass on some evaluation seeds only. Per case:
 
-An agent *group* is the training seeds of one config: agents whose resolved
-training configs are equal but for the seed (`seed_groups`). For each group:
+- the *opponent* is the least-energy model-based method (kind "baseline": the laws, the stiff spring, the
+  oracle) that passes; where none passes the case has no opponent and says so;
+- an agent *wins* when it passes and spends less than (1 - tie_energy) x the opponent's energy at an RMS
+  error no worse than the opponent's + tie_rms_deg; it *ties* within tie_energy at no worse tracking; it
+  *loses* every other case with an opponent (failing the gate included); where no model-based method
+  passes, an agent that passes *tracks alone* (counted apart, never a win);
+- energies are means over the case's evaluation episodes; a terminated episode is a failure, never an
+  energy: a case with one has no energy (its scores are left out, it counts as failed).
 
-- cases won, per training seed, and their mean with a 95 % interval from a
-  bootstrap over the seeds; the cases it loses in a majority of seeds, by name;
-- IQM over (seeds x cases) of the energy as a multiple of the opponent's and of
-  the RMS error [deg], with rliable's stratified-bootstrap 95 % intervals;
-- rliable's probability of improvement over each baseline (lower energy is
-  better), with its interval;
-- with the optimal method: the IQM of the energy as a multiple of the optimum's,
-  over the cases (and evaluation seeds) it was solved in.
+Scores per (training seed, case), aggregated by IQM with 95 % intervals:
 
-`results_json` gathers them in a fixed schema (RESULTS_SCHEMA) and
-`leaderboard_md` writes docs/leaderboard.md from that file alone, so any user's
-agent evaluated with `vts-rl benchmark --agents RUN` yields rows that can be
-added. No sentence here is written by hand: every number comes from the rows.
+- the *normalized energy score*: (E_stiff - E) / (E_stiff - E*), the stiff actuator 0 and the optimal-control
+  optimum 1 (D4RL's normalization), over the episodes the optimum was solved for, only where the optimum
+  tracks no better than the method on each of them (until the energy-vs-error fronts exist, the solved
+  bound is the antiresonance law's error: the score there is an upper bound of the score at the method's
+  own error; a method that tracks better than the solved optimum gets no score, counted as such);
+- `x optimal` (E / E*, same cases) and `x opponent` (over cases where both pass) as secondary columns, with
+  no floor constant (an E* of 0 J gives no ratio);
+- the RMS error [deg] over every case.
+
+Intervals: the design is crossed (every training seed runs the same evaluation seeds, which fix the plants
+and starts), so each bootstrap resample draws evaluation seeds with replacement, jointly for every method
+(the comparison stays paired), and training seeds with replacement within each case (rliable's stratified
+bootstrap); the gate, the opponent and every score are recomputed in each resample. Optimum-based scores
+resample only the evaluation seeds the optimum covers (one seed covered: intervals over training seeds).
+
+`results_json` gathers the verdicts in a fixed schema (RESULTS_SCHEMA, with the protocol version) and
+`leaderboard_md` writes leaderboard.md from that file alone. No sentence here is written by hand.
 """
 
 from __future__ import annotations
@@ -32,6 +40,7 @@ from __future__ import annotations
 import contextlib
 import json
 import warnings
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable, Sequence
 
@@ -40,15 +49,17 @@ from rliable import metrics
 from scipy import stats
 
 from ..typing_aliases import ArrayLike, Row
+from .gate import PROTOCOL_VERSION
 
 if TYPE_CHECKING:
     from ..methods import Method
-    from ..suite_spec import Suite
+    from ..suite_spec import Gate, Suite
 
 
-RESULTS_SCHEMA = "vts_rl.results/1"
+RESULTS_SCHEMA = "vts_rl.results/3"
 BOOTSTRAP_REPS = 2000
-EPS_J = 1e-9  # energies are floored here before ratios (an optimum can be ~0 J on a lossless mode)
+SPLITS = ("all", "iid", "ood")
+OUTCOMES = ("passed", "won", "tied", "lost", "alone")
 
 
 def _case_means(rows, method, episodes=None):
@@ -62,21 +73,31 @@ def _case_means(rows, method, episodes=None):
                    any(r["terminated"] for r in rs)) for case, rs in out.items()}
 
 
+def case_passes(rows, method) -> dict:
+    """{case: whether `method` passes it: no terminated episode and a mean RMS error within the gate (rows
+    carry `gate_deg`: gate.annotate)}."""
+    per: dict = {}
+    for r in rows:
+        if r["method"] == method:
+            per.setdefault((r["scenario"], r["reference"]), []).append(r)
+    return {case: not any(r["terminated"] for r in rs)
+            and float(np.mean([r["rms_error_deg"] for r in rs])) <= rs[0]["gate_deg"] for case, rs in per.items()}
+
+
 def _opponent_names(methods) -> list:
     """The deployable model-based methods (kind "baseline"; not the optimal bound, not agents)."""
     return [m.name for m in methods if m.kind == "baseline"]
 
 
 def opponents(rows: Sequence[Row], methods: Sequence[Method]) -> dict[tuple[str, str], tuple[str, float, float]]:
-    """{case: (baseline name, energy, RMS)}: the least-energy baseline that did not terminate."""
+    """{case: (baseline name, energy, RMS)}: the least-energy baseline that passes the gate (cases where
+    none passes are absent)."""
     baselines = _opponent_names(methods)
     means = {b: _case_means(rows, b) for b in baselines}
+    passes = {b: case_passes(rows, b) for b in baselines}
     out = {}
     for case in dict.fromkeys((r["scenario"], r["reference"]) for r in rows):  # the suite's order
-        if not any(case in means[b] for b in baselines):
-            continue
-        alive = [(means[b][case][0], means[b][case][1], b) for b in baselines
-                 if case in means[b] and not means[b][case][2]]
+        alive = [(means[b][case][0], means[b][case][1], b) for b in baselines if passes[b].get(case)]
         if alive:
             e, rms, b = min(alive)
             out[case] = (b, e, rms)
@@ -117,12 +138,12 @@ def _model_in(folder) -> Path:
 
 
 def _score_matrix(member_means, cases, opp, key):
-    """(seeds, cases) scores of a group: energy over the opponent's, or the RMS error [deg]."""
+    """(seeds, cases) scores of a group: energy over the opponent's, or the RMS error [deg] (targets.py)."""
     s = np.empty((len(member_means), len(cases)))
     for i, means in enumerate(member_means):
         for j, case in enumerate(cases):
             e, rms, _ = means[case]
-            s[i, j] = max(e, EPS_J) / max(opp[case][1], EPS_J) if key == "energy" else rms
+            s[i, j] = e / opp[case][1] if key == "energy" else rms
     return s
 
 
@@ -200,87 +221,361 @@ def improvement_probability(lower_x: np.ndarray, lower_y: np.ndarray, seed: int 
     return point, float(lo), float(hi)
 
 
-def _won(means, cases, opp) -> list:
-    return [means[c][0] < opp[c][1] and means[c][1] <= opp[c][2] and not means[c][2] for c in cases]
+# ----- protocol v3: per-episode arrays, the crossed bootstrap, outcomes and scores -----
+@dataclass
+class EpisodeArrays:
+    """Per-episode numbers of a run as (cases, evaluation seeds) arrays per method (NaN / False where a
+    method has no episode), the cases in the run's order."""
+
+    cases: list
+    seeds: list
+    splits: list            # per case: "iid", "ood" or ""
+    gates: np.ndarray       # (C,) the gate [deg]
+    energy: dict            # name -> (C, E) total energy [J]
+    rms: dict               # name -> (C, E) RMS error [deg]
+    ok: dict                # name -> (C, E) episode passed the gate
+    terminated: dict        # name -> (C, E) episode terminated
+    present: dict           # name -> (C, E) episode exists
+    optimum: dict           # (case index, seed index) -> [(RMS error [deg], energy [J])] of the optimum's solves
+
+    @property
+    def covered(self) -> np.ndarray:
+        """(C, E): episodes the optimum was solved for."""
+        out = np.zeros((len(self.cases), len(self.seeds)), bool)
+        for c, s in self.optimum:
+            out[c, s] = True
+        return out
+
+    @classmethod
+    def of(cls, rows: Sequence[Row], splits: dict[str, str], optimum_points: dict | None = None) -> EpisodeArrays:
+        """:param optimum_points: {(scenario, reference, seed): [(RMS [deg], energy [J])]} of the optimum's
+        replayed solves on each episode (its episode solve and its front points)"""
+        cases = list(dict.fromkeys((r["scenario"], r["reference"]) for r in rows if r["kind"] != "optimal"))
+        seeds = sorted({r["seed"] for r in rows if r["kind"] != "optimal"})
+        ci = {c: j for j, c in enumerate(cases)}
+        si = {s: j for j, s in enumerate(seeds)}
+        shape = (len(cases), len(seeds))
+        gates = {(r["scenario"], r["reference"]): r["gate_deg"] for r in rows}
+        out = cls(cases, seeds, [splits.get(c[1], "") for c in cases], np.array([gates[c] for c in cases]),
+                  {}, {}, {}, {}, {}, {})
+        for (sc, ref, seed), points in (optimum_points or {}).items():
+            if (sc, ref) in ci and seed in si:
+                out.optimum[(ci[(sc, ref)], si[seed])] = list(points)
+        for r in rows:
+            c, s = ci.get((r["scenario"], r["reference"])), si.get(r["seed"])
+            if c is None or s is None or r["kind"] == "optimal":
+                continue
+            m = r["method"]
+            if m not in out.energy:
+                out.energy[m], out.rms[m] = np.full(shape, np.nan), np.full(shape, np.nan)
+                out.ok[m], out.terminated[m], out.present[m] = (np.zeros(shape, bool) for _ in range(3))
+            out.energy[m][c, s] = r["total_energy_j"]
+            out.rms[m][c, s] = r["rms_error_deg"]
+            out.ok[m][c, s] = bool(r["passed"])
+            out.terminated[m][c, s] = bool(r["terminated"])
+            out.present[m][c, s] = True
+        return out
 
 
-def group_verdict(rows: Sequence[Row], methods: Sequence[Method], name: str, members: Sequence[str],
+def _weighted(values, present, weights):
+    """(C, R) weighted means over episodes of (C, E) values, weights (R, E); NaN where no weight falls on
+    a present episode."""
+    w = weights.T[None, :, :] * present[:, :, None]  # (C, E, R)
+    total = w.sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(total > 0, (np.nan_to_num(values)[:, :, None] * w).sum(axis=1) / total, np.nan)
+
+
+def _any_weighted(flags, weights):
+    """(C, R): whether any episode with weight > 0 has the flag."""
+    return (flags.astype(float) @ (weights.T > 0).astype(float)) > 0
+
+
+@dataclass
+class CaseStats:
+    """One method's case-level numbers in each resample: (C, R) arrays."""
+
+    energy: np.ndarray      # mean energy [J]; NaN where an episode terminated
+    rms: np.ndarray         # mean RMS error [deg]
+    passed: np.ndarray      # no episode terminated, mean RMS error within the gate
+
+
+def case_stats(ep: EpisodeArrays, name: str, weights: np.ndarray) -> CaseStats:
+    present = ep.present[name]
+    term = _any_weighted(ep.terminated[name] | ~present, weights)
+    energy = _weighted(ep.energy[name], present, weights)
+    rms = _weighted(ep.rms[name], present, weights)
+    with np.errstate(invalid="ignore"):
+        passed = ~term & (rms <= ep.gates[:, None])
+    return CaseStats(np.where(term, np.nan, energy), rms, passed)
+
+
+def _opponent_stats(ep, baselines, weights):
+    """(energy, rms, exists) of each case's opponent in each resample: (C, R) arrays."""
+    shape = (len(ep.cases), weights.shape[0])
+    best_e, best_r = np.full(shape, np.inf), np.full(shape, np.nan)
+    for b in baselines:
+        st = case_stats(ep, b, weights)
+        better = st.passed & (st.energy < best_e)
+        best_e = np.where(better, st.energy, best_e)
+        best_r = np.where(better, st.rms, best_r)
+    exists = np.isfinite(best_e)
+    return np.where(exists, best_e, np.nan), best_r, exists
+
+
+def outcomes(agent: CaseStats, opp, gate: Gate) -> dict[str, np.ndarray]:
+    """{outcome: (C, R) bool} of one agent against the opponents (module docstring)."""
+    opp_e, opp_r, exists = opp
+    with np.errstate(invalid="ignore"):
+        no_worse = agent.rms <= opp_r + gate.tie_rms_deg
+        won = exists & agent.passed & (agent.energy < (1.0 - gate.tie_energy) * opp_e) & no_worse
+        tied = exists & agent.passed & ~won & (np.abs(agent.energy - opp_e) <= gate.tie_energy * opp_e) & no_worse
+    return {"passed": agent.passed, "won": won, "tied": tied, "lost": exists & ~won & ~tied,
+            "alone": ~exists & agent.passed}
+
+
+@dataclass
+class OptimumScores:
+    """Per case and resample: the normalized energy score, x optimal and whether the method tracks better
+    than the solved optimum (no score)."""
+
+    score: np.ndarray
+    x_optimal: np.ndarray
+    better_than_optimum: np.ndarray
+
+
+def least_energy_at(ep: EpisodeArrays, name: str) -> tuple[np.ndarray, np.ndarray]:
+    """(E* (C, E) [J], tracks_better (C, E)): per episode the least energy the optimum's solves found at an
+    RMS error no larger than `name`'s own there (NaN where none is: `name` tracks better than every solved
+    bound, flagged), never a looser optimum."""
+    shape = (len(ep.cases), len(ep.seeds))
+    e_star, better = np.full(shape, np.nan), np.zeros(shape, bool)
+    rms = ep.rms[name]
+    for (c, s), points in ep.optimum.items():
+        ok = [e for r, e in points if r <= rms[c, s] + 1e-6]
+        if ok:
+            e_star[c, s] = min(ok)
+        elif np.isfinite(rms[c, s]):
+            better[c, s] = True
+    return e_star, better
+
+
+def optimum_scores(ep: EpisodeArrays, name: str, stiff: str | None, weights_cov: np.ndarray) -> OptimumScores | None:
+    """Scores of `name` against the optimum at its own error, over the evaluation seeds the optimum covers
+    (weights_cov: (R, E), zero on the uncovered seeds); None without an optimum or a stiff baseline."""
+    if not ep.optimum or stiff is None or stiff not in ep.present:
+        return None
+    e_star, better = least_energy_at(ep, name)
+    cov = ep.covered & ep.present[name] & ep.present[stiff]
+    e_opt = _weighted(e_star, cov & ~better, weights_cov)
+    e_me = _weighted(ep.energy[name], cov & ~better, weights_cov)
+    e_stiff = _weighted(ep.energy[stiff], cov & ~better, weights_cov)
+    term = _any_weighted(cov & (ep.terminated[name] | ep.terminated[stiff]), weights_cov)
+    tighter = _any_weighted(cov & better, weights_cov)
+    usable = np.isfinite(e_opt) & ~term & ~tighter
+    with np.errstate(invalid="ignore", divide="ignore"):
+        span = e_stiff - e_opt
+        score = np.where(usable & (span > 0), (e_stiff - e_me) / span, np.nan)
+        x_opt = np.where(usable & (e_opt > 0), e_me / e_opt, np.nan)
+    return OptimumScores(score, x_opt, tighter & ~term)
+
+
+def _iqm_resamples(values: np.ndarray) -> np.ndarray:
+    """IQM of each resample's finite values: values (R, ...) -> (R,) (NaN where none is finite)."""
+    flat = values.reshape(len(values), -1)
+    out = np.full(len(flat), np.nan)
+    for r, v in enumerate(flat):
+        v = v[np.isfinite(v)]
+        if len(v):
+            out[r] = stats.trim_mean(v, 0.25)
+    return out
+
+
+def _interval(point: float, resamples: np.ndarray) -> list:
+    finite = resamples[np.isfinite(resamples)]
+    lo, hi = _percentile_interval(finite) if len(finite) else (float("nan"), float("nan"))
+    return [float(point), lo, hi]
+
+
+class Bootstrap:
+    """The crossed bootstrap's draws, shared by every method of a run (so comparisons stay paired)."""
+
+    def __init__(self, ep: EpisodeArrays, seed: int = 0, reps: int = BOOTSTRAP_REPS) -> None:
+        rng = np.random.default_rng(seed)
+        n_e = len(ep.seeds)
+        self.reps = reps
+        self.point = np.ones((1, n_e))
+        self.weights = _counts(rng.integers(0, n_e, (reps, n_e)), n_e)
+        covered = np.flatnonzero(ep.covered.any(axis=0))
+        self.point_cov = np.zeros((1, n_e))
+        self.point_cov[0, covered] = 1.0
+        self.weights_cov = np.zeros((reps, n_e))
+        if len(covered):
+            draws = covered[rng.integers(0, len(covered), (reps, len(covered)))]
+            self.weights_cov = _counts(draws, n_e)
+        self.rng = rng
+
+    def members(self, n_members: int, n_cases: int) -> np.ndarray:
+        """(R, members, cases) training-seed draws, within each case (stratified)."""
+        return self.rng.integers(0, n_members, (self.reps, n_members, n_cases))
+
+
+def _counts(draws: np.ndarray, n: int) -> np.ndarray:
+    out = np.zeros((len(draws), n))
+    for j in range(n):
+        out[:, j] = (draws == j).sum(axis=1)
+    return out
+
+
+def _select(x: np.ndarray, idx: np.ndarray, cases: np.ndarray) -> np.ndarray:
+    """x (members, C, R) at the stratified draws idx (R, members, C') of the cases `cases` -> (R, members, C')."""
+    r = np.arange(idx.shape[0])[:, None, None]
+    return x[idx, cases[None, None, :], r]
+
+
+def _group_numbers(ep, members, boot, opp_point, opp_boot, gate, stiff, case_mask, labels):
+    """The outcome counts and scores of one group over the cases in case_mask."""
+    cases = np.flatnonzero(case_mask)
+    res: dict[str, Any] = {"cases": int(len(cases))}
+    if not len(cases):
+        return res
+    idx = boot.members(len(members), len(cases))
+    pt = [case_stats(ep, m, boot.point) for m in members]
+    bs = [case_stats(ep, m, boot.weights) for m in members]
+    o_pt = [outcomes(s, opp_point, gate) for s in pt]
+    o_bs = [outcomes(s, opp_boot, gate) for s in bs]
+    for key in OUTCOMES:
+        per_seed = [int(o[key][cases, 0].sum()) for o in o_pt]
+        x = np.stack([o[key] for o in o_bs]).astype(float)  # (members, C, R)
+        res[key] = _interval(float(np.mean(per_seed)), _select(x, idx, cases).mean(axis=1).sum(axis=1))
+        res[f"{key}_per_seed"] = per_seed
+    # RMS over every case; x opponent over the cases where the opponent and the member pass
+    rms_pt = np.stack([s.rms[:, 0] for s in pt])[:, cases]
+    rms_bs = np.stack([s.rms for s in bs])
+    res["iqm_rms_error_deg"] = _interval(_iqm_resamples(rms_pt[None])[0], _iqm_resamples(_select(rms_bs, idx, cases)))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        xo_pt = np.stack([np.where(s.passed[:, 0] & opp_point[2][:, 0], s.energy[:, 0] / opp_point[0][:, 0], np.nan)
+                          for s in pt])[:, cases]
+        xo_bs = np.stack([np.where(s.passed & opp_boot[2], s.energy / opp_boot[0], np.nan) for s in bs])
+    res["iqm_energy_x_opponent"] = _interval(_iqm_resamples(xo_pt[None])[0], _iqm_resamples(_select(xo_bs, idx, cases)))
+    res["x_opponent_cases"] = int(np.isfinite(xo_pt).any(axis=0).sum())
+    sc_pt = [optimum_scores(ep, m, stiff, boot.point_cov) for m in members]
+    if sc_pt[0] is not None:
+        sc_bs = [optimum_scores(ep, m, stiff, boot.weights_cov) for m in members]
+        for key in ("score", "x_optimal"):
+            p = np.stack([getattr(s, key)[:, 0] for s in sc_pt])[:, cases]
+            b = np.stack([getattr(s, key) for s in sc_bs])
+            res[f"iqm_{'normalized_score' if key == 'score' else key}"] = _interval(
+                _iqm_resamples(p[None])[0], _iqm_resamples(_select(b, idx, cases)))
+            res[f"{key}_cases"] = int(np.isfinite(p).any(axis=0).sum())
+        better = np.stack([s.better_than_optimum[:, 0] for s in sc_pt])[:, cases]
+        res["tracks_better_than_optimum"] = [labels[c] for c, b in zip(cases, better.mean(axis=0)) if b > 0.5]
+    return res
+
+
+def _case_name(ep, c) -> dict:
+    return {"scenario": ep.cases[c][0], "reference": ep.cases[c][1]}
+
+
+def group_verdict(ep: EpisodeArrays, methods: Sequence[Method], name: str, members: Sequence[str], gate: Gate,
                   seed: int = 0) -> dict[str, Any]:
-    """The verdict of one agent group (see the module docstring)."""
+    """The verdict of one group (agent training seeds, or one model-based method) on every split."""
+    baselines = _opponent_names(methods)
+    stiff = "stiff" if "stiff" in ep.present else None
+    boot = Bootstrap(ep, seed)
+    opp_point = _opponent_stats(ep, baselines, boot.point)
+    opp_boot = _opponent_stats(ep, baselines, boot.weights)
+    labels = [f"{c[1]} [{c[0]}]" for c in ep.cases]
+    kind = next(m.kind for m in methods if m.name == members[0])
+    out: dict[str, Any] = {"group": name, "kind": kind, "members": list(members), "seeds": len(members)}
+    splits = np.array(ep.splits)
+    for split in SPLITS:
+        mask = np.ones(len(ep.cases), bool) if split == "all" else splits == split
+        if split != "all" and (not mask.any() or mask.all()):
+            continue
+        out[split] = _group_numbers(ep, members, boot, opp_point, opp_boot, gate, stiff, mask, labels)
+    pt = [outcomes(case_stats(ep, m, boot.point), opp_point, gate) for m in members]
+    for key in ("won", "lost", "alone"):
+        share = np.mean([o[key][:, 0] for o in pt], axis=0)
+        out[f"{key}_cases"] = [_case_name(ep, c) for c in np.flatnonzero(share > 0.5)]
+    return out
+
+
+def optimum_points(rows: Sequence[Row], fronts: Sequence[dict[str, Any]] = ()) -> dict:
+    """{(scenario, reference, seed): [(RMS [deg], energy [J])]}: the optimal method's episode rows and its
+    front solves (as the report shows them: `optimal_report.reported_point`), replayed in the env."""
+    from .optimal_report import reported_point
+
+    out: dict = {}
+    for r in rows:
+        if r["kind"] == "optimal":
+            out.setdefault((r["scenario"], r["reference"], r["seed"]), []).append(
+                (r["rms_error_deg"], r["total_energy_j"]))
+    for f in fronts:
+        energy, rms, _, _ = reported_point(f)
+        if not f["replay_terminated"]:
+            out.setdefault((f["scenario"], f["reference"], f["seed"]), []).append((rms, energy))
+    return out
+
+
+def verdicts(rows: Sequence[Row], methods: Sequence[Method], suite: Suite,
+             fronts: Sequence[dict[str, Any]] = ()) -> list[dict[str, Any]]:
+    """One verdict per agent group and per model-based method (their own row in the leaderboard).
+
+    :param fronts: the optimal method's front records (`SuiteResult.fronts`): more points to place a
+        method against the optimum at its own error"""
+    splits = {r.label: r.split for r in suite.references}
+    ep = EpisodeArrays.of(rows, splits, optimum_points(rows, fronts))
+    groups = [(m.name, [m.name]) for m in methods if m.kind == "baseline"]
+    groups += list(seed_groups(methods).items())
+    return [group_verdict(ep, methods, name, members, suite.gate) for name, members in groups]
+
+
+def case_table(rows: Sequence[Row], methods: Sequence[Method]) -> list[dict[str, Any]]:
+    """Per case: its gate, which methods pass (the optimum included where solved), the opponent."""
     opp = opponents(rows, methods)
-    member_means = [_case_means(rows, m) for m in members]  # once per member: every score below reads them
-    cases = [c for c in opp if all(c in means for means in member_means)]
-    won = np.array([_won(means, cases, opp) for means in member_means], dtype=bool)  # (seeds, cases)
-    counts = won.sum(axis=1).astype(float)
-    rng = np.random.default_rng(seed)
-    boot = counts[rng.integers(0, len(counts), size=(BOOTSTRAP_REPS, len(counts)))].mean(axis=1)
-    lo, hi = (np.percentile(boot, [2.5, 97.5]) if len(counts) > 1 else (counts[0], counts[0]))
-    energy = _score_matrix(member_means, cases, opp, "energy")
-    rms = _score_matrix(member_means, cases, opp, "rms")
-    improvement = {}
-    for b in _opponent_names(methods):
-        bm = _case_means(rows, b)
-        if all(c in bm for c in cases):
-            base = np.array([[max(bm[c][0], EPS_J) / max(opp[c][1], EPS_J) for c in cases]])
-            improvement[b] = improvement_probability(energy, base, seed)
-    def case(c):
-        return {"scenario": c[0], "reference": c[1], "opponent": opp[c][0]}
-
-    return {"agent": name, "members": list(members), "seeds": len(members), "cases": len(cases),
-            "won_per_seed": counts.astype(int).tolist(), "won_mean": float(counts.mean()),
-            "won_ci95": [float(lo), float(hi)],
-            "won_cases": [case(c) for c, w in zip(cases, won.mean(axis=0)) if w > 0.5],
-            "lost_cases": [case(c) for c, w in zip(cases, won.mean(axis=0)) if w <= 0.5],
-            "iqm_energy_x_opponent": iqm_interval(energy, seed), "iqm_rms_error_deg": iqm_interval(rms, seed),
-            "probability_of_lower_energy": improvement, **_x_optimal(rows, methods, members, cases, seed)}
+    passes = {m.name: case_passes(rows, m.name) for m in methods}
+    gate = {}
+    for r in rows:
+        gate.setdefault((r["scenario"], r["reference"]), (r["reference_rms_deg"], r["gate_deg"]))
+    out = []
+    for case, (ref_rms, g) in gate.items():
+        passing = [m.name for m in methods if passes[m.name].get(case)]
+        out.append({"scenario": case[0], "reference": case[1], "reference_rms_deg": ref_rms, "gate_deg": g,
+                    "passing": passing, "opponent": opp.get(case, (None,))[0],
+                    "optimum": ("passes" if any(m.kind == "optimal" and m.name in passing for m in methods) else
+                                "fails" if any(m.kind == "optimal" and case in passes[m.name] for m in methods)
+                                else "not solved")})
+    return out
 
 
-def _x_optimal(rows, methods, members, cases, seed) -> dict:
-    """{"iqm_energy_x_optimal": IQM interval of energy / the optimal-control bound's} over the cases where
-    the suite ran the optimal method, each case's energies averaged over the episodes the bound has (a
-    suite may solve a subset: `optimal.scenarios` / `seeds`; then "x_optimal_cases" says how many cases);
-    {} without an optimal method or case (the keys are absent: results files without them stay as they were)."""
-    bound = next((m.name for m in methods if m.kind == "optimal"), None)
-    if bound is None:
-        return {}
-    solved = {(r["scenario"], r["reference"], r["seed"]) for r in rows if r["method"] == bound}
-    om = _case_means(rows, bound)
-    covered = [c for c in cases if c in om]
-    if not covered:
-        return {}
-    means = [_case_means(rows, m, solved) for m in members]
-    x = np.array([[max(mm[c][0], EPS_J) / max(om[c][0], EPS_J) for c in covered] for mm in means])
-    partial = {"x_optimal_cases": len(covered)} if len(covered) != len(cases) else {}
-    return {"iqm_energy_x_optimal": iqm_interval(x, seed), **partial}
+def _ci(v: Sequence[float], digits: str = ".3g") -> str:
+    return f"{v[0]:{digits}} [{v[1]:{digits}}, {v[2]:{digits}}]"
 
 
-def verdicts(rows: Sequence[Row], methods: Sequence[Method]) -> list[dict[str, Any]]:
-    return [group_verdict(rows, methods, name, members) for name, members in seed_groups(methods).items()]
+def _count(v: Sequence[float]) -> str:
+    return f"{v[0]:.1f} [{v[1]:.1f}, {v[2]:.1f}]"
 
 
 def verdict_lines(vs: Sequence[dict[str, Any]]) -> list[str]:
-    """The report's generated sentences, one per agent group."""
+    """The report's generated sentences, one per agent group (model-based rows are in the leaderboard)."""
     lines = []
     for v in vs:
-        lo, hi = v["won_ci95"]
-        e, elo, ehi = v["iqm_energy_x_opponent"]
-        lines.append(f"**{v['agent']}** ({v['seeds']} training seed{'s' if v['seeds'] > 1 else ''}): beats the "
-                     f"least-energy model-based method on energy at no worse tracking in {v['won_mean']:.1f} of "
-                     f"{v['cases']} cases (95 % CI over seeds [{lo:.1f}, {hi:.1f}]; per seed "
-                     f"{v['won_per_seed']}); IQM energy {e:.3g}x the opponent's [{elo:.3g}, {ehi:.3g}]"
-                     + _x_optimal_phrase(v) + ". "
-                     f"Wins (in most seeds): {_by_reference(v['won_cases'])}. "
-                     f"Loses: {_by_reference(v['lost_cases'])}.")
+        if v["kind"] != "agent":
+            continue
+        parts = []
+        for split in SPLITS:
+            d = v.get(split)
+            if not d or not d["cases"]:
+                continue
+            score = (f"; normalized energy score {_ci(d['iqm_normalized_score'])} over {d['score_cases']} cases"
+                     if d.get("score_cases") else "")
+            parts.append(f"{split} ({d['cases']} cases): passes the gate in {_count(d['passed'])}, wins "
+                         f"{_count(d['won'])}, ties {_count(d['tied'])}, loses {_count(d['lost'])}, tracks where "
+                         f"no model-based method does in {_count(d['alone'])}" + score)
+        lines.append(f"**{v['group']}** ({v['seeds']} training seed{'s' if v['seeds'] > 1 else ''}): "
+                     + "; ".join(parts) + f". Wins (most seeds): {_by_reference(v['won_cases'])}.")
     return lines
-
-
-def _x_optimal_phrase(v: dict[str, Any]) -> str:
-    """' and 1.5x the optimum [1.4, 1.6]' (+ ' over the N cases it was solved in' where that is not all)."""
-    if "iqm_energy_x_optimal" not in v:
-        return ""
-    n = v.get("x_optimal_cases", v["cases"])
-    return (" and {:.3g}x the optimum [{:.3g}, {:.3g}]".format(*v["iqm_energy_x_optimal"])
-            + (f" (over the {n} cases it was solved in)" if n != v["cases"] else ""))
 
 
 def _by_reference(cases) -> str:
@@ -293,51 +588,73 @@ def _by_reference(cases) -> str:
 
 def results_json(suite: Suite, rows: Sequence[Row], methods: Sequence[Method],
                  vs: Sequence[dict[str, Any]]) -> dict[str, Any]:
-    """The fixed-schema results file: suite identity, methods, per-case means, verdicts."""
+    """The fixed-schema results file: protocol, suite identity, methods, per-case means, verdicts."""
     from .provenance import episodes_key
 
-    return {"schema": RESULTS_SCHEMA, "episodes_key": episodes_key(suite),
-            "suite": {"version": suite.version, "references": suite.reference_specs(),
+    passes = {m.name: case_passes(rows, m.name) for m in methods}
+    return {"schema": RESULTS_SCHEMA, "protocol": PROTOCOL_VERSION, "episodes_key": episodes_key(suite),
+            "suite": {"version": suite.version, "protocol": suite.protocol, "gate": suite.gate.as_dict(),
+                      "references": suite.reference_specs(), "splits": {r.label: r.split for r in suite.references},
                       "scenarios": list(suite.scenarios), "seeds": list(suite.seeds),
                       "episode_steps": suite.episode_steps, "training_family": suite.training_family},
             "methods": [{"name": m.name, "kind": m.kind, "env_id": m.env_id, "description": m.description,
                          "training_seed": m.training_seed, "held_out": m.held_out} for m in methods],
             "cases": [{"method": m.name, "scenario": c[0], "reference": c[1], "total_energy_j": e,
-                       "rms_error_deg": rms, "terminated": t}
+                       "rms_error_deg": rms, "terminated": t, "passed": passes[m.name][c]}
                       for m in methods for c, (e, rms, t) in sorted(_case_means(rows, m.name).items())],
+            "case_table": case_table(rows, methods),
             "verdicts": vs}
 
 
+LEADERBOARD_COLUMNS = ["method", "kind", "seeds", "cases passed [CI]", "won [CI]", "tied", "lost [CI]",
+                       "tracks alone", "normalized energy score [CI]", "RMS error deg [CI]", "x opponent [CI]",
+                       "x optimal [CI]"]
+
+
+def leaderboard_rows(results: dict, split: str = "all") -> list[list[str]]:
+    """One row per method group of a results file, on one split (model-based methods included)."""
+    body = []
+    for v in results["verdicts"]:
+        d = v.get(split)
+        if not d or not d["cases"]:
+            continue
+        agent = v["kind"] == "agent"
+        n = d["cases"]
+        body.append([v["group"], v["kind"], str(v["seeds"]), f"{_count(d['passed'])} / {n}",
+                     _count(d["won"]) if agent else "-", f"{d['tied'][0]:.1f}" if agent else "-",
+                     _count(d["lost"]) if agent else "-", f"{d['alone'][0]:.1f}",
+                     _ci(d["iqm_normalized_score"], ".2f") + f" ({d['score_cases']} cases)"
+                     if d.get("score_cases") else "-", _ci(d["iqm_rms_error_deg"]),
+                     _ci(d["iqm_energy_x_opponent"]) + f" ({d['x_opponent_cases']} cases)"
+                     if agent and d["x_opponent_cases"] else "-",
+                     _ci(d["iqm_x_optimal"]) + f" ({d['x_optimal_cases']} cases)" if d.get("x_optimal_cases") else "-"])
+    return body
+
+
 def leaderboard_md(results: dict, results_name: str = "results.json") -> str:
-    """docs/leaderboard.md from a results file: one row per agent group, baselines for scale."""
+    """leaderboard.md from a results file: per split, one row per method group (baselines included)."""
     s = results["suite"]
-    head = ["# vts_rl leaderboard", "",
+    g = s.get("gate", {})
+    head = [f"# vts_rl leaderboard (protocol v{results.get('protocol', '?')})", "",
             f"Generated from `{results_name}` (schema `{results['schema']}`): {len(s['references'])} references x "
             f"{len(s['scenarios'])} scenarios ({', '.join(s['scenarios'])}), evaluation seeds {s['seeds']}. "
-            "A case is a (scenario, reference) pair; the opponent in each case is the model-based method with the "
-            "least energy that did not terminate. Intervals: 95 %, stratified bootstrap over training seeds "
-            "(rliable).", ""]
-    body = []
-    for v in sorted(results["verdicts"], key=lambda v: -v["won_mean"]):
-        e, elo, ehi = v["iqm_energy_x_opponent"]
-        r, rlo, rhi = v["iqm_rms_error_deg"]
-        best_p = max(v["probability_of_lower_energy"].items(), key=lambda kv: kv[1][0], default=None)
-        worst = min(v["probability_of_lower_energy"].items(), key=lambda kv: kv[1][0], default=None)
-        body.append([v["agent"], v["seeds"], f"{v['won_mean']:.1f} / {v['cases']} [{v['won_ci95'][0]:.1f}, "
-                     f"{v['won_ci95'][1]:.1f}]", f"{e:.3g} [{elo:.3g}, {ehi:.3g}]", f"{r:.3g} [{rlo:.3g}, {rhi:.3g}]",
-                     f"{worst[0]}: {worst[1][0]:.2f}" if worst else "-", f"{best_p[0]}: {best_p[1][0]:.2f}"
-                     if best_p else "-"])
-        if any("iqm_energy_x_optimal" in w for w in results["verdicts"]):
-            n = v.get("x_optimal_cases", v["cases"])
-            body[-1].append("{:.3g} [{:.3g}, {:.3g}]".format(*v["iqm_energy_x_optimal"])
-                            + (f" ({n} cases)" if n != v["cases"] else "") if "iqm_energy_x_optimal" in v else "-")
-    columns = ["agent", "seeds", "cases won [CI]", "IQM energy x opponent [CI]", "IQM RMS error deg [CI]",
-               "P(lower energy), hardest baseline", "easiest baseline"]
-    if any("iqm_energy_x_optimal" in w for w in results["verdicts"]):
-        columns.append("IQM energy x optimal [CI]")
-    table = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
-    table += ["| " + " | ".join(str(c) for c in row) + " |" for row in body]
-    return "\n".join(head + table) + "\n"
+            "A case is a (scenario, reference) pair. A method passes a case when none of its episodes terminated "
+            f"and each one's RMS error is within the gate, min({g.get('relative', 0.1):g} x the reference's own RMS, "
+            f"{g.get('max_deg', 1.0):g} deg). The opponent is the least-energy model-based method that passes; a "
+            f"win needs the agent to pass and spend less than {1 - g.get('tie_energy', 0.01):g}x the opponent's "
+            f"energy at an RMS error at most {g.get('tie_rms_deg', 0.01):g} deg above it; 'tracks alone': passes "
+            "where no model-based method does. Normalized energy score: stiff actuator 0, optimal-control optimum "
+            "1, where the optimum was solved and tracks no better than the method. IQM over (training seeds x "
+            "cases); 95 % intervals from a bootstrap over training seeds and evaluation seeds.", ""]
+    md = head
+    for split in SPLITS:
+        body = leaderboard_rows(results, split)
+        if not body:
+            continue
+        md += [f"## Split `{split}`", "", "| " + " | ".join(LEADERBOARD_COLUMNS) + " |",
+               "|" + "---|" * len(LEADERBOARD_COLUMNS)]
+        md += ["| " + " | ".join(row) + " |" for row in body] + [""]
+    return "\n".join(md)
 
 
 def write_results(out: Path, suite: Suite, rows: Sequence[Row], methods: Sequence[Method],

@@ -62,13 +62,14 @@ def suite_problems(suite: Suite, tolerance_rms_deg: dict) -> list:
     steps = suite.episode_steps
     scenarios, seeds = suite.optimal_cases()
     out = []
+    refs = suite.optimal_references()
     for scenario in scenarios:
-        for spec in suite.references:
+        for spec in refs:
             for seed in seeds:
                 tol = tolerance_deg(tolerance_rms_deg[(scenario, spec.label, seed)])
                 out.append(("episode", problem(spec.as_dict(), scenario, seed, {"rms_deg": tol}, steps)))
     front_scenario, front_seed = scenarios[0], seeds[0]
-    for spec in suite.references:
+    for spec in refs:
         ref = spec.as_dict()
         episode_tol = tolerance_deg(tolerance_rms_deg[(front_scenario, spec.label, front_seed)])
         tighter = {episode_tol: problem(ref, front_scenario, front_seed, {"rms_deg": episode_tol}, steps)}
