@@ -6,12 +6,18 @@ import yaml
 
 from vts_rl.benchmark.suite import Method
 
+GATE_DEG = 1.5  # the synthetic cases' tracking gate [deg]
+
 
 def row(method: str, scenario: str, reference: str, energy_j: float, rms_deg: float, terminated: int = 0,
-        seed: int = 0) -> dict:
-    """One benchmark row in the report's schema: ``energy_j`` [J], ``rms_deg`` [deg]."""
-    return {"method": method, "scenario": scenario, "reference": reference, "seed": seed,
-            "total_energy_j": energy_j, "rms_error_deg": rms_deg, "terminated": terminated}
+        seed: int = 0, gate_deg: float = GATE_DEG) -> dict:
+    """One benchmark row in the report's schema: ``energy_j`` [J], ``rms_deg`` [deg], with its gate [deg]
+    (`benchmark.gate.annotate`)."""
+    kind = "optimal" if method == "optimal" else "agent" if "/" in method else "baseline"
+    return {"method": method, "kind": kind, "scenario": scenario, "reference": reference, "seed": seed,
+            "total_energy_j": energy_j, "rms_error_deg": rms_deg, "terminated": terminated, "gate_deg": gate_deg,
+            "reference_rms_deg": 10.0 * gate_deg,
+            "passed": not terminated and rms_deg <= gate_deg}
 
 
 def agent_seed_runs(root: Path, group: str, seeds) -> list[Method]:

@@ -91,7 +91,8 @@ def test_report_on_a_tiny_suite_has_every_column_and_plot(tmp_path):
     assert len(rows) == 5 * 2 * 3 * 2
     report = write_report(tmp_path, suite, result, command="test")
     text = report.read_text()
-    for label in ("The honest answer", "RMS tracking error [deg]", "total energy [J]", "mean input power [W]",
+    for label in ("## Verdicts", "Cases: who tracks", "RMS tracking error [deg]", "total energy [J]",
+                  "mean input power [W]",
                   "peak abs torque tau_i [Nm]", "max abs tracking error", "steps at the torque limit",
                   "terminated early", "setting energy",
                   "stiffness-change work", "ppo_stiffness"):
@@ -170,10 +171,11 @@ def test_iqm_over_three_training_seeds(tmp_path):
     assert {m.name for m in result.methods} >= {"grp/seed_0", "grp/seed_1", "grp/seed_2"}
     text = write_report(tmp_path / "rep", suite, result).read_text()
     # the seeds form one group (configs equal but for the seed); its verdict and IQMs are over the three
-    assert "**grp** (3 training seeds)" in text and "IQM energy" in text
-    verdict = json.loads((tmp_path / "rep" / "results.json").read_text())["verdicts"][0]
-    assert verdict["agent"] == "grp" and verdict["seeds"] == 3 and len(verdict["won_per_seed"]) == 3
-    assert "| grp | 3 |" in (tmp_path / "rep" / "leaderboard.md").read_text()
+    assert "**grp** (3 training seeds)" in text and "passes the gate in" in text
+    verdict = [v for v in json.loads((tmp_path / "rep" / "results.json").read_text())["verdicts"]
+               if v["kind"] == "agent"][0]
+    assert verdict["group"] == "grp" and verdict["seeds"] == 3 and len(verdict["all"]["won_per_seed"]) == 3
+    assert "| grp | agent | 3 |" in (tmp_path / "rep" / "leaderboard.md").read_text()
 
 
 def test_the_optimal_method_is_replayed_bounded_by_the_baseline_and_reported(tmp_path, monkeypatch):
@@ -198,7 +200,7 @@ def test_the_optimal_method_is_replayed_bounded_by_the_baseline_and_reported(tmp
     assert nominal["tolerance_rms_deg"] < 1.0
     assert reported_point(result.fronts[0])[0] <= reported_point(nominal)[0] * (1 + 1e-6)
     text = write_report(tmp_path / "rep", suite, result).read_text()
-    assert "x optimal" in text and "How far from the least energy" in text and "Optimal-control checks" in text
+    assert "x optimal" in text and "normalized energy score" in text and "Optimal-control checks" in text
     assert (tmp_path / "rep" / "fronts.png").stat().st_size > 10_000 and "(fronts.png)" in text
     assert json.loads((tmp_path / "rep" / "optimal.json").read_text())["episodes"][0]["converged"]
     # a second run reads every solution from the cache: the solver is never called
@@ -252,14 +254,3 @@ def test_the_front_table_names_a_tighter_solve_that_found_less_energy_and_the_ep
             "own solve 2.500 J, the RMS <= 0.17 deg solve 1.780 J (reported)") in optimal_checks([episode, loose, own])
 
 
-def test_energy_over_the_optimum_per_scenario_is_an_iqm_that_a_free_resonance_does_not_swamp():
-    """One episode whose optimum is ~0 J (x optimal ~1e11) must not set a scenario's summary."""
-    from vts_rl.benchmark.optimal_report import energy_multiples
-    from vts_rl.benchmark.suite import Method
-
-    law = Method("law", "baseline", "vts_rl/VTS-v0", "a law")
-    multiples = [1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 4e11]
-    rows = [{"method": "law", "scenario": "nominal", "energy_x_optimal": x} for x in multiples]
-    rows.append({"method": "law", "scenario": "nominal", "energy_x_optimal": None})  # no optimum: left out
-    centre, low, high, n = energy_multiples(rows, [law], ["nominal"])[("law", "nominal")]
-    assert centre == pytest.approx(np.mean(sorted(multiples)[2:6])) and (low, high, n) == (1.5, 4e11, 8)

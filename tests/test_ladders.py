@@ -30,7 +30,8 @@ def test_levels_set_the_env_as_named():
     ({"friction": [0, 1]}, "at least 5 levels"),
     ({"mismatch": [0, 0.1, 0.2, 0.5, 0.95]}, "ladders.mismatch entry"),
     ({"delay": [0, 1, 2, 2.5]}, "ladders.delay entry"),
-    ({"error_bound_deg": 1.0}, "names no perturbation"),
+    ({"references": [0]}, "names no perturbation"),
+    ({"error_bound_deg": 1.0, "delay": [0, 1, 2, 3]}, "protocol 3 scores a level by the suite's tracking gate"),
     ({"references": [3], "noise": [0, 1, 2, 3, 4]}, "ladders.references entry"),
     ({"wind": [1, 2, 3, 4, 5]}, "unknown key 'wind'"),
 ])
@@ -39,34 +40,36 @@ def test_bad_ladder_sections_are_one_line_errors(section, fragment):
         validate_ladders(section, 2, "s.yaml")
 
 
-def test_score_is_the_fraction_of_levels_within_the_bound_without_termination():
-    rows = [{"method": "m", "perturbation": "delay", "level": lv, "reference": "r", "seed": s, "rms_error_deg": rms,
-             "total_energy_j": 1.0, "terminated": t}
-            for lv, rms, t in ((0, 0.5, 0), (1, 0.9, 0), (2, 1.5, 0), (3, 0.2, 1)) for s in (0, 1)]
-    d = ladder_summary(rows, 1.0)[("m", "delay")]
-    assert d["levels"] == [0, 1, 2, 3] and d["score"] == 0.5 and d["terminations"] == [0, 0, 0, 2]
+def test_score_is_the_fraction_of_levels_that_pass_the_gate():
+    """A level passes like a case: no terminated episode and a mean RMS error within the reference's gate."""
+    rows = [{"method": "m", "perturbation": "delay", "level": lv, "reference": "r", "seed": s, "rms_error_deg": rms + d,
+             "total_energy_j": 1.0, "terminated": t * s, "gate_deg": 1.0}
+            for lv, rms, t in ((0, 0.5, 0), (1, 0.9, 0), (2, 1.5, 0), (3, 0.2, 1)) for s, d in ((0, -0.2), (1, 0.2))]
+    d = ladder_summary(rows)[("m", "delay")]
+    assert d["levels"] == [0, 1, 2, 3] and d["score"] == 0.5 and d["terminations"] == [0, 0, 0, 1]
+    assert d["passed"] == [True, True, False, False]  # level 1: one episode at 1.1 deg, the mean 0.9 deg
 
 
-def test_ladder_wins_need_less_energy_no_worse_error_and_no_more_terminations_than_every_baseline():
+def test_ladder_wins_need_the_gate_and_less_energy_at_no_worse_error_than_every_baseline_that_passes():
     from vts_rl.benchmark.ladders import ladder_wins
     from vts_rl.benchmark.suite import Method
 
     def row(method, level, rms, energy, terminated=0):
         return {"method": method, "perturbation": "friction", "level": level, "reference": "r", "seed": 0,
-                "rms_error_deg": rms, "total_energy_j": energy, "terminated": terminated}
+                "rms_error_deg": rms, "total_energy_j": energy, "terminated": terminated, "gate_deg": 1.5}
 
     rows = [row("law", v, 1.0, 10.0) for v in (0, 0.5, 1.0, 1.5)] + \
         [row("stiff", v, 2.0, 5.0) for v in (0, 0.5, 1.0, 1.5)] + \
-        [row("agent", 0, 0.9, 4.0),     # beats both
+        [row("agent", 0, 0.9, 4.0),     # beats the law; the stiff spring fails the gate (2 deg > 1.5)
          row("agent", 0.5, 1.0, 4.0),   # equal error to the law: still no worse
          row("agent", 1.0, 1.1, 4.0),   # worse error than the law
-         row("agent", 1.5, 0.5, 4.0, terminated=1)]  # terminated where the baselines did not
+         row("agent", 1.5, 0.5, 4.0, terminated=1)]  # terminated: fails the gate
     methods = [Method("law", "baseline", "e", ""), Method("stiff", "baseline", "e", ""),
                Method("agent", "agent", "e", "")]
-    wins = ladder_wins(ladder_summary(rows, 1.0), methods)
+    wins = ladder_wins(ladder_summary(rows), methods)
     assert wins == {("agent", "friction"): [0, 0.5]}
-    rows_energy = [r if r["method"] != "agent" else {**r, "total_energy_j": 5.0} for r in rows]
-    assert ladder_wins(ladder_summary(rows_energy, 1.0), methods) == {("agent", "friction"): []}  # a tie is no win
+    rows_energy = [r if r["method"] != "agent" else {**r, "total_energy_j": 10.0} for r in rows]
+    assert ladder_wins(ladder_summary(rows_energy), methods) == {("agent", "friction"): []}  # a tie is no win
 
 
 def test_a_suite_with_ladders_reports_them(tmp_path):

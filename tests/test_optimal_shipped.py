@@ -53,8 +53,9 @@ def test_every_solution_of_a_suite_the_readme_runs_ships(suite_file):
     assert "optimal" in suite.baselines
     problems = _problems(suite_file)
     scenarios, seeds = suite.optimal_cases()
-    episodes = len(suite.references) * len(scenarios) * len(seeds)
-    assert len(problems) == episodes + len(suite.references) * len(suite.optimal.front_rms_deg)
+    refs = suite.optimal_references()
+    episodes = len(refs) * len(scenarios) * len(seeds)
+    assert len(problems) == episodes + len(refs) * len(suite.optimal.front_rms_deg)
     missing = [p for _, p in problems if cache.lookup(cache.problem_key(p), []) is None]
     assert not missing, f"{len(missing)} solutions of {suite_file} missing"
 

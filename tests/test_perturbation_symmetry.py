@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from vts_rl.baselines import FeedbackLinearizationPolicy
+
 REFERENCE = {"kind": "sine", "frequency_hz": 1.5, "amplitude_deg": 10.0}
 STEPS = 300
 

@@ -19,9 +19,10 @@ def test_readme_blocks_equal_what_the_shipped_reports_generate(report, name):
         f"README's {name or 'main'} block is stale: python -m vts_rl.benchmark.readme {report} README.md {name}")
 
 
-def test_the_block_copies_the_honest_answer_and_the_target_sentences(tmp_path):
+def test_the_block_copies_the_verdicts_and_the_target_sentences(tmp_path):
     report = tmp_path / "report.md"
-    report.write_text("# r\n\nProduced by: `vts-rl benchmark`\n\n## The honest answer\n\n- **a** wins 1 of 2.\n\n"
+    report.write_text("# r\n\nProduced by: `vts-rl benchmark`\n\n## Verdicts\n\n- **a** wins 1 of 2.\n\n"
+                      "### Leaderboard, split `all`\n\n| board |\n\n"
                       "4 episodes: 2 methods x 1 scenarios x 2 references x 1 seeds.\n\n## Methods\n\nx\n\n"
                       "## Targets\n\nintro\n\n- **a**: rms at most 0.5 deg: not met.\n\n| table |\n")
     readme = tmp_path / "README.md"
@@ -30,6 +31,8 @@ def test_the_block_copies_the_honest_answer_and_the_target_sentences(tmp_path):
     text = readme.read_text()
     assert "old" not in text and text.startswith("head\n") and text.endswith("tail\n")
     assert "- **a** wins 1 of 2." in text and "- **a**: rms at most 0.5 deg: not met." in text
+    assert "#### Leaderboard, split `all`" in text and "| board |" in text and "4 episodes: 2 methods" in text
+    assert "\nx\n" not in text  # the Methods section is not copied
     assert "| table |" not in text and "produced by: `vts-rl benchmark`" in text
     with pytest.raises(UserError, match="no <!-- results:start -->"):
         update_readme(report, readme)

@@ -35,8 +35,10 @@ def test_what_the_family_draws(spec, inside):
 def test_v2_test_references_lie_outside_the_training_family_and_cover_what_the_issue_asks():
     suite = load_suite(V2)
     family = ReferenceFamily.from_mapping(dict(suite.training_family))
-    refs = suite.reference_specs()
+    refs = [r.as_dict() for r in suite.references if r.split == "ood"]
     assert not any(family_draws(family, r) for r in refs)
+    iid = [r.as_dict() for r in suite.references if r.split == "iid"]
+    assert len(iid) >= 20 and all(family_draws(family, r) for r in iid)  # protocol v3's IID split
     kinds = [r["kind"] for r in refs]
     gait = [r for r in refs if r["kind"] == "gait"]
     for joint in ("knee", "hip"):  # the issue: knee and hip angle of walking, at two or more cadences each

@@ -10,18 +10,23 @@ from rliable import metrics
 from synthetic_runs import agent_seed_runs, row
 
 from vts_rl.benchmark.metrics import iqm, iqm_stratified_ci
+from vts_rl.benchmark.optimal_report import optimum_points
 from vts_rl.benchmark.suite import Method
 from vts_rl.benchmark.verdicts import (
     RESULTS_SCHEMA,
+    EpisodeArrays,
+    case_passes,
     group_verdict,
     leaderboard_md,
+    least_energy_at,
     opponents,
     probability_of_improvement,
     results_json,
     seed_groups,
     verdict_lines,
+    verdicts,
 )
-from vts_rl.suite_spec import Suite
+from vts_rl.suite_spec import Gate, Suite
 
 CASES = [("nominal", "sine 1 Hz"), ("nominal", "sine 2 Hz"), ("friction", "sine 1 Hz"), ("friction", "sine 2 Hz")]
 
@@ -31,13 +36,13 @@ def _row(method, case, energy, rms, terminated=0, seed=0):
 
 
 def _synthetic(tmp_path):
-    """b1 terminates in case 2, so b2 is the opponent there; elsewhere b1 has the least energy."""
+    """b1 terminates in case 2, so b2 is the opponent there; elsewhere b1 has the least energy (gate 1.5 deg)."""
     base = [Method("b1", "baseline", "vts_rl/VTS-v0", "law"), Method("b2", "baseline", "vts_rl/VTS-v0", "stiff")]
     rows = []
     for j, case in enumerate(CASES):
         for seed in (0, 1):  # two evaluation seeds, averaged per case
-            rows.append(_row("b1", case, 10.0 + seed, 1.0, terminated=int(j == 2)))
-            rows.append(_row("b2", case, 20.0 + seed, 0.5))
+            rows.append(_row("b1", case, 10.0 + seed, 1.0, terminated=int(j == 2), seed=seed))
+            rows.append(_row("b2", case, 20.0 + seed, 0.5, seed=seed))
     agents = agent_seed_runs(tmp_path, "runs", (0, 1, 2))
     # seed 0 wins cases 0 and 2; seed 1 wins case 0 only; seed 2 wins case 0 and 2; case 1: energy lower but
     # tracking worse (a loss); case 3 lost on energy
@@ -50,47 +55,134 @@ def _synthetic(tmp_path):
     return rows, base + agents
 
 
-def test_opponent_is_the_least_energy_baseline_that_did_not_terminate(tmp_path):
+def _suite(seeds=(0, 1)):
+    return Suite(version=1, seeds=tuple(seeds), episode_steps=10, scenarios=("nominal", "friction"), references=(),
+                 baselines=("b1", "b2"))
+
+
+def _verdict(rows, methods, name="runs", seeds=(0, 1)):
+    ep = EpisodeArrays.of(rows, {}, optimum_points(rows))
+    members = seed_groups(methods).get(name, [name])
+    return group_verdict(ep, methods, name, members, Gate())
+
+
+def test_opponent_is_the_least_energy_baseline_that_passes_the_gate(tmp_path):
     rows, methods = _synthetic(tmp_path)
     opp = opponents(rows, methods)
-    assert [opp[c][0] for c in CASES] == ["b1", "b1", "b2", "b1"]
+    assert [opp[c][0] for c in CASES] == ["b1", "b1", "b2", "b1"]  # b1 terminated in case 2
     assert opp[CASES[0]][1:] == (10.5, 1.0)  # means over the two evaluation seeds
+    for r in rows:  # b1 tracks outside the gate (1.5 deg) in case 3: b2 is the opponent there
+        if r["method"] == "b1" and (r["scenario"], r["reference"]) == CASES[3]:
+            r["rms_error_deg"] = 1.6
+    assert opponents(rows, methods)[CASES[3]][0] == "b2"
 
 
-def test_verdict_counts_cases_per_seed_and_names_the_lost_ones(tmp_path):
+def test_a_win_needs_the_winner_to_pass_the_gate(tmp_path):
     rows, methods = _synthetic(tmp_path)
-    groups = seed_groups(methods)
-    assert groups == {"runs": ["runs/seed_0", "runs/seed_1", "runs/seed_2"]}  # configs equal but for the seed
-    v = group_verdict(rows, methods, "runs", groups["runs"])
-    assert v["won_per_seed"] == [2, 1, 2] and v["won_mean"] == pytest.approx(5 / 3) and v["cases"] == 4
-    assert 1.0 <= v["won_ci95"][0] <= v["won_mean"] <= v["won_ci95"][1] <= 2.0
+    v = _verdict(rows, methods)
+    d = v["all"]
+    # case 1: every seed spends 5 J against the opponent's 10.5 J, but at 2 deg > the 1.5 deg gate: lost
+    assert d["won_per_seed"] == [2, 1, 2] and d["passed_per_seed"] == [3, 3, 3] and d["cases"] == 4
+    assert d["lost_per_seed"] == [2, 3, 2] and d["tied_per_seed"] == [0, 0, 0] and d["alone_per_seed"] == [0, 0, 0]
+    assert d["won"][0] == pytest.approx(5 / 3) and d["won"][1] <= d["won"][0] <= d["won"][2]
     assert [(c["scenario"], c["reference"]) for c in v["won_cases"]] == [CASES[0], CASES[2]]  # 2 of 3 seeds
-    assert [(c["scenario"], c["reference"], c["opponent"]) for c in v["lost_cases"]] == [
-        ("nominal", "sine 2 Hz", "b1"), ("friction", "sine 2 Hz", "b1")]
+    assert CASES[1] in [(c["scenario"], c["reference"]) for c in v["lost_cases"]]
     line = verdict_lines([v])[0]
-    assert "1.7 of 4 cases" in line and "sine 2 Hz [nominal, friction]" in line
-    # energy over the opponent's, per seed and case: IQM of the known matrix
-    energy = np.array([[5 / 10.5, 5 / 10.5, 15 / 20.5, 30 / 10.5], [5 / 10.5, 5 / 10.5, 25 / 20.5, 30 / 10.5],
-                       [5 / 10.5, 5 / 10.5, 15 / 20.5, 30 / 10.5]])
-    assert v["iqm_energy_x_opponent"][0] == pytest.approx(metrics.aggregate_iqm(energy))
-    # the agent spends less than b2 (20 J) in every case but the last: P(lower energy than b2) from rliable
-    p = v["probability_of_lower_energy"]["b2"][0]
-    b2 = np.array([[20.5 / 10.5, 20.5 / 10.5, 20.5 / 20.5, 20.5 / 10.5]])
-    assert p == pytest.approx(metrics.probability_of_improvement(-energy, -b2))
+    assert "passes the gate in 3.0" in line and "wins 1.7" in line and "sine 1 Hz [nominal, friction]" in line
+    # energy over the opponent's, over the cases where both pass (case 1 fails the gate: left out)
+    energy = np.array([[5 / 10.5, 15 / 20.5, 30 / 10.5], [5 / 10.5, 25 / 20.5, 30 / 10.5],
+                       [5 / 10.5, 15 / 20.5, 30 / 10.5]])
+    assert d["iqm_energy_x_opponent"][0] == pytest.approx(metrics.aggregate_iqm(energy))
 
 
-def test_results_file_has_the_fixed_schema_and_the_leaderboard_comes_from_it(tmp_path):
+def test_ties_and_cases_where_no_model_based_method_tracks(tmp_path):
     rows, methods = _synthetic(tmp_path)
-    suite = Suite(version=1, seeds=(0, 1), episode_steps=10, scenarios=("nominal", "friction"), references=(),
-                  baselines=("b",))
-    groups = seed_groups(methods)
-    data = results_json(suite, rows, methods, [group_verdict(rows, methods, n, g) for n, g in groups.items()])
-    data = json.loads(json.dumps(data))  # what is written is JSON
-    assert data["schema"] == RESULTS_SCHEMA
-    assert set(data) == {"schema", "episodes_key", "suite", "methods", "cases", "verdicts"}
+    for r in rows:
+        case = (r["scenario"], r["reference"])
+        if r["method"].startswith("runs/") and case == CASES[3]:
+            r["total_energy_j"] = 10.5 * (1.004 if r["seed"] == 0 else 0.996)  # within 1 %: a tie
+        if r["kind"] == "baseline" and case == CASES[0]:
+            r["rms_error_deg"] = 3.0  # no model-based method passes case 0
+    d = _verdict(rows, methods)["all"]
+    assert d["tied_per_seed"] == [1, 1, 1] and d["alone_per_seed"] == [1, 1, 1]
+    assert d["won_per_seed"] == [1, 0, 1]  # case 0 is no win without an opponent
+
+
+def test_a_terminated_episode_is_a_failure_not_an_energy(tmp_path):
+    rows, methods = _synthetic(tmp_path)
+    for r in rows:
+        if r["method"] == "runs/seed_0" and r["seed"] == 1 and (r["scenario"], r["reference"]) == CASES[0]:
+            r["terminated"], r["total_energy_j"] = 1, 0.01  # a short, cheap episode
+    d = _verdict(rows, methods)["all"]
+    assert d["won_per_seed"] == [1, 1, 2] and d["passed_per_seed"] == [2, 3, 3]
+
+
+def test_the_interval_covers_the_evaluation_episodes(tmp_path):
+    """One training seed, and the energy varies over the evaluation seeds: the interval is not a point."""
+    rows, methods = _synthetic(tmp_path)
+    rows = [r for r in rows if r["method"] in ("b1", "b2", "runs/seed_0")]
+    methods = [m for m in methods if m.name in ("b1", "b2", "runs/seed_0")]
+    extra = []
+    for r in rows:
+        for seed in range(2, 10):
+            extra.append({**r, "seed": seed, "total_energy_j": r["total_energy_j"] * (1 + 0.4 * (seed % 3 - 1))
+                          if r["method"] == "runs/seed_0" else r["total_energy_j"]})
+    rows += extra
+    d = _verdict(rows, methods, "runs")["all"]
+    lo, hi = d["iqm_energy_x_opponent"][1:]
+    assert lo < d["iqm_energy_x_opponent"][0] < hi and hi / lo > 1.1
+
+
+def test_the_normalized_score_is_stiff_0_optimum_1_at_the_methods_own_error(tmp_path):
+    rows, methods = _synthetic(tmp_path)
+    methods = methods + [Method("stiff", "baseline", "vts_rl/VTS-v0", "stiff"),
+                         Method("optimal", "optimal", "vts_rl/VTS-v0", "trajectory optimum")]
+    for c in CASES:
+        for seed in (0, 1):
+            rows.append(_row("stiff", c, 40.0, 0.3, seed=seed))
+    # the optimum solved on seed 0 only: 2.5 J at RMS 0.2 deg (and 1 J at 0.95 deg on case 0's front)
+    rows += [_row("optimal", c, 2.5, 0.2, seed=0) for c in CASES]
+    fronts = [{"scenario": CASES[0][0], "reference": CASES[0][1], "seed": 0, "replay_energy_j": 1.0,
+               "replay_rms_error_deg": 0.95, "converged": True, "replay_terminated": 0}]
+    ep = EpisodeArrays.of(rows, {}, optimum_points(rows, fronts))
+    v = group_verdict(ep, methods, "runs", seed_groups(methods)["runs"], Gate())
+    d = v["all"]
+    # case 0: the agents track at 0.9 deg, so the 0.95 deg front point is looser: E* = 2.5 J
+    # case 3: they track at 0.1 deg, better than every solved bound: no score, flagged
+    e_me = np.array([[5, 5, 15], [5, 5, 25], [5, 5, 15]], dtype=float)
+    score = (40.0 - e_me) / (40.0 - 2.5)
+    assert d["score_cases"] == 3 and d["iqm_normalized_score"][0] == pytest.approx(metrics.aggregate_iqm(score))
+    assert d["tracks_better_than_optimum"] == ["sine 2 Hz [friction]"]
+    assert d["iqm_x_optimal"][0] == pytest.approx(metrics.aggregate_iqm(e_me / 2.5))
+    stiff = group_verdict(ep, methods, "stiff", ["stiff"], Gate())["all"]
+    assert stiff["iqm_normalized_score"][:1] == [0.0]
+    # a method at 1.0 deg on case 0 is placed against the 0.95 deg point
+    assert least_energy_at(ep, "b1")[0][0, 0] == 1.0
+
+
+def test_results_file_has_the_protocol_and_the_leaderboard_comes_from_it(tmp_path):
+    rows, methods = _synthetic(tmp_path)
+    vs = verdicts(rows, methods, _suite())
+    data = json.loads(json.dumps(results_json(_suite(), rows, methods, vs)))  # what is written is JSON
+    assert data["schema"] == RESULTS_SCHEMA and data["protocol"] == 3 and data["suite"]["gate"]["max_deg"] == 1.0
+    assert set(data) == {"schema", "protocol", "episodes_key", "suite", "methods", "cases", "case_table", "verdicts"}
     assert len(data["cases"]) == len(methods) * len(CASES)
     board = leaderboard_md(data)
-    assert "| runs | 3 | 1.7 / 4" in board
+    assert "protocol v3" in board and "| runs | agent | 3 | 3.0 [3.0, 3.0] / 4 | 1.7" in board
+    assert "| b1 | baseline | 1 |" in board  # model-based methods have their own rows
+
+
+def test_no_reported_win_has_a_winner_outside_the_gate(tmp_path):
+    rng = np.random.default_rng(0)
+    rows, methods = _synthetic(tmp_path)
+    for r in rows:
+        r["rms_error_deg"] = float(rng.uniform(0.1, 3.0))
+        r["total_energy_j"] = float(rng.uniform(1, 30))
+    v = _verdict(rows, methods)
+    passes = {m.name: case_passes(rows, m.name) for m in methods}
+    for c in v["won_cases"]:
+        case = (c["scenario"], c["reference"])
+        assert sum(passes[m][case] for m in v["members"]) > len(v["members"]) / 2
 
 
 def test_aggregates_are_rliables_on_known_inputs():
@@ -131,44 +223,3 @@ def test_the_array_bootstraps_give_rliables_intervals_bit_for_bit(shape):
         assert improvement_probability(x, base, seed) == (np.ravel(point["xy"])[0], *np.ravel(ci["xy"]))
 
 
-def test_the_optimal_bound_is_not_an_opponent(tmp_path):
-    rows, methods = _synthetic(tmp_path)
-    rows += [{**_row("optimal", c, 0.1, 0.1), "seed": s} for c in CASES for s in (0, 1)]
-    methods = methods + [Method("optimal", "optimal", "vts_rl/VTS-v0", "trajectory optimum")]
-    assert [opponents(rows, methods)[c][0] for c in CASES] == ["b1", "b1", "b2", "b1"]
-    v = group_verdict(rows, methods, "runs", seed_groups(methods)["runs"])
-    assert v["won_per_seed"] == [2, 1, 2] and "optimal" not in v["probability_of_lower_energy"]
-
-
-def test_energy_as_a_multiple_of_the_optimum_where_the_suite_ran_it(tmp_path):
-    rows, methods = _synthetic(tmp_path)
-    v = group_verdict(rows, methods, "runs", seed_groups(methods)["runs"])
-    assert "iqm_energy_x_optimal" not in v  # no optimal method: the key is absent
-    rows += [{**_row("optimal", c, 2.5, 0.1), "seed": s} for c in CASES for s in (0, 1)]
-    methods = methods + [Method("optimal", "optimal", "vts_rl/VTS-v0", "trajectory optimum")]
-    v = group_verdict(rows, methods, "runs", seed_groups(methods)["runs"])
-    # the agents' energies over the optimum's 2.5 J, per (seed, case), as rliable's IQM aggregates them
-    plan = np.array([[5, 5, 15, 30], [5, 5, 25, 30], [5, 5, 15, 30]]) / 2.5
-    assert v["iqm_energy_x_optimal"][0] == pytest.approx(metrics.aggregate_iqm(plan))
-    lo, hi = v["iqm_energy_x_optimal"][1:]
-    assert lo <= v["iqm_energy_x_optimal"][0] <= hi
-    assert "the optimum" in verdict_lines([v])[0] and "x_optimal_cases" not in v  # every case
-
-
-def test_energy_over_the_optimum_where_it_was_solved_in_some_cases_and_seeds_only(tmp_path):
-    rows, methods = _synthetic(tmp_path)
-    # the bound solved on evaluation seed 1 of the nominal cases only
-    rows += [{**_row("optimal", c, 2.5, 0.1), "seed": 1} for c in CASES[:2]]
-    methods = methods + [Method("optimal", "optimal", "vts_rl/VTS-v0", "trajectory optimum")]
-    for r in rows:  # the agents spend 1 J more on evaluation seed 1: the ratio must read that seed only
-        if r["method"].startswith("runs/") and r["seed"] == 1:
-            r["total_energy_j"] += 1.0
-    v = group_verdict(rows, methods, "runs", seed_groups(methods)["runs"])
-    assert v["cases"] == 4 and v["x_optimal_cases"] == 2
-    assert v["iqm_energy_x_optimal"][0] == pytest.approx(metrics.aggregate_iqm(np.full((3, 2), 6 / 2.5)))
-    line = verdict_lines([v])[0]
-    assert "2.4x the optimum" in line and "(over the 2 cases it was solved in)" in line
-    suite = Suite(version=1, seeds=(0, 1), episode_steps=10, scenarios=("nominal", "friction"), references=(),
-                  baselines=("b",))
-    assert "2.4 [2.4, 2.4] (2 cases)" in leaderboard_md(json.loads(json.dumps(results_json(suite, rows, methods,
-                                                                                           [v]))))

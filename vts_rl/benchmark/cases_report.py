@@ -65,14 +65,16 @@ def md_friction(rows: Sequence[Row], methods: Sequence[Method], suite: Suite,
     unsolved = sum(c["optimum"] == "not solved" for c in cases)
     md = ["", "## Friction: can anything track under Table I friction?", "",
           f"In {tracked} of {len(cases)} references some method passes the gate with Table I drive friction"
-          + (f"; the optimum was not solved under friction for {unsolved} of them" if unsolved else "")
+          + (f"; the optimum was not solved under friction for {'any' if unsolved == len(cases) else unsolved} "
+             f"of them" if unsolved else "")
           + " ('optimum': whether its replayed solution, at the antiresonance law's error, passes).", "",
           table(["reference", "model-based methods that pass", "agents that pass", "optimum"], body)]
     levels = {m.name: _passing_level(ladder_summary[(m.name, FRICTION)]) for m in methods
               if m.kind == "baseline" and (m.name, FRICTION) in ladder_summary}
     if levels:
-        best = max(levels, key=lambda n: -1.0 if levels[n] is None else levels[n])
+        best = max(levels, key=lambda n: -1.0 if levels[n] is None else float(levels[n] or 0.0))
         lv = levels[best]
+        assert suite.ladders is not None  # a friction ladder summary exists
         labels = ", ".join(suite.references[j].label for j in suite.ladders.references)
         md += ["", f"From the friction ladder ({labels}; every evaluation seed): the best model-based method, "
                f"{best}, passes the gate at every friction level up to "
@@ -111,8 +113,8 @@ def md_spread(rows: Sequence[Row], methods: Sequence[Method]) -> list[str]:
     return ["", "## Spread over evaluation episodes", "",
             "Per method group, over its (training seed, case) pairs: the energy's max / min over the evaluation "
             "seeds (median, and the largest with its case), and the pairs whose episodes pass the gate on some "
-            "seeds only (an episode passes: not terminated, its RMS error within the gate).", "", table(["method", "median max/min energy", "largest", "pairs passing on some seeds "
-                                      "only"], body)]
+            "seeds only (an episode passes: not terminated, its RMS error within the gate).", "",
+            table(["method", "median max/min energy", "largest", "pairs passing on some seeds only"], body)]
 
 
 def mismatch_draws(seeds: Sequence[int]) -> list[dict[str, float]]:
@@ -128,8 +130,9 @@ def mismatch_draws(seeds: Sequence[int]) -> list[dict[str, float]]:
         env = gym.make("vts_rl/VTS-v0", scenario=["mismatch"], reference={"kind": "sine", "frequency_hz": 1.0,
                                                                           "amplitude_deg": 10.0})
         env.reset(seed=int(seed))
-        b = env.unwrapped.batch
-        nominal = env.unwrapped.config.params.plant_vector(friction=False)
+        unwrapped: Any = env.unwrapped
+        b = unwrapped.batch
+        nominal = unwrapped.config.params.plant_vector(friction=False)
         out.append({"seed": int(seed), "spring": b.mechs[0, M_GIT] / b.nominal_mech[M_GIT],
                     "link_inertia": b.plants[0, P_IRP] / nominal[P_IRP],
                     "gravity_torque": b.plants[0, P_MGLA] / nominal[P_MGLA],
@@ -163,7 +166,7 @@ def md_split(suite: Suite) -> list[str]:
     md = ["", "## Train/test split", "",
           f"Training family (what agents may train on): kinds {', '.join(fam.get('kinds', ['sine']))}, frequencies "
           f"{fam.get('frequency_hz', [1.0, 3.0])} Hz, amplitudes {fam.get('amplitude_deg', [10.0, 10.0])} deg."]
-    if iid:
+    if iid and suite.iid is not None:
         md += ["", f"IID split: {len(iid)} references drawn from the family (`iid_references`: seed {suite.iid.seed}, "
                "a numpy Generator no training run uses), never trained on: "
                + "; ".join(r.label.split(": ", 1)[1] for r in iid) + "."]

@@ -19,9 +19,9 @@ from .provenance import episodes_key
 MODEL_BASED = ("baseline", "optimal")
 
 
-def reusable_rows(report: PathLike, suite: Suite) -> tuple[list[Row], list[Row]] | None:
-    """(episode rows, ladder rows) of the model-based methods from a report folder whose results.json has
-    this suite's `episodes_key`, else None."""
+def reusable_rows(report: PathLike, suite: Suite) -> tuple[list[Row], list[Row], list[dict]] | None:
+    """(episode rows, ladder rows, the optimum's front records) of the model-based methods from a report
+    folder whose results.json has this suite's `episodes_key`, else None."""
     folder = Path(report)
     try:
         results = json.loads((folder / "results.json").read_text())
@@ -32,7 +32,9 @@ def reusable_rows(report: PathLike, suite: Suite) -> tuple[list[Row], list[Row]]
     rows = [r for r in json.loads((folder / "episodes.json").read_text()) if r["kind"] in MODEL_BASED]
     names = {r["method"] for r in rows}
     ladders = (json.loads((folder / "ladders.json").read_text()) if (folder / "ladders.json").is_file() else [])
-    return rows, [r for r in ladders if r["method"] in names]
+    optimal = folder / "optimal.json"
+    fronts = json.loads(optimal.read_text())["fronts"] if optimal.is_file() else []
+    return rows, [r for r in ladders if r["method"] in names], fronts
 
 
 def find_report(suite: Suite) -> Path | None:
@@ -76,6 +78,7 @@ def evaluate_agents(suite: Suite, agents: Sequence[PathLike], report: PathLike |
     :returns: {"verdicts", "ladders" (ladder summary rows of the agents), "reused" (bool), "methods"}
     """
     from .ladders import ladder_summary
+    from .optimal_report import optimum_points
     from .run import SuiteResult, _add_energy_multiples, run_suite
     from .suite import methods_for
     from .verdicts import verdicts
@@ -92,8 +95,8 @@ def evaluate_agents(suite: Suite, agents: Sequence[PathLike], report: PathLike |
         methods = [m for m in methods_for(bare) if m.kind in MODEL_BASED] + mine.methods
         rows = [dict(r) for r in reused[0]] + mine.rows
         _add_energy_multiples(rows)
-        result = SuiteResult(rows, mine.traces, methods, ladders=reused[1] + mine.ladders)
-    vs = verdicts(result.rows, result.methods, suite)
+        result = SuiteResult(rows, mine.traces, methods, ladders=reused[1] + mine.ladders, fronts=reused[2])
+    vs = verdicts(result.rows, result.methods, suite, optimum_points(result.rows, result.fronts))
     agent_names = {m.name for m in result.methods if m.kind == "agent"}
     lsum = ladder_summary(result.ladders) if result.ladders and suite.ladders else {}
     return {"verdicts": vs, "reused": reused is not None, "methods": result.methods,

@@ -1,5 +1,5 @@
-"""The report's optimal-control sections: energy as a multiple of the optimum, how far the best law
-and agent are from it, the optimizer's own checks (convergence, replay agreement, solve times) and its
+"""The report's optimal-control sections: the optimum's points that methods are placed against (protocol
+v3, `verdicts.py`), the optimizer's own checks (convergence, replay agreement, solve times) and its
 energy-vs-error fronts."""
 
 from __future__ import annotations
@@ -8,59 +8,13 @@ from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
-from ..typing_aliases import ArrayLike, Row
+from ..typing_aliases import Row
 from .markdown import fmt, table
-from .metrics import iqm
-from .run import by
 
 if TYPE_CHECKING:
-    from ..benchmark.suite import Method
+    pass
 
 RELATIVE_FLOOR_J = 1e-3  # replay agreement of optima below this is stated in J, not relative
-
-
-def geometric_mean(values: ArrayLike) -> float:
-    x = np.asarray(values, dtype=float)
-    return float(np.exp(np.mean(np.log(x))))
-
-
-def energy_multiples(rows: Sequence[Row], methods: Sequence[Method],
-                     scenarios: Sequence[str]) -> dict[tuple[str, str], Any]:
-    """{(method, scenario): (IQM, min, max, n)} of energy_x_optimal over the episodes.
-
-    The IQM, not a mean: where the optimum is ~0 J (a free resonance of the undamped model, 3.5e-10 J
-    on the nominal 3.5 Hz sine) an episode's multiple is ~1e11, and that one episode in twenty made
-    the oracle's nominal geometric mean 9.39x instead of 3.28x; min and max keep it in sight."""
-    out = {}
-    for m in methods:
-        for sc in scenarios:
-            x = [r["energy_x_optimal"] for r in by(rows, method=m.name, scenario=sc)
-                 if r.get("energy_x_optimal") is not None]
-            if x:
-                out[(m.name, sc)] = (iqm(x), float(min(x)), float(max(x)), len(x))
-    return out
-
-
-def distance_to_optimum(methods: Sequence[Method], scenarios: Sequence[str],
-                        multiples: dict[tuple[str, str], Any]) -> list[str]:
-    """Sentences: how far the best law and the best agent are from the optimum, per scenario."""
-    if not multiples:
-        return []
-    lines = []
-    for sc in scenarios:
-        parts = []
-        for label, group in (("best model-based baseline", [m.name for m in methods if m.kind == "baseline"]),
-                             ("best agent", [m.name for m in methods if m.kind == "agent"])):
-            group = [name for name in group if (name, sc) in multiples]
-            if not group:
-                continue
-            best = min(group, key=lambda name: multiples[(name, sc)][0])
-            g, lo, hi, n = multiples[(best, sc)]
-            parts.append(f"{label} {best} {fmt(g)}x optimal ({n} episodes, {fmt(lo)}x-{fmt(hi)}x)")
-        if parts:
-            lines.append(f"`{sc}`: " + "; ".join(parts) + " (IQM over the episodes of the per-episode energy "
-                         "over the optimum's)")
-    return lines
 
 
 def optimal_checks(records: Sequence[dict[str, Any]]) -> list[str]:
@@ -105,6 +59,22 @@ def reported_point(record: dict[str, Any]) -> tuple[float, float, bool, float | 
     if better is None:
         return record["replay_energy_j"], record["replay_rms_error_deg"], record["converged"], None
     return better["replay_energy_j"], better["replay_rms_error_deg"], better["converged"], better["from_rms_deg"]
+
+
+def optimum_points(rows: Sequence[Row], fronts: Sequence[dict[str, Any]] = ()) -> dict:
+    """{(scenario, reference, seed): [(RMS [deg], energy [J])]}: the optimal method's episode rows and its
+    front solves (as the report shows them: `reported_point`), replayed in the env without terminating;
+    what `verdicts.verdicts` places each method against at its own error."""
+    out: dict = {}
+    for r in rows:
+        if r["kind"] == "optimal" and not r["terminated"]:
+            out.setdefault((r["scenario"], r["reference"], r["seed"]), []).append(
+                (r["rms_error_deg"], r["total_energy_j"]))
+    for f in fronts:
+        energy, rms, _, _ = reported_point(f)
+        if not f["replay_terminated"]:
+            out.setdefault((f["scenario"], f["reference"], f["seed"]), []).append((rms, energy))
+    return out
 
 
 def front_records(fronts: Sequence[dict[str, Any]], episodes: Sequence[dict[str, Any]], scenario: str,

@@ -65,14 +65,21 @@ def suite_plots(out: Path, rows: Sequence[Row], traces: dict[str, Any], methods:
     plt = pyplot()
     paths = []
     scenario = rows[0]["scenario"]
-    sines = sorted({r["frequency_hz"] for r in rows if r["frequency_hz"] is not None})
+    # the suite's listed sines (an IID draw is named "iid NN: ..." and has its own amplitude and phase)
+    listed = [r for r in rows if r["frequency_hz"] is not None and r["reference"].startswith("sine ")
+              and r["scenario"] == scenario]
+    sines = sorted({r["frequency_hz"] for r in listed})
+    by_point: dict = {}
+    for r in listed:
+        by_point.setdefault((r["method"], r["frequency_hz"]), []).append(r)
     if sines:
         for key, label, name in (("rms_error_deg", "RMS tracking error [deg]", "error_vs_frequency.png"),
                                  ("mean_power_w", "mean input power [W]", "energy_vs_frequency.png")):
             fig, ax = plt.subplots(figsize=(7.5, 5))
             for m in methods:
-                ys = [column(by(rows, method=m.name, scenario=scenario, frequency_hz=f), key).mean() for f in sines]
-                ax.plot(sines, ys, "o-", label=m.name)
+                pts = [(f, column(by_point[(m.name, f)], key).mean()) for f in sines if (m.name, f) in by_point]
+                if pts:
+                    ax.plot(*zip(*pts), "o-", label=m.name)
             if key == "mean_power_w":
                 f = np.linspace(min(sines), max(sines), 100)
                 ax.plot(f, analysis.motion_power(f, 0.0, "stiff"), "k--", lw=1.5,
@@ -80,7 +87,7 @@ def suite_plots(out: Path, rows: Sequence[Row], traces: dict[str, Any], methods:
                 ax.set_yscale("log")
             ax.set_xlabel("reference frequency [Hz]")
             ax.set_ylabel(label)
-            ax.set_title(f"{label} vs frequency, scenario {scenario}, 10 deg sines")
+            ax.set_title(f"{label} vs frequency, scenario {scenario}, the suite's sines")
             ax.legend(fontsize=8)
             ax.grid(alpha=0.3)
             paths.append(out / name)

@@ -4,8 +4,9 @@
     python -m vts_rl.benchmark.readme docs/benchmark_v2/report.md README.md v2
 
 Replaces everything between `<!-- results:start -->` and `<!-- results:end -->` (with a block name
-N: `<!-- results-N:start -->` ...) in the README with the report's command, its episode count and its
-"The honest answer" section, verbatim, and the sentences of its "Targets" section where it has one.
+N: `<!-- results-N:start -->` ...) in the README with the report's command and its "Verdicts" section
+(protocol v3: the generated verdict sentences, the leaderboard per split, the episode count), verbatim,
+and the sentences of its "Targets" section where it has one.
 """
 
 from __future__ import annotations
@@ -29,13 +30,12 @@ def markers(name: str = "") -> tuple[str, str]:
 def results_block(report_text: str, report_link: str, name: str = "") -> str:
     lines = report_text.splitlines()
     command = next((ln for ln in lines if ln.startswith("Produced by:")), "")
-    count = next((ln for ln in lines if " episodes: " in ln and "methods x" in ln), "")
-    i = lines.index("## The honest answer")
-    j = next(k for k in range(i + 1, len(lines)) if lines[k].startswith("## ") or lines[k] == count)
-    answer = lines[i + 1:j] + _target_bullets(lines)
+    i = lines.index("## Verdicts")
+    j = next((k for k in range(i + 1, len(lines)) if lines[k].startswith("## ")), len(lines))
+    answer = [ln.replace("### Leaderboard", "#### Leaderboard") for ln in lines[i + 1:j]] + _target_bullets(lines)
     out = [f"## {TITLES.get(name, name)}", "",
            f"Generated from [`{report_link}`]({report_link}) by `python -m vts_rl.benchmark.readme`; "
-           f"{command[0].lower() + command[1:] if command else ''}", "", count, ""]
+           f"{command[0].lower() + command[1:] if command else ''}", ""]
     return "\n".join(out + answer).rstrip() + "\n"
 
 

@@ -18,9 +18,9 @@ from .gate import PROTOCOL_VERSION
 from .ladders import PERTURBATIONS, ladder_summary, ladder_wins
 from .markdown import fmt, table
 from .metrics import EPISODE_METRICS, METRIC_NAMES, mean_ci
-from .optimal_report import front_records, md_fronts, optimal_checks
+from .optimal_report import front_records, md_fronts, optimal_checks, optimum_points
 from .plots import front_plot, ladder_plots, suite_plots
-from .run import by, column
+from .run import column
 from .targets import evaluate_targets, target_lines
 from .verdicts import LEADERBOARD_COLUMNS, SPLITS, leaderboard_rows, verdict_lines, write_results
 from .verdicts import verdicts as compute_verdicts
@@ -39,9 +39,12 @@ ENERGY_METRICS = ("motion_energy_j", "setting_energy_j", "stiffness_work_j", "to
 def summarize(rows: Sequence[Row], methods: Sequence[Method], scenarios: Sequence[str]) -> dict[tuple[str, str], Any]:
     """Mean and 95 % CI of every metric per (method, scenario)."""
     summary = {}
+    groups: dict = {}
+    for r in rows:
+        groups.setdefault((r["method"], r["scenario"]), []).append(r)
     for m in methods:
         for sc in scenarios:
-            sel = by(rows, method=m.name, scenario=sc)
+            sel = groups.get((m.name, sc), [])
             if sel:
                 alive = [r for r in sel if not r["terminated"]]  # a terminated episode has no energy (protocol v3)
                 summary[(m.name, sc)] = {k: (mean_ci(column(alive if k in ENERGY_METRICS else sel, k))
@@ -79,7 +82,7 @@ def _write_report(out, suite, result, command) -> None:
     scenarios = list(suite.scenarios)
     summary = summarize(rows, methods, scenarios)
     _write_data(out, rows, summary, result)
-    verdicts = compute_verdicts(rows, methods, suite, result.fronts)
+    verdicts = compute_verdicts(rows, methods, suite, optimum_points(rows, result.fronts))
     targets = evaluate_targets(suite, rows, methods, {v["group"]: v["members"] for v in verdicts
                                                       if v["kind"] == "agent"})
     write_results(out, suite, rows, methods, verdicts, targets)
@@ -153,8 +156,9 @@ def _md_head(suite, result, command, verdicts) -> list:
     g = suite.gate
     md += ["## Verdicts", "",
            f"Protocol v{PROTOCOL_VERSION} (`vts_rl/benchmark/gate.py`, `verdicts.py`): a method passes a case "
-           "(scenario x reference) when none of its episodes terminated and each one's RMS error is within "
-           f"min({g.relative:g} x the reference's own RMS, {g.max_deg:g} deg); the opponent is the least-energy "
+           "(scenario x reference) when none of its episodes terminated and its RMS error (the mean over the "
+           f"evaluation episodes) is within min({g.relative:g} x the reference's own RMS, {g.max_deg:g} deg); the "
+           "opponent is the least-energy "
            f"model-based method that passes; a win needs the agent to pass and spend less than "
            f"{1 - g.tie_energy:g}x the opponent's energy at an RMS error at most {g.tie_rms_deg:g} deg above it "
            f"(within {100 * g.tie_energy:g} %: a tie). Intervals: 95 %, bootstrap over training seeds and the "
@@ -258,11 +262,15 @@ def _md_per_reference(rows, methods, scenario) -> list:
     md = ["", f"## Per reference (scenario `{scenario}`, mean over seeds): RMS error [deg] / total energy [J] "
           "/ mean stiffness [Nm/rad]", ""]
     refs = list(dict.fromkeys(r["reference"] for r in rows))
+    groups: dict = {}
+    for r in rows:
+        if r["scenario"] == scenario:
+            groups.setdefault((r["method"], r["reference"]), []).append(r)
     body = []
     for m in methods:
         cells = [m.name]
         for ref in refs:
-            sel = by(rows, method=m.name, scenario=scenario, reference=ref)
+            sel = groups.get((m.name, ref), [])
             cells.append(f"{fmt(column(sel, 'rms_error_deg').mean())} / {fmt(column(sel, 'total_energy_j').mean())}"
                          f" / {fmt(column(sel, 'mean_stiffness_nm_per_rad').mean())}" if sel else "-")
         body.append(cells)

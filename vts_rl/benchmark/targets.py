@@ -7,7 +7,9 @@ an IQM over the group's training seeds (rliable, stratified-bootstrap 95 %
 interval); per case the episodes are averaged over the evaluation seeds and the
 opponent is the verdicts' one (protocol v3): the least-energy model-based method
 that passes the tracking gate; a case without one cannot count for a target
-measured against an opponent. Three kinds:
+measured against an opponent. With a train/test split the targets are measured
+on the suite's listed (OOD) references, the set they were stated for, not on
+its IID draws. Three kinds:
 
 - `energy_per_reference`: on every reference of the scenario, IQM energy at most
   (1 + `single_sine_within`) x the opponent's on a single sine and below the
@@ -86,7 +88,8 @@ def _energy_per_reference(target, labels, kinds, opp, means) -> dict[str, Any]:
     for label in labels:
         case = (target.scenario, label)
         if case not in opp or not all(case in m for m in means):
-            per_ref.append({"reference": label, "evaluated": False, "met": False})
+            per_ref.append({"reference": label, "evaluated": False, "single_sine": kinds[label] == "sine",
+                            "met": False})
             continue
         name, opp_e, opp_rms = opp[case]
         ratio = _score_matrix(means, [case], opp, "energy")
@@ -127,7 +130,9 @@ def evaluate_targets(suite: Suite, rows: Sequence[Row], methods: Sequence[Method
     :param groups: {group name: member method names}, as `verdicts.seed_groups` forms them; groups absent
         from this run (say with --no-shipped-agents) are left out
     """
-    labels = [r.label for r in suite.references]
+    # a suite with a train/test split states its targets on its listed test references (the OOD split),
+    # as they were defined; the IID draws are not part of them
+    labels = [r.label for r in suite.references if r.split != "iid"]
     kinds = {r.label: r.kind for r in suite.references}
     opp = opponents(rows, methods)
     out = []

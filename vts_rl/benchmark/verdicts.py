@@ -73,7 +73,7 @@ def _case_means(rows, method, episodes=None):
                    any(r["terminated"] for r in rs)) for case, rs in out.items()}
 
 
-def case_passes(rows, method) -> dict:
+def case_passes(rows: Sequence[Row], method: str) -> dict[tuple[str, str], bool]:
     """{case: whether `method` passes it: no terminated episode and a mean RMS error within the gate (rows
     carry `gate_deg`: gate.annotate)}."""
     per: dict = {}
@@ -233,7 +233,6 @@ class EpisodeArrays:
     gates: np.ndarray       # (C,) the gate [deg]
     energy: dict            # name -> (C, E) total energy [J]
     rms: dict               # name -> (C, E) RMS error [deg]
-    ok: dict                # name -> (C, E) episode passed the gate
     terminated: dict        # name -> (C, E) episode terminated
     present: dict           # name -> (C, E) episode exists
     optimum: dict           # (case index, seed index) -> [(RMS error [deg], energy [J])] of the optimum's solves
@@ -257,7 +256,7 @@ class EpisodeArrays:
         shape = (len(cases), len(seeds))
         gates = {(r["scenario"], r["reference"]): r["gate_deg"] for r in rows}
         out = cls(cases, seeds, [splits.get(c[1], "") for c in cases], np.array([gates[c] for c in cases]),
-                  {}, {}, {}, {}, {}, {})
+                  {}, {}, {}, {}, {})
         for (sc, ref, seed), points in (optimum_points or {}).items():
             if (sc, ref) in ci and seed in si:
                 out.optimum[(ci[(sc, ref)], si[seed])] = list(points)
@@ -268,10 +267,9 @@ class EpisodeArrays:
             m = r["method"]
             if m not in out.energy:
                 out.energy[m], out.rms[m] = np.full(shape, np.nan), np.full(shape, np.nan)
-                out.ok[m], out.terminated[m], out.present[m] = (np.zeros(shape, bool) for _ in range(3))
+                out.terminated[m], out.present[m] = np.zeros(shape, bool), np.zeros(shape, bool)
             out.energy[m][c, s] = r["total_energy_j"]
             out.rms[m][c, s] = r["rms_error_deg"]
-            out.ok[m][c, s] = bool(r["passed"])
             out.terminated[m][c, s] = bool(r["terminated"])
             out.present[m][c, s] = True
         return out
@@ -323,7 +321,7 @@ def _opponent_stats(ep, baselines, weights):
     return np.where(exists, best_e, np.nan), best_r, exists
 
 
-def outcomes(agent: CaseStats, opp, gate: Gate) -> dict[str, np.ndarray]:
+def outcomes(agent: CaseStats, opp: tuple[np.ndarray, np.ndarray, np.ndarray], gate: Gate) -> dict[str, np.ndarray]:
     """{outcome: (C, R) bool} of one agent against the opponents (module docstring)."""
     opp_e, opp_r, exists = opp
     with np.errstate(invalid="ignore"):
@@ -501,31 +499,14 @@ def group_verdict(ep: EpisodeArrays, methods: Sequence[Method], name: str, membe
     return out
 
 
-def optimum_points(rows: Sequence[Row], fronts: Sequence[dict[str, Any]] = ()) -> dict:
-    """{(scenario, reference, seed): [(RMS [deg], energy [J])]}: the optimal method's episode rows and its
-    front solves (as the report shows them: `optimal_report.reported_point`), replayed in the env."""
-    from .optimal_report import reported_point
-
-    out: dict = {}
-    for r in rows:
-        if r["kind"] == "optimal":
-            out.setdefault((r["scenario"], r["reference"], r["seed"]), []).append(
-                (r["rms_error_deg"], r["total_energy_j"]))
-    for f in fronts:
-        energy, rms, _, _ = reported_point(f)
-        if not f["replay_terminated"]:
-            out.setdefault((f["scenario"], f["reference"], f["seed"]), []).append((rms, energy))
-    return out
-
-
 def verdicts(rows: Sequence[Row], methods: Sequence[Method], suite: Suite,
-             fronts: Sequence[dict[str, Any]] = ()) -> list[dict[str, Any]]:
+             optimum: dict | None = None) -> list[dict[str, Any]]:
     """One verdict per agent group and per model-based method (their own row in the leaderboard).
 
-    :param fronts: the optimal method's front records (`SuiteResult.fronts`): more points to place a
-        method against the optimum at its own error"""
+    :param optimum: {(scenario, reference, seed): [(RMS [deg], energy [J])]} of the optimal method's
+        replayed solves (`optimal_report.optimum_points`: its episode rows and its front points)"""
     splits = {r.label: r.split for r in suite.references}
-    ep = EpisodeArrays.of(rows, splits, optimum_points(rows, fronts))
+    ep = EpisodeArrays.of(rows, splits, optimum)
     groups = [(m.name, [m.name]) for m in methods if m.kind == "baseline"]
     groups += list(seed_groups(methods).items())
     return [group_verdict(ep, methods, name, members, suite.gate) for name, members in groups]
@@ -535,7 +516,7 @@ def case_table(rows: Sequence[Row], methods: Sequence[Method]) -> list[dict[str,
     """Per case: its gate, which methods pass (the optimum included where solved), the opponent."""
     opp = opponents(rows, methods)
     passes = {m.name: case_passes(rows, m.name) for m in methods}
-    gate = {}
+    gate: dict[tuple[str, str], tuple[float, float]] = {}
     for r in rows:
         gate.setdefault((r["scenario"], r["reference"]), (r["reference_rms_deg"], r["gate_deg"]))
     out = []
@@ -639,7 +620,7 @@ def leaderboard_md(results: dict, results_name: str = "results.json") -> str:
             f"Generated from `{results_name}` (schema `{results['schema']}`): {len(s['references'])} references x "
             f"{len(s['scenarios'])} scenarios ({', '.join(s['scenarios'])}), evaluation seeds {s['seeds']}. "
             "A case is a (scenario, reference) pair. A method passes a case when none of its episodes terminated "
-            f"and each one's RMS error is within the gate, min({g.get('relative', 0.1):g} x the reference's own RMS, "
+            f"and its mean RMS error is within the gate, min({g.get('relative', 0.1):g} x the reference's own RMS, "
             f"{g.get('max_deg', 1.0):g} deg). The opponent is the least-energy model-based method that passes; a "
             f"win needs the agent to pass and spend less than {1 - g.get('tie_energy', 0.01):g}x the opponent's "
             f"energy at an RMS error at most {g.get('tie_rms_deg', 0.01):g} deg above it; 'tracks alone': passes "
