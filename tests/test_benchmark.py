@@ -106,11 +106,19 @@ def test_report_on_a_tiny_suite_has_every_column_and_plot(tmp_path):
     for png in ("error_vs_frequency.png", "energy_vs_frequency.png", "pareto.png", "traces.png"):
         assert (tmp_path / png).stat().st_size > 10_000, png
         assert f"({png})" in text
-    with open(tmp_path / "episodes.csv") as fh:
+    import gzip
+
+    with gzip.open(tmp_path / "episodes.csv.gz", "rt") as fh:
         table = list(csv.DictReader(fh))
     assert len(table) == len(rows) and set(METRIC_NAMES) <= set(table[0])
     assert {r["method"] for r in table} == {"antiresonance", "second_mode", "stiff", "oracle", "ppo_stiffness"}
-    assert json.loads((tmp_path / "episodes.json").read_text()) == json.loads(json.dumps(rows))
+    from vts_rl.benchmark.report import read_episodes
+
+    assert read_episodes(tmp_path) == json.loads(json.dumps(rows))
+    # the same bytes on every run (no timestamp in the gzip header)
+    first = (tmp_path / "episodes.json.gz").read_bytes()
+    write_report(tmp_path, suite, result, command="test")
+    assert (tmp_path / "episodes.json.gz").read_bytes() == first
     # the suite's target, measured and written into the report and the results file
     (target,) = json.loads((tmp_path / "results.json").read_text())["targets"]
     assert target["agent"] == "ppo_stiffness" and target["kind"] == "rms_at_most" and "## Targets" in text

@@ -1,7 +1,6 @@
 """The wheel carries what the main job needs: installed in a fresh virtual environment, it runs a
 suite with a shipped agent from a folder that is not the repository."""
 
-import json
 import shutil
 import subprocess
 import sys
@@ -54,6 +53,8 @@ def test_wheel_installs_in_a_fresh_venv_and_runs_the_quick_suite_anywhere(tmp_pa
     assert where[0].startswith(str(venv)) and where[1].startswith(str(venv)), where
     _run([venv / "bin" / "vts-rl", "benchmark", "--suite", "configs/benchmark_nominal.yaml", "--agents",
           "agents/ppo_stiffness", "--out", "report", "--quiet"], cwd=away)
-    rows = json.loads((away / "report" / "episodes.json").read_text())
+    from vts_rl.benchmark.report import read_episodes
+
+    rows = read_episodes(away / "report")
     assert {r["method"] for r in rows} == {"antiresonance", "second_mode", "oracle", "ppo_stiffness"}
     assert len(rows) == 40 and (away / "report" / "report.md").is_file()

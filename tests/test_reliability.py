@@ -1,7 +1,6 @@
 """Bad input is one line with exit status 2 and nothing on disk; bugs keep their traceback; reports are
 atomic; nothing is silently lost (normalization statistics, non-finite controls)."""
 
-import json
 import math
 from pathlib import Path
 
@@ -15,6 +14,7 @@ from hypothesis import strategies as st
 from vts_rl import cli
 from vts_rl.agents import load_agent
 from vts_rl.benchmark import load_suite
+from vts_rl.benchmark.report import read_episodes
 from vts_rl.benchmark.suite import validate_suite
 from vts_rl.errors import UserError
 from vts_rl.evaluation import run_episode
@@ -152,7 +152,7 @@ def test_short_episodes_report_and_a_failed_report_leaves_the_previous_one(tmp_p
     out = tmp_path / "report"
     status, _ = run_cli(["benchmark", "--suite", _suite_file(tmp_path), "--out", out, "--quiet"], capsys)
     assert status == 0 and (out / "traces.png").is_file()  # 30-step episodes: the plots cope
-    rows = json.loads((out / "episodes.json").read_text())
+    rows = read_episodes(out)
     assert rows[0]["steps"] == 30 and rows[0]["nonfinite_controls"] == 0
     before = {p.name: p.read_bytes() for p in out.iterdir()}
 
@@ -261,7 +261,7 @@ def test_a_bare_sb3_zip_is_evaluated_with_algo_and_env_id(tmp_path, capsys):
     status, err = run_cli(["benchmark", "--suite", _suite_file(tmp_path), "--agents", bare, "--algo", "ppo",
                            "--env-id", "vts_rl/VTSStiffness-v0", "--out", tmp_path / "r2", "--quiet"], capsys)
     assert status == 0, err
-    rows = json.loads((tmp_path / "r2" / "episodes.json").read_text())
+    rows = read_episodes(tmp_path / "r2")
     assert {r["method"] for r in rows} == {"antiresonance", tmp_path.name}  # named by its folder
     assert {r["env_id"] for r in rows if r["kind"] == "agent"} == {"vts_rl/VTSStiffness-v0"}
 

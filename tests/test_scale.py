@@ -198,7 +198,7 @@ def test_ray_benchmark_writes_the_local_report(tmp_path, tiny_suite, local_ray):
     base = ["benchmark", "--suite", str(tiny_suite), "--quiet", "--agents", str(ROOT / "agents" / "ppo_stiffness")]
     assert cli.main([*base, "--out", str(tmp_path / "local")]) == 0
     assert cli.main([*base, "--out", str(tmp_path / "ray"), "--backend", "ray"]) == 0
-    for name in ("episodes.json", "episodes.csv", "summary.json"):
+    for name in ("episodes.json.gz", "episodes.csv.gz", "summary.json"):
         assert (tmp_path / "local" / name).read_bytes() == (tmp_path / "ray" / name).read_bytes(), name
 
 

@@ -46,6 +46,16 @@ def write_text(path: PathLike, text: str) -> None:
         tmp.write_text(text, encoding="utf-8")
 
 
+def write_gzip_text(path: PathLike, text: str) -> None:
+    """Write `text` gzip-compressed to `path` atomically, the same bytes for the same text (no
+    timestamp or file name in the header)."""
+    import gzip
+
+    with atomic_path(path) as tmp, open(tmp, "wb") as raw, \
+            gzip.GzipFile(filename="", mode="wb", fileobj=raw, mtime=0) as gz:
+        gz.write(text.encode("utf-8"))
+
+
 def save_figure(fig: Any, path: PathLike, **kwargs: Any) -> None:
     """fig.savefig to `path` atomically (format from the suffix)."""
     path = Path(path)

@@ -29,7 +29,9 @@ def reusable_rows(report: PathLike, suite: Suite) -> tuple[list[Row], list[Row],
         return None
     if results.get("episodes_key") != episodes_key(suite):
         return None
-    rows = [r for r in json.loads((folder / "episodes.json").read_text()) if r["kind"] in MODEL_BASED]
+    from .report import read_episodes
+
+    rows = [r for r in read_episodes(folder) if r["kind"] in MODEL_BASED]
     names = {r["method"] for r in rows}
     ladders = (json.loads((folder / "ladders.json").read_text()) if (folder / "ladders.json").is_file() else [])
     optimal = folder / "optimal.json"

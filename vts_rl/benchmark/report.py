@@ -1,4 +1,4 @@
-"""Write a benchmark report: report.md (tables), episodes.csv/json, summary.json and PNG plots."""
+"""Write a benchmark report: report.md (tables), episodes.csv.gz/json.gz, summary.json and PNG plots."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Sequence
 
 from .. import analysis
-from ..atomic import atomic_folder, replaceable_folder, write_text
+from ..atomic import atomic_folder, replaceable_folder, write_gzip_text, write_text
 from ..errors import UserError
 from ..suite_spec import Suite
 from ..typing_aliases import PathLike, Row
@@ -31,6 +31,15 @@ if TYPE_CHECKING:
 
 
 REPORT_FILE = "report.md"
+EPISODES_JSON, EPISODES_CSV = "episodes.json.gz", "episodes.csv.gz"
+
+
+def read_episodes(folder: PathLike) -> list[Row]:
+    """The episode rows of a report folder (its episodes.json.gz)."""
+    import gzip
+
+    with gzip.open(Path(folder) / EPISODES_JSON, "rt", encoding="utf-8") as fh:
+        return json.load(fh)
 ROW_KEYS = ("method", "kind", "env_id", "scenario", "reference", "frequency_hz", "seed", "training_seed", "steps")
 EXTRA_KEYS = ("energy_x_optimal", "reference_rms_deg", "gate_deg", "passed")
 ENERGY_METRICS = ("motion_energy_j", "setting_energy_j", "stiffness_work_j", "total_energy_j", "mean_power_w")
@@ -109,7 +118,8 @@ def _write_report(out, suite, result, command) -> None:
     if checks:
         md += ["", "## Optimal-control checks", ""] + [f"- {line}" for line in checks]
     md += _md_paper_points() + ["", "## Plots", ""] + [f"![{p.stem}]({p.name})" for p in plots]
-    md += ["", "Files: `episodes.csv`, `episodes.json` (one row per episode, with its gate and whether it passed), "
+    md += ["", "Files: `episodes.csv.gz`, `episodes.json.gz` (one row per episode, with its gate and whether it "
+           "passed; gzip: `read_episodes`), "
            "`summary.json` (means and intervals), `results.json` (protocol, cases, verdicts), `leaderboard.md`"
            + (", `optimal.json` (the optimal method's solves: status, starts, times, replay agreement)."
               if result.optimal else ".")]
@@ -130,15 +140,16 @@ def _episode_count_line(suite, rows, methods) -> str:
 
 
 def _write_data(out, rows, summary, result) -> None:
-    """episodes.csv, episodes.json, summary.json and (with the optimal method) optimal.json."""
+    """episodes.csv.gz, episodes.json.gz (gzip: ten evaluation seeds make tens of MB of rows), summary.json
+    and (with the optimal method) optimal.json."""
     buf = io.StringIO()
     extra = [k for k in EXTRA_KEYS if any(k in r for r in rows)]
     writer = csv.DictWriter(buf, fieldnames=list(ROW_KEYS) + list(METRIC_NAMES) + extra, lineterminator="\n")
     writer.writeheader()
     for r in rows:
         writer.writerow({k: ("" if r.get(k) is None else r[k]) for k in writer.fieldnames})
-    write_text(out / "episodes.csv", buf.getvalue())
-    write_text(out / "episodes.json", json.dumps(rows, indent=1) + "\n")
+    write_gzip_text(out / EPISODES_CSV, buf.getvalue())
+    write_gzip_text(out / EPISODES_JSON, json.dumps(rows, indent=1) + "\n")
     write_text(out / "summary.json", json.dumps(
         [{"method": m, "scenario": s, **{k: {"mean": v[0], "ci95": [v[1], v[2]]} for k, v in d.items()}}
          for (m, s), d in summary.items()], indent=1) + "\n")
