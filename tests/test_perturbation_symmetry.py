@@ -3,8 +3,8 @@
 One controller (feedback linearization with the antiresonance law) runs as a `VTS-v0` policy, whose
 torque travels through the action, and as the stiffness action of `VTSStiffness-v0` / `VTSResidual-v0`,
 where the env computes the same torque itself. The two must give the same episode at every delay,
-noise and friction level: delay acts on what reaches the actuators (the in-env torque included), noise
-on what both measure, friction on the plant only. The only difference allowed is the float32 rounding
+noise, friction and mismatch level: delay acts on what reaches the actuators (the in-env torque included), noise
+on what both measure, friction and mismatch on the plant only (both controllers use the nominal model). The only difference allowed is the float32 rounding
 of the torque action in VTS-v0 (6e-8 of the limit), which the closed loop keeps small.
 """
 
@@ -37,7 +37,8 @@ def _episode(env_id, policy_env, kwargs, seed=4):
 
 
 LEVELS = [{"action_delay_steps": d} for d in (0, 1, 2, 3)] + [
-    {"scenario": ["noise"]}, {"scenario": ["friction"]}, {"scenario": ["noise", "friction"], "action_delay_steps": 2}]
+    {"scenario": ["noise"]}, {"scenario": ["friction"]}, {"scenario": ["mismatch"]},
+    {"scenario": ["noise", "friction", "mismatch"], "action_delay_steps": 2}]
 
 
 @pytest.mark.parametrize("task", ["vts_rl/VTSStiffness-v0", "vts_rl/VTSResidual-v0"])

@@ -158,6 +158,11 @@ def test_the_normalized_score_is_stiff_0_optimum_1_at_the_methods_own_error(tmp_
     assert stiff["iqm_normalized_score"][:1] == [0.0]
     # a method at 1.0 deg on case 0 is placed against the 0.95 deg point
     assert least_energy_at(ep, "b1")[0][0, 0] == 1.0
+    # an optimum solved at a method's own error meets it to the solver's tolerance: it counts as at it
+    rows = [{**r, "rms_error_deg": 0.9 * (1 + 5e-5)} if r["method"] == "optimal" else r for r in rows]
+    ep = EpisodeArrays.of(rows, {}, optimum_points(rows))
+    assert least_energy_at(ep, "runs/seed_0")[0][0, 0] == 2.5  # the agent at 0.9 deg, the optimum at 0.900045
+    assert np.isnan(least_energy_at(ep, "runs/seed_0")[0][2, 0])  # at 0.4 deg it tracks better
 
 
 def test_results_file_has_the_protocol_and_the_leaderboard_comes_from_it(tmp_path):

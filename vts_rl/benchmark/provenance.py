@@ -17,8 +17,8 @@ if TYPE_CHECKING:
 # the package's folders and files whose code decides an episode (the report's wording does not)
 _EPISODE_CODE_EXCLUDED = ("benchmark/report.py", "benchmark/plots.py", "benchmark/readme.py", "benchmark/markdown.py",
                           "benchmark/verdicts.py", "benchmark/targets.py", "benchmark/optimal_report.py",
-                          "benchmark/evaluate.py", "benchmark/provenance.py", "cli.py", "figures.py", "plotting.py",
-                          "training/")
+                          "benchmark/evaluate.py", "benchmark/provenance.py", "benchmark/cases_report.py", "cli.py",
+                          "figures.py", "plotting.py", "training/")
 
 
 @functools.lru_cache(maxsize=None)  # once per process: the installed code and solutions do not change under it
@@ -36,10 +36,11 @@ def _code_digest() -> str:
 
 
 def episodes_key(suite: Suite) -> str:
-    """What the model-based episodes of a suite depend on: its episodes' definition (references, scenarios,
-    seeds, length, baselines, optimum, ladders) and the code and shipped solutions that run them."""
+    """What the model-based episodes of a suite depend on: its episodes' definition (references and the
+    IID draws, scenarios, seeds, length, baselines, optimum, ladders), the gate their rows carry (protocol
+    and gate), and the code and shipped solutions that run them."""
     data = suite.as_dict()
-    parts = {k: data.get(k) for k in ("references", "scenarios", "seeds", "episode_steps", "baselines", "optimal",
-                                      "ladders")}
+    parts = {k: data.get(k) for k in ("references", "iid_references", "scenarios", "seeds", "episode_steps",
+                                      "baselines", "optimal", "ladders", "protocol", "gate")}
     digest = hashlib.sha256(json.dumps(parts, sort_keys=True, default=str).encode()).hexdigest()
     return f"{digest[:16]}-{_code_digest()[:16]}"

@@ -59,6 +59,9 @@ if TYPE_CHECKING:
 RESULTS_SCHEMA = "vts_rl.results/3"
 BOOTSTRAP_REPS = 2000
 SPLITS = ("all", "iid", "ood")
+# An optimum solved at a method's own error meets it to IPOPT's feasibility tolerance (5e-5 of the bound,
+# tests/test_benchmark.py), so a solve within this fraction of the method's RMS error counts as at it.
+RMS_MATCH_REL = 1e-4
 OUTCOMES = ("passed", "won", "tied", "lost", "alone")
 
 
@@ -344,13 +347,13 @@ class OptimumScores:
 
 def least_energy_at(ep: EpisodeArrays, name: str) -> tuple[np.ndarray, np.ndarray]:
     """(E* (C, E) [J], tracks_better (C, E)): per episode the least energy the optimum's solves found at an
-    RMS error no larger than `name`'s own there (NaN where none is: `name` tracks better than every solved
-    bound, flagged), never a looser optimum."""
+    RMS error no larger than `name`'s own there (within RMS_MATCH_REL; NaN where none is: `name` tracks
+    better than every solved bound, flagged), never a looser optimum."""
     shape = (len(ep.cases), len(ep.seeds))
     e_star, better = np.full(shape, np.nan), np.zeros(shape, bool)
     rms = ep.rms[name]
     for (c, s), points in ep.optimum.items():
-        ok = [e for r, e in points if r <= rms[c, s] + 1e-6]
+        ok = [e for r, e in points if r <= rms[c, s] * (1.0 + RMS_MATCH_REL)]
         if ok:
             e_star[c, s] = min(ok)
         elif np.isfinite(rms[c, s]):
@@ -604,12 +607,18 @@ def leaderboard_rows(results: dict, split: str = "all") -> list[list[str]]:
         body.append([v["group"], v["kind"], str(v["seeds"]), f"{_count(d['passed'])} / {n}",
                      _count(d["won"]) if agent else "-", f"{d['tied'][0]:.1f}" if agent else "-",
                      _count(d["lost"]) if agent else "-", f"{d['alone'][0]:.1f}",
-                     _ci(d["iqm_normalized_score"], ".2f") + f" ({d['score_cases']} cases)"
-                     if d.get("score_cases") else "-", _ci(d["iqm_rms_error_deg"]),
+                     (_ci(d["iqm_normalized_score"], ".2f") + f" ({d['score_cases']} cases)"
+                      if d.get("score_cases") else "-") + _better_than_optimum(d), _ci(d["iqm_rms_error_deg"]),
                      _ci(d["iqm_energy_x_opponent"]) + f" ({d['x_opponent_cases']} cases)"
                      if agent and d["x_opponent_cases"] else "-",
                      _ci(d["iqm_x_optimal"]) + f" ({d['x_optimal_cases']} cases)" if d.get("x_optimal_cases") else "-"])
     return body
+
+
+def _better_than_optimum(d: dict) -> str:
+    """'; 2 cases track better than every solved bound' where a method has such cases (no score there)."""
+    n = len(d.get("tracks_better_than_optimum", []))
+    return f"; {n} case{'s' if n > 1 else ''} better than every solved optimum" if n else ""
 
 
 def leaderboard_md(results: dict, results_name: str = "results.json") -> str:
