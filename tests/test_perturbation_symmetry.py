@@ -3,9 +3,10 @@
 One controller (feedback linearization with the antiresonance law) runs as a `VTS-v0` policy, whose
 torque travels through the action, and as the stiffness action of `VTSStiffness-v0` / `VTSResidual-v0`,
 where the env computes the same torque itself. The two must give the same episode at every delay,
-noise, friction and mismatch level: delay acts on what reaches the actuators (the in-env torque included), noise
-on what both measure, friction and mismatch on the plant only (both controllers use the nominal model). The only difference allowed is the float32 rounding
-of the torque action in VTS-v0 (6e-8 of the limit), which the closed loop keeps small.
+noise, friction and mismatch level: delay acts on what reaches the actuators (the in-env torque
+included), noise on what both measure, friction and mismatch on the plant only (both controllers use
+the nominal model). The only difference allowed is the float32 rounding of the torque action in
+VTS-v0 (6e-8 of the limit), which the closed loop keeps small.
 """
 
 from __future__ import annotations
