@@ -9,7 +9,8 @@ Measured in one run, on this machine (the printout and the JSON say its cores):
 - agent env-steps/s of batched evaluation (`evaluation_batch.run_batch`, the compiled actor) at N = 8 x the v2
   suite's references copies (304 under protocol v3: 38 references x 8 seeds, 1000 steps) for an MLP of
   64x64 (an untrained SB3 PPO: the cost does not depend on the weights) and of 128x128 (the shipped
-  ppo_stiffness), against the same agent through SB3's `predict` at batch size 1 in a single env (`evaluation.run_episode`, the path the benchmark took before);
+  ppo_stiffness), against the same agent through SB3's `predict` at batch size 1 in a single env
+  (`evaluation.run_episode`, the path the benchmark took before);
   the ratio is taken within the run.
 With --busy every figure is taken twice: on the quiet machine and beside one CPU-bound process (a niced
 busy loop this script starts), as users run it beside training, IPOPT or Ray.
