@@ -14,7 +14,7 @@ by `vts-rl benchmark`'s code from the saved files (the numbers must agree).
 Beside it, in the same process: training steps/s of the same config on gymnasium's Pendulum-v1
 (SB3's DummyVecEnv, same algorithm, model_kwargs and n_envs) as the reference for the ratio.
 Figures go to a JSON file beside the printout (default benchmarks/results/bench_training_LABEL.json);
-`--summary` prints the Markdown table of every such file; `--summary --readme README.md` writes it
+`--summary` prints the Markdown table of every such file; `--summary --readme docs/training.md` writes it
 into the README between its training-table markers.
 """
 

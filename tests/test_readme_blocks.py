@@ -1,22 +1,37 @@
-"""README's results blocks are the reports' generated text, verbatim (no sentence about winning typed by hand)."""
+"""The results page's blocks are the reports' generated text, verbatim, and README's leaderboard is the v2
+results file's (no sentence or number about winning typed by hand)."""
 
 from pathlib import Path
 
 import pytest
 
-from vts_rl.benchmark.readme import markers, results_block, update_readme
+from vts_rl.benchmark.readme import compact_leaderboard, markers, results_block, update_readme
 from vts_rl.errors import UserError
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.mark.parametrize("report, name", [("docs/benchmark/report.md", ""), ("docs/benchmark_v2/report.md", "v2")])
-def test_readme_blocks_equal_what_the_shipped_reports_generate(report, name):
+def test_results_page_blocks_equal_what_the_shipped_reports_generate(report, name):
     start, end = markers(name)
+    page = (ROOT / "docs" / "results.md").read_text()
+    block = page.split(start, 1)[1].split(end, 1)[0]
+    link = report.removeprefix("docs/")  # relative to the page
+    assert block == "\n" + results_block((ROOT / report).read_text(), link, name), (
+        f"docs/results.md's {name or 'main'} block is stale: "
+        f"python -m vts_rl.benchmark.readme {report} docs/results.md {name}")
+
+
+def test_readme_leaderboard_is_the_v2_results_files():
+    import json
+
     readme = (ROOT / "README.md").read_text()
-    block = readme.split(start, 1)[1].split(end, 1)[0]
-    assert block == "\n" + results_block((ROOT / report).read_text(), report, name), (
-        f"README's {name or 'main'} block is stale: python -m vts_rl.benchmark.readme {report} README.md {name}")
+    block = readme.split("<!-- leaderboard:start -->", 1)[1].split("<!-- leaderboard:end -->", 1)[0]
+    results = json.loads((ROOT / "docs" / "benchmark_v2" / "results.json").read_text())
+    assert block == "\n" + compact_leaderboard(results), (
+        "README's leaderboard is stale: python -m vts_rl.benchmark.readme --leaderboard "
+        "docs/benchmark_v2/results.json README.md")
+    assert len(readme.splitlines()) <= 250 and len(readme) <= 15_000  # a README that fits on a few screens
 
 
 def test_the_block_copies_the_verdicts_and_the_target_sentences(tmp_path):

@@ -1,4 +1,4 @@
-"""README's counts of what ships are checked against the checkout (protocol v3: README numbers are
+"""The docs' counts of what ships are checked against the checkout (protocol v3: README numbers are
 generated or checked by a test); its results blocks are checked in test_readme_blocks.py."""
 
 import re
@@ -7,10 +7,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def test_readme_counts_the_shipped_solutions_and_agents():
-    readme = (ROOT / "README.md").read_text()
+def test_the_docs_count_the_shipped_solutions_and_agents():
+    readme = (ROOT / "docs" / "getting-started.md").read_text()
     found = re.search(r"with (\d+) optimal-control solutions and (\d+) agents", readme)
-    assert found, "README no longer states what the wheel carries"
+    assert found, "docs/getting-started.md no longer states what the wheel carries"
     solutions = len(list((ROOT / "vts_rl" / "data" / "optimal").rglob("*.npz")))
     agents = len([p for p in (ROOT / "agents").rglob("*.zip") if "checkpoints" not in p.parts])
     assert (int(found.group(1)), int(found.group(2))) == (solutions, agents)

@@ -1,7 +1,9 @@
-"""Copy a report's generated verdicts into README.md, so that no sentence about winning is typed by hand.
+"""Copy a report's generated verdicts into the docs' results page and its leaderboard into README.md, so
+that no sentence about winning is typed by hand.
 
-    python -m vts_rl.benchmark.readme docs/benchmark/report.md README.md
-    python -m vts_rl.benchmark.readme docs/benchmark_v2/report.md README.md v2
+    python -m vts_rl.benchmark.readme docs/benchmark/report.md docs/results.md
+    python -m vts_rl.benchmark.readme docs/benchmark_v2/report.md docs/results.md v2
+    python -m vts_rl.benchmark.readme --leaderboard docs/benchmark_v2/results.json README.md
 
 Replaces everything between `<!-- results:start -->` and `<!-- results:end -->` (with a block name
 N: `<!-- results-N:start -->` ...) in the README with the report's command and its "Verdicts" section
@@ -53,6 +55,37 @@ def _target_bullets(lines: list[str]) -> list[str]:
     return ["", "Targets (the report's \"Targets\" section):", ""] + bullets
 
 
+def compact_leaderboard(results: dict) -> str:
+    """One row per method group of a results file on all its cases: cases passed and won, the normalized
+    energy score, the RMS error and x optimal, with their intervals (`verdicts.leaderboard_rows`' numbers)."""
+    from .verdicts import _ci, _count
+
+    out = ["| method | kind | seeds | cases passed | won | normalized energy score | RMS error [deg] | x optimal |",
+           "|---|---|---|---|---|---|---|---|"]
+    for v in results["verdicts"]:
+        d = v["all"]
+        agent = v["kind"] == "agent"
+        score = f"{_ci(d['iqm_normalized_score'], '.2f')} ({d['score_cases']})" if d.get("score_cases") else "-"
+        xopt = f"{_ci(d['iqm_x_optimal'])} ({d['x_optimal_cases']})" if d.get("x_optimal_cases") else "-"
+        out.append(f"| {v['group']} | {v['kind']} | {v['seeds']} | {_count(d['passed'])} / {d['cases']} | "
+                   f"{_count(d['won']) if agent else '-'} | {score} | {_ci(d['iqm_rms_error_deg'])} | {xopt} |")
+    return "\n".join(out) + "\n"
+
+
+def update_leaderboard(results_path: PathLike, readme_path: PathLike) -> None:
+    """Replace README's `<!-- leaderboard:start -->` ... `<!-- leaderboard:end -->` with the compact table."""
+    import json
+
+    start, end = "<!-- leaderboard:start -->", "<!-- leaderboard:end -->"
+    readme = Path(readme_path).read_text()
+    if start not in readme or end not in readme:
+        raise UserError(f"{readme_path}: no {start} ... {end} block")
+    head, rest = readme.split(start, 1)
+    _, tail = rest.split(end, 1)
+    table = compact_leaderboard(json.loads(Path(results_path).read_text()))
+    write_text(readme_path, head + start + "\n" + table + end + tail)
+
+
 def update_readme(report_path: PathLike, readme_path: PathLike, name: str = "") -> None:
     start, end = markers(name)
     readme = Path(readme_path).read_text()
@@ -60,10 +93,15 @@ def update_readme(report_path: PathLike, readme_path: PathLike, name: str = "") 
         raise UserError(f"{readme_path}: no {start} ... {end} block")
     head, rest = readme.split(start, 1)
     _, tail = rest.split(end, 1)
-    link = Path(report_path).as_posix()
+    import os
+
+    link = Path(os.path.relpath(report_path, Path(readme_path).parent)).as_posix()  # from where it is read
     block = results_block(Path(report_path).read_text(), link, name)
     write_text(readme_path, head + start + "\n" + block + end + tail)
 
 
 if __name__ == "__main__":
-    update_readme(*sys.argv[1:4])
+    if sys.argv[1] == "--leaderboard":
+        update_leaderboard(*sys.argv[2:4])
+    else:
+        update_readme(*sys.argv[1:4])
