@@ -262,3 +262,12 @@ def test_the_front_table_names_a_tighter_solve_that_found_less_energy_and_the_ep
             "own solve 2.500 J, the RMS <= 0.17 deg solve 1.780 J (reported)") in optimal_checks([episode, loose, own])
 
 
+
+
+def test_the_front_is_drawn_as_energy_over_rms_error():
+    """front_plot's line is (RMS error, energy); before it plotted (energy, RMS error)."""
+    from vts_rl.benchmark.plots import front_points
+
+    fronts = [{"reference": "r", "replay_energy_j": e, "replay_rms_error_deg": rms, "converged": True}
+              for e, rms in ((2.0, 0.5), (0.5, 2.0), (1.0, 1.0))]
+    assert front_points(fronts, "r") == [(0.5, 2.0), (1.0, 1.0), (2.0, 0.5)]
