@@ -30,6 +30,8 @@ nav:
   - Leaderboards:
       - Benchmark v2: leaderboards/v2.md
       - Benchmark v1: leaderboards/v1.md
+      - "v1: stiffness agent, five seeds": leaderboards/v1-stiffness-seeds.md
+      - "v1 nominal: the optimum on every episode": leaderboards/optimal.md
   - Results: results.md
   - Submit an agent: submit.md
   - Baselines and the optimum: baselines.md

@@ -69,6 +69,15 @@ def compact_leaderboard(results: dict) -> str:
         xopt = f"{_ci(d['iqm_x_optimal'])} ({d['x_optimal_cases']})" if d.get("x_optimal_cases") else "-"
         out.append(f"| {v['group']} | {v['kind']} | {v['seeds']} | {_count(d['passed'])} / {d['cases']} | "
                    f"{_count(d['won']) if agent else '-'} | {score} | {_ci(d['iqm_rms_error_deg'])} | {xopt} |")
+    solved = [c for c in results.get("case_table", []) if c["optimum"] != "not solved"]
+    if solved:  # the optimum's own row: its solved cases, score 1 and x optimal 1 by definition
+        from scipy import stats
+
+        name = next(m["name"] for m in results["methods"] if m["kind"] == "optimal")
+        rms = [c["rms_error_deg"] for c in results["cases"] if c["method"] == name]
+        passed = sum(c["optimum"] == "passes" for c in solved)
+        out.append(f"| {name} | optimal | - | {passed} / {len(solved)} solved | - | 1 (by definition) | "
+                   f"{stats.trim_mean(rms, 0.25):.3g} (IQM) | 1 |")
     return "\n".join(out) + "\n"
 
 
