@@ -12,7 +12,7 @@ import numpy as np
 from ..suite_spec import Suite
 from ..typing_aliases import Row
 from .markdown import fmt, table
-from .verdicts import case_table, seed_groups
+from .verdicts import seed_groups
 
 if TYPE_CHECKING:
     from ..methods import Method
@@ -20,14 +20,14 @@ if TYPE_CHECKING:
 FRICTION = "friction"
 
 
-def md_cases(rows: Sequence[Row], methods: Sequence[Method], suite: Suite) -> list[str]:
-    """Per case: the reference's own RMS, the gate, the model-based methods that pass, the opponent, the
-    optimum, and how many agents (training seeds counted one by one) pass."""
+def md_cases(cases: Sequence[dict[str, Any]], methods: Sequence[Method], suite: Suite) -> list[str]:
+    """Per case of `cases` (`verdicts.case_table`): the reference's own RMS, the gate, the model-based methods
+    that pass, the opponent, the optimum, and how many agents (training seeds counted one by one) pass."""
     kinds = {m.name: m.kind for m in methods}
     splits = {r.label: r.split for r in suite.references}
     n_agents = sum(k == "agent" for k in kinds.values())
     body = []
-    for c in case_table(rows, methods):
+    for c in cases:
         model = [n for n in c["passing"] if kinds[n] == "baseline"]
         agents = sum(kinds[n] == "agent" for n in c["passing"])
         body.append([c["scenario"], c["reference"], splits.get(c["reference"]) or "-", fmt(c["reference_rms_deg"]),
@@ -51,13 +51,13 @@ def _passing_level(summary: dict[str, Any]) -> float | None:
     return best
 
 
-def md_friction(rows: Sequence[Row], methods: Sequence[Method], suite: Suite,
+def md_friction(cases: Sequence[dict[str, Any]], methods: Sequence[Method], suite: Suite,
                 ladder_summary: dict[tuple[str, str], Any]) -> list[str]:
     """Under Table I friction: does anything track, per reference; and the friction level up to which the
     best model-based method still passes, from the friction ladder."""
     if FRICTION not in suite.scenarios:
         return []
-    cases = [c for c in case_table(rows, methods) if c["scenario"] == FRICTION]
+    cases = [c for c in cases if c["scenario"] == FRICTION]
     kinds = {m.name: m.kind for m in methods}
     body = [[c["reference"], ", ".join(n for n in c["passing"] if kinds[n] == "baseline") or "none",
              str(sum(kinds[n] == "agent" for n in c["passing"])), c["optimum"]] for c in cases]

@@ -51,14 +51,14 @@ def find_report(suite: Suite) -> Path | None:
 
 def evaluation_lines(evaluation: dict[str, Any]) -> list[str]:
     """The printout of `evaluate_agents`: the leaderboard rows, the verdict sentences, the ladder scores."""
+    from .markdown import table
     from .verdicts import LEADERBOARD_COLUMNS, SPLITS, leaderboard_rows, verdict_lines
 
     lines = []
     for split in SPLITS:
         body = leaderboard_rows({"verdicts": evaluation["verdicts"]}, split)
         if body:
-            lines += [f"Split `{split}`:", "", "| " + " | ".join(LEADERBOARD_COLUMNS) + " |",
-                      "|" + "---|" * len(LEADERBOARD_COLUMNS)] + ["| " + " | ".join(r) + " |" for r in body] + [""]
+            lines += [f"Split `{split}`:", "", table(LEADERBOARD_COLUMNS, body), ""]
     lines += [""] + [f"- {line}" for line in verdict_lines(evaluation["verdicts"])]
     if evaluation["ladders"]:
         scores = ", ".join(f"{k} {v:.2f}" for k, v in evaluation["ladders"].items())

@@ -64,6 +64,13 @@ def episode_passes(row: Row, gate: float) -> bool:
     return not row["terminated"] and row["rms_error_deg"] <= gate
 
 
+def passes(rows: Sequence[Row]) -> bool:
+    """Whether a method passes with these episodes of one reference (a case, or a ladder level's episodes of
+    one reference): none terminated and their mean RMS error is within the gate the rows carry."""
+    return (not any(r["terminated"] for r in rows)
+            and float(np.mean([r["rms_error_deg"] for r in rows])) <= rows[0]["gate_deg"])
+
+
 def annotate(rows: Sequence[Row], suite: Suite) -> None:
     """Add reference_rms_deg, gate_deg and passed to every episode row (in place)."""
     gates = suite_gates(suite)

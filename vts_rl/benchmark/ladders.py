@@ -26,6 +26,7 @@ from ..errors import UserError, check_number
 from ..params import DEFAULT_PARAMS
 from ..suite_spec import LadderSection, ReferenceSpec, Suite
 from ..typing_aliases import Row
+from .gate import passes
 
 if TYPE_CHECKING:
     from ..methods import Method
@@ -138,9 +139,8 @@ def ladder_summary(rows: Sequence[Row]) -> dict[tuple[str, str], Any]:
     summary = {}
     for key, by_level in out.items():
         levels = list(by_level)
-        # a level passes like a case: no terminated episode, mean RMS error within the (shared) gate
-        ok = [not any(r["terminated"] for r in by_level[v])
-              and all(_mean_rms(by_level[v], ref) <= g for ref, g in _gates(by_level[v]).items()) for v in levels]
+        # a level passes like a case (gate.passes) on each of its references
+        ok = [all(passes(rs) for rs in _by_reference(by_level[v]).values()) for v in levels]
         summary[key] = {"levels": levels,
                         "rms": [sum(r["rms_error_deg"] for r in by_level[v]) / len(by_level[v]) for v in levels],
                         "energy": [sum(r["total_energy_j"] for r in by_level[v]) / len(by_level[v]) for v in levels],
@@ -149,13 +149,11 @@ def ladder_summary(rows: Sequence[Row]) -> dict[tuple[str, str], Any]:
     return summary
 
 
-def _gates(rows: Sequence[Row]) -> dict[str, float]:
-    return {r["reference"]: r["gate_deg"] for r in rows}
-
-
-def _mean_rms(rows: Sequence[Row], reference: str) -> float:
-    values = [r["rms_error_deg"] for r in rows if r["reference"] == reference]
-    return sum(values) / len(values)
+def _by_reference(rows: Sequence[Row]) -> dict[str, list[Row]]:
+    out: dict[str, list[Row]] = {}
+    for r in rows:
+        out.setdefault(r["reference"], []).append(r)
+    return out
 
 
 def ladder_wins(lsum: dict[tuple[str, str], Any], methods: Sequence[Method]) -> dict[tuple[str, str], list[float]]:

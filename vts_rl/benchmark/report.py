@@ -22,7 +22,7 @@ from .optimal_report import front_records, md_fronts, optimal_checks, optimum_po
 from .plots import front_plot, ladder_plots, suite_plots
 from .run import column
 from .targets import evaluate_targets, target_lines
-from .verdicts import LEADERBOARD_COLUMNS, SPLITS, leaderboard_rows, verdict_lines, write_results
+from .verdicts import LEADERBOARD_COLUMNS, SPLITS, case_table, leaderboard_rows, verdict_lines, write_results
 from .verdicts import verdicts as compute_verdicts
 
 if TYPE_CHECKING:
@@ -94,7 +94,8 @@ def _write_report(out, suite, result, command) -> None:
     verdicts = compute_verdicts(rows, methods, suite, optimum_points(rows, result.fronts))
     targets = evaluate_targets(suite, rows, methods, {v["group"]: v["members"] for v in verdicts
                                                       if v["kind"] == "agent"})
-    write_results(out, suite, rows, methods, verdicts, targets)
+    cases = case_table(rows, methods)
+    write_results(out, suite, rows, methods, verdicts, targets, cases)
     plots = suite_plots(out, rows, result.traces, methods, summary)
     front_scenario, front_seed = (cases[0] for cases in suite.optimal_cases())  # the first case it solves
     if result.fronts:
@@ -102,7 +103,7 @@ def _write_report(out, suite, result, command) -> None:
                                                                   front_seed), front_scenario, front_seed))
     lsum = ladder_summary(result.ladders) if result.ladders else {}
     md = _md_head(suite, result, command, verdicts) + target_lines(targets)
-    md += md_cases(rows, methods, suite) + md_friction(rows, methods, suite, lsum) + md_spread(rows, methods)
+    md += md_cases(cases, methods, suite) + md_friction(cases, methods, suite, lsum) + md_spread(rows, methods)
     md += md_plants(suite)
     for sc in scenarios:
         md += _md_scenario(sc, methods, summary)

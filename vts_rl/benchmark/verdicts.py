@@ -49,7 +49,8 @@ from rliable import metrics
 from scipy import stats
 
 from ..typing_aliases import ArrayLike, Row
-from .gate import PROTOCOL_VERSION
+from .gate import PROTOCOL_VERSION, passes
+from .markdown import table
 
 if TYPE_CHECKING:
     from ..methods import Method
@@ -83,8 +84,7 @@ def case_passes(rows: Sequence[Row], method: str) -> dict[tuple[str, str], bool]
     for r in rows:
         if r["method"] == method:
             per.setdefault((r["scenario"], r["reference"]), []).append(r)
-    return {case: not any(r["terminated"] for r in rs)
-            and float(np.mean([r["rms_error_deg"] for r in rs])) <= rs[0]["gate_deg"] for case, rs in per.items()}
+    return {case: passes(rs) for case, rs in per.items()}
 
 
 def _opponent_names(methods) -> list:
@@ -434,43 +434,70 @@ def _select(x: np.ndarray, idx: np.ndarray, cases: np.ndarray) -> np.ndarray:
     return x[idx, cases[None, None, :], r]
 
 
-def _group_numbers(ep, members, boot, opp_point, opp_boot, gate, stiff, case_mask, labels):
+@dataclass
+class _GroupArrays:
+    """One group's per-member numbers on every case, at the point estimate ((members, C)) and in each
+    resample ((members, C, R)), computed once per group and sliced by each split."""
+
+    outcomes_point: dict
+    outcomes_boot: dict
+    rms: tuple
+    x_opponent: tuple
+    optimum: dict           # "score" / "x_optimal" -> (point, boot); empty without an optimum
+    better_than_optimum: np.ndarray | None
+
+    @classmethod
+    def of(cls, ep, members, boot, opp_point, opp_boot, gate, stiff) -> _GroupArrays:
+        pt = [case_stats(ep, m, boot.point) for m in members]
+        bs = [case_stats(ep, m, boot.weights) for m in members]
+        o_pt = [outcomes(s, opp_point, gate) for s in pt]
+        o_bs = [outcomes(s, opp_boot, gate) for s in bs]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            xo_pt = np.stack([np.where(s.passed[:, 0] & opp_point[2][:, 0], s.energy[:, 0] / opp_point[0][:, 0],
+                                       np.nan) for s in pt])
+            xo_bs = np.stack([np.where(s.passed & opp_boot[2], s.energy / opp_boot[0], np.nan) for s in bs])
+        # None for every member alike (no optimum or no stiff baseline in the run)
+        sc_pt = [s for s in (optimum_scores(ep, m, stiff, boot.point_cov) for m in members) if s is not None]
+        optimum: dict = {}
+        better = None
+        if sc_pt:
+            sc_bs = [optimum_scores(ep, m, stiff, boot.weights_cov) for m in members]
+            for key in ("score", "x_optimal"):
+                optimum[key] = (np.stack([getattr(s, key)[:, 0] for s in sc_pt]),
+                                np.stack([getattr(s, key) for s in sc_bs]))
+            better = np.stack([s.better_than_optimum[:, 0] for s in sc_pt])
+        return cls({k: np.stack([o[k][:, 0] for o in o_pt]) for k in OUTCOMES},
+                   {k: np.stack([o[k] for o in o_bs]).astype(float) for k in OUTCOMES},
+                   (np.stack([s.rms[:, 0] for s in pt]), np.stack([s.rms for s in bs])), (xo_pt, xo_bs), optimum,
+                   better)
+
+
+def _group_numbers(g: _GroupArrays, n_members: int, boot: Bootstrap, case_mask: np.ndarray, labels: list) -> dict:
     """The outcome counts and scores of one group over the cases in case_mask."""
     cases = np.flatnonzero(case_mask)
     res: dict[str, Any] = {"cases": int(len(cases))}
     if not len(cases):
         return res
-    idx = boot.members(len(members), len(cases))
-    pt = [case_stats(ep, m, boot.point) for m in members]
-    bs = [case_stats(ep, m, boot.weights) for m in members]
-    o_pt = [outcomes(s, opp_point, gate) for s in pt]
-    o_bs = [outcomes(s, opp_boot, gate) for s in bs]
+    idx = boot.members(n_members, len(cases))
+
+    def iqm(point, resampled):
+        return _interval(_iqm_resamples(point[:, cases][None])[0], _iqm_resamples(_select(resampled, idx, cases)))
+
     for key in OUTCOMES:
-        per_seed = [int(o[key][cases, 0].sum()) for o in o_pt]
-        x = np.stack([o[key] for o in o_bs]).astype(float)  # (members, C, R)
-        res[key] = _interval(float(np.mean(per_seed)), _select(x, idx, cases).mean(axis=1).sum(axis=1))
+        per_seed = [int(v) for v in g.outcomes_point[key][:, cases].sum(axis=1)]
+        counts = _select(g.outcomes_boot[key], idx, cases).mean(axis=1).sum(axis=1)
+        res[key] = _interval(float(np.mean(per_seed)), counts)
         res[f"{key}_per_seed"] = per_seed
     # RMS over every case; x opponent over the cases where the opponent and the member pass
-    rms_pt = np.stack([s.rms[:, 0] for s in pt])[:, cases]
-    rms_bs = np.stack([s.rms for s in bs])
-    res["iqm_rms_error_deg"] = _interval(_iqm_resamples(rms_pt[None])[0], _iqm_resamples(_select(rms_bs, idx, cases)))
-    with np.errstate(invalid="ignore", divide="ignore"):
-        xo_pt = np.stack([np.where(s.passed[:, 0] & opp_point[2][:, 0], s.energy[:, 0] / opp_point[0][:, 0], np.nan)
-                          for s in pt])[:, cases]
-        xo_bs = np.stack([np.where(s.passed & opp_boot[2], s.energy / opp_boot[0], np.nan) for s in bs])
-    res["iqm_energy_x_opponent"] = _interval(_iqm_resamples(xo_pt[None])[0], _iqm_resamples(_select(xo_bs, idx, cases)))
-    res["x_opponent_cases"] = int(np.isfinite(xo_pt).any(axis=0).sum())
-    sc_pt = [optimum_scores(ep, m, stiff, boot.point_cov) for m in members]
-    if sc_pt[0] is not None:
-        sc_bs = [optimum_scores(ep, m, stiff, boot.weights_cov) for m in members]
-        for key in ("score", "x_optimal"):
-            p = np.stack([getattr(s, key)[:, 0] for s in sc_pt])[:, cases]
-            b = np.stack([getattr(s, key) for s in sc_bs])
-            res[f"iqm_{'normalized_score' if key == 'score' else key}"] = _interval(
-                _iqm_resamples(p[None])[0], _iqm_resamples(_select(b, idx, cases)))
-            res[f"{key}_cases"] = int(np.isfinite(p).any(axis=0).sum())
-        better = np.stack([s.better_than_optimum[:, 0] for s in sc_pt])[:, cases]
-        res["tracks_better_than_optimum"] = [labels[c] for c, b in zip(cases, better.mean(axis=0)) if b > 0.5]
+    res["iqm_rms_error_deg"] = iqm(*g.rms)
+    res["iqm_energy_x_opponent"] = iqm(*g.x_opponent)
+    res["x_opponent_cases"] = int(np.isfinite(g.x_opponent[0][:, cases]).any(axis=0).sum())
+    for key, (point, resampled) in g.optimum.items():
+        res[f"iqm_{'normalized_score' if key == 'score' else key}"] = iqm(point, resampled)
+        res[f"{key}_cases"] = int(np.isfinite(point[:, cases]).any(axis=0).sum())
+    if g.better_than_optimum is not None:
+        better = g.better_than_optimum[:, cases].mean(axis=0)
+        res["tracks_better_than_optimum"] = [labels[c] for c, b in zip(cases, better) if b > 0.5]
     return res
 
 
@@ -479,13 +506,15 @@ def _case_name(ep, c) -> dict:
 
 
 def group_verdict(ep: EpisodeArrays, methods: Sequence[Method], name: str, members: Sequence[str], gate: Gate,
-                  seed: int = 0) -> dict[str, Any]:
-    """The verdict of one group (agent training seeds, or one model-based method) on every split."""
-    baselines = _opponent_names(methods)
+                  seed: int = 0, opponents_stats: tuple | None = None) -> dict[str, Any]:
+    """The verdict of one group (agent training seeds, or one model-based method) on every split.
+
+    :param opponents_stats: (point, resampled) `_opponent_stats` under this seed's `Bootstrap`, where the
+        caller computed them once for all groups (they do not depend on the group)"""
     stiff = "stiff" if "stiff" in ep.present else None
     boot = Bootstrap(ep, seed)
-    opp_point = _opponent_stats(ep, baselines, boot.point)
-    opp_boot = _opponent_stats(ep, baselines, boot.weights)
+    opp_point, opp_boot = opponents_stats or _opponents_both(ep, methods, boot)
+    g = _GroupArrays.of(ep, members, boot, opp_point, opp_boot, gate, stiff)
     labels = [f"{c[1]} [{c[0]}]" for c in ep.cases]
     kind = next(m.kind for m in methods if m.name == members[0])
     out: dict[str, Any] = {"group": name, "kind": kind, "members": list(members), "seeds": len(members)}
@@ -494,12 +523,16 @@ def group_verdict(ep: EpisodeArrays, methods: Sequence[Method], name: str, membe
         mask = np.ones(len(ep.cases), bool) if split == "all" else splits == split
         if split != "all" and (not mask.any() or mask.all()):
             continue
-        out[split] = _group_numbers(ep, members, boot, opp_point, opp_boot, gate, stiff, mask, labels)
-    pt = [outcomes(case_stats(ep, m, boot.point), opp_point, gate) for m in members]
+        out[split] = _group_numbers(g, len(members), boot, mask, labels)
     for key in ("won", "lost", "alone"):
-        share = np.mean([o[key][:, 0] for o in pt], axis=0)
+        share = g.outcomes_point[key].mean(axis=0)
         out[f"{key}_cases"] = [_case_name(ep, c) for c in np.flatnonzero(share > 0.5)]
     return out
+
+
+def _opponents_both(ep, methods, boot) -> tuple:
+    baselines = _opponent_names(methods)
+    return _opponent_stats(ep, baselines, boot.point), _opponent_stats(ep, baselines, boot.weights)
 
 
 def verdicts(rows: Sequence[Row], methods: Sequence[Method], suite: Suite,
@@ -512,7 +545,8 @@ def verdicts(rows: Sequence[Row], methods: Sequence[Method], suite: Suite,
     ep = EpisodeArrays.of(rows, splits, optimum)
     groups = [(m.name, [m.name]) for m in methods if m.kind == "baseline"]
     groups += list(seed_groups(methods).items())
-    return [group_verdict(ep, methods, name, members, suite.gate) for name, members in groups]
+    opp = _opponents_both(ep, methods, Bootstrap(ep))  # every group's Bootstrap(ep) draws the same weights
+    return [group_verdict(ep, methods, name, members, suite.gate, opponents_stats=opp) for name, members in groups]
 
 
 def case_table(rows: Sequence[Row], methods: Sequence[Method]) -> list[dict[str, Any]]:
@@ -571,8 +605,10 @@ def _by_reference(cases) -> str:
 
 
 def results_json(suite: Suite, rows: Sequence[Row], methods: Sequence[Method],
-                 vs: Sequence[dict[str, Any]]) -> dict[str, Any]:
-    """The fixed-schema results file: protocol, suite identity, methods, per-case means, verdicts."""
+                 vs: Sequence[dict[str, Any]], cases: Sequence[dict[str, Any]] | None = None) -> dict[str, Any]:
+    """The fixed-schema results file: protocol, suite identity, methods, per-case means, verdicts.
+
+    :param cases: the run's `case_table`, where the caller has it (computed here otherwise)"""
     from .provenance import episodes_key
 
     passes = {m.name: case_passes(rows, m.name) for m in methods}
@@ -586,7 +622,7 @@ def results_json(suite: Suite, rows: Sequence[Row], methods: Sequence[Method],
             "cases": [{"method": m.name, "scenario": c[0], "reference": c[1], "total_energy_j": e,
                        "rms_error_deg": rms, "terminated": t, "passed": passes[m.name][c]}
                       for m in methods for c, (e, rms, t) in sorted(_case_means(rows, m.name).items())],
-            "case_table": case_table(rows, methods),
+            "case_table": list(cases) if cases is not None else case_table(rows, methods),
             "verdicts": vs}
 
 
@@ -641,19 +677,18 @@ def leaderboard_md(results: dict, results_name: str = "results.json") -> str:
         body = leaderboard_rows(results, split)
         if not body:
             continue
-        md += [f"## Split `{split}`", "", "| " + " | ".join(LEADERBOARD_COLUMNS) + " |",
-               "|" + "---|" * len(LEADERBOARD_COLUMNS)]
-        md += ["| " + " | ".join(row) + " |" for row in body] + [""]
+        md += [f"## Split `{split}`", "", table(LEADERBOARD_COLUMNS, body), ""]
     return "\n".join(md)
 
 
 def write_results(out: Path, suite: Suite, rows: Sequence[Row], methods: Sequence[Method],
-                  vs: Sequence[dict[str, Any]], targets: Sequence[dict[str, Any]] = ()) -> None:
+                  vs: Sequence[dict[str, Any]], targets: Sequence[dict[str, Any]] = (),
+                  cases: Sequence[dict[str, Any]] | None = None) -> None:
     """results.json and leaderboard.md into `out` (a report folder being built) from the `verdicts`.
     With the suite's measured `targets` (`targets.evaluate_targets`) the file has a "targets" key too."""
     from ..atomic import write_text
 
-    data = results_json(suite, rows, methods, vs)
+    data = results_json(suite, rows, methods, vs, cases)
     if targets:
         data["targets"] = list(targets)
     write_text(out / "results.json", json.dumps(data, indent=1) + "\n")
