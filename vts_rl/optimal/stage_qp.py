@@ -260,8 +260,8 @@ def solve(qp: StageQP, tol: float = 1e-8, max_iter: int = 80, mu0: float = 1e-2,
             raise NotConvex(f"the reduced Hessian is not positive definite (iteration {it})")
 
         def direction(c_p, c_m, c_l, c_u):
-            r_p = -(1.0 - y - pi_p)
-            r_m = -(1.0 + y - pi_m)
+            r_p = 1.0 - y - pi_p  # stationarity in p and m (zero up to rounding: y, pi_p, pi_m take one step)
+            r_m = 1.0 + y - pi_m
             a = (c_p - p * r_p) / pi_p - (c_m - m * r_m) / pi_m
             g = r_d.copy()
             g[:-1] += np.einsum("kti,kt->ki", Gw, r_row - a)
