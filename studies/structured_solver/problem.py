@@ -1,6 +1,6 @@
 import sys, time, math, numpy as np
 from vts_rl.optimal import solver as S
-import sqp
+from vts_rl.optimal import stage_problem as sqp
 from vts_rl.optimal.model import model_vector, front_loaded_pattern
 from vts_rl.optimal.transcription import max_bearing_move_m
 from vts_rl.baselines import find_batch

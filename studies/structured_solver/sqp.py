@@ -30,7 +30,7 @@ import casadi as ca
 import numpy as np
 
 from vts_rl.optimal import stage_qp
-from vts_rl.optimal.model import N_MODEL, TERMS_PER_SUBSTEP, period_function
+from vts_rl.optimal.model import N_MODEL, TERMS_PER_SUBSTEP, period_function  # noqa: F401
 from vts_rl.optimal.transcription import TERM_SCALE_J
 
 NX, NU = 6, 2

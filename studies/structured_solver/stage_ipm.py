@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vts_rl.optimal import stage_qp
-from sqp import NX, NZ, Z_SCALE, StageProblem, _blocks, _mapped, _stage_inputs, evaluate
+from vts_rl.optimal.stage_problem import NX, NZ, Z_SCALE, StageProblem, evaluate, blocks as _blocks, mapped as _mapped, stage_inputs as _stage_inputs
 from vts_rl.optimal.transcription import TERM_SCALE_J
 
 KAPPA_EPS = 10.0  # the barrier problem is solved to kappa * mu before mu decreases
@@ -74,14 +74,18 @@ def solve(prob: StageProblem, z0: np.ndarray, tol: float = 1e-8, max_iter: int =
     mu = MU_INIT
     f, t = evaluate(prob, zs)
     nt = t.shape[1]
-    safe = np.where(t == 0.0, 1.0, t)
-    y = np.where(t == 0.0, 0.0, (np.sqrt(mu ** 2 + t ** 2) - mu) / safe)
-    pi_p, pi_m = 1.0 - y, 1.0 + y
-    p, m = mu / pi_p, mu / pi_m
+    # IPOPT's start: parts pushed off zero (bound_push), bound duals 1, equality duals 0 (its least-squares
+    # estimate with bound duals 1 gives y = 0 for the term rows). Starting the term duals at their central
+    # values (+-1 for every large term) made the Hessian strongly indefinite from the first iteration.
+    push = 1e-2
+    p = np.maximum(t, 0.0) + push
+    m = np.maximum(-t, 0.0) + push
+    y = np.zeros((n, nt))
+    pi_p, pi_m = np.ones((n, nt)), np.ones((n, nt))
     sl = np.where(has_lo, zs - lo_f, 1.0)
     su = np.where(has_hi, hi_f - zs, 1.0)
-    zl = np.where(has_lo, mu / sl, 0.0)
-    zu = np.where(has_hi, mu / su, 0.0)
+    zl = np.where(has_lo, 1.0, 0.0)
+    zu = np.where(has_hi, 1.0, 0.0)
     lam = np.zeros((n + 1, NX))
     rho = 1.0
     delta_last = 0.0
@@ -157,6 +161,23 @@ def solve(prob: StageProblem, z0: np.ndarray, tol: float = 1e-8, max_iter: int =
         dm = (c_m - m * dpi_m) / pi_m
         dzl = np.where(has_lo, (c_l - zl * dd) / sl, 0.0)
         dzu = np.where(has_hi, (c_u + zu * dd) / su, 0.0)
+        if verbose:
+            lin_row = r_row + np.einsum("kti,ki->kt", G, dd[:-1]) - dp + dm
+            lin_dyn = (r_dyn + np.einsum("kij,kj->ki", A, dd[:-1, :NX]) + np.einsum("kij,kj->ki", B, dd[:-1, NX:])
+                       - dd[1:, :NX])
+            Hd = np.einsum("kij,kj->ki", np.where(np.isfinite(Ht), Ht, 0.0), dd) * 0
+            lin_d = r_d.copy()
+            lin_d[:-1] += np.einsum("kij,kj->ki", hl + delta * np.eye(NZ)[None], dd[:-1]) + np.einsum("kti,kt->ki", G, dy)
+            lin_d[:-1, :NX] += np.einsum("kji,kj->ki", A, dlam[1:])
+            lin_d[:-1, NX:] += np.einsum("kji,kj->ki", B, dlam[1:])
+            lin_d[1:, :NX] -= dlam[1:]
+            lin_d -= dzl - dzu
+            lin_d[~free] = 0.0
+            lin_p = r_p - dy - dpi_p
+            lin_cp = p * pi_p + pi_p * dp + p * dpi_p - mu
+            lin_cl = np.where(has_lo, sl * zl + zl * dd + sl * dzl - mu, 0.0)
+            print("   newton residuals", np.abs(lin_row).max(), np.abs(lin_dyn).max(), np.abs(lin_d).max(),
+                  np.abs(lin_p).max(), np.abs(lin_cp).max(), np.abs(lin_cl).max())
         tau = max(0.99, 1.0 - mu)
 
         def to_boundary(v, dv):
@@ -175,21 +196,35 @@ def solve(prob: StageProblem, z0: np.ndarray, tol: float = 1e-8, max_iter: int =
         if violation > 0 and slope_barrier - rho * violation > -0.1 * rho * violation:
             rho = max(rho, 2.0 * slope_barrier / violation)
 
-        def merit(zv, pv, mv, fv, tv):
+        def barrier(zv, pv, mv):
             slv = (zv - lo_f)[has_lo]
             suv = (hi_f - zv)[has_hi]
-            return (float((pv + mv).sum()) - mu * (_log_sum(pv) + _log_sum(mv) + _log_sum(slv) + _log_sum(suv))
-                    + rho * float(np.abs(tv - pv + mv).sum() + np.abs(fv - zv[1:, :NX]).sum()))
+            return float((pv + mv).sum()) - mu * (_log_sum(pv) + _log_sum(mv) + _log_sum(slv) + _log_sum(suv))
 
-        phi0 = merit(zs, p, m, f, t)
-        slope = slope_barrier - rho * violation
+        def infeasibility(zv, pv, mv, fv, tv):
+            return float(np.abs(tv - pv + mv).sum() + np.abs(fv - zv[1:, :NX]).sum())
+
+        # IPOPT's acceptance without its filter memory: a trial point is taken when it lowers the
+        # infeasibility or the barrier objective enough (Waechter and Biegler 2006, eq. 18), or, once
+        # nearly feasible with a descent direction, by Armijo on the barrier objective
+        phi0 = barrier(zs, p, m)
+        theta0 = violation
+        slope_phi = slope_barrier
+        switching = slope_phi < 0 and theta0 < 1e-4 * max(1.0, abs(phi0))
         alpha = alpha_max
         for _ in range(40):
             z_try, p_try, m_try = zs + alpha * dd, p + alpha * dp, m + alpha * dm
             f_try, t_try = evaluate(prob, z_try)
-            if merit(z_try, p_try, m_try, f_try, t_try) <= phi0 + 1e-4 * alpha * min(slope, 0.0):
+            phi_t, theta_t = barrier(z_try, p_try, m_try), infeasibility(z_try, p_try, m_try, f_try, t_try)
+            if switching:
+                if phi_t <= phi0 + 1e-4 * alpha * slope_phi:
+                    break
+            elif theta_t <= (1.0 - 1e-5) * theta0 or phi_t <= phi0 - 1e-5 * theta0:
                 break
             alpha *= 0.5
+        slope = slope_phi
+        if verbose:
+            print(f"        alpha {alpha:.2e} (max {alpha_max:.2e}, dual {alpha_dual:.2e}) rho {rho:.1e} slope {slope:.2e}")
         history.append({"alpha": alpha, "mu": mu, "feas": feas, "dual": dual, "delta": delta})
         zs, p, m = z_try, p_try, m_try
         sl = np.where(has_lo, zs - lo_f, 1.0)

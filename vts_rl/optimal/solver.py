@@ -44,7 +44,7 @@ from ..errors import UserError
 from ..layout import M_VMAX
 from ..params import VTSParams
 from ..typing_aliases import PathLike
-from . import checkpoint
+from . import checkpoint, stage_solve
 from .model import model_vector, term_groups
 from .transcription import max_bearing_move_m, period_nlp
 
@@ -60,7 +60,8 @@ STARTS = ("antiresonance", "oracle", MID_RANGE)  # rollouts the NLP is started f
 SOLUTION_START = "solution:"  # a start "solution:KEY": the trajectory of a solved problem with the same start
 SAME_START_NM_PER_RAD = 1.0  # two starts whose stiffness stays this close are one start
 PATTERN_ROUNDS = 4  # re-solves that let moves fill one more (or one fewer) substep
-CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level", "Converged")  # IPOPT's, stage_ipm's
+METHODS = ("auto", "stage_ipm", "ipopt")
 
 
 def solution_start(key: str) -> str:
@@ -188,7 +189,7 @@ def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, contr
           env_kwargs: dict[str, Any] | None = None, seed: int | None = None,
           params: VTSParams | dict[str, Any] | None = None, stiffness: str = "free",
           starts: Sequence[str] = STARTS, checkpoint_dir: PathLike | None = None,
-          start_solutions: Mapping[str, OptimalSolution] | None = None) -> OptimalSolution:
+          start_solutions: Mapping[str, OptimalSolution] | None = None, method: str = "auto") -> OptimalSolution:
     """Least-energy controls for one episode of `vts_rl/VTS-v0`.
 
     :param reference: a reference spec dict (`references.make_reference`) or object.
@@ -212,6 +213,10 @@ def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, contr
         checkpoint found there is taken as this problem's.
     :param start_solutions: {key: solution} for the "solution:KEY" starts (not part of the problem:
         its key names them).
+    :param method: "stage_ipm" (`stage_ipm`: IPOPT's algorithm with the split pairs condensed per period
+        and a Riccati recursion; RMS and max tracking), "ipopt" (IPOPT on `transcription.PeriodNLP`)
+        or "auto" (stage_ipm where it applies, IPOPT for exact tracking). The same problem either way,
+        so not part of its cache key; each attempt records its solver.
     """
     from ..baselines import find_batch
 
@@ -231,14 +236,26 @@ def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, contr
     q_d_all = ref.sample(np.arange(steps + 1) * config.period_s)[:, 0]
     s0 = batch.states[0].copy() if initial_state == "episode" else None
     x0 = float(batch.xs[0]) if initial_state == "episode" else None
-    nlp = period_nlp(steps, config.n_substeps, config.dt_sub_s, kind == "rms")
+    if method not in METHODS:
+        raise UserError(f"optimal: method must be one of {', '.join(METHODS)}, got {method!r}")
+    if method == "stage_ipm" and kind == "exact":
+        raise UserError("optimal: method 'stage_ipm' needs an RMS or max tracking bound (exact tracking: 'ipopt')")
+    use_stage = method == "stage_ipm" or (method == "auto" and kind != "exact")
     reach = batch.mechs[0][M_VMAX] * config.dt_sub_s  # bearing travel of one substep [m]
     dx_max = 0.0 if stiffness == "constant" else max_bearing_move_m(
         config.n_substeps, config.dt_sub_s, batch.mechs[0][M_VMAX])
-    bounds = nlp.bounds(q_d=q_d_all[1:], tau_max=p.torque_limit_nm,
-                        x_range=(p.active_length_min_m, p.active_length_max_m), dx_max=dx_max,
-                        tracking=kind, tolerance_rad=tol, s0=s0, x0=x0,
-                        max_link_angle=config.max_link_angle_rad, max_velocity=config.max_velocity_rad_per_s)
+    limits = stage_solve.Limits(tau_max=p.torque_limit_nm, x_range=(p.active_length_min_m, p.active_length_max_m),
+                                dx_max=dx_max, max_link_angle=config.max_link_angle_rad,
+                                max_velocity=config.max_velocity_rad_per_s)
+    nlp = bounds = sprob = None
+    if use_stage:
+        sprob = stage_solve.stage_problem(model, q_d_all[1:], limits, kind, tol, config.n_substeps, config.dt_sub_s,
+                                          fixed_start=s0 is not None)
+    else:
+        nlp = period_nlp(steps, config.n_substeps, config.dt_sub_s, kind == "rms")
+        bounds = nlp.bounds(q_d=q_d_all[1:], tau_max=p.torque_limit_nm, x_range=limits.x_range, dx_max=dx_max,
+                            tracking=kind, tolerance_rad=tol, s0=s0, x0=x0, max_link_angle=limits.max_link_angle,
+                            max_velocity=limits.max_velocity)
     env.close()
     attempts: list = []
     best = None
@@ -259,12 +276,17 @@ def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, contr
         done = None if checkpoint_dir is None else checkpoint.load_start(checkpoint_dir, name)
         if done is None:
             t0 = time.perf_counter()
-            w, f, status, iterations, rounds, pattern = _solve_from(nlp, model, q_d_all[1:], bounds,
-                                                                    (states, xs, taus, dxs), reach, dx_max,
-                                                                    tol if kind == "rms" else 1.0)
-            attempt = {"start": name, "solver_status": status, "converged": status in CONVERGED,
-                       "total_energy_j": f, "iterations": iterations, "pattern_rounds": rounds,
-                       "solve_time_s": time.perf_counter() - t0}
+            if sprob is not None:
+                w, f, status, iterations, rounds, pattern, _ = stage_solve.solve_from(
+                    sprob, (states, xs, taus, dxs), reach, dx_max, PATTERN_ROUNDS)
+            else:
+                w, f, status, iterations, rounds, pattern = _solve_from(nlp, model, q_d_all[1:], bounds,
+                                                                        (states, xs, taus, dxs), reach, dx_max,
+                                                                        tol if kind == "rms" else 1.0)
+            attempt: dict[str, Any] = {"start": name, "solver_status": status, "converged": status in CONVERGED,
+                                       "total_energy_j": f, "iterations": iterations, "pattern_rounds": rounds,
+                                       "solve_time_s": time.perf_counter() - t0,
+                                       "solver": stage_solve.SOLVER if sprob is not None else "ipopt"}
             if checkpoint_dir is not None:
                 checkpoint.save_start(checkpoint_dir, name, w, pattern, attempt)
         else:
@@ -274,11 +296,17 @@ def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, contr
         attempts.append(attempt)
         ok = attempt["converged"]
         if best is None or (ok, -f) > (best[0], -best[1]):
-            best = (ok, f, w, name, status, pattern)
+            best = (ok, f, w, name, status, pattern, attempt.get("solver", "ipopt"))
     assert best is not None  # the first start is never a duplicate
-    ok, f, w, name, status, pattern = best
-    states, xs, taus, dxs = nlp.unpack(w)
-    terms = nlp.signed_terms(w, model, pattern)
+    ok, f, w, name, status, pattern, used = best
+    if used == stage_solve.SOLVER:
+        w = np.asarray(w).reshape(steps + 1, -1)
+        states, xs, taus, dxs = stage_solve.trajectory(w)
+        terms = stage_solve.signed_terms(model, pattern, w, config.n_substeps, config.dt_sub_s)
+    else:
+        nlp = nlp or period_nlp(steps, config.n_substeps, config.dt_sub_s, kind == "rms")
+        states, xs, taus, dxs = nlp.unpack(w)
+        terms = nlp.signed_terms(w, model, pattern)
     energies = {key: float(np.abs(terms[sl]).sum()) for key, sl in term_groups(config.n_substeps).items()}
     err = q_d_all[1:] - states[1:, 0]
     return OptimalSolution(
