@@ -1,0 +1,77 @@
+"""The optimum as a front: least energy E*(b) at RMS-error bounds b, and a method's distance to it.
+
+A front is solved per episode on a fixed grid of bounds (`FRONT_GRID_DEG`), tightest first, each
+bound started from the solution of its tighter neighbour (feasible for it), so that the least
+energy found at a bound is the least over that bound and every tighter one (`monotone`): a
+trajectory that meets RMS <= b' meets every b >= b'. What counts as found: a solution replayed in
+the env within its bound (an upper bound on E*(b) whether or not the solver converged); convergence
+is reported beside each point.
+
+A method's distance is taken at its own RMS error r: E*(r) by linear interpolation of log E over
+log b between the neighbouring grid points (monotone, since the front is), then
+`x_optimal` = E / E*(r) and the normalized score (E_stiff - E) / (E_stiff - E*(r)) (stiff = 0,
+optimum = 1). A method that tracks better than the tightest solved bound is never compared with a
+looser optimum: its position is "tighter than the front" and it gets no distance. Beyond the
+loosest bound E*(r) <= E*(b_max), so E*(b_max) is used and the position says "looser than the
+front" (the distance is then an underestimate of how far the method is).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+# log-spaced over the errors the benchmark's methods reach (0.05-5 deg); the tightest feasible bound of
+# an episode is below the grid where its start allows (not computed yet: the grid's first point is
+# the tightest solved)
+FRONT_GRID_DEG = (0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0)
+ENERGY_FLOOR_J = 1e-9  # log interpolation needs E > 0; a front at 0 J is at the floor
+INSIDE, TIGHTER, LOOSER = "on the front", "tighter than the front", "looser than the front"
+
+
+@dataclass(frozen=True)
+class Front:
+    """One episode's front: bounds [deg] increasing, least energy found at each bound or tighter [J]
+    (non-increasing), whether that point's solver converged, and the RMS error [deg] it reached."""
+
+    bounds_deg: np.ndarray
+    energies_j: np.ndarray
+    converged: np.ndarray
+    rms_deg: np.ndarray
+
+    @classmethod
+    def from_points(cls, bounds_deg, energies_j, converged, rms_deg) -> Front:
+        """The front of solved points (any order), made monotone: the energy at each bound is the least
+        found at that bound or any tighter one (its point then carries that solution's convergence)."""
+        order = np.argsort(np.asarray(bounds_deg, dtype=float))
+        b = np.asarray(bounds_deg, dtype=float)[order]
+        e = np.asarray(energies_j, dtype=float)[order]
+        c = np.asarray(converged, dtype=bool)[order]
+        r = np.asarray(rms_deg, dtype=float)[order]
+        best = np.array([int(np.argmin(e[:i + 1])) for i in range(len(e))], dtype=int)
+        return cls(bounds_deg=b, energies_j=e[best], converged=c[best], rms_deg=r[best])
+
+    def least_energy_at(self, rms_deg: float) -> tuple[float, str]:
+        """(E*(rms_deg) [J], position): the interpolated least energy at that error, NaN when it tracks
+        better than the tightest bound."""
+        b, e = self.bounds_deg, np.maximum(self.energies_j, ENERGY_FLOOR_J)
+        if not math.isfinite(rms_deg) or rms_deg < b[0]:
+            return math.nan, TIGHTER
+        if rms_deg >= b[-1]:
+            return float(e[-1]), (INSIDE if rms_deg == b[-1] else LOOSER)
+        log_e = np.interp(math.log(rms_deg), np.log(b), np.log(e))
+        return float(math.exp(log_e)), INSIDE
+
+
+def distance(front: Front, energy_j: float, rms_deg: float, stiff_energy_j: float) -> dict:
+    """A method's distance to the front at its own error: x_optimal (E / E*), the normalized score
+    ((E_stiff - E) / (E_stiff - E*); NaN where the stiff law spends no more than the optimum) and the
+    position; both NaN where the method tracks better than the tightest bound."""
+    optimum, position = front.least_energy_at(rms_deg)
+    if math.isnan(optimum):
+        return {"optimal_energy_j": math.nan, "x_optimal": math.nan, "score": math.nan, "position": position}
+    span = stiff_energy_j - optimum
+    return {"optimal_energy_j": optimum, "x_optimal": energy_j / optimum,
+            "score": (stiff_energy_j - energy_j) / span if span > 0 else math.nan, "position": position}
