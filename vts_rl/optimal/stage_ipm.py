@@ -41,8 +41,11 @@ KAPPA_SIGMA = 1e10  # bound duals are kept within [mu / (k s), k mu / s]
 CONVERGED = "Converged"
 INFEASIBLE = "Infeasible_Problem_Detected"  # IPOPT's wording for the same finding
 # infeasibility detection (IPOPT finds it in its restoration phase, which this solver does not have):
-# the smallest infeasibility seen has not fallen by STALL_FRACTION over STALL_ITERATIONS iterations
-STALL_ITERATIONS, STALL_FRACTION = 100, 0.01
+# the smallest infeasibility seen has not fallen by STALL_FRACTION over STALL_ITERATIONS iterations,
+# in which the median step was below STALL_ALPHA (the line search finds nothing). Without the step
+# condition a feasible mismatch problem (3.5 Hz sine, seed 1) was declared infeasible while its
+# infeasibility sat at a plateau and the objective improved.
+STALL_ITERATIONS, STALL_FRACTION, STALL_ALPHA = 100, 0.01, 1e-6
 PINNED_CURVATURE = 1e12  # scaled units: a pinned variable moves by 1e-12 of its gradient
 
 
@@ -237,14 +240,14 @@ def _line_search(prob: StageProblem, bounds: _Bounds, pt: _Point, step: _Point, 
     return alpha
 
 
-def solve(prob: StageProblem, z0: np.ndarray, tol: float = 1e-8, max_iter: int = 600,
+def solve(prob: StageProblem, z0: np.ndarray, tol: float = 1e-8, max_iter: int = 600, mu_init: float = MU_INIT,
           verbose: bool = False) -> IPMResult:
     """Interior point from the trajectory z0 (N+1, NZ) [physical units; the states need not match the
     dynamics]. `tol` on the scaled KKT residuals and the complementarity (IPOPT's tol, unscaled)."""
     t_start = time.perf_counter()
     bounds = _Bounds(prob)
     pt = _start(prob, bounds, z0)
-    mu = MU_INIT
+    mu = mu_init
     delta = 0.0
     history: list = []
     best_feas: list = []
@@ -261,7 +264,8 @@ def solve(prob: StageProblem, z0: np.ndarray, tol: float = 1e-8, max_iter: int =
             break
         best_feas.append(min(feas, best_feas[-1]) if best_feas else feas)
         if (len(best_feas) > STALL_ITERATIONS and feas > 1e3 * tol
-                and best_feas[-1] > (1.0 - STALL_FRACTION) * best_feas[-1 - STALL_ITERATIONS]):
+                and best_feas[-1] > (1.0 - STALL_FRACTION) * best_feas[-1 - STALL_ITERATIONS]
+                and np.median([h["alpha"] for h in history[-STALL_ITERATIONS:]]) < STALL_ALPHA):
             status = INFEASIBLE
             break
         while mu > tol / 10.0 and max(feas, dual, lin.errors(pt, bounds, mu)[2]) <= KAPPA_EPS * mu:
