@@ -29,7 +29,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import stage_qp
-from .stage_problem import NX, NZ, Z_SCALE, StageProblem, blocks, evaluate, mapped, stage_inputs
+from .stage_eval import derivatives
+from .stage_eval import values as evaluate
+from .stage_problem import NX, NZ, Z_SCALE, StageProblem
 from .transcription import TERM_SCALE_J
 
 KAPPA_EPS = 10.0  # the barrier problem is solved to KAPPA_EPS * mu before mu decreases
@@ -138,14 +140,8 @@ class _Linearization:
 
     def __init__(self, prob: StageProblem, bounds: _Bounds, pt: _Point) -> None:
         n = prob.n
-        _, derivs = mapped(prob.n_sub, prob.dt_sub_s, n)
-        out = derivs(*stage_inputs(prob, pt.z), pt.lam[1:].T, pt.y.T)
-        self.f, self.t = np.array(out[0]).T, np.array(out[1]).T
-        nt = self.t.shape[1]
-        jf = blocks(out[2], n, NX, NZ)
+        self.f, self.t, jf, self.G, self.hess = derivatives(prob, pt.z, pt.lam[1:], pt.y)
         self.A, self.B = np.ascontiguousarray(jf[:, :, :NX]), np.ascontiguousarray(jf[:, :, NX:])
-        self.G = blocks(out[3], n, nt, NZ)
-        self.hess = blocks(out[4], n, NZ, NZ)
         r_d = np.zeros((n + 1, NZ))
         r_d[:-1] += np.einsum("kti,kt->ki", self.G, pt.y)
         r_d[:-1, :NX] += np.einsum("kji,kj->ki", self.A, pt.lam[1:])

@@ -15,7 +15,8 @@ import numpy as np
 
 from . import stage_ipm
 from .model import front_loaded_pattern
-from .stage_problem import NX, NZ, Z_SCALE, StageProblem, evaluate
+from .stage_eval import values as evaluate
+from .stage_problem import NX, NZ, Z_SCALE, StageProblem
 from .transcription import TERM_SCALE_J
 
 SOLVER = "stage_ipm"
