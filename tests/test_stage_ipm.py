@@ -1,0 +1,74 @@
+"""The structured interior point (`vts_rl.optimal.stage_ipm`), the default solver of `optimal.solve` for
+RMS and max tracking: the same problem as IPOPT's, so the same answers, checked against IPOPT on a
+short horizon and against a shipped IPOPT solution of a 10 s episode; compiled and interpreted stage
+functions agree."""
+
+from __future__ import annotations
+
+import shutil
+
+import numpy as np
+import pytest
+
+from vts_rl import optimal
+from vts_rl.optimal import cache, stage_compiled, stage_eval
+from vts_rl.optimal.stage_problem import NX, NZ, StageProblem
+
+SINE = {"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0}
+# the solver-speed study's case: 2 Hz sine, nominal, seed 0, RMS <= the antiresonance law's error
+SHIPPED_KEY = "19dbfcd4ec35315e"
+
+
+@pytest.mark.skipif(shutil.which("gcc") is None, reason="compiling needs gcc")
+def test_compiled_stage_functions_equal_the_interpreters(monkeypatch):
+    rng = np.random.default_rng(0)
+    n, n_sub = 7, 10
+    model = np.array([0.08, 0.01, 1.5, 0.5, 0.05, 0.01, 0.6, 0.01, 0.05, 0.1, 0.01])
+    prob = StageProblem(model=model, q_d=0.1 * rng.standard_normal(n), lo=np.zeros((n + 1, NZ)),
+                        hi=np.zeros((n + 1, NZ)), fixed0=np.ones(NX, bool), rms_bound_rad=0.01, n_sub=n_sub,
+                        dt_sub_s=0.001, pattern=rng.choice([-1.0, 0.0, 1.0], size=(n_sub, n)), uniform=False)
+    zs = rng.standard_normal((n + 1, NZ))
+    zs[:, 4] = 5.0  # x = 50 mm
+    lam, y = rng.standard_normal((n, NX)), rng.uniform(-1, 1, (n, 6 * n_sub))
+    fast = [*stage_eval.values(prob, zs), *stage_eval.derivatives(prob, zs, lam, y)]
+    assert stage_compiled.compiled_stages(n_sub, 0.001, n) is not None
+    monkeypatch.setenv(stage_compiled.SWITCH_ENV, "0")
+    stage_compiled.compiled_stages.cache_clear()
+    slow = [*stage_eval.values(prob, zs), *stage_eval.derivatives(prob, zs, lam, y)]
+    stage_compiled.compiled_stages.cache_clear()
+    for a, b in zip(fast, slow):
+        np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12)
+
+
+def test_same_answer_as_ipopt_on_a_short_horizon():
+    kwargs = dict(duration_s=0.5, tracking={"rms_deg": 0.3}, initial_state="episode", seed=0, starts=["oracle"])
+    new = optimal.solve(SINE, **kwargs, method="stage_ipm")
+    old = optimal.solve(SINE, **kwargs, method="ipopt")
+    assert new.converged and old.converged
+    assert new.attempts[0]["solver"] == "stage_ipm" and old.attempts[0]["solver"] == "ipopt"
+    assert new.total_energy_j == pytest.approx(old.total_energy_j, rel=1e-3)
+    assert new.rms_error_deg <= 0.3 * (1 + 1e-6)
+    _, metrics = optimal.replay(new)
+    assert metrics["total_energy_j"] == pytest.approx(new.total_energy_j, rel=1e-9)
+    assert not metrics["terminated"]
+
+
+def test_a_fresh_solve_matches_a_shipped_ipopt_solution():
+    (path,) = [p for p in cache.SHIPPED.glob("*/*.npz") if p.stem.startswith(SHIPPED_KEY)]
+    shipped = cache.load(path)
+    problem = dict(shipped.problem)
+    problem["starts"] = [a["start"] for a in shipped.attempts]
+    fresh = optimal.solve(**problem, method="stage_ipm")
+    assert fresh.converged and shipped.converged
+    # within 1e-3 of IPOPT's answer, or lower (a better local optimum)
+    assert fresh.total_energy_j <= shipped.total_energy_j * (1 + 1e-3)
+    assert fresh.rms_error_deg <= shipped.problem["tracking"]["rms_deg"] * (1 + 1e-6)
+    _, metrics = optimal.replay(fresh)
+    assert metrics["total_energy_j"] == pytest.approx(fresh.total_energy_j, rel=1e-9)
+
+
+def test_exact_tracking_needs_ipopt():
+    with pytest.raises(ValueError, match="stage_ipm"):
+        optimal.solve(SINE, duration_s=0.1, tracking="exact", method="stage_ipm")
+    with pytest.raises(ValueError, match="method"):
+        optimal.solve(SINE, duration_s=0.1, tracking={"rms_deg": 1.0}, method="fast")
