@@ -1,9 +1,10 @@
 # The main suite's nominal scenario (both evaluation seeds, the ten references of benchmark_suite.yaml) with the
 # optimal-control method: per episode the least energy from that episode's start at an RMS error
-# no larger than the antiresonance baseline's (vts_rl.optimal). All twenty solutions ship in
-# vts_rl/data/optimal (a test checks it), so its report (docs/benchmark_optimal) takes about a
-# minute; they were computed with
+# no larger than the antiresonance baseline's (vts_rl.optimal), and that episode's front on a grid of RMS
+# bounds. All 160 solutions ship in vts_rl/data/optimal (a test checks it), so its report
+# (docs/benchmark_optimal) takes about a minute; the twenty episode solutions were computed by IPOPT with
 #   VTS_RL_OPTIMAL_COMPILE=1 vts-rl optimal --suite configs/benchmark_optimal.yaml --out vts_rl/data/optimal --jobs 2
+# (before stage_ipm), the 140 front points by stage_ipm with the same command (2026-12-20)
 version: 1
 seeds: [0, 1]
 episode_steps: 1000
@@ -22,5 +23,8 @@ references:
 baselines: [antiresonance, second_mode, stiff, oracle, optimal]
 optimal:
   tolerance: antiresonance
-  front_rms_deg: []
+  # the front of every episode on a log-spaced grid (vts_rl.optimal.front.FRONT_GRID_DEG): each method is
+  # placed against its own episode's front at its own RMS error
+  front_rms_deg: [0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0]
+  front_episodes: all
 agents: []

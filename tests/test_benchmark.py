@@ -13,6 +13,7 @@ from vts_rl.benchmark.metrics import METRIC_NAMES, episode_metrics, iqm, iqm_str
 from vts_rl.cli import main
 from vts_rl.evaluation import run_episode
 from vts_rl.optimal.batch import tolerance_deg
+from vts_rl.optimal.front import FRONT_GRID_DEG
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = {
@@ -47,7 +48,8 @@ def test_shipped_suites_validate_and_hold_out_the_plant_not_the_references():
     assert with_optimal.optimal.tolerance == "antiresonance"
     assert "optimal" in suite.baselines and suite.optimal.tolerance == "antiresonance"
     assert suite.optimal.front_rms_deg  # the main report's fronts
-    assert with_optimal.optimal.front_rms_deg == ()  # the quick optimal suite: the main one's episodes
+    # the optimal suite: the main one's nominal episodes, each with its front on the grid
+    assert with_optimal.optimal.front_rms_deg == FRONT_GRID_DEG and with_optimal.optimal.front_episodes == "all"
 
 
 def test_a_suite_with_optimal_needs_its_tolerance_baseline():

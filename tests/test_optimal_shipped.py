@@ -22,8 +22,8 @@ from vts_rl.optimal.batch import SUITE_STARTS, finished_line, starts_spread
 from vts_rl.optimal.replay import replay
 
 ROOT = Path(__file__).resolve().parents[1]
-# the suites whose solutions the package may ship (benchmark_optimal.yaml is a part of the first)
-SOLVED_SUITES = ("benchmark_suite.yaml", "benchmark_v2.yaml")
+# the suites whose solutions the package may ship
+SOLVED_SUITES = ("benchmark_suite.yaml", "benchmark_optimal.yaml", "benchmark_v2.yaml")
 SHIPPED_FILES = sorted(cache.SHIPPED.rglob("*.npz"))
 ENERGY_RTOL = 0.01  # the replay bound
 # optima of ~0 J (a free resonance, 1.5e-13 J) are compared absolutely; 1e-3 J was 4 % of the 0.0236 J
@@ -55,7 +55,8 @@ def test_every_solution_of_a_suite_the_readme_runs_ships(suite_file):
     scenarios, seeds = suite.optimal_cases()
     refs = suite.optimal_references()
     episodes = len(refs) * len(scenarios) * len(seeds)
-    assert len(problems) == episodes + len(refs) * len(suite.optimal.front_rms_deg)
+    fronts = episodes if suite.optimal.front_episodes == "all" else len(refs)
+    assert len(problems) == episodes + fronts * len(suite.optimal.front_rms_deg)
     missing = [p for _, p in problems if cache.lookup(cache.problem_key(p), []) is None]
     assert not missing, f"{len(missing)} solutions of {suite_file} missing"
 

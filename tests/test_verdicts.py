@@ -147,16 +147,21 @@ def test_the_normalized_score_is_stiff_0_optimum_1_at_the_methods_own_error(tmp_
     ep = EpisodeArrays.of(rows, {}, optimum_points(rows, fronts))
     v = group_verdict(ep, methods, "runs", seed_groups(methods)["runs"], Gate())
     d = v["all"]
-    # case 0: the agents track at 0.9 deg, so the 0.95 deg front point is looser: E* = 2.5 J
+    # case 0: the agents track at 0.9 deg, between the 0.2 deg (2.5 J) and 0.95 deg (1 J) points: E* on the
+    # log-log line between them, never the looser point's 1 J
     # case 3: they track at 0.1 deg, better than every solved bound: no score, flagged
+    t = (np.log(0.9 * (1 + 1e-4)) - np.log(0.2)) / (np.log(0.95) - np.log(0.2))
+    e0 = float(np.exp(np.log(2.5) + t * (np.log(1.0) - np.log(2.5))))
+    assert 1.0 < e0 < 2.5
+    e_star = np.array([e0, 2.5, 2.5])
     e_me = np.array([[5, 5, 15], [5, 5, 25], [5, 5, 15]], dtype=float)
-    score = (40.0 - e_me) / (40.0 - 2.5)
+    score = (40.0 - e_me) / (40.0 - e_star)
     assert d["score_cases"] == 3 and d["iqm_normalized_score"][0] == pytest.approx(metrics.aggregate_iqm(score))
     assert d["tracks_better_than_optimum"] == ["sine 2 Hz [friction]"]
-    assert d["iqm_x_optimal"][0] == pytest.approx(metrics.aggregate_iqm(e_me / 2.5))
+    assert d["iqm_x_optimal"][0] == pytest.approx(metrics.aggregate_iqm(e_me / e_star))
     stiff = group_verdict(ep, methods, "stiff", ["stiff"], Gate())["all"]
     assert stiff["iqm_normalized_score"][:1] == [0.0]
-    # a method at 1.0 deg on case 0 is placed against the 0.95 deg point
+    # a method at 1.0 deg on case 0, looser than every point, is placed against the loosest (0.95 deg) one
     assert least_energy_at(ep, "b1")[0][0, 0] == 1.0
     # an optimum solved at a method's own error meets it to the solver's tolerance: it counts as at it
     rows = [{**r, "rms_error_deg": 0.9 * (1 + 5e-5)} if r["method"] == "optimal" else r for r in rows]

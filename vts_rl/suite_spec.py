@@ -116,6 +116,8 @@ class OptimalSection:
     :param scenarios: the scenarios whose episodes are solved (None: all of the suite's)
     :param seeds: the evaluation seeds whose episodes are solved (None: all of the suite's)
     :param references: indices of the references whose episodes are solved (None: all of the suite's)
+    :param front_episodes: "first": the front on the first solved scenario and seed of each reference;
+        "all": on every solved episode (each method is then placed against its own episode's front)
     """
 
     tolerance: str
@@ -123,9 +125,12 @@ class OptimalSection:
     scenarios: tuple[str, ...] | None = None
     seeds: tuple[int, ...] | None = None
     references: tuple[int, ...] | None = None
+    front_episodes: str = "first"
 
     def as_dict(self) -> dict[str, Any]:
         out: dict[str, Any] = {"tolerance": self.tolerance, "front_rms_deg": list(self.front_rms_deg)}
+        if self.front_episodes != "first":
+            out["front_episodes"] = self.front_episodes
         if self.scenarios is not None:
             out["scenarios"] = list(self.scenarios)
         if self.seeds is not None:

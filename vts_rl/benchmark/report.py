@@ -98,8 +98,10 @@ def _write_report(out, suite, result, command) -> None:
     write_results(out, suite, rows, methods, verdicts, targets, cases)
     plots = suite_plots(out, rows, result.traces, methods, summary)
     front_scenario, front_seed = (cases[0] for cases in suite.optimal_cases())  # the first case it solves
-    if result.fronts:
-        plots.append(front_plot(out, rows, methods, front_records(result.fronts, result.optimal, front_scenario,
+    # the table and plot show that case's fronts (with `front_episodes: all` the verdicts use every one)
+    shown = [f for f in result.fronts if f["scenario"] == front_scenario and f["seed"] == front_seed]
+    if shown:
+        plots.append(front_plot(out, rows, methods, front_records(shown, result.optimal, front_scenario,
                                                                   front_seed), front_scenario, front_seed))
     lsum = ladder_summary(result.ladders) if result.ladders else {}
     md = _md_head(suite, result, command, verdicts) + target_lines(targets)
@@ -114,7 +116,7 @@ def _write_report(out, suite, result, command) -> None:
         plots += ladder_plots(out, lsum, methods)
         labels = [suite.references[j].label for j in suite.ladders.references]
         md += _md_ladders(lsum, methods, suite.ladders, labels)
-    md += md_fronts(result.fronts, result.optimal, front_scenario, front_seed)
+    md += md_fronts(shown, result.optimal, front_scenario, front_seed)
     checks = optimal_checks(result.optimal + result.fronts)
     if checks:
         md += ["", "## Optimal-control checks", ""] + [f"- {line}" for line in checks]

@@ -48,6 +48,7 @@ import numpy as np
 from rliable import metrics
 from scipy import stats
 
+from ..optimal.front import TIGHTER, Front
 from ..typing_aliases import ArrayLike, Row
 from .gate import PROTOCOL_VERSION, passes
 from .markdown import table
@@ -346,18 +347,25 @@ class OptimumScores:
 
 
 def least_energy_at(ep: EpisodeArrays, name: str) -> tuple[np.ndarray, np.ndarray]:
-    """(E* (C, E) [J], tracks_better (C, E)): per episode the least energy the optimum's solves found at an
-    RMS error no larger than `name`'s own there (within RMS_MATCH_REL; NaN where none is: `name` tracks
-    better than every solved bound, flagged), never a looser optimum."""
+    """(E* (C, E) [J], tracks_better (C, E)): per episode the optimum's front (`optimal.front.Front`
+    through the solves' points) at `name`'s own RMS error there (within RMS_MATCH_REL): interpolated in
+    log-log between the points around it, the loosest point's energy beyond them; NaN where `name` tracks
+    better than every solved point (flagged), never a looser optimum."""
     shape = (len(ep.cases), len(ep.seeds))
     e_star, better = np.full(shape, np.nan), np.zeros(shape, bool)
     rms = ep.rms[name]
     for (c, s), points in ep.optimum.items():
-        ok = [e for r, e in points if r <= rms[c, s] * (1.0 + RMS_MATCH_REL)]
-        if ok:
-            e_star[c, s] = min(ok)
-        elif np.isfinite(rms[c, s]):
+        if not np.isfinite(rms[c, s]):
+            continue
+        # the front through the solved points (each at the error it reached), monotone; between two points
+        # log-log interpolation, beyond the loosest its energy (an upper bound on E* there)
+        errors, energies = zip(*points)
+        front = Front.from_points(errors, energies, np.ones(len(points), bool), errors)
+        energy, position = front.least_energy_at(rms[c, s] * (1.0 + RMS_MATCH_REL))
+        if position == TIGHTER:
             better[c, s] = True
+        else:
+            e_star[c, s] = energy
     return e_star, better
 
 

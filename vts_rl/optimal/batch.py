@@ -4,8 +4,9 @@ For every (scenario, reference, seed) episode of the suite (or of the scenarios 
 `optimal` section names): the least energy from the episode's own
 start with the episode's true plant, at the suite's tracking tolerance (default: RMS error no larger
 than the antiresonance baseline's on that episode). For every reference, on the first of those scenarios
-and seeds: the energy-versus-RMS-error front at the suite's `front_rms_deg` tolerances, each point started
-from the solution of the next tighter bound of its episode (feasible for it).
+and seeds (or on every one of those episodes, `front_episodes: all`): the energy-versus-RMS-error front at
+the suite's `front_rms_deg` tolerances, each point started from the solution of the next tighter bound of
+its episode (feasible for it).
 """
 
 from __future__ import annotations
@@ -68,17 +69,27 @@ def suite_problems(suite: Suite, tolerance_rms_deg: dict) -> list:
             for seed in seeds:
                 tol = tolerance_deg(tolerance_rms_deg[(scenario, spec.label, seed)])
                 out.append(("episode", problem(spec.as_dict(), scenario, seed, {"rms_deg": tol}, steps)))
-    front_scenario, front_seed = scenarios[0], seeds[0]
-    for spec in refs:
-        ref = spec.as_dict()
-        episode_tol = tolerance_deg(tolerance_rms_deg[(front_scenario, spec.label, front_seed)])
-        tighter = {episode_tol: problem(ref, front_scenario, front_seed, {"rms_deg": episode_tol}, steps)}
-        for tol in sorted(float(t) for t in opt.front_rms_deg):
-            below = [b for b in tighter if b < tol]
-            starts = [solution_start(cache.problem_key(tighter[max(below)]))] if below else SUITE_STARTS
-            prob = problem(ref, front_scenario, front_seed, {"rms_deg": tol}, steps, starts=starts)
-            tighter[tol] = prob
-            out.append(("front", prob))
+    fronts = [(scenarios[0], seeds[0])] if opt.front_episodes == "first" else [(sc, sd) for sc in scenarios
+                                                                                for sd in seeds]
+    for front_scenario, front_seed in fronts:
+        for spec in refs:
+            out += _front_problems(spec.as_dict(), front_scenario, front_seed, opt.front_rms_deg, steps,
+                                   tolerance_deg(tolerance_rms_deg[(front_scenario, spec.label, front_seed)]))
+    return out
+
+
+def _front_problems(ref: dict, scenario: str, seed: int, bounds_deg: Sequence[float], steps: int,
+                    episode_tol: float) -> list:
+    """One episode's front: each bound started from the solution of the next tighter one solved (the
+    episode's own problem at `episode_tol` among them), the tightest from the baseline rollouts."""
+    out = []
+    tighter = {episode_tol: problem(ref, scenario, seed, {"rms_deg": episode_tol}, steps)}
+    for tol in sorted(float(t) for t in bounds_deg):
+        below = [b for b in tighter if b < tol]
+        starts = [solution_start(cache.problem_key(tighter[max(below)]))] if below else SUITE_STARTS
+        prob = problem(ref, scenario, seed, {"rms_deg": tol}, steps, starts=starts)
+        tighter[tol] = prob
+        out.append(("front", prob))
     return out
 
 

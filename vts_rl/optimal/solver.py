@@ -1,5 +1,8 @@
 """`solve`: the least energy any controller could spend on one episode, by trajectory optimization.
 
+Solved by `stage_ipm` (a structured interior point, the default for RMS and max tracking) or IPOPT on
+`transcription.PeriodNLP` (exact tracking, or `method="ipopt"`); the same problem either way.
+
 The problem is the env's own discrete plant (`transcription.PeriodNLP`): torque held for each
 control period, the counter bearing within its speed limit and its range, the torque limit, the
 three energy terms the env reports with their absolute values split exactly. Tracking is a

@@ -50,7 +50,8 @@ def _dense(function: ca.Function) -> ca.Function:
 
 
 def _build(source: str, name: str) -> Path:
-    digest = hashlib.sha256("\n".join([source, " ".join(FLAGS), str(getattr(ca, "__version__", ""))]).encode()).hexdigest()[:24]
+    version = str(getattr(ca, "__version__", ""))
+    digest = hashlib.sha256("\n".join([source, " ".join(FLAGS), version]).encode()).hexdigest()[:24]
     target = cache_dir() / f"{name}_{digest}.so"
     if target.is_file():
         return target
