@@ -12,8 +12,10 @@ from vts_rl.benchmark import load_suite, run_suite, validate_suite, write_report
 from vts_rl.benchmark.metrics import METRIC_NAMES, episode_metrics, iqm, iqm_stratified_ci, mean_ci
 from vts_rl.cli import main
 from vts_rl.evaluation import run_episode
-from vts_rl.optimal.batch import tolerance_deg
+from vts_rl.optimal import cache
+from vts_rl.optimal.batch import SUITE_STARTS, suite_problems, tolerance_deg
 from vts_rl.optimal.front import FRONT_GRID_DEG
+from vts_rl.optimal.solver import solution_start
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = {
@@ -59,6 +61,29 @@ def test_a_suite_with_optimal_needs_its_tolerance_baseline():
         validate_suite({**TINY, "baselines": ["antiresonance", "optimal"], "optimal": {"tol": 1}})
     with pytest.raises(ValueError, match="front_rms_deg"):
         validate_suite({**TINY, "baselines": ["antiresonance", "optimal"], "optimal": {"front_rms_deg": [0]}})
+    with pytest.raises(ValueError, match="optimal.front_episodes must be one of first, all, got 'every'"):
+        validate_suite({**TINY, "baselines": ["antiresonance", "optimal"], "optimal": {"front_episodes": "every"}})
+
+
+def test_fronts_on_every_episode_chain_each_bound_from_the_tighter_one():
+    suite = validate_suite({**TINY, "baselines": ["antiresonance", "optimal"], "seeds": [0, 1],
+                            "optimal": {"front_rms_deg": [1.0, 0.5], "front_episodes": "all"}})
+    tolerances = {(sc, spec.label, seed): 0.7 for sc in suite.scenarios for spec in suite.references
+                  for seed in suite.seeds}
+    problems = suite_problems(suite, tolerances)
+    fronts = [p for purpose, p in problems if purpose == "front"]
+    episodes = [p for purpose, p in problems if purpose == "episode"]
+    assert len(fronts) == 2 * len(episodes)  # every episode, both bounds
+    def same(p, seed):
+        return (p["seed"] == seed and p["reference"] == fronts[0]["reference"]
+                and p["env_kwargs"]["scenario"] == "friction")
+    for seed in (0, 1):
+        own = [p for p in fronts if same(p, seed)]
+        assert [p["tracking"]["rms_deg"] for p in own] == [0.5, 1.0]
+        # 0.5 deg: tighter than the episode's own 0.7 deg bound, from the rollouts; 1 deg: from the 0.7 deg solve
+        assert own[0]["starts"] == list(SUITE_STARTS)
+        episode, = [p for p in episodes if same(p, seed)]
+        assert own[1]["starts"] == [solution_start(cache.problem_key(episode))]
 
 
 def test_the_optimal_method_may_solve_a_subset_of_the_scenarios_and_seeds():
