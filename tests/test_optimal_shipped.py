@@ -20,6 +20,7 @@ from vts_rl.benchmark.suite import reference_label, validate_suite
 from vts_rl.optimal import cache, checkpoint
 from vts_rl.optimal.batch import SUITE_STARTS, finished_line, starts_spread
 from vts_rl.optimal.replay import replay
+from vts_rl.optimal.solver import CONVERGED
 
 ROOT = Path(__file__).resolve().parents[1]
 # the suites whose solutions the package may ship
@@ -75,6 +76,13 @@ def test_every_shipped_solution_replays_in_its_env(path):
     solution = cache.load(path)
     _, metrics = replay(solution)
     assert metrics["terminated"] == 0
+    if not solution.converged:
+        # a solve that did not converge says so, and the reports use it only through its replay (the
+        # trajectory the env really runs, an upper bound on the least energy at the error it reaches):
+        # its last iterate may still violate the dynamics (the 0.05 deg bound that an episode's start
+        # cannot reach: 3.599 J as iterated, 3.663 J replayed at 0.179 deg)
+        assert solution.solver_status not in CONVERGED
+        return
     assert metrics["total_energy_j"] == pytest.approx(solution.total_energy_j, rel=ENERGY_RTOL, abs=ENERGY_ATOL_J)
     bound_deg = solution.problem["tracking"]["rms_deg"]
     assert metrics["rms_error_deg"] <= bound_deg * (1 + RMS_RTOL)

@@ -23,6 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..typing_aliases import ArrayLike
+
 # log-spaced over the errors the benchmark's methods reach (0.05-5 deg); the tightest feasible bound of
 # an episode is below the grid where its start allows (not computed yet: the grid's first point is
 # the tightest solved)
@@ -42,7 +44,8 @@ class Front:
     rms_deg: np.ndarray
 
     @classmethod
-    def from_points(cls, bounds_deg, energies_j, converged, rms_deg) -> Front:
+    def from_points(cls, bounds_deg: ArrayLike, energies_j: ArrayLike, converged: ArrayLike,
+                    rms_deg: ArrayLike) -> Front:
         """The front of solved points (any order), made monotone: the energy at each bound is the least
         found at that bound or any tighter one (its point then carries that solution's convergence)."""
         order = np.argsort(np.asarray(bounds_deg, dtype=float))

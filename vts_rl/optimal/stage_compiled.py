@@ -110,20 +110,23 @@ class CompiledStages:
         self._values = _CFunction(lib, vname, 6, 2)
         self._derivs = _CFunction(lib, dname, 8, 5)
 
-    def _inputs(self, zs, model, pattern, uniform, q_d, inv_nb2) -> list[np.ndarray]:
+    def _inputs(self, zs: np.ndarray, model: np.ndarray, pattern: np.ndarray, uniform: float, q_d: np.ndarray,
+                inv_nb2: float) -> list[np.ndarray]:
         n = self.n
         return [np.ascontiguousarray(zs[:-1], dtype=np.float64),
                 np.ascontiguousarray(np.broadcast_to(model, (n, len(model))), dtype=np.float64),
                 np.ascontiguousarray(pattern.T, dtype=np.float64), np.full(n, uniform, dtype=np.float64),
                 np.ascontiguousarray(q_d, dtype=np.float64), np.full(n, inv_nb2, dtype=np.float64)]
 
-    def values(self, zs, model, pattern, uniform, q_d, inv_nb2) -> tuple[np.ndarray, np.ndarray]:
+    def values(self, zs: np.ndarray, model: np.ndarray, pattern: np.ndarray, uniform: float, q_d: np.ndarray,
+               inv_nb2: float) -> tuple[np.ndarray, np.ndarray]:
         f = np.empty((self.n, NX))
         t = np.empty((self.n, self.n_terms))
         self._values(self._inputs(zs, model, pattern, uniform, q_d, inv_nb2), [f, t])
         return f, t
 
-    def derivatives(self, zs, model, pattern, uniform, q_d, inv_nb2, lam, y) -> tuple[np.ndarray, ...]:
+    def derivatives(self, zs: np.ndarray, model: np.ndarray, pattern: np.ndarray, uniform: float, q_d: np.ndarray,
+                    inv_nb2: float, lam: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, ...]:
         """(F~ (n, NX), T~ (n, nt), dF~/dz (n, NX, NZ), dT~/dz (n, nt, NZ), Hessian (n, NZ, NZ))."""
         n, nt = self.n, self.n_terms
         outs = [np.empty((n, NX)), np.empty((n, nt)), np.empty((n, NZ, NX)), np.empty((n, NZ, nt)),
