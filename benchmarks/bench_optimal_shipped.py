@@ -2,7 +2,8 @@
 
     python benchmarks/bench_optimal_shipped.py --sample 12          # a stratified sample (scenario, bound)
     python benchmarks/bench_optimal_shipped.py --keys KEY1,KEY2     # given problems
-    python benchmarks/bench_optimal_shipped.py --all                # all 121 (hours)
+    python benchmarks/bench_optimal_shipped.py --all                # all of them (hours)
+    python benchmarks/bench_optimal_shipped.py --keys KEY --compare-ipopt   # both solvers in the same run
 
 Per problem: the shipped energy (IPOPT, formulation 2) and its solve time on the campaign machine, the
 new energy, the relative difference (negative: the new solve found a lower local optimum), whether
@@ -10,6 +11,9 @@ both converged, the new solve time on this machine (all starts, one process) and
 of the new solution. The shipped solve times come from their records; the ratio of medians is
 therefore across machines and loads (the campaign ran 2 jobs on 2 cores), which the printout says.
 Writes the rows to bench_optimal_shipped.json (or --json PATH), one line per problem as it finishes.
+With --compare-ipopt each problem is also solved by IPOPT (`method="ipopt"`, building its problem
+included) in the same run, and the ratio of the two wall times is reported: the speed-up on this
+machine, not across machines.
 """
 
 from __future__ import annotations
@@ -57,6 +61,7 @@ def main() -> None:
     parser.add_argument("--sample", type=int, default=8)
     parser.add_argument("--keys", default=None)
     parser.add_argument("--all", action="store_true")
+    parser.add_argument("--compare-ipopt", action="store_true")
     parser.add_argument("--json", default=str(Path(__file__).with_name("bench_optimal_shipped.json")))
     args = parser.parse_args()
     solutions = shipped()
@@ -79,6 +84,12 @@ def main() -> None:
                "iterations": sum(a["iterations"] for a in new.attempts), "rms_error_deg": new.rms_error_deg,
                "replayed_energy_j": metrics["total_energy_j"], "replayed_rms_error_deg": metrics["rms_error_deg"],
                "replay_terminated": bool(metrics["terminated"])}
+        if args.compare_ipopt:
+            t0 = time.perf_counter()
+            ref = optimal.solve(**prob, start_solutions=needed, method="ipopt")
+            row.update(ipopt_energy_j=ref.total_energy_j, ipopt_converged=ref.converged,
+                       ipopt_solve_time_s=time.perf_counter() - t0,
+                       speedup=(time.perf_counter() - t0) / seconds)
         rows.append(row)
         print(json.dumps(row), flush=True)
     times = np.array([r["solve_time_s"] for r in rows])
