@@ -117,6 +117,33 @@ def front_loaded_pattern(dx: np.ndarray, reach: float, n_sub: int) -> np.ndarray
     return np.where(j < full[None, :], np.sign(dx)[None, :], 0.0)
 
 
+def pattern_move_bounds(pattern: np.ndarray, reach: float, dx_max: float, base_lo: np.ndarray,
+                        base_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(lo, hi) [m] of each period's move inside its pattern (n_sub, N): m full substeps, then the
+    remainder, m reach <= |dx| <= (m + 1) reach, within the period's largest move and base_lo/base_hi."""
+    full = np.abs(pattern).sum(axis=0)
+    sign = pattern.sum(axis=0) / np.maximum(full, 1)
+    low = np.minimum(full * reach, dx_max)
+    high = np.minimum((full + 1) * reach, dx_max)
+    lo = np.maximum(np.where(full == 0, -high, np.where(sign > 0, low, -high)), base_lo)
+    hi = np.minimum(np.where(full == 0, high, np.where(sign > 0, high, -low)), base_hi)
+    return lo, hi
+
+
+def widened_pattern(dx: np.ndarray, lo: np.ndarray, hi: np.ndarray, base_lo: np.ndarray, base_hi: np.ndarray,
+                    reach: float, n_sub: int, at_bound_m: float) -> np.ndarray | None:
+    """The next pattern round's pattern: each move that presses (within at_bound_m) on a bound of its
+    pattern that is not the period's own bound fills one more substep in its direction (or one fewer);
+    None where no move presses (the rounds are done)."""
+    tol = 1e-9 * reach
+    at_low = (np.abs(dx - lo) < at_bound_m) & (lo > base_lo + tol)
+    at_high = (np.abs(dx - hi) < at_bound_m) & (hi < base_hi - tol)
+    if not (np.any(at_low) or np.any(at_high)):
+        return None
+    return front_loaded_pattern(dx + np.where(at_high, 0.5, 0.0) * reach - np.where(at_low, 0.5, 0.0) * reach,
+                                reach, n_sub)
+
+
 def term_groups(n_sub: int) -> dict:
     """Index ranges of the terms vector: motion (RK4 stage powers), setting, stiffness work."""
     n_pow = 4 * n_sub

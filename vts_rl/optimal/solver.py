@@ -280,7 +280,7 @@ def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, contr
         if done is None:
             t0 = time.perf_counter()
             if sprob is not None:
-                w, f, status, iterations, rounds, pattern, _ = stage_solve.solve_from(
+                w, f, status, iterations, rounds, pattern = stage_solve.solve_from(
                     sprob, (states, xs, taus, dxs), reach, dx_max, PATTERN_ROUNDS)
             else:
                 w, f, status, iterations, rounds, pattern = _solve_from(nlp, model, q_d_all[1:], bounds,
@@ -366,7 +366,7 @@ def _solve_from(nlp, model, q_d, bounds, start, reach, dx_max, rms_bound):
     then with the env's exact front-loaded motion, whose pattern (how many substeps each move
     fills) is taken from the previous solution and widened where a move presses on its pattern's
     bounds. Returns (w, energy, status, iterations, rounds, pattern)."""
-    from .model import front_loaded_pattern
+    from .model import front_loaded_pattern, widened_pattern
 
     w = nlp.pack(*start, model, uniform=True)
     w, f, stats = nlp.solve(w, model, q_d, bounds, uniform=True, rms_bound_rad=rms_bound)
@@ -382,15 +382,11 @@ def _solve_from(nlp, model, q_d, bounds, start, reach, dx_max, rms_bound):
         # a cold start: IPOPT warm-started from the smooth stage's multipliers took 3x longer (measured)
         w, f, stats = nlp.solve(w, model, q_d, patterned, pattern=pattern, rms_bound_rad=rms_bound)
         iterations += int(stats["iter_count"])
-        dx = w[idx]
-        tol = 1e-9 * reach
-        at_low = (np.abs(dx - patterned[0][idx]) < tol) & (patterned[0][idx] > bounds[0][idx] + tol)
-        at_high = (np.abs(dx - patterned[1][idx]) < tol) & (patterned[1][idx] < bounds[1][idx] - tol)
-        if not (np.any(at_low) or np.any(at_high)):
+        widened = widened_pattern(w[idx], patterned[0][idx], patterned[1][idx], bounds[0][idx], bounds[1][idx],
+                                  reach, nlp.n_sub, 1e-9 * reach)
+        if widened is None:
             break
-        # let a pressing move fill one more substep in its direction (or one fewer)
-        pattern = front_loaded_pattern(dx + np.where(at_high, 0.5, 0.0) * reach - np.where(at_low, 0.5, 0.0) * reach,
-                                       reach, nlp.n_sub)
+        pattern = widened
     return w, f, str(stats["return_status"]), iterations, rounds, pattern
 
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from .stage_compiled import compiled_stages
-from .stage_problem import NX, NZ, StageProblem, blocks, mapped, stage_inputs
+from .stage_problem import NX, NZ, StageProblem, blocks, evaluate, mapped, stage_inputs
 
 
 def _inv_nb2(prob: StageProblem) -> float:
@@ -18,8 +18,7 @@ def values(prob: StageProblem, zs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     fast = compiled_stages(prob.n_sub, prob.dt_sub_s, prob.n)
     if fast is not None:
         return fast.values(zs, prob.model, prob.pattern, float(prob.uniform), prob.q_d, _inv_nb2(prob))
-    f, t = mapped(prob.n_sub, prob.dt_sub_s, prob.n)[0](*stage_inputs(prob, zs))
-    return np.array(f).T, np.array(t).T
+    return evaluate(prob, zs)
 
 
 def derivatives(prob: StageProblem, zs: np.ndarray, lam: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, ...]:

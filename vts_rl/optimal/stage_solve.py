@@ -8,13 +8,12 @@ pattern's bounds (`solver.PATTERN_ROUNDS`). Only pattern-round solutions are ret
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from . import stage_ipm
-from .model import front_loaded_pattern
+from .model import front_loaded_pattern, pattern_move_bounds, widened_pattern
 from .stage_eval import values as evaluate
 from .stage_problem import NX, NZ, Z_SCALE, StageProblem
 from .transcription import TERM_SCALE_J
@@ -56,15 +55,9 @@ def stage_problem(model: np.ndarray, q_d: np.ndarray, limits: Limits, kind: str,
 
 def with_pattern(prob: StageProblem, pattern: np.ndarray, reach: float, dx_max: float,
                  base_lo: np.ndarray, base_hi: np.ndarray) -> StageProblem:
-    """The exact bearing motion of `pattern`, each move kept inside it: m full substeps, then the
-    remainder, m reach <= |dx| <= (m + 1) reach (`transcription.PeriodNLP.with_pattern`)."""
-    full = np.abs(pattern).sum(axis=0)
-    sign = pattern.sum(axis=0) / np.maximum(full, 1)
-    low = np.minimum(full * reach, dx_max)
-    high = np.minimum((full + 1) * reach, dx_max)
+    """The exact bearing motion of `pattern`, each move kept inside it (`model.pattern_move_bounds`)."""
     lo, hi = prob.lo.copy(), prob.hi.copy()
-    lo[:-1, 7] = np.maximum(np.where(full == 0, -high, np.where(sign > 0, low, -high)), base_lo)
-    hi[:-1, 7] = np.minimum(np.where(full == 0, high, np.where(sign > 0, high, -low)), base_hi)
+    lo[:-1, 7], hi[:-1, 7] = pattern_move_bounds(pattern, reach, dx_max, base_lo, base_hi)
     return StageProblem(model=prob.model, q_d=prob.q_d, lo=lo, hi=hi, fixed0=prob.fixed0,
                         rms_bound_rad=prob.rms_bound_rad, n_sub=prob.n_sub, dt_sub_s=prob.dt_sub_s,
                         pattern=np.asarray(pattern, dtype=float), uniform=False)
@@ -106,9 +99,9 @@ Trajectory = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
 
 def solve_from(prob: StageProblem, start: Trajectory, reach: float, dx_max: float,
-               rounds_max: int) -> tuple[np.ndarray, float, str, int, int, np.ndarray, StageProblem]:
+               rounds_max: int) -> tuple[np.ndarray, float, str, int, int, np.ndarray]:
     """Smooth stage from the trajectory `start`, then the pattern rounds.
-    Returns (z, energy [J], status, iterations, rounds, pattern, the last round's problem)."""
+    Returns (z, energy [J], status, iterations, rounds, pattern)."""
     z0 = start_z(*start, prob.q_d, prob.rms_bound_rad)
     res = stage_ipm.solve(prob, z0)
     iterations = res.iterations
@@ -116,7 +109,6 @@ def solve_from(prob: StageProblem, start: Trajectory, reach: float, dx_max: floa
     pattern = front_loaded_pattern(res.z[:-1, 7], reach, prob.n_sub)
     z = res.z
     rounds = 0
-    patterned = prob
     for rounds in range(1, rounds_max + 1):
         patterned = with_pattern(prob, pattern, reach, dx_max, base_lo, base_hi)
         z = z.copy()
@@ -124,17 +116,11 @@ def solve_from(prob: StageProblem, start: Trajectory, reach: float, dx_max: floa
         res = stage_ipm.solve(patterned, z)
         iterations += res.iterations
         z = res.z
-        dx = z[:-1, 7]
-        tol = 1e-9 * reach
-        at_low = (np.abs(dx - patterned.lo[:-1, 7]) < 1e-6 * reach) & (patterned.lo[:-1, 7] > base_lo + tol)
-        at_high = (np.abs(dx - patterned.hi[:-1, 7]) < 1e-6 * reach) & (patterned.hi[:-1, 7] < base_hi - tol)
-        if not (np.any(at_low) or np.any(at_high)):
+        # an interior point stops within about mu / dual of a bound: "pressing" is within 1e-6 of a substep
+        widened = widened_pattern(z[:-1, 7], patterned.lo[:-1, 7], patterned.hi[:-1, 7], base_lo, base_hi, reach,
+                                  prob.n_sub, 1e-6 * reach)
+        if widened is None:
             break
-        pattern = front_loaded_pattern(dx + np.where(at_high, 0.5, 0.0) * reach - np.where(at_low, 0.5, 0.0) * reach,
-                                       reach, prob.n_sub)
+        pattern = widened
     energy = float(np.abs(signed_terms(prob.model, pattern, z, prob.n_sub, prob.dt_sub_s)).sum())
-    return z, energy, res.status, iterations, rounds, pattern, patterned
-
-
-def rms_error_deg(z: np.ndarray, q_d: np.ndarray) -> float:
-    return math.degrees(float(np.sqrt(np.mean((z[1:, 0] - q_d) ** 2))))
+    return z, energy, res.status, iterations, rounds, pattern

@@ -23,7 +23,7 @@ import numpy as np
 
 from .compiled import compiled
 from .compiled import enabled as compiled_enabled
-from .model import N_MODEL, TERMS_PER_SUBSTEP, period_function
+from .model import N_MODEL, TERMS_PER_SUBSTEP, pattern_move_bounds, period_function
 
 TERM_SCALE_J = 1e-4
 # The objective is TERM_SCALE_J per unit of a split part. Unscaled, IPOPT's barrier (mu ~ 1e-2 early on)
@@ -196,14 +196,7 @@ class PeriodNLP:
         m reach <= |dx| <= (m + 1) reach (and the period's largest move)."""
         lbx, ubx, lbg, ubg = (b.copy() for b in bounds)
         idx = self.dx_indices()
-        full = np.abs(pattern).sum(axis=0)
-        sign = pattern.sum(axis=0) / np.maximum(full, 1)
-        lo = np.minimum(full * reach, dx_max)
-        hi = np.minimum((full + 1) * reach, dx_max)
-        lbx[idx] = np.where(full == 0, -hi, np.where(sign > 0, lo, -hi))
-        ubx[idx] = np.where(full == 0, hi, np.where(sign > 0, hi, -lo))
-        lbx[idx] = np.maximum(lbx[idx], bounds[0][idx])
-        ubx[idx] = np.minimum(ubx[idx], bounds[1][idx])
+        lbx[idx], ubx[idx] = pattern_move_bounds(pattern, reach, dx_max, bounds[0][idx], bounds[1][idx])
         return lbx, ubx, lbg, ubg
 
 
