@@ -2,7 +2,7 @@
 
     python run.py ipopt 2.0 0.174     IPOPT, smooth stage (uniform bearing), the project's PeriodNLP
     python run.py sqp 2.0 0.174       SQP with stage_qp subproblems (sqp.py)
-    python run.py ipm 2.0 0.174       nonlinear interior point with condensed steps (stage_ipm.py)
+    python run.py ipm 2.0 0.174       the nonlinear interior point (vts_rl/optimal/stage_ipm.py)
     python run.py qp-timing           stage_qp on the first SQP linearization of the 10 s episode
 
 Problem: 2 Hz sine, 10 deg, episode start of seed 0 (nominal), oracle rollout as the start, RMS bound
@@ -14,7 +14,7 @@ import time
 import numpy as np
 
 import sqp
-import stage_ipm
+from vts_rl.optimal import stage_ipm
 from problem import setup
 from vts_rl.optimal import stage_qp
 from vts_rl.optimal.transcription import period_nlp

@@ -21,86 +21,22 @@ TERM_SCALE_J, as for IPOPT.
 
 from __future__ import annotations
 
-import functools
 import time
 from dataclasses import dataclass, field
-from typing import Any
 
-import casadi as ca
 import numpy as np
 
 from vts_rl.optimal import stage_qp
-from vts_rl.optimal.model import N_MODEL, TERMS_PER_SUBSTEP, period_function  # noqa: F401
+from vts_rl.optimal.stage_problem import NX, NZ, Z_SCALE, StageProblem, evaluate
+from vts_rl.optimal.stage_problem import blocks as _blocks
+from vts_rl.optimal.stage_problem import mapped as _mapped
+from vts_rl.optimal.stage_problem import stage_inputs as _stage_inputs
 from vts_rl.optimal.transcription import TERM_SCALE_J
 
-NX, NU = 6, 2
-NZ = NX + NU
-# q_o [rad], dq_o [rad/s], q_i [rad], dq_i [rad/s], x [m], e [1]; tau [Nm], dx [m]
-X_SCALE = np.array([0.1, 1.0, 0.1, 1.0, 0.01, 1.0])
-U_SCALE = np.array([10.0, 1e-3])
-Z_SCALE = np.concatenate([X_SCALE, U_SCALE])
 MIN_CURVATURE = 1e-8
 DELTA_MIN = 1e-6  # first Hessian regularization tried when the QP is not convex (scaled units)
 ACCEPT_RATIO = 1e-4  # a step is taken when the merit falls by this fraction of the QP's prediction
-MAX_RADIUS, MIN_RADIUS = 1e3, 1e-10  # box trust region on the scaled inputs  # smallest eigenvalue kept in a stage's projected Hessian (scaled units)
-
-
-@functools.lru_cache(maxsize=None)
-def stage_functions(n_sub: int, dt_sub_s: float) -> tuple[ca.Function, ca.Function]:
-    """(values, derivatives) of one stage in scaled variables.
-
-    values(z[8], model, pattern, uniform, q_d_next, inv_nb2) -> (F~[6], T~[n_terms])
-    derivatives(..., lam[6], y[n_terms]) -> (F~, T~, dF~/dz [6x8], dT~/dz [n_terms x 8],
-                                             Hessian of lam'F~ + y'T~ [8x8])
-    """
-    period = period_function(n_sub, dt_sub_s)
-    n_terms = TERMS_PER_SUBSTEP * n_sub
-    z = ca.SX.sym("z", NZ)
-    model = ca.SX.sym("model", N_MODEL)
-    pattern = ca.SX.sym("pattern", n_sub)
-    uniform = ca.SX.sym("uniform")
-    q_d = ca.SX.sym("q_d")
-    inv_nb2 = ca.SX.sym("inv_nb2")
-    lam = ca.SX.sym("lam", NX)
-    y = ca.SX.sym("y", n_terms)
-    zu = z * ca.DM(Z_SCALE)
-    state_next, x_next, terms = period(zu[0:4], zu[4], zu[6], zu[7], model, pattern, uniform)
-    e_next = zu[5] + (state_next[0] - q_d) ** 2 * inv_nb2
-    f = ca.vertcat(state_next, x_next, e_next) / ca.DM(X_SCALE)
-    t = terms / TERM_SCALE_J
-    lagrangian = ca.dot(lam, f) + ca.dot(y, t)
-    hess = ca.hessian(lagrangian, z)[0]
-    inputs = [z, model, pattern, uniform, q_d, inv_nb2]
-    values = ca.Function("stage_values", inputs, [f, t])
-    derivs = ca.Function("stage_derivatives", inputs + [lam, y],
-                         [f, t, ca.jacobian(f, z), ca.jacobian(t, z), hess])
-    return values, derivs
-
-
-@functools.lru_cache(maxsize=None)
-def _mapped(n_sub: int, dt_sub_s: float, n: int) -> tuple[ca.Function, ca.Function]:
-    values, derivs = stage_functions(n_sub, dt_sub_s)
-    return values.map(n, "serial"), derivs.map(n, "serial")
-
-
-@dataclass
-class StageProblem:
-    """One solve's data in stage layout (N periods), physical units."""
-
-    model: np.ndarray  # (N_MODEL,)
-    q_d: np.ndarray  # (N,) link reference at the period ends 1..N [rad]
-    lo: np.ndarray  # (N+1, NZ) bounds, physical units; stage N: the leading NX entries
-    hi: np.ndarray
-    fixed0: np.ndarray  # (NX,) entries of X_0 held at their value
-    rms_bound_rad: float | None  # None: no RMS bound (e_N unbounded)
-    n_sub: int
-    dt_sub_s: float
-    pattern: np.ndarray  # (n_sub, N)
-    uniform: bool
-
-    @property
-    def n(self) -> int:
-        return len(self.q_d)
+MAX_RADIUS, MIN_RADIUS = 1e3, 1e-10  # box trust region on the scaled inputs
 
 
 @dataclass
@@ -116,20 +52,6 @@ class SQPResult:
     status: str
     time_s: float
     history: list = field(default_factory=list)
-
-
-def _stage_inputs(prob: StageProblem, zs: np.ndarray) -> list:
-    n = prob.n
-    inv_nb2 = 0.0 if prob.rms_bound_rad is None else 1.0 / (n * prob.rms_bound_rad ** 2)
-    return [zs[:-1].T, np.repeat(prob.model[:, None], n, axis=1), prob.pattern,
-            np.full((1, n), 1.0 if prob.uniform else 0.0), prob.q_d[None, :], np.full((1, n), inv_nb2)]
-
-
-def evaluate(prob: StageProblem, zs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(F~ (N, NX), T~ (N, n_terms)) at scaled stages zs (N+1, NZ)."""
-    values, _ = _mapped(prob.n_sub, prob.dt_sub_s, prob.n)
-    f, t = values(*_stage_inputs(prob, zs))
-    return np.array(f).T, np.array(t).T
 
 
 def accumulate(prob: StageProblem, zs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -266,8 +188,3 @@ def solve(prob: StageProblem, z0: np.ndarray, y0: np.ndarray | None = None, lam0
     return SQPResult(z=z, y=y, lam=lam, energy_j=float(np.abs(t).sum() * TERM_SCALE_J), defect=defect,
                      iterations=it, qp_iterations=qp_its, converged=converged, status=status,
                      time_s=time.perf_counter() - t_start, history=history)
-
-
-def _blocks(dm: Any, n: int, rows: int, cols: int) -> np.ndarray:
-    """(n, rows, cols) from a mapped function's (rows, n * cols) output."""
-    return np.array(dm).reshape(rows, n, cols).transpose(1, 0, 2)
