@@ -166,27 +166,15 @@ class _Linearization:
 
 
 def _direction(lin: _Linearization, pt: _Point, bounds: _Bounds, mu: float, delta_last: float):
-    """The condensed Newton step for barrier parameter mu; returns (step, delta used)."""
+    """The condensed Newton step for barrier parameter mu (`stage_qp.Barrier`); returns (step, delta used)."""
     n = lin.A.shape[0]
-    has_lo, has_hi = bounds.has_lo, bounds.has_hi
     sl, su = bounds.slacks(pt.z)
-    c_p, c_m = mu - pt.p * pt.pi_p, mu - pt.m * pt.pi_m
-    c_l = np.where(has_lo, mu - sl * pt.zl, 0.0)
-    c_u = np.where(has_hi, mu - su * pt.zu, 0.0)
-    winv = 1.0 / (pt.p / pt.pi_p + pt.m / pt.pi_m)
-    Gw = lin.G * winv[:, :, None]
-    a = (c_p - pt.p * lin.r_p) / pt.pi_p - (c_m - pt.m * lin.r_m) / pt.pi_m
-    g = lin.r_d.copy()
-    g[:-1] += np.einsum("kti,kt->ki", Gw, lin.r_row - a)
-    g -= np.where(has_lo, c_l / sl, 0.0) - np.where(has_hi, c_u / su, 0.0)
-    g[~bounds.free] = 0.0
-    base = np.zeros((n + 1, NZ, NZ))
-    base[:-1] = lin.hess + np.einsum("kti,ktj->kij", Gw, lin.G)
-    diag = np.where(has_lo, pt.zl / sl, 0.0) + np.where(has_hi, pt.zu / su, 0.0) + stage_qp.REGULARIZATION
-    base[:, np.arange(NZ), np.arange(NZ)] += diag + np.where(bounds.pinned, PINNED_CURVATURE, 0.0)
-    base[-1, NX:, :] = 0.0
-    base[-1, :, NX:] = 0.0
-    base[-1, NX:, NX:] = np.eye(NZ - NX)
+    kkt = stage_qp.Barrier(p=pt.p, m=pt.m, pi_p=pt.pi_p, pi_m=pt.pi_m, sl=sl, su=su, zl=pt.zl, zu=pt.zu,
+                           has_lo=bounds.has_lo, has_hi=bounds.has_hi, free=bounds.free, G=lin.G, A=lin.A, B=lin.B,
+                           r_d=lin.r_d, r_row=lin.r_row, r_dyn=lin.r_dyn, r_p=lin.r_p, r_m=lin.r_m)
+    hess = np.zeros((n + 1, NZ, NZ))
+    hess[:-1] = lin.hess
+    base = kkt.hessian(hess, stage_qp.REGULARIZATION, np.where(bounds.pinned, PINNED_CURVATURE, 0.0))
     delta = 0.0 if delta_last == 0.0 else max(DELTA_MIN, delta_last / 3.0)
     while True:
         Ht = base + delta * np.eye(NZ)[None] if delta > 0.0 else base
@@ -194,14 +182,11 @@ def _direction(lin: _Linearization, pt: _Point, bounds: _Bounds, mu: float, delt
         if convex:
             break
         delta = DELTA_FIRST if delta == 0.0 else 8.0 * delta
-    dd, dlam = stage_qp._solve(P, K, Rinv, Rm, P0inv, lin.A, lin.B, lin.r_dyn, g, NX, bounds.fixed0)
-    dd[~bounds.free] = 0.0
-    dy = winv * (np.einsum("kti,ki->kt", lin.G, dd[:-1]) + lin.r_row - a)
-    dpi_p, dpi_m = lin.r_p - dy, lin.r_m + dy
-    step = _Point(z=dd, p=(c_p - pt.p * dpi_p) / pt.pi_p, m=(c_m - pt.m * dpi_m) / pt.pi_m, y=dy,
-                  pi_p=dpi_p, pi_m=dpi_m, zl=np.where(has_lo, (c_l - pt.zl * dd) / sl, 0.0),
-                  zu=np.where(has_hi, (c_u + pt.zu * dd) / su, 0.0), lam=dlam)
-    return step, delta
+    c_l = np.where(bounds.has_lo, mu - sl * pt.zl, 0.0)
+    c_u = np.where(bounds.has_hi, mu - su * pt.zu, 0.0)
+    dd, dlam, dy, dp, dm, dpi_p, dpi_m, dzl, dzu = kkt.step((P, K, Rinv, Rm, P0inv), bounds.fixed0,
+                                                            mu - pt.p * pt.pi_p, mu - pt.m * pt.pi_m, c_l, c_u)
+    return _Point(z=dd, p=dp, m=dm, y=dy, pi_p=dpi_p, pi_m=dpi_m, zl=dzl, zu=dzu, lam=dlam), delta
 
 
 def _barrier(pt_z: np.ndarray, p: np.ndarray, m: np.ndarray, bounds: _Bounds, mu: float) -> float:

@@ -157,6 +157,74 @@ def _adjoint(grad, A, nx):
     return lam
 
 
+@dataclass
+class Barrier:
+    """One interior-point iterate's pieces of the condensed Newton system (shared with `stage_ipm`):
+    the split parts p, m and their duals, the bound slacks and duals, the term rows' Jacobian G,
+    the KKT residuals, and the stages' dynamics Jacobians."""
+
+    p: np.ndarray
+    m: np.ndarray
+    pi_p: np.ndarray
+    pi_m: np.ndarray
+    sl: np.ndarray
+    su: np.ndarray
+    zl: np.ndarray
+    zu: np.ndarray
+    has_lo: np.ndarray
+    has_hi: np.ndarray
+    free: np.ndarray  # entries that move (not fixed at the start, not stage N's inputs, not pinned)
+    G: np.ndarray
+    A: np.ndarray
+    B: np.ndarray
+    r_d: np.ndarray  # dual residual (N+1, nz)
+    r_row: np.ndarray  # term rows t + G d - p + m
+    r_dyn: np.ndarray  # dynamics
+    r_p: np.ndarray  # stationarity in p: 1 - y - pi_p
+    r_m: np.ndarray  # stationarity in m: 1 + y - pi_m
+
+    def __post_init__(self) -> None:
+        self.winv = 1.0 / (self.p / self.pi_p + self.m / self.pi_m)
+        self.Gw = self.G * self.winv[:, :, None]
+
+    def hessian(self, H: np.ndarray, extra_diag: float = 0.0, pinned: np.ndarray | float = 0.0) -> np.ndarray:
+        """The condensed stage Hessians: H + G' W^-1 G + the bound barriers' diagonal (+ extra_diag, then
+        + pinned); stage N's input block the identity (those entries do not exist)."""
+        nx = self.A.shape[1]
+        nz = H.shape[1]
+        Ht = H.copy()
+        Ht[:-1] += np.einsum("kti,ktj->kij", self.Gw, self.G)
+        diag = np.where(self.has_lo, self.zl / self.sl, 0.0) + np.where(self.has_hi, self.zu / self.su, 0.0)
+        Ht[:, np.arange(nz), np.arange(nz)] += (diag + extra_diag) + pinned
+        Ht[-1, nx:, :] = 0.0
+        Ht[-1, :, nx:] = 0.0
+        Ht[-1, nx:, nx:] = np.eye(nz - nx)
+        return Ht
+
+    def step(self, factors: tuple, fixed0: np.ndarray, c_p: np.ndarray, c_m: np.ndarray, c_l: np.ndarray,
+             c_u: np.ndarray) -> tuple[np.ndarray, ...]:
+        """The Newton step for the complementarity targets c (p pi_p + pi_p dp + p dpi_p = c_p + p pi_p, ...),
+        from the factored condensed system `factors` (`_factor`'s first five): (dd, dlam, dy, dp, dm,
+        dpi_p, dpi_m, dzl, dzu)."""
+        has_lo, has_hi, sl, su = self.has_lo, self.has_hi, self.sl, self.su
+        nx = self.A.shape[1]
+        a = (c_p - self.p * self.r_p) / self.pi_p - (c_m - self.m * self.r_m) / self.pi_m
+        g = self.r_d.copy()
+        g[:-1] += np.einsum("kti,kt->ki", self.Gw, self.r_row - a)
+        g -= np.where(has_lo, c_l / sl, 0.0) - np.where(has_hi, c_u / su, 0.0)
+        g[~self.free] = 0.0
+        P, K, Rinv, Rm, P0inv = factors
+        dd, dlam = _solve(P, K, Rinv, Rm, P0inv, self.A, self.B, self.r_dyn, g, nx, fixed0)
+        dd[~self.free] = 0.0
+        dy = self.winv * (np.einsum("kti,ki->kt", self.G, dd[:-1]) + self.r_row - a)
+        dpi_p, dpi_m = self.r_p - dy, self.r_m + dy
+        dp = (c_p - self.p * dpi_p) / self.pi_p
+        dm = (c_m - self.m * dpi_m) / self.pi_m
+        dzl = np.where(has_lo, (c_l - self.zl * dd) / sl, 0.0)
+        dzu = np.where(has_hi, (c_u + self.zu * dd) / su, 0.0)
+        return dd, dlam, dy, dp, dm, dpi_p, dpi_m, dzl, dzu
+
+
 def _mask_last(arr: np.ndarray, nx: int, fill: float) -> np.ndarray:
     out = arr.copy()
     out[-1, nx:] = fill
@@ -243,16 +311,10 @@ def solve(qp: StageQP, tol: float = 1e-8, max_iter: int = 80, mu0: float = 1e-2,
         if res < res_tol and mu < tol:
             converged = True
             break
-        W = p / pi_p + m / pi_m
-        winv = 1.0 / W
-        Gw = qp.G * winv[:, :, None]
-        Ht = H.copy()
-        Ht[:-1] += np.einsum("kti,ktj->kij", Gw, qp.G)
-        diag = np.where(has_lo, zl / sl, 0.0) + np.where(has_hi, zu / su, 0.0)
-        Ht[:, np.arange(nz), np.arange(nz)] += diag
-        Ht[-1, nx:, :] = 0.0
-        Ht[-1, :, nx:] = 0.0
-        Ht[-1, nx:, nx:] = np.eye(nz - nx)
+        kkt = Barrier(p=p, m=m, pi_p=pi_p, pi_m=pi_m, sl=sl, su=su, zl=zl, zu=zu, has_lo=has_lo, has_hi=has_hi,
+                      free=free_var, G=qp.G, A=qp.A, B=qp.B, r_d=r_d, r_row=r_row, r_dyn=r_dyn,
+                      r_p=1.0 - y - pi_p, r_m=1.0 + y - pi_m)
+        Ht = kkt.hessian(H)
         if not np.all(np.isfinite(Ht)):
             raise NotConvex(f"non-finite Hessian at iteration {it} (the iterates diverged)")
         P, K, Rinv, Rm, P0inv, convex = _factor(Ht, qp.A, qp.B, nx, qp.fixed0)
@@ -260,23 +322,7 @@ def solve(qp: StageQP, tol: float = 1e-8, max_iter: int = 80, mu0: float = 1e-2,
             raise NotConvex(f"the reduced Hessian is not positive definite (iteration {it})")
 
         def direction(c_p, c_m, c_l, c_u):
-            r_p = 1.0 - y - pi_p  # stationarity in p and m (zero up to rounding: y, pi_p, pi_m take one step)
-            r_m = 1.0 + y - pi_m
-            a = (c_p - p * r_p) / pi_p - (c_m - m * r_m) / pi_m
-            g = r_d.copy()
-            g[:-1] += np.einsum("kti,kt->ki", Gw, r_row - a)
-            g -= np.where(has_lo, c_l / sl, 0.0) - np.where(has_hi, c_u / su, 0.0)
-            g[~free_var] = 0.0
-            dd, dlam = _solve(P, K, Rinv, Rm, P0inv, qp.A, qp.B, r_dyn, g, nx, qp.fixed0)
-            dd[~free_var] = 0.0
-            Gd = np.einsum("kti,ki->kt", qp.G, dd[:-1])
-            dy = winv * (Gd + r_row - a)
-            dpi_p, dpi_m = r_p - dy, r_m + dy
-            dp = (c_p - p * dpi_p) / pi_p
-            dm = (c_m - m * dpi_m) / pi_m
-            dzl = np.where(has_lo, (c_l - zl * dd) / sl, 0.0)
-            dzu = np.where(has_hi, (c_u + zu * dd) / su, 0.0)
-            return dd, dlam, dy, dp, dm, dpi_p, dpi_m, dzl, dzu
+            return kkt.step((P, K, Rinv, Rm, P0inv), qp.fixed0, c_p, c_m, c_l, c_u)
 
         def steps(dd, dp, dm, dpi_p, dpi_m, dzl, dzu):
             alpha_p = min(_step_to_boundary(p, dp), _step_to_boundary(m, dm),
