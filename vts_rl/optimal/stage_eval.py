@@ -6,18 +6,14 @@ from __future__ import annotations
 import numpy as np
 
 from .stage_compiled import compiled_stages
-from .stage_problem import NX, NZ, StageProblem, blocks, evaluate, mapped, stage_inputs
-
-
-def _inv_nb2(prob: StageProblem) -> float:
-    return 0.0 if prob.rms_bound_rad is None else 1.0 / (prob.n * prob.rms_bound_rad ** 2)
+from .stage_problem import NX, NZ, StageProblem, blocks, evaluate, inv_nb2, mapped, stage_inputs
 
 
 def values(prob: StageProblem, zs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(F~ (N, NX), T~ (N, n_terms)) at the scaled stages zs (N+1, NZ)."""
     fast = compiled_stages(prob.n_sub, prob.dt_sub_s, prob.n)
     if fast is not None:
-        return fast.values(zs, prob.model, prob.pattern, float(prob.uniform), prob.q_d, _inv_nb2(prob))
+        return fast.values(zs, prob.model, prob.pattern, float(prob.uniform), prob.q_d, inv_nb2(prob))
     return evaluate(prob, zs)
 
 
@@ -27,7 +23,7 @@ def derivatives(prob: StageProblem, zs: np.ndarray, lam: np.ndarray, y: np.ndarr
     n = prob.n
     fast = compiled_stages(prob.n_sub, prob.dt_sub_s, n)
     if fast is not None:
-        return fast.derivatives(zs, prob.model, prob.pattern, float(prob.uniform), prob.q_d, _inv_nb2(prob), lam, y)
+        return fast.derivatives(zs, prob.model, prob.pattern, float(prob.uniform), prob.q_d, inv_nb2(prob), lam, y)
     out = mapped(prob.n_sub, prob.dt_sub_s, n)[1](*stage_inputs(prob, zs), lam.T, y.T)
     f, t = np.array(out[0]).T, np.array(out[1]).T
     nt = t.shape[1]

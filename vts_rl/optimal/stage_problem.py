@@ -91,12 +91,16 @@ class StageProblem:
         return len(self.q_d)
 
 
+def inv_nb2(prob: StageProblem) -> float:
+    """The accumulator's weight 1 / (N b^2) [rad^-2] (0 without an RMS bound)."""
+    return 0.0 if prob.rms_bound_rad is None else 1.0 / (prob.n * prob.rms_bound_rad ** 2)
+
+
 def stage_inputs(prob: StageProblem, zs: np.ndarray) -> list:
     """The mapped functions' inputs for the scaled stages zs (N+1, NZ), without the multipliers."""
     n = prob.n
-    inv_nb2 = 0.0 if prob.rms_bound_rad is None else 1.0 / (n * prob.rms_bound_rad ** 2)
     return [zs[:-1].T, np.repeat(prob.model[:, None], n, axis=1), prob.pattern,
-            np.full((1, n), 1.0 if prob.uniform else 0.0), prob.q_d[None, :], np.full((1, n), inv_nb2)]
+            np.full((1, n), 1.0 if prob.uniform else 0.0), prob.q_d[None, :], np.full((1, n), inv_nb2(prob))]
 
 
 def evaluate(prob: StageProblem, zs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
