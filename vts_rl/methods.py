@@ -15,6 +15,8 @@ if TYPE_CHECKING:
 
 
 OPTIMAL = "optimal"
+# the MPC baselines: name -> `mpc.MPCSettings` keywords (the rest at their defaults)
+MPC_METHODS = {"mpc_h0.25": {"horizon_s": 0.25}, "mpc_h0.5": {"horizon_s": 0.5}, "mpc_h1": {"horizon_s": 1.0}}
 BASELINES = {
     # name: (stiffness policy of FeedbackLinearizationPolicy, description)
     "antiresonance": ("antiresonance", "feedback linearization + antiresonance law (eq. 14)"),
@@ -24,9 +26,17 @@ BASELINES = {
                          "(inverse dynamics, nominal model)"),
     "dominant_sine": ("dominant_sine", "feedback linearization + best constant stiffness for a sine at the "
                                        "dominant frequency (v1's 'oracle')"),
+    **{name: (None, f"receding-horizon nonlinear MPC, {settings['horizon_s']:g} s reference preview, least energy "
+                    "plus a tracking cost, nominal model (+ Table I friction where the plant has it), FATROP")
+       for name, settings in MPC_METHODS.items()},
     OPTIMAL: (None, "trajectory-optimal torque and stiffness for the episode's true plant and start "
                     "(CasADi/IPOPT), replayed open loop; RMS error bounded by the tolerance baseline's"),
 }
+
+
+def is_mpc(name: str) -> bool:
+    """Whether a method name is one of the MPC baselines (`MPC_METHODS`)."""
+    return name in MPC_METHODS
 
 
 @dataclass(frozen=True)
@@ -49,6 +59,10 @@ class Method:
         if self.kind == OPTIMAL:
             raise UserError("the optimal method has no feedback policy: its episodes are replays "
                              "(vts_rl.benchmark.run)")
+        if self.kind == "baseline" and is_mpc(self.name):
+            from .mpc import MPCPolicy, MPCSettings
+
+            return MPCPolicy(env, MPCSettings(**MPC_METHODS[self.name]))
         if self.kind == "baseline":
             law = BASELINES[self.name][0]
             assert law is not None  # every baseline but the optimal one has a stiffness policy

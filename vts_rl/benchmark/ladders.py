@@ -118,10 +118,9 @@ def ladder_batch(method: Method, perturbation: str, level: float, refs: Sequence
                  seeds: Sequence[int], episode_steps: int) -> list[Row]:
     """Every (reference, seed) episode of one ladder level as copies of one batch: their rows (the
     benchmark's metrics plus the perturbation and level), reference-major."""
-    from .metrics import batch_metrics
+    from .metrics import method_metrics
 
-    episodes = batch_metrics(method.env_id, refs, seeds, method.batch_policy, episode_steps,
-                             level_kwargs(perturbation, level))
+    episodes = method_metrics(method, refs, seeds, episode_steps, level_kwargs(perturbation, level))
     return [{"method": method.name, "perturbation": perturbation, "level": level, "reference": ref.label,
              "seed": seed, "rms_error_deg": metrics["rms_error_deg"], "total_energy_j": metrics["total_energy_j"],
              "terminated": metrics["terminated"]} for ref, seed, _, metrics in episodes]

@@ -7,10 +7,12 @@ from typing import TYPE_CHECKING, Any, Callable, Sequence
 
 import numpy as np
 
+from ..methods import is_mpc
 from ..typing_aliases import ArrayLike
 
 if TYPE_CHECKING:
     from ..evaluation import Episode
+    from ..methods import Method
     from ..suite_spec import ReferenceSpec
 
 
@@ -68,6 +70,24 @@ def batch_metrics(env_id: str, references: Sequence[ReferenceSpec], seeds: Seque
                          env_kwargs)
     torque_limit = env_params(env_kwargs).torque_limit_nm
     return [(ref, seed, ep, episode_metrics(ep, torque_limit)) for (ref, seed), ep in zip(pairs, episodes)]
+
+
+def method_metrics(method: Method, references: Sequence[ReferenceSpec], seeds: Sequence[int], episode_steps: int,
+                   env_kwargs: dict[str, Any]) -> list[tuple[ReferenceSpec, int, Episode, dict[str, Any]]]:
+    """`batch_metrics` of one method. An MPC baseline's episodes are replays of its cached ones (computed
+    and cached where missing, `mpc.episodes`), and their metrics gain the solver's per-episode summary
+    (solve time median / 99th percentile / max [ms], iterations, steps not converged or fallen back)."""
+    if not is_mpc(method.name):
+        return batch_metrics(method.env_id, references, seeds, method.batch_policy, episode_steps, env_kwargs)
+    from ..mpc.episodes import ensure, problem_of, replay_factory
+
+    problems = [problem_of(method.name, method.env_id, env_kwargs, ref.as_dict(), seed, episode_steps)
+                for ref in references for seed in seeds]
+    stored = ensure(problems)
+    out = batch_metrics(method.env_id, references, seeds, replay_factory(stored), episode_steps, env_kwargs)
+    for (_, _, _, metrics), ep in zip(out, stored):
+        metrics.update(ep.solver_summary())
+    return out
 
 
 def mean_ci(values: ArrayLike, seed: int = 0) -> tuple[float, float, float]:

@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Any, Sequence
 from .. import analysis
 from ..atomic import atomic_folder, replaceable_folder, write_gzip_text, write_text
 from ..errors import UserError
+from ..mpc.episodes import SOLVER_KEYS
 from ..suite_spec import Suite
 from ..typing_aliases import PathLike, Row
 from .cases_report import md_cases, md_friction, md_plants, md_split, md_spread, md_training_plants
@@ -18,6 +19,7 @@ from .gate import PROTOCOL_VERSION
 from .ladders import PERTURBATIONS, ladder_summary, ladder_wins
 from .markdown import fmt, table
 from .metrics import EPISODE_METRICS, METRIC_NAMES, mean_ci
+from .mpc_report import md_mpc
 from .optimal_report import front_records, md_fronts, optimal_checks, optimum_points
 from .plots import front_plot, ladder_plots, suite_plots
 from .run import column
@@ -41,7 +43,7 @@ def read_episodes(folder: PathLike) -> list[Row]:
     with gzip.open(Path(folder) / EPISODES_JSON, "rt", encoding="utf-8") as fh:
         return json.load(fh)
 ROW_KEYS = ("method", "kind", "env_id", "scenario", "reference", "frequency_hz", "seed", "training_seed", "steps")
-EXTRA_KEYS = ("energy_x_optimal", "reference_rms_deg", "gate_deg", "passed")
+EXTRA_KEYS = ("energy_x_optimal", "reference_rms_deg", "gate_deg", "passed", *SOLVER_KEYS)
 ENERGY_METRICS = ("motion_energy_j", "setting_energy_j", "stiffness_work_j", "total_energy_j", "mean_power_w")
 
 
@@ -111,6 +113,7 @@ def _write_report(out, suite, result, command) -> None:
         md += _md_scenario(sc, methods, summary)
     md += _md_per_reference(rows, methods, scenarios[0])
     md += _md_nonfinite(rows)
+    md += md_mpc(rows, methods, suite)
     if result.ladders:
         write_text(out / "ladders.json", json.dumps(result.ladders, indent=1) + "\n")
         plots += ladder_plots(out, lsum, methods)

@@ -12,7 +12,7 @@ from ..suite_spec import ReferenceSpec, Suite, reference_label
 from ..typing_aliases import PathLike, Row
 from .gate import annotate
 from .ladders import ladder_batch, ladder_tasks
-from .metrics import batch_metrics
+from .metrics import method_metrics
 from .suite import methods_for
 
 # The report's example time traces: the nominal 2 Hz sine of seed 0.
@@ -94,8 +94,7 @@ def _scenario_batch(method, scenario, refs, seeds, episode_steps):
     """Every (reference, seed) episode of one method in one scenario as copies of one batch
     (`evaluation_batch.run_batch`): [(row, traces if it is the report's example case, else None)]."""
     return [(_row(method, scenario, ref, seed, ep, metrics), _trace(ep) if is_trace_case(scenario, ref, seed) else None)
-            for ref, seed, ep, metrics in batch_metrics(method.env_id, refs, seeds, method.batch_policy, episode_steps,
-                                                        {"scenario": scenario})]
+            for ref, seed, ep, metrics in method_metrics(method, refs, seeds, episode_steps, {"scenario": scenario})]
 
 
 def _run_suite(suite, methods, progress, optimal_cache, jobs, solve_progress, backend, address):

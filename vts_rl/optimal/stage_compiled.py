@@ -49,7 +49,8 @@ def _dense(function: ca.Function) -> ca.Function:
     return ca.Function(function.name() + "_dense", inputs, [ca.densify(o) for o in function.call(inputs)])
 
 
-def _build(source: str, name: str) -> Path:
+def build_library(source: str, name: str) -> Path:
+    """The shared library of a generated C source, built once per machine (cached by SHA-256)."""
     version = str(getattr(ca, "__version__", ""))
     digest = hashlib.sha256("\n".join([source, " ".join(FLAGS), version]).encode()).hexdigest()[:24]
     target = cache_dir() / f"{name}_{digest}.so"
@@ -106,7 +107,7 @@ class CompiledStages:
         for name, function in ((vname, vmap), (dname, dmap)):
             inputs = function.mx_in()
             gen.add(ca.Function(name, inputs, function.call(inputs)))
-        lib = ctypes.CDLL(str(_build(gen.dump(), f"vts_stage_{n_sub}_{n}")))
+        lib = ctypes.CDLL(str(build_library(gen.dump(), f"vts_stage_{n_sub}_{n}")))
         self._values = _CFunction(lib, vname, 6, 2)
         self._derivs = _CFunction(lib, dname, 8, 5)
 
