@@ -219,6 +219,25 @@ def _optimal(args) -> None:
     print(args.out)
 
 
+def _mpc(args) -> None:
+    """Compute (and cache) the MPC episodes of a suite, or list them (--status)."""
+    from pathlib import Path
+
+    from .benchmark import load_suite
+    from .methods import is_mpc
+    from .mpc.campaign import compute_all, status_lines
+
+    _check_jobs(args)
+    suite = load_suite(resolve_project_file(args.suite, "suite"))
+    if not any(is_mpc(b) for b in suite.baselines):
+        raise UserError(f"{args.suite}: baselines lists no MPC method (mpc_h0.25, mpc_h0.5, mpc_h1); nothing to run")
+    if args.status:
+        print("\n".join(status_lines(suite, Path(args.out))))
+        return
+    computed, cached = compute_all(suite, Path(args.out), jobs=args.jobs, backend=args.backend, address=args.address)
+    print(f"{computed} MPC episodes computed, {cached} already cached: {args.out}")
+
+
 def _check_jobs(args) -> None:
     if args.jobs is not None and args.jobs < 1:
         raise UserError(f"--jobs must be >= 1, got {args.jobs}")
@@ -313,6 +332,13 @@ def build_parser() -> argparse.ArgumentParser:
                     help="list the suite's problems the caches hold and those missing; solve nothing")
     _backend_arguments(op, "solves")
     op.set_defaults(run=_optimal)
+    mp = sub.add_parser("mpc", help="compute and cache the MPC baselines' episodes of a suite")
+    mp.add_argument("--suite", default=DEFAULT_SUITE, help=f"suite YAML (default {DEFAULT_SUITE})")
+    mp.add_argument("--out", required=True, help="episode folder (a cache: computed episodes are skipped)")
+    mp.add_argument("--jobs", type=int, default=None, help="worker processes (default: cores)")
+    mp.add_argument("--status", action="store_true", help="list the suite's MPC episodes the caches hold; run nothing")
+    _backend_arguments(mp, "episodes")
+    mp.set_defaults(run=_mpc)
     tu = sub.add_parser("tune", help="search hyperparameters with Optuna on the quick-suite score")
     tu.add_argument("config", help="base YAML config; its algorithm's search space overrides model_kwargs")
     tu.add_argument("overrides", nargs="*", help="key=value overrides of the base config")

@@ -58,11 +58,12 @@ def md_mpc(rows: Sequence[Row], methods: Sequence[Method], suite: Suite) -> list
             body.append([name, sc, len(sel), fmt(float(np.median([r["solve_time_median_ms"] for r in sel]))),
                          fmt(max(r["solve_time_p99_ms"] for r in sel)), fmt(max(r["solve_time_max_ms"] for r in sel)),
                          f"{np.median([r['solver_iterations_median'] for r in sel]):.0f}",
-                         sum(r["solver_not_converged_steps"] for r in sel), sum(r["solver_fallback_steps"] for r in sel),
+                         sum(r["solver_not_converged_steps"] for r in sel),
+                         sum(r["solver_fallback_steps"] for r in sel),
                          f"{passed} / {cases}", f"{beaten} / {cases}"])
-    header = ["method", "scenario", "episodes", "solve time per step, median [ms]", "99th percentile [ms] (worst episode)",
-              "max [ms]", "iterations (median)", "steps not converged", "fallback steps", "cases passed",
-              "beats the laws and the oracle"]
+    header = ["method", "scenario", "episodes", "solve time per step, median [ms]",
+              "99th percentile [ms] (worst episode)", "max [ms]", "iterations (median)", "steps not converged",
+              "fallback steps", "cases passed", "beats the laws and the oracle"]
     return ["", "## MPC", "",
             "Receding-horizon MPC (`vts_rl/mpc`, docs/baselines.md): solve time per control step as measured when "
             "each episode was computed (wall clock, one process; the median is the median over episodes of each "

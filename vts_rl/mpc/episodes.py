@@ -110,8 +110,8 @@ def load(path: PathLike) -> MPCEpisode:
 
 
 def lookup(key: str, folders: Iterable[PathLike] = ()) -> MPCEpisode | None:
-    """The cached episode of `key` in `folders`, the user cache or the shipped ones, else None."""
-    for folder in [*folders, default_cache_dir(), SHIPPED]:
+    """The cached episode of `key` in `folders`, then the shipped ones, else None."""
+    for folder in [*folders, SHIPPED]:
         path = _path(Path(folder), key)
         if path.is_file():
             return load(path)
@@ -160,11 +160,11 @@ def run_live(problems: Sequence[dict[str, Any]]) -> list[MPCEpisode]:
 def ensure(problems: Sequence[dict[str, Any]], folder: PathLike | None = None) -> list[MPCEpisode]:
     """The episode of every problem: from the caches, the missing ones computed (one batch) and saved
     in `folder` (default: the user cache)."""
+    target = Path(folder) if folder is not None else default_cache_dir()
     keys = [episode_key(p) for p in problems]
-    found = [lookup(k, [folder] if folder is not None else []) for k in keys]
+    found = [lookup(k, [target]) for k in keys]
     missing = [i for i, ep in enumerate(found) if ep is None]
     if missing:
-        target = Path(folder) if folder is not None else default_cache_dir()
         for i, ep in zip(missing, run_live([problems[i] for i in missing])):
             save(target, keys[i], ep)
             found[i] = ep

@@ -129,7 +129,7 @@ def _compiled_solver(solver: str, nlp: dict, options: dict[str, Any], n: int) ->
     cache of `optimal.stage_compiled`), or None where that is off or impossible (no gcc)."""
     from ..optimal.stage_compiled import build_library, enabled
 
-    if os.environ.get(COMPILE_ENV, "1") == "0" or not enabled():
+    if not enabled():
         return None
     interpreted = ca.nlpsol("vts_mpc", solver, nlp, options)
     with tempfile.TemporaryDirectory() as folder:  # generate_dependencies writes into the working folder
@@ -143,13 +143,17 @@ def _compiled_solver(solver: str, nlp: dict, options: dict[str, Any], n: int) ->
     return ca.nlpsol("vts_mpc", solver, str(library), options)
 
 
-@functools.lru_cache(maxsize=16)
 def _solver(settings: MPCSettings, period_s: float) -> ca.Function:
+    return _cached_solver(settings, period_s, os.environ.get(COMPILE_ENV, "1") != "0")
+
+
+@functools.lru_cache(maxsize=16)
+def _cached_solver(settings: MPCSettings, period_s: float, compile_c: bool) -> ca.Function:
     n = settings.periods(period_s)
     nlp = _nlp(settings, period_s, n)
     options = _solver_options(settings, n)
-    return (_compiled_solver(settings.solver, nlp, options, n)
-            or ca.nlpsol("vts_mpc", settings.solver, nlp, {**options, "expand": True}))
+    solver = _compiled_solver(settings.solver, nlp, options, n) if compile_c else None
+    return solver or ca.nlpsol("vts_mpc", settings.solver, nlp, {**options, "expand": True})
 
 
 class HorizonProblem:

@@ -1,0 +1,119 @@
+"""The MPC baselines: settings, a short episode that tracks and is deterministic, the cached replay equal
+to the live run, the controller interface on a gym env, the benchmark's cache path and win count."""
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import vts_rl  # noqa: F401  (registers the env ids)
+from vts_rl.benchmark.metrics import method_metrics
+from vts_rl.benchmark.mpc_report import mpc_wins
+from vts_rl.evaluation import run_episode
+from vts_rl.evaluation_batch import run_batch
+from vts_rl.methods import BASELINES, MPC_METHODS, Method
+from vts_rl.mpc import MPCPolicy, MPCSettings
+from vts_rl.mpc import episodes as mpc_episodes
+from vts_rl.mpc.controller import CONVERGED
+from vts_rl.suite_spec import ReferenceSpec
+
+STEPS = 80
+SINE = {"kind": "sine", "frequency_hz": 1.5, "amplitude_deg": 10.0}
+
+
+@pytest.fixture(autouse=True)
+def interpreted(monkeypatch, tmp_path):
+    """The interpreter, not the generated C (the C takes ~35 s of gcc once per machine), and a private
+    episode cache."""
+    monkeypatch.setenv("VTS_RL_MPC_COMPILE", "0")
+    monkeypatch.setenv(mpc_episodes.USER_CACHE_ENV, str(tmp_path / "mpc"))
+
+
+def _short(method="mpc_h0.25", seed=0, steps=STEPS):
+    return mpc_episodes.problem_of(method, "vts_rl/VTS-v0", {"scenario": "nominal"}, SINE, seed, steps)
+
+
+@pytest.mark.parametrize("key, value", [("horizon_s", 0.0), ("substeps", 0), ("solver", "qrqp"),
+                                        ("tracking_weight_w_per_rad2", float("nan")), ("max_iter", 1.5)])
+def test_settings_refuse_bad_values(key, value):
+    with pytest.raises(ValueError, match=key):
+        MPCSettings(**{key: value})
+
+
+def test_names_are_baselines():
+    assert set(MPC_METHODS) <= set(BASELINES)
+    assert MPCSettings(**MPC_METHODS["mpc_h0.5"]).periods(0.01) == 50
+
+
+def test_short_episode_tracks_is_deterministic_and_replays_exactly():
+    live = mpc_episodes.run_live([_short(seed=0), _short(seed=1)])
+    again = mpc_episodes.run_live([_short(seed=1)])
+    np.testing.assert_array_equal(live[1].actions, again[0].actions)  # same seed, same actions (batch of 2 vs 1)
+    for ep in live:
+        assert ep.actions.shape == (STEPS, 2) and ep.actions.dtype == np.float32
+        assert np.mean(ep.outcome == CONVERGED) > 0.8
+        assert np.all(ep.solve_time_s > 0) and np.all(ep.iterations >= 1)
+    # replaying the stored actions gives the live episodes to the bit
+    from vts_rl.mpc.episodes import replay_factory, settings_of
+
+    def live_policy(env):
+        return MPCPolicy(env, settings_of("mpc_h0.25"))
+
+    episodes_live = run_batch("vts_rl/VTS-v0", [SINE, SINE], [0, 1], live_policy, STEPS, {"scenario": "nominal"})
+    episodes_replay = run_batch("vts_rl/VTS-v0", [SINE, SINE], [0, 1], replay_factory(live), STEPS,
+                                {"scenario": "nominal"})
+    for a, b in zip(episodes_live, episodes_replay):
+        np.testing.assert_array_equal(a.link_angle_rad, b.link_angle_rad)
+        for key in a.info:
+            np.testing.assert_array_equal(a.info[key], b.info[key])
+        error = a.link_angle_rad - a.reference_rad
+        assert math.degrees(float(np.sqrt(np.mean(error[STEPS // 2:] ** 2)))) < 0.2  # tracks
+        assert not a.terminated
+
+
+def test_controller_interface_on_a_gym_env():
+    env = gym.make("vts_rl/VTS-v0", reference=SINE)
+    policy = MPCPolicy(env, MPCSettings(horizon_s=0.1))
+    ep = run_episode(env, policy, seed=3, max_steps=30)
+    assert ep.steps == 30 and not ep.terminated
+    rec = policy.mpc.records()[0]
+    assert len(rec["solve_time_s"]) == 30
+    # a new episode starts from a cold plan: the same seed gives the same actions again
+    first = run_episode(env, policy, seed=3, max_steps=30)
+    np.testing.assert_array_equal(first.info["stiffness_nm_per_rad"], ep.info["stiffness_nm_per_rad"])
+    with pytest.raises(ValueError, match="full task"):
+        MPCPolicy(gym.make("vts_rl/VTSStiffness-v0", reference=SINE))
+
+
+def test_benchmark_computes_once_then_replays(monkeypatch):
+    method = Method("mpc_h0.25", "baseline", "vts_rl/VTS-v0", BASELINES["mpc_h0.25"][1])
+    refs = [ReferenceSpec.of(SINE)]
+    first = method_metrics(method, refs, [0], 40, {"scenario": "nominal"})
+    assert set(mpc_episodes.SOLVER_KEYS) <= set(first[0][3])
+
+    def refuse(problems):
+        raise AssertionError("a cached MPC episode was computed again")
+
+    monkeypatch.setattr(mpc_episodes, "run_live", refuse)
+    second = method_metrics(method, refs, [0], 40, {"scenario": "nominal"})
+    assert second[0][3] == first[0][3]
+    np.testing.assert_array_equal(second[0][2].link_angle_rad, first[0][2].link_angle_rad)
+
+
+def test_wins_need_the_gate_and_less_energy():
+    from vts_rl.suite_spec import Gate
+
+    class S:
+        gate = Gate()
+
+    def row(method, ref, energy, rms, gate=0.5):
+        return {"method": method, "scenario": "nominal", "reference": ref, "seed": 0, "total_energy_j": energy,
+                "rms_error_deg": rms, "terminated": False, "gate_deg": gate}
+
+    rows = [row("oracle", "a", 10.0, 0.1), row("mpc_h0.5", "a", 5.0, 0.1),      # beaten
+            row("oracle", "b", 10.0, 0.1), row("mpc_h0.5", "b", 9.95, 0.1),     # within the energy tie
+            row("oracle", "c", 10.0, 0.1), row("mpc_h0.5", "c", 1.0, 0.9),      # MPC fails the gate
+            row("oracle", "d", 10.0, 0.9), row("mpc_h0.5", "d", 20.0, 0.1)]     # only MPC passes
+    methods = [Method("oracle", "baseline", "vts_rl/VTS-v0", ""), Method("mpc_h0.5", "baseline", "vts_rl/VTS-v0", "")]
+    assert mpc_wins(rows, methods, S())["mpc_h0.5"]["nominal"] == (2, 4, 3)
