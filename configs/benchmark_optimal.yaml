@@ -20,11 +20,15 @@ references:
   - {kind: chirp, f_start_hz: 0.5, f_end_hz: 3.5, duration_s: 10.0, amplitude_deg: 10.0}
   - {kind: multisine, amplitudes_deg: [7.0, 3.0], frequencies_hz: [1.5, 2.7], phases_rad: [0.0, 0.0]}
   - {kind: steps, frequencies_hz: [1.5, 2.5, 2.0], hold_s: 3.0, transition_s: 0.5, amplitude_deg: 10.0}
-baselines: [antiresonance, second_mode, stiff, oracle, optimal]
+# the receding-horizon MPC baselines (vts_rl/mpc, docs/baselines.md) with 0.25, 0.5 and 1 s preview; their 60
+# episodes ship in vts_rl/data/mpc (actions and solve times, replayed by the benchmark), computed with
+#   vts-rl mpc --suite configs/benchmark_optimal.yaml --out vts_rl/data/mpc --jobs 2
+baselines: [antiresonance, second_mode, stiff, oracle, mpc_h0.25, mpc_h0.5, mpc_h1, optimal]
 optimal:
   tolerance: antiresonance
   # the front of every episode on a log-spaced grid (vts_rl.optimal.front.FRONT_GRID_DEG): each method is
   # placed against its own episode's front at its own RMS error
-  front_rms_deg: [0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0]
+  # 0.01 and 0.02 deg: the MPC baselines track at 0.03-0.06 deg, tighter than the 0.05 deg point
+  front_rms_deg: [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0]
   front_episodes: all
 agents: []

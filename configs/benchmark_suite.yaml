@@ -30,7 +30,10 @@ references:
   - {kind: chirp, f_start_hz: 0.5, f_end_hz: 3.5, duration_s: 10.0, amplitude_deg: 10.0}
   - {kind: multisine, amplitudes_deg: [7.0, 3.0], frequencies_hz: [1.5, 2.7], phases_rad: [0.0, 0.0]}
   - {kind: steps, frequencies_hz: [1.5, 2.5, 2.0], hold_s: 3.0, transition_s: 0.5, amplitude_deg: 10.0}
-baselines: [antiresonance, second_mode, stiff, oracle, optimal]
+# mpc_h0.25: receding-horizon MPC with a 0.25 s preview (vts_rl/mpc), the configuration that solves within a
+# control period; its 400 episodes ship in vts_rl/data/mpc (actions and solve times, replayed), computed with
+#   vts-rl mpc --suite configs/benchmark_suite.yaml --out vts_rl/data/mpc --jobs 2
+baselines: [antiresonance, second_mode, stiff, oracle, mpc_h0.25, optimal]
 optimal:
   tolerance: antiresonance
   front_rms_deg: [0.5, 1.0, 2.0]

@@ -117,3 +117,28 @@ def test_wins_need_the_gate_and_less_energy():
             row("oracle", "d", 10.0, 0.9), row("mpc_h0.5", "d", 20.0, 0.1)]     # only MPC passes
     methods = [Method("oracle", "baseline", "vts_rl/VTS-v0", ""), Method("mpc_h0.5", "baseline", "vts_rl/VTS-v0", "")]
     assert mpc_wins(rows, methods, S())["mpc_h0.5"]["nominal"] == (2, 4, 3)
+
+
+def test_the_readme_example_runs():
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    block = next(b.split("```", 1)[0] for b in readme.split("```python")[1:] if "MPCPolicy" in b)
+    namespace: dict = {}
+    exec(compile(block, "README.md", "exec"), namespace)  # noqa: S102  (the README's own example)
+    assert namespace["episode"].steps == 200 and not namespace["episode"].terminated
+
+
+def test_campaign_lists_every_episode_and_ladder_level(tmp_path):
+    from vts_rl.benchmark.suite import validate_suite
+    from vts_rl.mpc.campaign import status_lines, suite_problems
+
+    suite = validate_suite({"version": 1, "seeds": [0, 1], "episode_steps": 20, "scenarios": ["nominal", "noise"],
+                            "references": [SINE, {"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 5.0}],
+                            "baselines": ["antiresonance", "mpc_h0.25", "mpc_h0.5"], "agents": [],
+                            "ladders": {"references": [0], "noise": [0, 0.5, 1, 2, 4]}})
+    problems = suite_problems(suite)
+    assert len(problems) == 2 * (2 * 2 * 2 + 5 * 1 * 2)   # methods x (scenarios x refs x seeds + levels x refs x seeds)
+    assert len({mpc_episodes.episode_key(p) for p in problems}) == len(problems)
+    lines = status_lines(suite, tmp_path)
+    assert lines[-1] == f"0 of {len(problems)} MPC episodes cached" and lines[0].startswith("missing")

@@ -37,6 +37,7 @@ def test_wheel_installs_in_a_fresh_venv_and_runs_the_quick_suite_anywhere(tmp_pa
                    "vts_rl/data/shipped/agents/ppo_stiffness/vecnormalize.pkl"):
         assert needed in names
     assert sum(n.startswith("vts_rl/data/optimal/") and n.endswith(".npz") for n in names) >= 8
+    assert sum(n.startswith("vts_rl/data/mpc/") and n.endswith(".npz") for n in names) >= 8
     assert not any("__pycache__" in n for n in names)
 
     # a fresh venv that sees this machine's installed dependencies (no network, no torch download);

@@ -6,7 +6,8 @@ episodes, is within the tracking gate (`gate.py`: min(10 % of the reference's ow
 default). The report shows apart how many cases pass on some evaluation seeds only. Per case:
 
 - the *opponent* is the least-energy model-based method (kind "baseline": the laws, the stiff spring, the
-  oracle) that passes; where none passes the case has no opponent and says so;
+  oracle, the MPC baselines where the suite lists them) that passes; where none passes the case has no
+  opponent and says so;
 - an agent *wins* when it passes and spends less than (1 - tie_energy) x the opponent's energy at an RMS
   error no worse than the opponent's + tie_rms_deg; it *ties* within tie_energy at no worse tracking; it
   *loses* every other case with an opponent (failing the gate included); where no model-based method
