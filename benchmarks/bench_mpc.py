@@ -10,7 +10,7 @@ and the steps not converged. The reference in the same run is the feedback-linea
 whole control step (law and torque, `ControllerPolicy.predict`) on the same episode: the printout gives
 the ratio of medians beside the absolute numbers. "One busy core": a second process spins on the other
 core for the whole measurement (what a user's training or IPOPT run beside it does). The generated C of
-each horizon is built before timing (once per machine, cached). Writes the rows to bench_mpc.json
+each horizon is built before timing (once per machine, cached). Writes the rows to benchmarks/results/bench_mpc.json
 (or --json PATH).
 """
 
@@ -76,7 +76,7 @@ def main() -> None:
     parser.add_argument("--methods", default=",".join(MPC_METHODS))
     parser.add_argument("--steps", type=int, default=500)
     parser.add_argument("--no-busy", action="store_true", help="only the quiet measurement")
-    parser.add_argument("--json", default="bench_mpc.json")
+    parser.add_argument("--json", default="benchmarks/results/bench_mpc.json")
     args = parser.parse_args()
     rows = []
     loads = ["quiet"] + ([] if args.no_busy else ["one busy core"])

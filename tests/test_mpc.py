@@ -126,7 +126,7 @@ def test_the_readme_example_runs():
     block = next(b.split("```", 1)[0] for b in readme.split("```python")[1:] if "MPCPolicy" in b)
     namespace: dict = {}
     exec(compile(block, "README.md", "exec"), namespace)  # noqa: S102  (the README's own example)
-    assert namespace["episode"].steps == 200 and not namespace["episode"].terminated
+    assert namespace["episode"].steps == 100 and not namespace["episode"].terminated
 
 
 def test_campaign_lists_every_episode_and_ladder_level(tmp_path):
@@ -142,3 +142,27 @@ def test_campaign_lists_every_episode_and_ladder_level(tmp_path):
     assert len({mpc_episodes.episode_key(p) for p in problems}) == len(problems)
     lines = status_lines(suite, tmp_path)
     assert lines[-1] == f"0 of {len(problems)} MPC episodes cached" and lines[0].startswith("missing")
+
+
+MPC_SUITES = ("benchmark_suite.yaml", "benchmark_optimal.yaml")
+
+
+def test_every_mpc_episode_of_a_shipped_suite_ships_and_none_is_an_orphan():
+    """The README's commands replay MPC episodes, never compute them on a fresh clone; the wheel carries
+    no episode a shipped suite does not ask for."""
+    from pathlib import Path
+
+    from vts_rl.benchmark import load_suite
+    from vts_rl.mpc.campaign import suite_problems
+
+    root = Path(__file__).resolve().parents[1]
+    keys = set()
+    for name in MPC_SUITES:
+        for problem in suite_problems(load_suite(root / "configs" / name)):
+            key = mpc_episodes.episode_key(problem)
+            assert mpc_episodes.lookup(key, []) is not None, f"{name}: MPC episode {problem} does not ship"
+            keys.add(key)
+    shipped = sorted(mpc_episodes.SHIPPED.rglob("*.npz"))
+    assert shipped and not [p.name for p in shipped if p.stem not in keys]
+    sample = mpc_episodes.load(shipped[0])
+    assert mpc_episodes.episode_key(sample.problem) == shipped[0].stem

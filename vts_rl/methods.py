@@ -26,8 +26,9 @@ BASELINES = {
                          "(inverse dynamics, nominal model)"),
     "dominant_sine": ("dominant_sine", "feedback linearization + best constant stiffness for a sine at the "
                                        "dominant frequency (v1's 'oracle')"),
-    **{name: (None, f"receding-horizon nonlinear MPC, {settings['horizon_s']:g} s reference preview, least energy "
-                    "plus a tracking cost, nominal model (+ Table I friction where the plant has it), FATROP")
+    **{name: (None, f"receding-horizon nonlinear MPC (FATROP), {settings['horizon_s']:g} s reference preview: least "
+                    "energy plus a tracking cost on the nominal model (+ Table I friction where the plant has it), "
+                    "from the measured state (noise included); the env's delay acts on it, unmodelled")
        for name, settings in MPC_METHODS.items()},
     OPTIMAL: (None, "trajectory-optimal torque and stiffness for the episode's true plant and start "
                     "(CasADi/IPOPT), replayed open loop; RMS error bounded by the tolerance baseline's"),
