@@ -70,8 +70,8 @@ class MPCController(Controller):
 
     def _solve(self, plan: _Plan, state: np.ndarray, q_d: np.ndarray) -> tuple[float, float]:
         prob = self.problem
-        cold = plan.w is None
-        if cold:
+        cold = plan.w is None or plan.lam_x is None or plan.lam_g is None
+        if plan.w is None or plan.lam_x is None or plan.lam_g is None:
             w0, lx0, lg0 = prob.start(state), np.zeros(prob.n_w), np.zeros(prob.n_g)
         else:
             w0, lx0, lg0 = prob.shifted(plan.w, plan.lam_x, plan.lam_g)

@@ -102,7 +102,7 @@ def _nlp(settings: MPCSettings, period_s: float, n: int) -> dict:
     pattern = ca.DM.zeros(settings.substeps)
     stages = [ca.SX.sym("s_0", NS)]
     rows = [stages[0] - s0]
-    cost = 0
+    cost = ca.SX(0.0)
     weight = settings.tracking_weight_w_per_rad2 * period_s
     for j in range(n):
         s, u = stages[-1], ca.SX.sym(f"u_{j}", NU)
