@@ -16,7 +16,8 @@ if TYPE_CHECKING:
 
 OPTIMAL = "optimal"
 # the MPC baselines: name -> `mpc.MPCSettings` keywords (the rest at their defaults)
-MPC_METHODS: dict[str, dict[str, Any]] = {"mpc_h0.25": {"horizon_s": 0.25}, "mpc_h0.5": {"horizon_s": 0.5}, "mpc_h1": {"horizon_s": 1.0}}
+MPC_METHODS: dict[str, dict[str, Any]] = {"mpc_h0.25": {"horizon_s": 0.25}, "mpc_h0.5": {"horizon_s": 0.5},
+                                          "mpc_h1": {"horizon_s": 1.0}}
 BASELINES = {
     # name: (stiffness policy of FeedbackLinearizationPolicy, description)
     "antiresonance": ("antiresonance", "feedback linearization + antiresonance law (eq. 14)"),
