@@ -1,10 +1,11 @@
 # The main suite's nominal scenario (both evaluation seeds, the ten references of benchmark_suite.yaml) with the
 # optimal-control method: per episode the least energy from that episode's start at an RMS error
 # no larger than the antiresonance baseline's (vts_rl.optimal), and that episode's front on a grid of RMS
-# bounds. All 160 solutions ship in vts_rl/data/optimal (a test checks it), so its report
+# bounds. All 200 solutions ship in vts_rl/data/optimal (a test checks it), so its report
 # (docs/benchmark_optimal) takes about a minute; the twenty episode solutions were computed by IPOPT with
 #   VTS_RL_OPTIMAL_COMPILE=1 vts-rl optimal --suite configs/benchmark_optimal.yaml --out vts_rl/data/optimal --jobs 2
-# (before stage_ipm), the 140 front points by stage_ipm with the same command (2026-12-20)
+# (before stage_ipm), the 180 front points by stage_ipm with the same command (2026-12-20; the 0.01 and 0.02 deg
+# points and the 53 points whose chain they changed 2026-12-21)
 version: 1
 seeds: [0, 1]
 episode_steps: 1000
