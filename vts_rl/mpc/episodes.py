@@ -182,7 +182,9 @@ class ReplayPolicy:
             self.actions[i, :len(ep.actions)] = ep.actions
         self.t = 0
 
-    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+    def predict(self, observation: np.ndarray, state: Any = None, episode_start: np.ndarray | None = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        """The stored actions of the next step, one row per copy (the observation fixes nothing)."""
         action = self.actions[:, min(self.t, self.actions.shape[1] - 1)]
         self.t += 1
         return action.copy(), state
