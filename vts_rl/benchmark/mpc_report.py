@@ -25,10 +25,10 @@ def mpc_wins(rows: Sequence[Row], methods: Sequence[Method], suite: Suite) -> di
     not MPC (the laws, the stiff spring, the oracle)."""
     others = [m.name for m in methods if m.kind == "baseline" and not is_mpc(m.name)]
     tie = suite.gate.tie_energy
+    theirs = [(_case_means(rows, b), case_passes(rows, b)) for b in others]
     out: dict[str, dict[str, Any]] = {}
     for m in (m for m in methods if is_mpc(m.name)):
         mine, my_pass = _case_means(rows, m.name), case_passes(rows, m.name)
-        theirs = {b: (_case_means(rows, b), case_passes(rows, b)) for b in others}
         per: dict[str, list[int]] = {}
         for case in mine:
             count = per.setdefault(case[0], [0, 0, 0])
@@ -36,7 +36,7 @@ def mpc_wins(rows: Sequence[Row], methods: Sequence[Method], suite: Suite) -> di
             if not my_pass.get(case):
                 continue
             count[2] += 1
-            rivals = [means[case][0] for means, passed in theirs.values() if passed.get(case)]
+            rivals = [means[case][0] for means, passed in theirs if passed.get(case)]
             count[0] += all(mine[case][0] < (1.0 - tie) * e for e in rivals)
         out[m.name] = {sc: tuple(c) for sc, c in per.items()}
     return out

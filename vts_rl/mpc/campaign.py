@@ -22,7 +22,6 @@ if TYPE_CHECKING:
     from ..suite_spec import Suite
 
 ENV_ID = "vts_rl/VTS-v0"
-THREAD_ENV = ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS")
 
 
 def suite_problems(suite: Suite) -> list[dict[str, Any]]:
@@ -77,28 +76,19 @@ def _computed_locally(missing: Sequence[dict[str, Any]], folder: Path, jobs: int
             yield _compute_and_save(prob, str(folder))
         return
     from ..interrupt import sigterm_as_interrupt
-    from ..optimal.batch import _stop_workers
+    from ..workers import one_thread_each, stop_workers
 
-    saved = {k: os.environ.get(k) for k in THREAD_ENV}
-    os.environ.update({k: "1" for k in THREAD_ENV})  # the spawned workers share the cores
-    try:
-        with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
-            try:
-                with sigterm_as_interrupt():
-                    running = {pool.submit(_compute_and_save, prob, str(folder)) for prob in missing}
-                    while running:
-                        done, running = wait(running, return_when=FIRST_COMPLETED)
-                        for fut in done:
-                            yield fut.result()
-            except BaseException:
-                _stop_workers(pool)
-                raise
-    finally:
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
+    with one_thread_each(), ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+        try:
+            with sigterm_as_interrupt():
+                running = {pool.submit(_compute_and_save, prob, str(folder)) for prob in missing}
+                while running:
+                    done, running = wait(running, return_when=FIRST_COMPLETED)
+                    for fut in done:
+                        yield fut.result()
+        except BaseException:
+            stop_workers(pool)  # each finished episode is saved: the next run resumes there
+            raise
 
 
 def _computed_by_ray(missing: Sequence[dict[str, Any]], folder: Path, address: str | None

@@ -35,9 +35,7 @@ class _Plan:
     """One copy's warm start and records."""
 
     def __init__(self) -> None:
-        self.w: np.ndarray | None = None
-        self.lam_x: np.ndarray | None = None
-        self.lam_g: np.ndarray | None = None
+        self.warm: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None  # last solution (w, lam_x, lam_g)
         self.last_time_s = -1.0
         self.command = (0.0, 0.0)  # torque [Nm], bearing target [m] of the last step
         self.solve_time_s: list[float] = []
@@ -70,23 +68,23 @@ class MPCController(Controller):
 
     def _solve(self, plan: _Plan, state: np.ndarray, q_d: np.ndarray) -> tuple[float, float]:
         prob = self.problem
-        cold = plan.w is None or plan.lam_x is None or plan.lam_g is None
-        if plan.w is None or plan.lam_x is None or plan.lam_g is None:
+        cold = plan.warm is None
+        if plan.warm is None:
             w0, lx0, lg0 = prob.start(state), np.zeros(prob.n_w), np.zeros(prob.n_g)
         else:
-            w0, lx0, lg0 = prob.shifted(plan.w, plan.lam_x, plan.lam_g)
+            w0, lx0, lg0 = prob.shifted(*plan.warm)
         t0 = time.perf_counter()
         w, lam_x, lam_g, stats = prob.solve(state, q_d, w0, lx0, lg0)
         plan.solve_time_s.append(time.perf_counter() - t0)
         plan.iterations.append(int(stats.get("iter_count", 0)))
         if stats.get("success", False) or np.all(np.isfinite(w)):
             plan.outcome.append(CONVERGED if stats.get("success", False) else NOT_CONVERGED)
-            plan.w, plan.lam_x, plan.lam_g = w, lam_x, lam_g
+            plan.warm = (w, lam_x, lam_g)
             tau, dx = w[NS], w[NS + 1]
         else:
             plan.outcome.append(FALLBACK)
             tau, dx = (w0[NS], w0[NS + 1]) if not cold else (0.0, 0.0)
-            plan.w = None
+            plan.warm = None
         return float(tau), float(state[4] + dx)
 
     def stiffness_command(self, inputs: ControllerInputs) -> np.ndarray:

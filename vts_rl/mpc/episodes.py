@@ -14,7 +14,6 @@ given, the user cache ($VTS_RL_MPC_CACHE, else ~/.cache/vts_rl/mpc), then the sh
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 from dataclasses import dataclass
@@ -23,8 +22,8 @@ from typing import Any, Callable, Iterable, Sequence
 
 import numpy as np
 
-from .. import __version__
 from ..atomic import atomic_path
+from ..content_key import content_key, jsonable, npz_path
 from ..methods import MPC_METHODS
 from ..typing_aliases import PathLike
 from .ocp import MPCSettings
@@ -77,29 +76,15 @@ def problem_of(method_name: str, env_id: str, env_kwargs: dict[str, Any], refere
 
 
 def episode_key(problem: dict[str, Any]) -> str:
-    blob = json.dumps({"problem": problem, "version": __version__, "formulation": FORMULATION},
-                      sort_keys=True, separators=(",", ":"), default=_jsonable)
-    return hashlib.sha256(blob.encode()).hexdigest()
-
-
-def _jsonable(value):
-    if isinstance(value, (np.floating, np.integer)):
-        return value.item()
-    if isinstance(value, tuple):
-        return list(value)
-    raise TypeError(f"not JSON serializable: {value!r}")
-
-
-def _path(folder: Path, key: str) -> Path:
-    return Path(folder) / key[:2] / f"{key}.npz"
+    return content_key(problem, FORMULATION)
 
 
 def save(folder: PathLike, key: str, episode: MPCEpisode) -> Path:
     """Write one episode atomically (a reader never sees half a file)."""
-    path = _path(Path(folder), key)
+    path = npz_path(Path(folder), key)
     with atomic_path(path) as tmp:
         with open(tmp, "wb") as fh:
-            np.savez_compressed(fh, problem=np.array(json.dumps(episode.problem, default=_jsonable)),
+            np.savez_compressed(fh, problem=np.array(json.dumps(episode.problem, default=jsonable)),
                                 **{name: getattr(episode, name) for name in ARRAYS})
     return path
 
@@ -112,7 +97,7 @@ def load(path: PathLike) -> MPCEpisode:
 def lookup(key: str, folders: Iterable[PathLike] = ()) -> MPCEpisode | None:
     """The cached episode of `key` in `folders`, then the shipped ones, else None."""
     for folder in [*folders, SHIPPED]:
-        path = _path(Path(folder), key)
+        path = npz_path(Path(folder), key)
         if path.is_file():
             return load(path)
     return None

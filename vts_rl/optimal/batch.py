@@ -20,6 +20,7 @@ from ..errors import UserError
 from ..interrupt import sigterm_as_interrupt
 from ..suite_spec import Suite, reference_label
 from ..typing_aliases import PathLike
+from ..workers import one_thread_each, stop_workers
 from . import cache, checkpoint
 from .solver import solution_key, solution_start, solve, start_solution_keys
 
@@ -228,20 +229,6 @@ def _ready(missing: dict[str, dict[str, Any]], found: dict[str, OptimalSolution]
     return out
 
 
-def _stop_workers(pool: ProcessPoolExecutor) -> None:
-    """Kill the pool's workers: on an interrupt the pool's own exit would wait for their solves (hours),
-    and a killed parent would leave them running. Their finished starts are checkpointed already
-    (`checkpoint`), so the next run resumes there. Python 3.14 has `terminate_workers`; 3.11 has only
-    the private process table."""
-    terminate = getattr(pool, "terminate_workers", None)
-    if terminate is not None:
-        terminate()
-        return
-    for proc in list((getattr(pool, "_processes", None) or {}).values()):
-        proc.terminate()
-    pool.shutdown(wait=True, cancel_futures=True)
-
-
 def _solved_by_ray(missing: dict[str, dict[str, Any]], found: dict[str, OptimalSolution], folder: PathLike,
                    jobs: int | None, address: str | None) -> Iterator[tuple[str, OptimalSolution]]:
     """(key, solution) as each Ray task finishes; the driver saves it (workers may be elsewhere). In
@@ -269,9 +256,7 @@ def _solved_locally(missing: dict[str, dict[str, Any]], found: dict[str, Optimal
                 yield key, sol
         return
     # One thread per worker: the workers share the cores (numba, BLAS).
-    saved = {k: os.environ.get(k) for k in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS")}
-    os.environ.update({k: "1" for k in saved})
-    try:
+    with one_thread_each():
         import multiprocessing
 
         with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
@@ -290,11 +275,5 @@ def _solved_locally(missing: dict[str, dict[str, Any]], found: dict[str, Optimal
                             yield key, sol
                         running |= submit_ready()
             except BaseException:
-                _stop_workers(pool)
+                stop_workers(pool)  # finished starts are checkpointed: the next run resumes there
                 raise
-    finally:
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v

@@ -12,7 +12,6 @@ Lookup order: the folders given, then the solutions shipped with the package
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 from pathlib import Path
@@ -20,8 +19,8 @@ from typing import Any, Iterable
 
 import numpy as np
 
-from .. import __version__
 from ..atomic import atomic_path
+from ..content_key import content_key, jsonable, npz_path
 from ..typing_aliases import PathLike
 from .solver import OptimalSolution
 
@@ -38,25 +37,11 @@ def default_cache_dir() -> Path:
 
 def problem_key(problem: dict) -> str:
     """Hex key of a problem dict (the keyword arguments of `solve`)."""
-    blob = json.dumps({"problem": problem, "version": __version__, "formulation": FORMULATION},
-                      sort_keys=True, separators=(",", ":"), default=_jsonable)
-    return hashlib.sha256(blob.encode()).hexdigest()
-
-
-def _jsonable(value):
-    if isinstance(value, (np.floating, np.integer)):
-        return value.item()
-    if isinstance(value, tuple):
-        return list(value)
-    raise TypeError(f"not JSON serializable: {value!r}")
-
-
-def _path(folder: Path, key: str) -> Path:
-    return Path(folder) / key[:2] / f"{key}.npz"
+    return content_key(problem, FORMULATION)
 
 
 def save(folder: PathLike, key: str, solution: OptimalSolution) -> Path:
-    path = _path(Path(folder), key)
+    path = npz_path(Path(folder), key)
     path.parent.mkdir(parents=True, exist_ok=True)
     meta = {"scalars": solution.scalars(), "attempts": solution.attempts, "problem": solution.problem}
     arrays: dict[str, Any] = {
@@ -64,7 +49,7 @@ def save(folder: PathLike, key: str, solution: OptimalSolution) -> Path:
         if name not in ("time_s", "link_angle_rad")}
     with atomic_path(path) as tmp:
         with open(tmp, "wb") as fh:
-            np.savez_compressed(fh, meta=np.array(json.dumps(meta, default=_jsonable)), **arrays)
+            np.savez_compressed(fh, meta=np.array(json.dumps(meta, default=jsonable)), **arrays)
     return path
 
 
@@ -81,7 +66,7 @@ def load(path: PathLike) -> OptimalSolution:
 def lookup(key: str, folders: Iterable[PathLike] = ()) -> OptimalSolution | None:
     """The cached solution of `key` in `folders` or the shipped ones, else None."""
     for folder in [*folders, SHIPPED]:
-        path = _path(Path(folder), key)
+        path = npz_path(Path(folder), key)
         if path.is_file():
             return load(path)
     return None
