@@ -121,3 +121,42 @@ def test_an_env_reset_draws_the_family_reference_of_its_seed():
     for seed in range(20):
         env.reset(seed=seed)
         assert env.batch.references[0] == fam.draw(seeding.np_random(seed)[0])
+
+
+def test_a_fourier_draw_is_harmonics_inside_the_band_summing_to_the_drawn_amplitude():
+    from vts_rl.reference_packing import FAMILY_FOURIER_HARMONICS
+    from vts_rl.references import ReferenceFamily
+
+    fam = ReferenceFamily(("fourier",), (0.5, 3.5), (3.0, 20.0))
+    rng = np.random.default_rng(1)
+    counts = set()
+    for _ in range(300):
+        ref = fam.draw(rng)
+        assert isinstance(ref, MultiSine)
+        f0, n = ref.frequencies_hz[0], len(ref.frequencies_hz)
+        counts.add(n)
+        assert ref.frequencies_hz == tuple((j + 1) * f0 for j in range(n))
+        assert 0.5 <= f0 and ref.frequencies_hz[-1] <= 3.5
+        assert math.radians(3.0) - 1e-12 <= sum(ref.amplitudes_rad) <= math.radians(20.0) + 1e-12
+    assert counts == set(range(1, FAMILY_FOURIER_HARMONICS + 1))
+
+
+def test_an_env_reset_draws_the_broad_band_reference_of_its_seed_fourier_series_included():
+    import gymnasium as gym
+    from gymnasium.utils import seeding
+
+    from vts_rl.reference_packing import sample_packed
+    from vts_rl.references import ReferenceFamily
+
+    env = gym.make("vts_rl/VTS-v1", scenario="broad_band").unwrapped
+    fam = ReferenceFamily.from_mapping(env.config.reference_family)
+    t = np.arange(0.0, 10.0, 0.01)
+    harmonics = set()
+    for seed in range(40):
+        env.reset(seed=seed)
+        ref = env.batch.references[0]
+        assert ref == fam.draw(seeding.np_random(seed)[0])
+        np.testing.assert_array_equal(sample_packed(env.batch.refs, 0, t), ref.sample(t))
+        if isinstance(ref, MultiSine):
+            harmonics.add(len(ref.frequencies_hz))
+    assert max(harmonics) > 2  # Fourier series were drawn, not only two-tone multi-sines

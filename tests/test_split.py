@@ -86,3 +86,33 @@ def test_v2_ladders_sweep_every_perturbation_over_the_issue_ranges():
     assert (min(lad["noise"]), max(lad["noise"])) == (0, 4) and len(lad["noise"]) >= 5
     assert lad["delay"] == [0, 1, 2, 3]
     assert (max(lad["torque_limit_nm"]), min(lad["torque_limit_nm"])) == (120, 40) and len(lad["torque_limit_nm"]) >= 5
+
+
+BROAD = ReferenceFamily(("sine", "multisine", "chirp", "steps", "fourier"), (0.5, 3.5), (3.0, 20.0))
+
+
+@pytest.mark.parametrize("spec, inside", [
+    # a family with Fourier series draws sums of sines in its band, gait curves included (read generously)
+    ({"kind": "multisine", "frequencies_hz": [0.6, 1.2, 1.8], "amplitudes_deg": [6.0, 3.0, 1.0],
+      "phases_rad": [0.0, 1.0, 2.0]}, True),
+    ({"kind": "multisine", "frequencies_hz": [0.25, 7.0], "amplitudes_deg": [7.0, 3.0]}, False),
+    ({"kind": "gait", "joint": "knee", "cadence_hz": 0.5, "amplitude_deg": 10.0}, None),  # harmonics decide
+    ({"kind": "sine", "frequency_hz": 7.0, "amplitude_deg": 10.0}, False),
+    ({"kind": "sine", "frequency_hz": 1.7, "amplitude_deg": 20.0}, True),
+])
+def test_what_a_family_with_fourier_series_draws(spec, inside):
+    from vts_rl.benchmark.split import reference_extent
+
+    if inside is None:  # a gait curve: inside exactly when all its harmonics and its amplitude are
+        _, freqs, amp = reference_extent(spec)
+        inside = all(0.5 <= f <= 3.5 for f in freqs) and 3.0 <= amp <= 20.0
+    assert family_draws(BROAD, spec) is inside
+    if spec["kind"] == "gait":  # without Fourier series no family draws a gait curve
+        assert family_draws(WIDE, spec) is False
+
+
+def test_the_broad_band_scenario_is_the_family_the_split_reads():
+    from vts_rl.envs import SCENARIOS
+
+    fam = ReferenceFamily.from_mapping(SCENARIOS["broad_band"]["reference_family"])
+    assert fam == BROAD and family_within(WIDE, BROAD)

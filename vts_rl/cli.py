@@ -280,6 +280,18 @@ def _tune(args) -> None:
     print(best if best.exists() else f"{out}: no trial finished")
 
 
+def _distill(args) -> None:
+    from .distill import distill, load_distill_config
+
+    config = load_distill_config(args.config)
+    if args.seed is not None:
+        if args.seed < 0:
+            raise UserError(f"--seed must be >= 0, got {args.seed}")
+        config["seed"] = args.seed
+    out = distill(config, args.out, command=["vts-rl", *args.argv], progress=not args.quiet)
+    print(out)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="vts-rl", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -339,6 +351,12 @@ def build_parser() -> argparse.ArgumentParser:
     mp.add_argument("--status", action="store_true", help="list the suite's MPC episodes the caches hold; run nothing")
     _backend_arguments(mp, "episodes")
     mp.set_defaults(run=_mpc)
+    di = sub.add_parser("distill", help="clone a model-based baseline into an SB3 agent (behaviour cloning + DAgger)")
+    di.add_argument("config", help="distillation YAML (see configs/distill/)")
+    di.add_argument("--out", required=True, help="agent directory to write (must not exist)")
+    di.add_argument("--seed", type=int, default=None, help="overrides the config's seed")
+    di.add_argument("--quiet", action="store_true", help="no per-round lines")
+    di.set_defaults(run=_distill)
     tu = sub.add_parser("tune", help="search hyperparameters with Optuna on the quick-suite score")
     tu.add_argument("config", help="base YAML config; its algorithm's search space overrides model_kwargs")
     tu.add_argument("overrides", nargs="*", help="key=value overrides of the base config")

@@ -269,24 +269,67 @@ def pack_multisine(R: ReferenceArrays, i: int, amplitudes_rad: np.ndarray, frequ
 
 
 # ----- the training family: kinds and ranges drawn at every reset -----
-KIND_CODES = {"sine": 0, "chirp": 1, "steps": 2, "multisine": 3}
-K_SINE, K_CHIRP, K_STEPS, K_MULTISINE = range(4)
+KIND_CODES = {"sine": 0, "chirp": 1, "steps": 2, "multisine": 3, "fourier": 4}
+K_SINE, K_CHIRP, K_STEPS, K_MULTISINE, K_FOURIER = range(5)
 # Shapes of the drawn non-sine kinds (the ranges are the family's, these are fixed).
 FAMILY_CHIRP_DURATION_S = 10.0
 FAMILY_STEPS_HOLD_S = 3.0
 FAMILY_STEPS_TRANSITION_S = 0.5
 FAMILY_STEPS_COUNT = 3
 FAMILY_MULTISINE_SHARES = (0.7, 0.3)  # the dominant component carries 70 % of the amplitude
+# A drawn Fourier series has 1 to FAMILY_FOURIER_HARMONICS harmonics of a fundamental, all inside the
+# family's band: the shape of a periodic motion such as a gait curve, which a sum of two tones is not.
+FAMILY_FOURIER_HARMONICS = 6
 # Uniforms a draw takes per kind: amplitude, frequency, then the kind's own (phase; end frequency;
-# three step frequencies; second frequency and two phases).
-FAMILY_UNIFORMS = (3, 3, 2 + FAMILY_STEPS_COUNT, 5)
-FAMILY_PARAMS = 6  # length of the parameter row a draw writes (see ReferenceFamily.reference)
+# three step frequencies; second frequency and two phases; harmonic count, a weight and a phase per harmonic).
+FAMILY_UNIFORMS = (3, 3, 2 + FAMILY_STEPS_COUNT, 5, 3 + 2 * FAMILY_FOURIER_HARMONICS)
+# length of the parameter row a draw writes (see ReferenceFamily.reference): a Fourier series' amplitude,
+# fundamental, harmonic count, then its harmonics' amplitudes [rad] and phases [rad]
+FAMILY_PARAMS = 3 + 2 * FAMILY_FOURIER_HARMONICS
+F_AMPS = 3  # params[F_AMPS:F_AMPS + H]: a Fourier draw's harmonic amplitudes; the phases follow
 
 
 @njit(cache=True)
 def uniform_between(lo: float, hi: float, u: float) -> float:
     """lo + (hi - lo) u: numpy's Generator.uniform(lo, hi) from its next double u."""
     return lo + (hi - lo) * u
+
+
+@njit(cache=True)
+def fourier_harmonics(f_lo: float, f_hi: float, u: float) -> int:
+    """Harmonic count of a Fourier draw from its uniform u: uniform in 1..H, where H is at most
+    FAMILY_FOURIER_HARMONICS and keeps the top harmonic of the lowest fundamental inside [f_lo, f_hi]."""
+    top = min(FAMILY_FOURIER_HARMONICS, max(1, int(math.floor(f_hi / f_lo + 1e-9))))
+    return min(top, 1 + int(math.floor(u * top)))
+
+
+@njit(cache=True)
+def _pack_fourier(R: ReferenceArrays, i: int, u: np.ndarray, f_lo: float, f_hi: float, amp: float,
+                  params: np.ndarray) -> None:
+    """A random Fourier series: n harmonics of f0 (n*f0 <= f_hi, f0 >= f_lo), amplitude shares
+    u_j / j normalized to the drawn amplitude (the spectrum falls off like a smooth motion's), phases uniform."""
+    h = FAMILY_FOURIER_HARMONICS
+    n = fourier_harmonics(f_lo, f_hi, u[2])
+    f0 = uniform_between(f_lo, max(f_lo, f_hi / n), u[1])
+    params[1] = f0
+    params[2] = n
+    total = 0.0
+    for j in range(n):
+        total += u[3 + j] / (j + 1)
+    amps = np.empty(n)
+    freqs = np.empty(n)
+    phases = np.empty(n)
+    for j in range(h):
+        params[F_AMPS + j] = 0.0
+        params[F_AMPS + h + j] = 0.0
+    for j in range(n):
+        share = (u[3 + j] / (j + 1)) / total if total > 0.0 else 1.0 / n
+        amps[j] = amp * share
+        freqs[j] = (j + 1) * f0
+        phases[j] = uniform_between(0.0, TWO_PI, u[3 + h + j])
+        params[F_AMPS + j] = amps[j]
+        params[F_AMPS + h + j] = phases[j]
+    pack_multisine(R, i, amps, freqs, phases)
 
 
 @njit(cache=True)
@@ -314,6 +357,9 @@ def family_pack(R: ReferenceArrays, i: int, kind: int, u: np.ndarray, f_lo: floa
             params[2 + j] = uniform_between(f_lo, f_hi, u[2 + j])
         pack_steps(R, i, amp, params[2:2 + FAMILY_STEPS_COUNT], FAMILY_STEPS_HOLD_S, FAMILY_STEPS_TRANSITION_S)
         return 2 + FAMILY_STEPS_COUNT
+    if kind == K_FOURIER:
+        _pack_fourier(R, i, u, f_lo, f_hi, amp, params)
+        return 3 + 2 * FAMILY_FOURIER_HARMONICS
     params[2] = uniform_between(f_lo, f_hi, u[2])
     params[3] = uniform_between(0.0, TWO_PI, u[3])
     params[4] = uniform_between(0.0, TWO_PI, u[4])

@@ -24,7 +24,9 @@ import numpy as np
 
 from .errors import UserError
 from .reference_packing import (
+    F_AMPS,
     FAMILY_CHIRP_DURATION_S,
+    FAMILY_FOURIER_HARMONICS,
     FAMILY_MULTISINE_SHARES,
     FAMILY_PARAMS,
     FAMILY_STEPS_COUNT,
@@ -167,6 +169,8 @@ class MultiSine(_Packed):
 
 
 REFERENCE_KINDS = {"sine": Sine, "chirp": Chirp, "steps": FrequencySteps, "multisine": MultiSine}
+# what a training family may draw: the kinds above and "fourier", a random Fourier series (drawn as a MultiSine)
+FAMILY_KINDS = (*REFERENCE_KINDS, "fourier")
 BuiltinReference = Union[Sine, Chirp, FrequencySteps, MultiSine]
 
 
@@ -254,7 +258,10 @@ class ReferenceFamily:
     """The training references: a kind uniform over `kinds`, amplitude uniform in amplitude_deg [deg],
     frequencies uniform in frequency_hz [Hz]; sines get a uniform phase, chirps sweep between two
     drawn frequencies over FAMILY_CHIRP_DURATION_S, steps hold three drawn frequencies, multi-sines
-    add a second frequency with 30 % of the amplitude (FAMILY_MULTISINE_SHARES), random phases.
+    add a second frequency with 30 % of the amplitude (FAMILY_MULTISINE_SHARES), random phases;
+    "fourier" draws 1 to FAMILY_FOURIER_HARMONICS harmonics of a fundamental, every harmonic inside the
+    frequency range, amplitude shares falling off as u_j / j (summing to the drawn amplitude), random
+    phases (a MultiSine).
 
     A draw takes `rng.integers(len(kinds))` and then `rng.random(FAMILY_UNIFORMS[kind])`; the env
     draws the same way and packs the reference in its compiled reset (`family_pack`).
@@ -278,6 +285,8 @@ class ReferenceFamily:
     @property
     def components(self) -> int:
         """Most components a drawn reference has."""
+        if "fourier" in self.kinds:
+            return FAMILY_FOURIER_HARMONICS
         return len(FAMILY_MULTISINE_SHARES) if "multisine" in self.kinds else 1
 
     @property
@@ -301,6 +310,10 @@ class ReferenceFamily:
         if kind == "steps":
             return FrequencySteps(amp, tuple(float(v) for v in params[2:2 + FAMILY_STEPS_COUNT]),
                                   FAMILY_STEPS_HOLD_S, FAMILY_STEPS_TRANSITION_S)
+        if kind == "fourier":
+            n, h = int(params[2]), FAMILY_FOURIER_HARMONICS
+            return MultiSine(tuple(float(a) for a in params[F_AMPS:F_AMPS + n]), tuple((j + 1) * f for j in range(n)),
+                             tuple(float(p) for p in params[F_AMPS + h:F_AMPS + h + n]))
         return MultiSine(tuple(s * amp for s in FAMILY_MULTISINE_SHARES), (f, float(params[2])),
                          (float(params[3]), float(params[4])))
 

@@ -8,8 +8,11 @@ only if everything it trained on lies inside the family.
 "Inside" is read generously, so that "outside" is strict: a reference lies
 inside when the family draws its kind and every one of its frequencies and
 its amplitude (a multi-sine's summed amplitudes) fall in the family's ranges,
-whatever its phases, durations or shares. A gait reference is never inside:
-no family draws its kind (five harmonics of a walking curve).
+whatever its phases, durations or shares. A family with the "fourier" kind
+(random Fourier series) draws every multi-sine and gait curve this way too:
+their shape is a sum of sines, read generously as a Fourier series. Without it
+a gait reference is never inside: no other kind draws five harmonics of a
+walking curve.
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ if TYPE_CHECKING:
 
 
 SPLIT_KEY = "training_family"
+SUMS_OF_SINES = ("multisine", "gait")  # what a "fourier" family is read as drawing (see the module docstring)
 
 
 def reference_extent(spec: Mapping[str, Any] | Reference) -> tuple[str, tuple[float, ...], float]:
@@ -48,6 +52,8 @@ def reference_extent(spec: Mapping[str, Any] | Reference) -> tuple[str, tuple[fl
 def family_draws(family: ReferenceFamily, spec: Mapping[str, Any] | Reference) -> bool:
     """Whether `spec` lies inside `family` (see the module docstring)."""
     kind, freqs, amp = reference_extent(spec)
+    if "fourier" in family.kinds and kind in SUMS_OF_SINES:
+        kind = "fourier"
     lo_f, hi_f = family.frequency_hz
     lo_a, hi_a = family.amplitude_deg
     tol = 1e-9

@@ -25,7 +25,7 @@ from numba import njit, typeof
 from ..controller import FRICTION_MODES, antiresonance_law, second_mode_law
 from ..errors import UserError
 from ..mechanism import length_from_stiffness, stiffness_from_length
-from ..reference_packing import FAMILY_PARAMS, R_FREQ, empty_reference_arrays
+from ..reference_packing import FAMILY_PARAMS, FAMILY_UNIFORMS, R_FREQ, empty_reference_arrays
 from ..references import PackedReference, ReferenceFamily, make_reference
 from ..typing_aliases import ArrayLike
 from .config import MAX_EPISODE_STEPS, EnvConfig
@@ -66,7 +66,8 @@ class ControllerInputs(NamedTuple):
 # gym.make gives the limit to its wrapper, not to the env, and single and batched copies must
 # draw the same noise sequence.
 TABLE_STEPS = 1000
-MAX_UNIFORMS = 5 + len(MISMATCH_KEYS) + 2  # reference, mismatch factors, initial stiffness, friction factor
+# reference, mismatch factors, initial stiffness, friction factor
+MAX_UNIFORMS = max(FAMILY_UNIFORMS) + len(MISMATCH_KEYS) + 2
 
 
 def _fixed_reference_size(reference) -> tuple[int, int]:
@@ -96,7 +97,7 @@ class VTSBatch:
             np.array(p.control_gains, dtype=np.float64), config.mode_index,
             0 if config.baseline_stiffness == "antiresonance" else 1,
             FRICTION_MODES.index(config.friction_mode), bool(config.baseline_dk_terms), config.preview_steps,
-            config.preview_stride, bool(self._noise_std().any()))
+            config.preview_stride_steps, bool(self._noise_std().any()))
         # references: a fixed one packed once into every slot, one fixed reference per copy, or the
         # family drawn at each reset
         self.fixed_reference = (None if config.reference is None or references is not None
@@ -123,7 +124,7 @@ class VTSBatch:
         self.ref_kind = np.zeros(n, dtype=np.int64)
         self.ref_params = np.zeros((n, FAMILY_PARAMS))
         self._reference_objects: list[Any] = list(per_copy) if per_copy is not None else [self.fixed_reference] * n
-        margin = (config.preview_steps + 1) * config.preview_stride + 2  # as the earlier reference tables had
+        margin = (config.preview_steps + 1) * config.preview_stride_steps + 2  # as the earlier reference tables had
         noise_len = TABLE_STEPS + margin if self.constants.has_noise else 1
         k_max = p.stiffness_max_nm_per_rad
         self.arrays = CopyArrays(

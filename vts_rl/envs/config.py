@@ -16,7 +16,7 @@ from typing import Any, Mapping
 
 from ..errors import UserError, check_number
 from ..params import DEFAULT_PARAMS, VTSParams
-from ..references import REFERENCE_KINDS, Reference, make_reference
+from ..references import FAMILY_KINDS, Reference, make_reference
 from .observation import O_PREVIEW
 from .scenarios import MISMATCH_KEYS, NOISE_KEYS, SCENARIOS
 
@@ -79,6 +79,7 @@ class EnvConfig:
     termination_penalty: float = 100.0
     preview_steps: int = 5
     preview_stride: int = 2
+    preview_horizon_s: float | None = None
     residual_torque_nm: float = 20.0
     residual_stiffness_nm_per_rad: float = 50.0
     baseline_stiffness: str = "antiresonance"
@@ -104,6 +105,19 @@ class EnvConfig:
     @property
     def mode_index(self) -> int:
         return MODES.index(self.mode)
+
+    @property
+    def preview_stride_steps(self) -> int:
+        """Control steps between previewed angles: preview_horizon_s / preview_steps periods where the
+        horizon is given, else preview_stride."""
+        if self.preview_horizon_s is None:
+            return self.preview_stride
+        return int(round(self.preview_horizon_s * self.control_hz / self.preview_steps))
+
+    @property
+    def preview_span_s(self) -> float:
+        """How far ahead the last previewed angle lies [s]."""
+        return self.preview_steps * self.preview_stride_steps * self.period_s
 
     @property
     def obs_dim(self) -> int:
@@ -150,6 +164,9 @@ class EnvConfig:
             merged["params"] = DEFAULT_PARAMS.replace(**params)
         elif not isinstance(params, VTSParams):
             raise UserError(f"VTS env: params must be a dict of VTSParams fields or a VTSParams, got {params!r}")
+        if merged.get("preview_horizon_s") is not None and "preview_stride" in kwargs:
+            raise UserError("VTS env: preview_stride and preview_horizon_s both given; the horizon sets the stride "
+                             "(pass preview_horizon_s=None to give preview_stride)")
         if isinstance(merged.get("scenario"), list):
             merged["scenario"] = tuple(merged["scenario"])
         config = cls(**merged)
@@ -185,9 +202,23 @@ class EnvConfig:
             _fail("substep_s", f"must not exceed the control period {self.period_s} s, got {self.substep_s!r}")
         for key in ("action_delay_steps", "preview_steps", "preview_stride"):
             check_number(getattr(self, key), f"VTS env: {key}", integer=True, low=1 if key == "preview_stride" else 0)
+        self._validate_preview_horizon()
         for key in ("friction", "baseline_dk_terms"):
             if not isinstance(getattr(self, key), bool):
                 _fail(key, f"must be true or false, got {getattr(self, key)!r}")
+
+    def _validate_preview_horizon(self) -> None:
+        horizon = self.preview_horizon_s
+        if horizon is None:
+            return
+        check_number(horizon, "VTS env: preview_horizon_s", low=0, low_open=True)
+        if self.preview_steps < 1:
+            _fail("preview_horizon_s", f"needs preview_steps >= 1, got preview_steps={self.preview_steps!r}")
+        stride = horizon * self.control_hz / self.preview_steps
+        if abs(stride - round(stride)) > 1e-6 or round(stride) < 1:
+            _fail("preview_horizon_s", f"must be a whole number (>= 1) of control periods per previewed angle: "
+                  f"{horizon!r} s over {self.preview_steps} angles at {self.control_hz} Hz is {stride:.4g} "
+                  "periods each")
 
     def _validate_choices(self) -> None:
         choices = (("mode", MODES), ("reward_shape", REWARD_SHAPES), ("initial_state", ("reference", "rest")),
@@ -231,9 +262,9 @@ class EnvConfig:
             if key not in FAMILY_KEYS:
                 raise UserError(f"VTS env: reference_family has no key {key!r}; known: {', '.join(FAMILY_KEYS)}")
         kinds = fam.get("kinds", ["sine"])
-        if not kinds or any(k not in REFERENCE_KINDS for k in kinds):
+        if not kinds or any(k not in FAMILY_KINDS for k in kinds):
             raise UserError(f"VTS env: reference_family.kinds must be a non-empty list from "
-                             f"{sorted(REFERENCE_KINDS)}, got {kinds!r}")
+                             f"{sorted(FAMILY_KINDS)}, got {kinds!r}")
         for key in ("frequency_hz", "amplitude_deg"):
             rng = fam.get(key, [1.0, 3.0] if key == "frequency_hz" else [10.0, 10.0])
             if (not isinstance(rng, (list, tuple)) or len(rng) != 2

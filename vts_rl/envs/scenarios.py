@@ -23,6 +23,12 @@ SCENARIOS: dict[str, dict[str, Any]] = {
                    "sensor_noise": {"angle_rad": math.radians(0.05), "velocity_rad_per_s": 0.02}},
     "wide_band": {"reference_family": {"kinds": ["sine", "multisine", "chirp", "steps"],
                                        "frequency_hz": [0.5, 3.5], "amplitude_deg": [5.0, 15.0]}},
+    # the agents-with-preview issue's training family: wide_band's kinds plus random Fourier series (1-6
+    # harmonics, the shape of periodic motions such as gait), amplitudes over the range the test sets use
+    # (3-20 deg); the band stays 0.5-3.5 Hz so that the out-of-distribution references (an octave outside
+    # it) stay outside. Chosen from the issue's text and the test sets' declared ranges, not from any result.
+    "broad_band": {"reference_family": {"kinds": ["sine", "multisine", "chirp", "steps", "fourier"],
+                                        "frequency_hz": [0.5, 3.5], "amplitude_deg": [3.0, 20.0]}},
 }
 MISMATCH_KEYS = ("pendulum_mass", "pendulum_inertia", "spring_stiffness", "drive_inertia")
 NOISE_KEYS = ("angle_rad", "velocity_rad_per_s")

@@ -45,6 +45,7 @@ class VTSEnv(gym.Env):
     | `vts_rl/VTS-v0` | `full` | torque and stiffness |
     | `vts_rl/VTSStiffness-v0` | `stiffness` | stiffness only; the feedback-linearization baseline tracks |
     | `vts_rl/VTSResidual-v0` | `residual` | a residual torque and a stiffness offset on top of the baseline |
+    | `vts_rl/VTS-v1`, `vts_rl/VTSStiffness-v1`, `vts_rl/VTSResidual-v1` | as v0 | as v0, observing the reference `V1_PREVIEW["preview_horizon_s"]` ahead (see Version History) |
 
     ## Action Space
 
@@ -62,9 +63,9 @@ class VTSEnv(gym.Env):
 
     ## Observation Space
 
-    `Box(-10, 10, (17,), float32)` for the default preview of 5; every row is
-    value / scale, clipped to [-10, 10]. Angles and velocities are the
-    measured ones (sensor noise where configured).
+    `Box(-10, 10, (12 + preview_steps,), float32)`: (17,) for v0's preview of
+    5 angles; every row is value / scale, clipped to [-10, 10]. Angles and
+    velocities are the measured ones (sensor noise where configured).
 
     | index | observation | unit | scale |
     |-------|-------------|------|-------|
@@ -75,8 +76,12 @@ class VTSEnv(gym.Env):
     | 4 | stiffness k (nominal map of the bearing position) | Nm/rad | (k - k_mid) / k_half |
     | 5 | tracking error q_d - q_o | rad | 0.05 |
     | 6-10 | q_d and its 1st-4th derivatives | rad/s^n | 0.5, 5, 50, 500, 5000 |
-    | 11-15 | q_d at t + j * preview_stride * period, j = 1..preview_steps | rad | 0.5 |
-    | 16 | reference's dominant frequency f | Hz | (f - 2) / 2 |
+    | 11 .. 10 + P | q_d at t + j * s * period, j = 1..P (P = preview_steps, s = preview_stride, or preview_horizon_s / P periods) | rad | 0.5 |
+    | 11 + P | reference's dominant frequency f | Hz | (f - 2) / 2 |
+
+    What the preview tells about the future is the reference's own angle at those times, nothing
+    else (the dominant frequency is the current one); the last previewed angle lies P * s periods
+    ahead. An online controller with the same knowledge is the MPC baseline of the same horizon.
 
     ## Rewards
 
@@ -154,6 +159,7 @@ class VTSEnv(gym.Env):
     | `termination_penalty` | float | 100 | reward penalty on termination [-] |
     | `preview_steps` | int | 5 | future reference angles in the observation |
     | `preview_stride` | int | 2 | steps between previewed angles |
+    | `preview_horizon_s` | float or None | None (v1: see Version History) | how far ahead the last previewed angle lies [s]; sets the stride to preview_horizon_s / preview_steps periods (a whole number); give it or `preview_stride`, not both |
     | `residual_torque_nm` | float | 20 | residual torque range [Nm] (`VTSResidual-v0`) |
     | `residual_stiffness_nm_per_rad` | float | 50 | residual stiffness range [Nm/rad] (`VTSResidual-v0`) |
     | `baseline_stiffness` | str | antiresonance | law of the residual task's baseline stiffness (`antiresonance`, `second_mode`) |
@@ -165,6 +171,10 @@ class VTSEnv(gym.Env):
     ## Version History
 
     * v0: initial version (`reward_shape` added later; its default keeps the original reward).
+      Preview: 5 angles over 0.1 s.
+    * v1: the preview of `V1_PREVIEW` (`vts_rl.envs`): angles over a longer horizon, chosen by the
+      measurement in studies/preview_horizon (a distilled student's energy against its teacher's for
+      horizons 0.1-2 s). Everything else as v0; v0 and every agent trained on it are unchanged.
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 100}

@@ -14,6 +14,8 @@ keyword arguments, verbatim, with `policy_kwargs` nested as YAML):
     checkpoint_freq: 20000
     torch_threads: 1
     model_kwargs: {policy: MlpPolicy, learning_rate: 0.0003, policy_kwargs: {net_arch: [64, 64]}}
+    init_from: runs/bc_stiffness          # optional: start from this agent's policy and observation statistics
+                                          # (fine-tuning a distilled agent, `vts-rl distill`; same network)
 
 `action_noise: {type: normal, sigma: 0.1}` inside model_kwargs builds SB3's
 NormalActionNoise; `activation_fn: tanh` inside policy_kwargs names a torch
@@ -51,6 +53,7 @@ TOP_LEVEL: dict[str, Any] = {
     "env_id": str, "env_kwargs": dict, "algo": str, "n_envs": int, "total_timesteps": int, "seed": int,
     "normalize": (dict, bool), "eval": dict, "checkpoint_freq": int, "torch_threads": int, "model_kwargs": dict,
 }
+OPTIONAL: dict[str, Any] = {"init_from": str}  # keys without a default: absent unless given
 DEFAULTS: dict[str, Any] = {"env_kwargs": {}, "n_envs": 1, "seed": 0, "normalize": False,
             "eval": {"freq": 10000, "episodes": 5, "env_kwargs": {}}, "checkpoint_freq": 10000,
             "torch_threads": 1}
@@ -139,8 +142,8 @@ def validate_config(config: dict[str, Any], origin: str = "config") -> dict[str,
     :raises ConfigError: one line naming `origin`, the key and the value
     """
     for key in config:
-        if key not in TOP_LEVEL:
-            raise ConfigError(f"{origin}: unknown key {key!r}; known: {', '.join(TOP_LEVEL)}")
+        if key not in TOP_LEVEL and key not in OPTIONAL:
+            raise ConfigError(f"{origin}: unknown key {key!r}; known: {', '.join([*TOP_LEVEL, *OPTIONAL])}")
     for key in ("env_id", "algo", "total_timesteps", "model_kwargs"):
         if key not in config:
             raise ConfigError(f"{origin}: missing key {key!r}")
@@ -148,6 +151,11 @@ def validate_config(config: dict[str, Any], origin: str = "config") -> dict[str,
     resolved.update(copy.deepcopy(config))
     for key, expected in TOP_LEVEL.items():
         _check_type(resolved[key], expected, key, origin)
+    if "init_from" in resolved:
+        _check_type(resolved["init_from"], str, "init_from", origin)
+        if resolved["algo"] != "ppo":
+            raise ConfigError(f"{origin}: init_from starts from a distilled PPO policy; algo must be ppo, got "
+                              f"{resolved['algo']!r}")
     if resolved["algo"] not in ALGOS:
         raise ConfigError(f"{origin}: algo must be one of {', '.join(ALGOS)}, got {resolved['algo']!r}")
     for key in ("n_envs", "total_timesteps", "checkpoint_freq", "torch_threads"):

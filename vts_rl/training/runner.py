@@ -271,6 +271,8 @@ def train(config: dict[str, Any], run_dir: PathLike, command: Sequence[str] | No
         set_random_seed(config["seed"])
         env, eval_env = make_envs(config, config["seed"])
         model = new_model(config, env)
+        if config.get("init_from"):
+            start_from(model, env, config["init_from"])
         run_dir.mkdir(parents=True, exist_ok=True)
         write_text(run_dir / "config.yaml", yaml.safe_dump(config, sort_keys=False))
         write_text(run_dir / "command.txt", portable_command(command or ["vts-rl", *sys.argv[1:]]) + "\n")
@@ -345,6 +347,28 @@ def new_model(config: dict[str, Any], env: Any) -> Any:
     """A fresh model of the config's algorithm on `env` (CPU, the config's seed and model_kwargs)."""
     return algo_class(config["algo"])(env=env, seed=config["seed"], device="cpu", verbose=0,
                                       **build_model_kwargs(config))
+
+
+def start_from(model: Any, env: Any, agent: PathLike) -> None:
+    """Load an agent's policy weights and observation statistics into a fresh `model` on `env` (RL
+    fine-tuning of a distilled agent). The networks must have the same shapes.
+
+    :raises UserError: one line naming the agent and what differs
+    """
+    from ..agents import load_agent
+
+    source = load_agent(agent)
+    theirs, ours = source.model.policy.state_dict(), model.policy.state_dict()
+    for name, value in ours.items():
+        if name not in theirs or tuple(theirs[name].shape) != tuple(value.shape):
+            shape = tuple(theirs[name].shape) if name in theirs else "missing"
+            raise UserError(f"init_from {agent}: its policy's {name} is {shape}, this config's is "
+                            f"{tuple(value.shape)}; use the same network and env")
+    model.policy.load_state_dict(theirs)
+    if source.obs_rms is not None:
+        if not _is_normalized(env):
+            raise UserError(f"init_from {agent}: it normalizes observations; this config has normalize: false")
+        env.obs_rms = source.obs_rms
 
 
 def _logger(run_dir: Path):

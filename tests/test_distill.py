@@ -1,0 +1,154 @@
+"""Behaviour cloning + DAgger from a model-based teacher (`vts_rl.distill`) and RL fine-tuning from it."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from vts_rl.cli import main as cli_main
+from vts_rl.distill import distill, load_distill_config
+from vts_rl.distill.config import DistillConfigError
+
+# one reference: a few hundred steps of the teacher teach its one constant stiffness
+SINE = {"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0}
+STUDENT = {"env_id": "vts_rl/VTSStiffness-v1", "env_kwargs": {"reference": SINE, "reward_shape": "log"},
+           "algo": "ppo", "n_envs": 4, "total_timesteps": 256, "seed": 0,
+           "normalize": {"norm_obs": True, "norm_reward": True}, "torch_threads": 1, "checkpoint_freq": 10_000,
+           "eval": {"freq": 10_000, "episodes": 1},
+           "model_kwargs": {"policy": "MlpPolicy", "n_steps": 64, "batch_size": 64, "n_epochs": 1,
+                            "policy_kwargs": {"net_arch": [16, 16], "log_std_init": -2.0},
+                            "temporal_smoothness": 1.0}}
+DISTILL = {"student": "student.yaml", "teacher": "oracle", "rounds": 2, "steps_per_round": 800,
+           "beta": [1.0, 0.5], "fit": {"epochs": 3, "batch_size": 256, "learning_rate": 0.003}, "seed": 0}
+
+
+def _write(tmp_path: Path, distill_cfg: dict | None = None, student: dict | None = None) -> Path:
+    (tmp_path / "student.yaml").write_text(yaml.safe_dump(student or STUDENT))
+    path = tmp_path / "distill.yaml"
+    path.write_text(yaml.safe_dump(distill_cfg or DISTILL))
+    return path
+
+
+@pytest.fixture(scope="module")
+def distilled(tmp_path_factory) -> Path:
+    tmp = tmp_path_factory.mktemp("distill")
+    out = tmp / "agent"
+    assert cli_main(["distill", str(_write(tmp)), "--out", str(out), "--quiet"]) == 0
+    return out
+
+
+def test_a_distilled_agent_is_an_ordinary_agent_that_imitates_its_teacher(distilled):
+    import json
+
+    from vts_rl.agents import load_agent
+    from vts_rl.benchmark.metrics import batch_metrics
+    from vts_rl.methods import BASELINES, Method
+    from vts_rl.suite_spec import ReferenceSpec
+
+    for name in ("final_model.zip", "vecnormalize.pkl", "config.yaml", "distill.yaml", "distill.json", "meta.json",
+                 "command.txt"):
+        assert (distilled / name).is_file(), name
+    rounds = json.loads((distilled / "distill.json").read_text())["rounds"]
+    assert [r["beta"] for r in rounds] == [1.0, 0.5] and rounds[1]["dataset"] == 1600
+    assert 0.0 < rounds[1]["teacher_share"] < 1.0  # round 1 mixes teacher and student steps
+    agent = load_agent(distilled)
+    assert agent.env_id == "vts_rl/VTSStiffness-v1" and agent.normalization == "vecnormalize.pkl"
+    # on a sine, the cloned stiffness is nearer the oracle's than the middle of the range the untrained
+    # network starts at
+    ref = [ReferenceSpec(SINE)]
+    student = batch_metrics(agent.env_id, ref, [0], lambda env: agent.batch_policy(), 300, {})[0][3]
+    oracle = batch_metrics("vts_rl/VTSStiffness-v0", ref, [0],
+                           Method("oracle", "baseline", "vts_rl/VTSStiffness-v0", BASELINES["oracle"][1]).batch_policy,
+                           300, {})[0][3]
+    k_mid = 200.0
+    assert abs(student["mean_stiffness_nm_per_rad"] - oracle["mean_stiffness_nm_per_rad"]) < abs(
+        k_mid - oracle["mean_stiffness_nm_per_rad"])
+
+
+def test_the_same_seed_gives_the_same_student_to_the_bit(distilled, tmp_path):
+    import torch
+
+    from vts_rl.agents import load_agent
+
+    again = distill(load_distill_config(_write(tmp_path)), tmp_path / "again", progress=False)
+    ours, theirs = load_agent(distilled).model.policy.state_dict(), load_agent(again).model.policy.state_dict()
+    assert all(torch.equal(ours[k], theirs[k]) for k in ours)
+
+
+def test_fitting_lowers_the_error_and_the_smoothness_term_smooths():
+    import torch
+
+    from vts_rl.distill.dagger import fit
+    from vts_rl.envs.vector import make_sb3_vec_env
+    from vts_rl.training.config import validate_config
+    from vts_rl.training.runner import new_model
+
+    config = validate_config(dict(STUDENT))
+    model = new_model(config, make_sb3_vec_env(config["env_id"], 2, seed=0, **config["env_kwargs"]))
+    rng = np.random.default_rng(0)
+    x = rng.standard_normal((512, 22)).astype(np.float32)
+    y = np.tanh(x[:, :1] + 0.5 * x[:, 1:2]).astype(np.float32)
+    with torch.no_grad():
+        before = float(torch.mean((model.policy.get_distribution(torch.as_tensor(x)).mode() - torch.as_tensor(y)) ** 2))
+    after = fit(model.policy, x, y, epochs=30, batch_size=128, learning_rate=0.01, rng=rng)
+    assert after < 0.2 * before
+    # pairs of wildly different inputs: a strong smoothness weight pulls their actions together
+    pairs = np.stack([np.arange(0, 512, 2), np.arange(1, 512, 2)], axis=1)
+
+    def spread(policy):
+        with torch.no_grad():
+            a = policy.get_distribution(torch.as_tensor(x)).mode().numpy()[:, 0]
+        return float(np.mean(np.abs(a[pairs[:, 1]] - a[pairs[:, 0]])))
+
+    rough = spread(model.policy)
+    fit(model.policy, x, y, epochs=30, batch_size=128, learning_rate=0.01, rng=rng, consecutive=pairs, smoothness=5.0)
+    assert spread(model.policy) < 0.5 * rough
+
+
+@pytest.mark.parametrize("change, fragment", [
+    ({"colour": 1}, "unknown key 'colour'"),
+    ({"teacher": "optimal"}, "teacher must be a feedback baseline"),
+    ({"teacher": "mpc_h0.25"}, "its student must act in the full task"),
+    ({"beta": [0.5, 0.5]}, "beta[0] must be 1"),
+    ({"beta": [1.0]}, "beta must list one probability per round"),
+    ({"fit": {"epochs": 0}}, "fit.epochs"),
+    ({"fit": [1]}, "fit must be a mapping"),
+    ({"student": "nowhere.yaml"}, "no such training config"),
+])
+def test_bad_distillation_configs_are_one_line_errors_naming_the_file_and_key(tmp_path, change, fragment):
+    path = _write(tmp_path, {**DISTILL, **change})
+    with pytest.raises(DistillConfigError) as info:
+        load_distill_config(path)
+    message = str(info.value)
+    assert str(path) in message and fragment in message and "\n" not in message
+
+
+def test_a_student_must_be_ppo(tmp_path):
+    sac = {**STUDENT, "algo": "sac", "model_kwargs": {"policy": "MlpPolicy"}}
+    with pytest.raises(DistillConfigError, match="clones into a PPO policy"):
+        load_distill_config(_write(tmp_path, student=sac))
+
+
+def test_rl_fine_tuning_starts_from_the_distilled_policy(distilled, tmp_path):
+    from vts_rl.agents import load_agent
+    from vts_rl.errors import UserError
+    from vts_rl.training.config import validate_config
+    from vts_rl.training.runner import make_envs, new_model, start_from, train
+
+    config = validate_config({**STUDENT, "init_from": str(distilled)})
+    env, _ = make_envs(config, 0)
+    model = new_model(config, env)
+    start_from(model, env, distilled)
+    source = load_agent(distilled)
+    obs = np.random.default_rng(1).standard_normal((16, 22)).astype(np.float32)
+    ours, _ = model.predict(env.normalize_obs(obs), deterministic=True)
+    theirs, _ = source.predict(obs, deterministic=True)
+    np.testing.assert_array_equal(ours, theirs)
+    run = train(config, tmp_path / "tuned", progress_bar=False)
+    assert (run / "final_model.zip").is_file() and load_agent(run).env_id == "vts_rl/VTSStiffness-v1"
+    wider = validate_config({**STUDENT, "model_kwargs": {**STUDENT["model_kwargs"],
+                                                         "policy_kwargs": {"net_arch": [32, 32]}}})
+    env2, _ = make_envs(wider, 0)
+    with pytest.raises(UserError, match="use the same network and env"):
+        start_from(new_model(wider, env2), env2, distilled)

@@ -1,0 +1,133 @@
+"""Distillation configs: a student (a training config) and how it learns from a teacher, one YAML file.
+
+    student: configs/ppo_stiffness_v1.yaml   # its env, observation normalization and network; RL fine-tuning
+                                             # trains it further (`init_from` in a training config)
+    teacher: oracle                          # a model-based baseline by name (`methods.BASELINES`; the MPC ones
+                                             # on the full task)
+    rounds: 4                                # round 0: behaviour cloning on the teacher's own rollouts; then DAgger
+    steps_per_round: 20000                   # env steps collected per round (all copies together)
+    beta: [1.0, 0.5, 0.25, 0.0]              # per round: probability that a step executes the teacher's action
+    fit: {epochs: 10, batch_size: 1024, learning_rate: 0.001}   # supervised fit on the aggregated data;
+                                             # fit.temporal_smoothness: the student's own by default
+    seed: 0
+
+`student` is resolved relative to the project root when it is not a file relative to the config.
+Errors are one line naming the file, the key and the value.
+"""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+from typing import Any
+
+from ..errors import UserError, check_number
+from ..typing_aliases import PathLike
+from ..yaml_files import read_yaml
+
+KEYS = ("student", "teacher", "rounds", "steps_per_round", "beta", "fit", "seed", "student_overrides")
+FIT_KEYS = {"epochs": 10, "batch_size": 1024, "learning_rate": 1e-3, "temporal_smoothness": None}
+DEFAULTS: dict[str, Any] = {"rounds": 4, "steps_per_round": 20000, "beta": None, "fit": dict(FIT_KEYS), "seed": 0,
+                            "student_overrides": []}
+
+
+class DistillConfigError(UserError):
+    """A bad distillation config: the message names the file and the key."""
+
+
+def _student_path(value: Any, origin: Path) -> Path:
+    from ..shipped import shipped_root
+
+    if not isinstance(value, str):
+        raise DistillConfigError(f"{origin}: student must be the path of a training config, got {value!r}")
+    for base in (origin.parent, shipped_root()):
+        path = (base / value).resolve()
+        if path.is_file():
+            return path
+    raise DistillConfigError(f"{origin}: student {value!r}: no such training config")
+
+
+def load_distill_config(path: PathLike) -> dict[str, Any]:
+    """Read and validate a distillation config; the student's training config is loaded and validated too.
+
+    :param path: the YAML file
+    :returns: the resolved config, with `student_config` (the resolved training config) added
+    :raises DistillConfigError: one line naming the file, key and value
+    """
+    origin = Path(path)
+    raw = read_yaml(origin, "config", error=DistillConfigError)
+    if not isinstance(raw, dict):
+        raise DistillConfigError(f"{origin}: a distillation config must be a mapping of keys, got {raw!r}")
+    for key in raw:
+        if key not in KEYS:
+            raise DistillConfigError(f"{origin}: unknown key {key!r}; known: {', '.join(KEYS)}")
+    for key in ("student", "teacher"):
+        if key not in raw:
+            raise DistillConfigError(f"{origin}: missing key {key!r}")
+    if not isinstance(raw.get("fit", {}), dict):
+        raise DistillConfigError(f"{origin}: fit must be a mapping, got {raw['fit']!r}")
+    cfg: dict[str, Any] = copy.deepcopy(DEFAULTS)
+    cfg.update(copy.deepcopy(raw))
+    cfg["fit"] = {**{k: v for k, v in FIT_KEYS.items() if v is not None}, **(raw.get("fit") or {})}
+    student = _student(cfg, origin)
+    _check_teacher(cfg["teacher"], student, origin)
+    check_number(cfg["rounds"], f"{origin}: rounds", integer=True, low=1, high=1000, error=DistillConfigError)
+    check_number(cfg["steps_per_round"], f"{origin}: steps_per_round", integer=True, low=1, error=DistillConfigError)
+    check_number(cfg["seed"], f"{origin}: seed", integer=True, low=0, high=2**32 - 1, error=DistillConfigError)
+    cfg["beta"] = _beta(cfg["beta"], cfg["rounds"], origin)
+    _check_fit(cfg["fit"], origin)
+    cfg["fit"].setdefault("temporal_smoothness", student["model_kwargs"].get("temporal_smoothness", 0.0))
+    cfg["student"] = str(cfg["student"])
+    cfg["student_config"] = student
+    return cfg
+
+
+def _student(cfg: dict[str, Any], origin: Path) -> dict[str, Any]:
+    from ..training.config import load_config
+
+    student_file = _student_path(cfg["student"], origin)
+    overrides = cfg["student_overrides"]
+    if not isinstance(overrides, list) or not all(isinstance(o, str) for o in overrides):
+        raise DistillConfigError(f"{origin}: student_overrides must be a list of key=value strings, got {overrides!r}")
+    student = load_config(student_file, overrides)
+    if student["algo"] != "ppo":
+        raise DistillConfigError(f"{origin}: student {cfg['student']!r} trains {student['algo']!r}; distillation "
+                                 "clones into a PPO policy (a Gaussian actor whose mean is fitted)")
+    return student
+
+
+def _check_teacher(teacher: Any, student: dict[str, Any], origin: Path) -> None:
+    from ..methods import BASELINES, OPTIMAL, is_mpc
+
+    if not isinstance(teacher, str) or teacher not in BASELINES or teacher == OPTIMAL:
+        known = ", ".join(b for b in BASELINES if b != OPTIMAL)
+        raise DistillConfigError(f"{origin}: teacher must be a feedback baseline ({known}), got {teacher!r}")
+    if is_mpc(teacher) and not student["env_id"].startswith("vts_rl/VTS-"):
+        raise DistillConfigError(f"{origin}: teacher {teacher!r} commands torque and stiffness; its student must act "
+                                 f"in the full task (vts_rl/VTS-v*), got {student['env_id']!r}")
+
+
+def _beta(beta: Any, rounds: int, origin: Path) -> list[float]:
+    if beta is None:  # imitation's default schedule: teacher only in round 0, then halving
+        beta = [0.5 ** r for r in range(rounds)]
+    if not isinstance(beta, list) or len(beta) != rounds:
+        raise DistillConfigError(f"{origin}: beta must list one probability per round ({rounds}), got {beta!r}")
+    for value in beta:
+        check_number(value, f"{origin}: beta entry", low=0, high=1, error=DistillConfigError)
+    if beta[0] != 1:
+        raise DistillConfigError(f"{origin}: beta[0] must be 1 (round 0 clones the teacher's own rollouts; the "
+                                 f"student has not been fitted yet), got {beta[0]!r}")
+    return [float(b) for b in beta]
+
+
+def _check_fit(fit: dict[str, Any], origin: Path) -> None:
+    for key, value in fit.items():
+        if key not in FIT_KEYS:
+            raise DistillConfigError(f"{origin}: unknown key 'fit.{key}'; known: {', '.join(FIT_KEYS)}")
+        if key == "temporal_smoothness":
+            for v in value if isinstance(value, list) else [value]:
+                check_number(v, f"{origin}: fit.temporal_smoothness entry", low=0, error=DistillConfigError)
+            continue
+        integer = key != "learning_rate"
+        check_number(value, f"{origin}: fit.{key}", integer=integer, low=0 if not integer else 1,
+                     low_open=not integer, error=DistillConfigError)

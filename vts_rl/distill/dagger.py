@@ -1,0 +1,258 @@
+"""Behaviour cloning and DAgger from a model-based teacher into an SB3 PPO policy.
+
+Round 0 runs the teacher in the student's env and records (observation, teacher action) pairs; the
+student's Gaussian mean is fitted to them by least squares (behaviour cloning). Every later round r
+runs the env with, at each step and copy, the teacher's action with probability beta[r] and the
+student's otherwise, labels every visited state with the teacher's action (the teacher reads the env's
+state through `controller_inputs()`, as it does when it controls), aggregates the data and refits
+(DAgger, Ross et al. 2011). The result is an ordinary agent directory (final_model.zip,
+vecnormalize.pkl, config.yaml = the student's training config) that `agents.load_agent` evaluates
+like any trained agent and `vts-rl train` can fine-tune with RL (`init_from`).
+
+Why not the `imitation` library: its last release (1.0.1) pins gymnasium ~= 0.29 and
+stable-baselines3 ~= 2.2.1, older than the versions this package runs on (gymnasium 1.x, SB3 2.9),
+and its DAgger imports Hugging Face `datasets`. The loop here is the same algorithm (per-step beta
+mixing as imitation's `InteractiveTrajectoryCollector`), with the teacher labelling from the env's own
+state instead of from observations.
+
+The observation normalization is fixed after round 0 (the statistics of the teacher's rollouts): a
+student refitted each round on inputs that moved would chase its own scale.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+import yaml
+
+from ..atomic import write_text
+from ..errors import UserError
+from ..typing_aliases import PathLike
+
+ROUND_SEED_STRIDE = 100_003  # env seed of round r: seed + r * stride (copies get seed + i): rounds never share a draw
+
+
+@dataclass
+class Dataset:
+    """Aggregated (raw observation, teacher action) pairs, float32, and the index pairs (i, j) of samples
+    that are consecutive steps of one episode (for the temporal smoothness term)."""
+
+    observations: list[np.ndarray] = field(default_factory=list)
+    actions: list[np.ndarray] = field(default_factory=list)
+    consecutive: list[np.ndarray] = field(default_factory=list)
+
+    def add(self, obs: np.ndarray, actions: np.ndarray, consecutive: np.ndarray) -> None:
+        offset = len(self)
+        self.observations.append(np.asarray(obs, dtype=np.float32).copy())
+        self.actions.append(np.asarray(actions, dtype=np.float32).copy())
+        self.consecutive.append(np.asarray(consecutive, dtype=np.int64) + offset)
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return np.concatenate(self.observations), np.concatenate(self.actions), np.concatenate(self.consecutive)
+
+    def __len__(self) -> int:
+        return int(sum(len(o) for o in self.observations))
+
+
+class ObsNormalizer:
+    """VecNormalize's observation transform with fixed statistics: clip((obs - mean) / sqrt(var + eps))."""
+
+    def __init__(self, observations: np.ndarray, clip_obs: float = 10.0, epsilon: float = 1e-8) -> None:
+        from stable_baselines3.common.running_mean_std import RunningMeanStd
+
+        self.rms = RunningMeanStd(shape=observations.shape[1:])
+        self.rms.update(np.asarray(observations, dtype=np.float64))
+        self.clip_obs, self.epsilon = float(clip_obs), float(epsilon)
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        o = (np.asarray(obs, dtype=np.float64) - self.rms.mean) / np.sqrt(self.rms.var + self.epsilon)
+        return np.clip(o, -self.clip_obs, self.clip_obs).astype(np.float32)
+
+
+def student_actions(policy: Any, normalized_obs: np.ndarray) -> np.ndarray:
+    """The student's deterministic actions (its Gaussian mean), clipped to the action box as the env clips."""
+    import torch
+
+    with torch.no_grad():
+        mean = policy.get_distribution(torch.as_tensor(normalized_obs)).mode()
+    return np.clip(mean.numpy(), -1.0, 1.0).astype(np.float32)
+
+
+def collect(env: Any, teacher: Any, policy: Any | None, normalizer: ObsNormalizer | None, beta: float, steps: int,
+            rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict[str, float]]:
+    """Run `env` (an SB3 VecEnv of n copies) for steps // n steps; return the visited raw observations, the
+    teacher's action at each (step-major: sample t * n + i is copy i at step t), the (K, 2) index pairs of
+    consecutive steps of one episode, and what the round saw (teacher share, student-teacher action
+    RMS [-], episodes ended).
+
+    :param teacher: SB3-style predict reading the env's state (a `baselines.ControllerPolicy`)
+    :param policy: the student's SB3 policy (None in round 0: beta must be 1)
+    :param beta: probability that a step executes the teacher's action
+    """
+    n = env.num_envs
+    obs = env.reset()
+    observations, labels, executed_teacher, sq_err, ended = [], [], 0, 0.0, 0
+    continues = []  # per step: which copies' next sample is the same episode's next step
+    for _ in range(max(1, steps // n)):
+        label, _ = teacher.predict(obs, deterministic=True)
+        label = np.clip(np.asarray(label, dtype=np.float32).reshape(n, -1), -1.0, 1.0)
+        observations.append(np.asarray(obs, dtype=np.float32).copy())
+        labels.append(label)
+        if policy is None or normalizer is None or beta >= 1.0:
+            action = label
+            executed_teacher += n
+        else:
+            own = student_actions(policy, normalizer(obs))
+            sq_err += float(np.sum((own - label) ** 2))
+            use_teacher = rng.random(n) < beta
+            executed_teacher += int(use_teacher.sum())
+            action = np.where(use_teacher[:, None], label, own)
+        obs, _, dones, _ = env.step(action)
+        ended += int(np.sum(dones))
+        continues.append(~np.asarray(dones, dtype=bool))
+    o, a = np.concatenate(observations), np.concatenate(labels)
+    cont = np.array(continues[:-1], dtype=bool).reshape(-1, n)  # the last step's successor was not recorded
+    t, i = np.nonzero(cont)
+    pairs = np.stack([t * n + i, (t + 1) * n + i], axis=1)
+    mixed = policy is not None and beta < 1.0
+    stats = {"samples": float(len(o)), "teacher_share": executed_teacher / len(o),
+             "student_action_rms": float(np.sqrt(sq_err / a.size)) if mixed else float("nan"),
+             "episodes_ended": float(ended)}
+    return o, a, pairs, stats
+
+
+def fit(policy: Any, observations: np.ndarray, actions: np.ndarray, epochs: int, batch_size: int,
+        learning_rate: float, rng: np.random.Generator, consecutive: np.ndarray | None = None,
+        smoothness: Sequence[float] | float = 0.0) -> float:
+    """Least-squares fit of the policy's action mean to `actions` on normalized `observations`, plus
+    SmoothPPO's temporal term sum_d w_d mean |mu_d(s_{t+1}) - mu_d(s_t)| over a minibatch of the
+    `consecutive` index pairs (weights `smoothness`, one per action dimension or one for all; the
+    student's own `temporal_smoothness`: without it a cloned constant stiffness follows the motion's
+    phase, and every bearing motion costs energy). Returns the last epoch's mean squared error [-]."""
+    import torch
+
+    critic = ("value_net", "mlp_extractor.value_net")
+    params = [p for name, p in policy.named_parameters() if not name.startswith(critic) and name != "log_std"]
+    optimizer = torch.optim.Adam(params, lr=learning_rate)
+    x_all, y_all = torch.as_tensor(observations), torch.as_tensor(actions)
+    weights = torch.as_tensor(np.broadcast_to(np.asarray(smoothness, dtype=np.float32), (actions.shape[1],)).copy())
+    smooth = consecutive is not None and len(consecutive) > 0 and bool((weights > 0).any())
+    last = float("nan")
+    for _ in range(epochs):
+        order = rng.permutation(len(x_all))
+        total, count = 0.0, 0
+        for start in range(0, len(order), batch_size):
+            idx = torch.as_tensor(order[start:start + batch_size])
+            pred = policy.get_distribution(x_all[idx]).mode()
+            mse = torch.mean((pred - y_all[idx]) ** 2)
+            loss = mse
+            if smooth:
+                assert consecutive is not None
+                pick = consecutive[rng.integers(len(consecutive), size=min(batch_size, len(consecutive)))]
+                both = policy.get_distribution(x_all[torch.as_tensor(pick.reshape(-1))]).mode()
+                both = both.reshape(len(pick), 2, -1)
+                loss = loss + ((both[:, 1] - both[:, 0]).abs() * weights).sum(dim=1).mean()
+            optimizer.zero_grad()
+            loss.backward()
+            optimizer.step()
+            total += mse.item() * len(idx)
+            count += len(idx)
+        last = total / count
+    return last
+
+
+def _student_env(student: dict[str, Any], seed: int) -> Any:
+    from ..envs.vector import make_sb3_vec_env
+
+    return make_sb3_vec_env(student["env_id"], student["n_envs"], seed=seed, **student["env_kwargs"])
+
+
+def _teacher(name: str, env: Any, env_id: str) -> Any:
+    from ..methods import BASELINES, Method
+
+    return Method(name, "baseline", env_id, BASELINES[name][1]).policy(env)
+
+
+def distill(config: dict[str, Any], out: PathLike, command: Sequence[str] | None = None,
+            progress: bool = True) -> Path:
+    """Run behaviour cloning + DAgger as `config` says (`load_distill_config`) and write the agent to `out`.
+
+    :param config: the resolved distillation config
+    :param out: the agent directory to write (must not exist); written under a temporary name, then renamed
+    :param command: the command line recorded in command.txt
+    :returns: the agent directory
+    """
+    import torch
+    from stable_baselines3.common.utils import set_random_seed
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+    import vts_rl
+
+    from ..training.runner import _git_commit, new_model, portable_command
+
+    out = Path(out)
+    if out.exists():
+        raise UserError(f"{out} already exists; choose another --out")
+    student = config["student_config"]
+    torch.set_num_threads(student["torch_threads"])
+    set_random_seed(config["seed"])
+    rng = np.random.default_rng(config["seed"])
+    template = _student_env(student, config["seed"])
+    norm = student["normalize"] if student["normalize"] is not False else {}
+    vec: Any = VecNormalize(VecMonitor(template), **norm) if student["normalize"] is not False else template
+    model = new_model({**student, "seed": config["seed"]}, vec)
+    policy = model.policy
+    fit_cfg = config["fit"]
+    data, normalizer, rounds = Dataset(), None, []
+    started = time.perf_counter()
+    for r, beta in enumerate(config["beta"]):
+        env = _student_env(student, config["seed"] + (r + 1) * ROUND_SEED_STRIDE)
+        teacher = _teacher(config["teacher"], env, student["env_id"])
+        obs, labels, pairs, stats = collect(env, teacher, policy if r else None, normalizer, beta,
+                                            config["steps_per_round"], rng)
+        env.close()
+        data.add(obs, labels, pairs)
+        if normalizer is None:
+            normalizer = ObsNormalizer(obs, norm.get("clip_obs", 10.0), norm.get("epsilon", 1e-8))
+        x, y, consecutive = data.arrays()
+        stats["fit_mse"] = fit(policy, normalizer(x), y, fit_cfg["epochs"], fit_cfg["batch_size"],
+                               fit_cfg["learning_rate"], rng, consecutive, fit_cfg["temporal_smoothness"])
+        stats.update(round=float(r), beta=float(beta), dataset=float(len(data)),
+                     elapsed_s=time.perf_counter() - started)
+        rounds.append(stats)
+        if progress:
+            print(f"round {r}: beta {beta:g}, {int(stats['samples'])} samples (dataset {len(data)}), student-teacher "
+                  f"action RMS {stats['student_action_rms']:.4f}, fit MSE {stats['fit_mse']:.5f}, "
+                  f"{stats['elapsed_s']:.0f} s", file=sys.stderr, flush=True)
+    tmp = out.parent / f".tmp_{out.name}_{os.getpid()}"
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir(parents=True)
+    try:
+        model.save(tmp / "final_model.zip")
+        if isinstance(vec, VecNormalize):
+            assert normalizer is not None
+            vec.obs_rms = normalizer.rms  # type: ignore[assignment]  # a Box observation: one RunningMeanStd
+            vec.save(str(tmp / "vecnormalize.pkl"))
+        write_text(tmp / "config.yaml", yaml.safe_dump(student, sort_keys=False))
+        public = {k: v for k, v in config.items() if k != "student_config"}
+        write_text(tmp / "distill.yaml", yaml.safe_dump(public, sort_keys=False))
+        write_text(tmp / "distill.json", json.dumps({"rounds": rounds}, indent=2) + "\n")
+        write_text(tmp / "command.txt", portable_command(command or ["vts-rl", *sys.argv[1:]]) + "\n")
+        write_text(tmp / "meta.json", json.dumps({"package": "vts-rl", "version": vts_rl.__version__,
+                                                  "git_commit": _git_commit(), "seed": config["seed"],
+                                                  "teacher": config["teacher"],
+                                                  "started": time.strftime("%Y-%m-%dT%H:%M:%S%z")},
+                                                 indent=2, sort_keys=True) + "\n")
+        os.replace(tmp, out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return out
