@@ -152,3 +152,12 @@ def test_rl_fine_tuning_starts_from_the_distilled_policy(distilled, tmp_path):
     env2, _ = make_envs(wider, 0)
     with pytest.raises(UserError, match="use the same network and env"):
         start_from(new_model(wider, env2), env2, distilled)
+
+
+def test_the_shipped_distillation_configs_validate():
+    root = Path(__file__).resolve().parents[1]
+    paths = sorted((root / "configs" / "distill").glob("*.yaml"))
+    assert paths
+    for path in paths:
+        cfg = load_distill_config(path)
+        assert cfg["student_config"]["env_id"].endswith("-v1")
