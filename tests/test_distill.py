@@ -12,7 +12,7 @@ from vts_rl.distill.config import DistillConfigError
 
 # one reference: a few hundred steps of the teacher teach its one constant stiffness
 SINE = {"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0}
-STUDENT = {"env_id": "vts_rl/VTSStiffness-v1", "env_kwargs": {"reference": SINE, "reward_shape": "log"},
+STUDENT = {"env_id": "vts_rl/VTSStiffness-v0", "env_kwargs": {"reference": SINE, "reward_shape": "log"},
            "algo": "ppo", "n_envs": 4, "total_timesteps": 256, "seed": 0,
            "normalize": {"norm_obs": True, "norm_reward": True}, "torch_threads": 1, "checkpoint_freq": 10_000,
            "eval": {"freq": 10_000, "episodes": 1},
@@ -53,7 +53,7 @@ def test_a_distilled_agent_is_an_ordinary_agent_that_imitates_its_teacher(distil
     assert [r["beta"] for r in rounds] == [1.0, 0.5] and rounds[1]["dataset"] == 1600
     assert 0.0 < rounds[1]["teacher_share"] < 1.0  # round 1 mixes teacher and student steps
     agent = load_agent(distilled)
-    assert agent.env_id == "vts_rl/VTSStiffness-v1" and agent.normalization == "vecnormalize.pkl"
+    assert agent.env_id == "vts_rl/VTSStiffness-v0" and agent.normalization == "vecnormalize.pkl"
     # on a sine, the cloned stiffness is nearer the oracle's than the middle of the range the untrained
     # network starts at
     ref = [ReferenceSpec(SINE)]
@@ -87,7 +87,7 @@ def test_fitting_lowers_the_error_and_the_smoothness_term_smooths():
     config = validate_config(dict(STUDENT))
     model = new_model(config, make_sb3_vec_env(config["env_id"], 2, seed=0, **config["env_kwargs"]))
     rng = np.random.default_rng(0)
-    x = rng.standard_normal((512, 22)).astype(np.float32)
+    x = rng.standard_normal((512, 17)).astype(np.float32)
     y = np.tanh(x[:, :1] + 0.5 * x[:, 1:2]).astype(np.float32)
     with torch.no_grad():
         before = float(torch.mean((model.policy.get_distribution(torch.as_tensor(x)).mode() - torch.as_tensor(y)) ** 2))
@@ -141,12 +141,12 @@ def test_rl_fine_tuning_starts_from_the_distilled_policy(distilled, tmp_path):
     model = new_model(config, env)
     start_from(model, env, distilled)
     source = load_agent(distilled)
-    obs = np.random.default_rng(1).standard_normal((16, 22)).astype(np.float32)
+    obs = np.random.default_rng(1).standard_normal((16, 17)).astype(np.float32)
     ours, _ = model.predict(env.normalize_obs(obs), deterministic=True)
     theirs, _ = source.predict(obs, deterministic=True)
     np.testing.assert_array_equal(ours, theirs)
     run = train(config, tmp_path / "tuned", progress_bar=False)
-    assert (run / "final_model.zip").is_file() and load_agent(run).env_id == "vts_rl/VTSStiffness-v1"
+    assert (run / "final_model.zip").is_file() and load_agent(run).env_id == "vts_rl/VTSStiffness-v0"
     wider = validate_config({**STUDENT, "model_kwargs": {**STUDENT["model_kwargs"],
                                                          "policy_kwargs": {"net_arch": [32, 32]}}})
     env2, _ = make_envs(wider, 0)
@@ -160,4 +160,4 @@ def test_the_shipped_distillation_configs_validate():
     assert paths
     for path in paths:
         cfg = load_distill_config(path)
-        assert cfg["student_config"]["env_id"].endswith("-v1")
+        assert cfg["student_config"]["env_kwargs"]["scenario"] == "broad_band"

@@ -21,12 +21,10 @@ IDS = list(ENV_IDS)
 
 @pytest.mark.parametrize("env_id", IDS)
 def test_gymnasium_and_sb3_checkers_pass_with_warnings_as_errors(env_id):
-    # made outside: gym.make says a v0 id "is out of date" once v1 exists (Gymnasium's versioning notice)
-    envs = gym.make(env_id).unwrapped, gym.make(env_id).unwrapped
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        gym_check_env(envs[0])
-        sb3_check_env(envs[1], warn=True)
+        gym_check_env(gym.make(env_id).unwrapped)
+        sb3_check_env(gym.make(env_id).unwrapped, warn=True)
 
 
 def test_registration_without_prior_import():
@@ -254,29 +252,24 @@ def test_render_fps_is_the_control_rate(control_hz):
     assert env.unwrapped.metadata["render_fps"] == control_hz
 
 
-def test_v1_previews_further_ahead_and_is_v0_with_that_preview():
-    from vts_rl.envs import V1_PREVIEW
-
+def test_a_preview_given_in_seconds_is_the_stride_it_names_and_shows_the_reference_ahead():
     ref = {"kind": "multisine", "amplitudes_deg": [7.0, 3.0], "frequencies_hz": [0.7, 2.1], "phases_rad": [0.0, 1.0]}
-    v1 = gym.make("vts_rl/VTSStiffness-v1", reference=ref)
-    stride = int(round(V1_PREVIEW["preview_horizon_s"] * 100 / V1_PREVIEW["preview_steps"]))
-    v0 = gym.make("vts_rl/VTSStiffness-v0", reference=ref, preview_steps=V1_PREVIEW["preview_steps"],
-                  preview_stride=stride)
-    assert v1.observation_space.shape == (12 + V1_PREVIEW["preview_steps"],)
-    assert v1.unwrapped.config.preview_span_s == pytest.approx(V1_PREVIEW["preview_horizon_s"])
-    o1, _ = v1.reset(seed=3)
-    o0, _ = v0.reset(seed=3)
+    seconds = gym.make("vts_rl/VTSStiffness-v0", reference=ref, preview_steps=10, preview_horizon_s=0.5)
+    stride = gym.make("vts_rl/VTSStiffness-v0", reference=ref, preview_steps=10, preview_stride=5)
+    assert seconds.observation_space.shape == (22,)
+    assert seconds.unwrapped.config.preview_span_s == pytest.approx(0.5)
+    o1, _ = seconds.reset(seed=3)
+    o0, _ = stride.reset(seed=3)
     np.testing.assert_array_equal(o1, o0)
     for _ in range(50):
         a = np.array([0.3], dtype=np.float32)
-        o1, *_ = v1.step(a)
-        o0, *_ = v0.step(a)
+        o1, *_ = seconds.step(a)
+        o0, *_ = stride.step(a)
     np.testing.assert_array_equal(o1, o0)
-    # the previewed angles are the reference's own, preview_horizon_s / preview_steps apart
-    cfg = v1.unwrapped.config
-    t = (50 + stride * np.arange(1, cfg.preview_steps + 1)) * cfg.period_s
-    expected = np.clip(v1.unwrapped.batch.references[0].sample(t)[:, 0] / 0.5, -10, 10).astype(np.float32)
-    np.testing.assert_array_equal(o1[11:11 + cfg.preview_steps], expected)
+    cfg = seconds.unwrapped.config
+    t = (50 + 5 * np.arange(1, 11)) * cfg.period_s
+    expected = np.clip(seconds.unwrapped.batch.references[0].sample(t)[:, 0] / 0.5, -10, 10).astype(np.float32)
+    np.testing.assert_array_equal(o1[11:21], expected)
 
 
 @pytest.mark.parametrize("kwargs, fragment", [
@@ -290,8 +283,3 @@ def test_bad_preview_arguments_are_one_line_errors(kwargs, fragment):
     with pytest.raises(UserError, match=fragment) as info:
         gym.make("vts_rl/VTSStiffness-v0", **kwargs)
     assert "\n" not in str(info.value)
-
-
-def test_v1_passes_a_preview_stride_when_its_horizon_is_switched_off():
-    env = gym.make("vts_rl/VTSStiffness-v1", preview_horizon_s=None, preview_stride=3)
-    assert env.unwrapped.config.preview_stride_steps == 3

@@ -1,6 +1,7 @@
 """The MPC baselines: settings, a short episode that tracks and is deterministic, the cached replay equal
 to the live run, the controller interface on a gym env, the benchmark's cache path and win count."""
 
+import dataclasses
 import math
 
 import gymnasium as gym
@@ -145,6 +146,9 @@ def test_campaign_lists_every_episode_and_ladder_level(tmp_path):
 
 
 MPC_SUITES = ("benchmark_suite.yaml", "benchmark_optimal.yaml")
+# suite: the MPC baseline whose episodes of it are being computed and ship in part (a resumable campaign; the
+# suite lists the baseline once all ship, so that no command computes hours of them on a fresh clone)
+MPC_IN_PROGRESS = {"benchmark_v2.yaml": "mpc_h0.25"}
 
 
 def test_every_mpc_episode_of_a_shipped_suite_ships_and_none_is_an_orphan():
@@ -162,6 +166,11 @@ def test_every_mpc_episode_of_a_shipped_suite_ships_and_none_is_an_orphan():
             key = mpc_episodes.episode_key(problem)
             assert mpc_episodes.lookup(key, []) is not None, f"{name}: MPC episode {problem} does not ship"
             keys.add(key)
+    for name, method in MPC_IN_PROGRESS.items():
+        suite = load_suite(root / "configs" / name)
+        assert method not in suite.baselines, f"{name} lists {method}: move it to MPC_SUITES once all its episodes ship"
+        with_mpc = dataclasses.replace(suite, baselines=(*suite.baselines, method))
+        keys |= {mpc_episodes.episode_key(p) for p in suite_problems(with_mpc)}
     shipped = sorted(mpc_episodes.SHIPPED.rglob("*.npz"))
     assert shipped and not [p.name for p in shipped if p.stem not in keys]
     sample = mpc_episodes.load(shipped[0])

@@ -148,7 +148,7 @@ def test_an_env_reset_draws_the_broad_band_reference_of_its_seed_fourier_series_
     from vts_rl.reference_packing import sample_packed
     from vts_rl.references import ReferenceFamily
 
-    env = gym.make("vts_rl/VTS-v1", scenario="broad_band").unwrapped
+    env = gym.make("vts_rl/VTS-v0", scenario="broad_band").unwrapped
     fam = ReferenceFamily.from_mapping(env.config.reference_family)
     t = np.arange(0.0, 10.0, 0.01)
     harmonics = set()

@@ -33,7 +33,7 @@ def small(algo):
 
 
 def test_every_shipped_config_validates():
-    # ppo, sac, td3 per task, tqc on the stiffness task and VTS-v0, ppo_robust, ppo on VTS-v1 and VTSStiffness-v1
+    # ppo, sac, td3 per task, tqc on the stiffness task and VTS-v0, ppo_robust, ppo on broad_band (two tasks)
     assert len(CONFIGS) == 14
     seen = set()
     for path in CONFIGS:
@@ -41,8 +41,7 @@ def test_every_shipped_config_validates():
         seen.add((cfg["algo"], cfg["env_id"]))
     tasks = ("vts_rl/VTS-v0", "vts_rl/VTSStiffness-v0", "vts_rl/VTSResidual-v0")
     assert seen == ({(a, t) for a in ("ppo", "sac", "td3") for t in tasks}
-                    | {("tqc", "vts_rl/VTSStiffness-v0"), ("tqc", "vts_rl/VTS-v0"), ("ppo", "vts_rl/VTSStiffness-v1"),
-                       ("ppo", "vts_rl/VTS-v1")})
+                    | {("tqc", "vts_rl/VTSStiffness-v0"), ("tqc", "vts_rl/VTS-v0")})
 
 
 @pytest.mark.parametrize("algo", ["ppo", "sac", "td3", "tqc"])

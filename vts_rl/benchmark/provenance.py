@@ -18,7 +18,7 @@ if TYPE_CHECKING:
 _EPISODE_CODE_EXCLUDED = ("benchmark/report.py", "benchmark/plots.py", "benchmark/readme.py", "benchmark/markdown.py",
                           "benchmark/verdicts.py", "benchmark/targets.py", "benchmark/optimal_report.py",
                           "benchmark/evaluate.py", "benchmark/provenance.py", "benchmark/cases_report.py", "cli.py",
-                          "figures.py", "plotting.py", "training/")
+                          "figures.py", "plotting.py", "training/", "distill/")
 
 
 @functools.lru_cache(maxsize=None)  # once per process: the installed code and solutions do not change under it

@@ -1,6 +1,6 @@
 """Distillation configs: a student (a training config) and how it learns from a teacher, one YAML file.
 
-    student: configs/ppo_stiffness_v1.yaml   # its env, observation normalization and network; RL fine-tuning
+    student: configs/ppo_stiffness_broad.yaml   # its env, observation normalization and network; RL fine-tuning
                                              # trains it further (`init_from` in a training config)
     teacher: oracle                          # a model-based baseline by name (`methods.BASELINES`; the MPC ones
                                              # on the full task)

@@ -45,7 +45,6 @@ class VTSEnv(gym.Env):
     | `vts_rl/VTS-v0` | `full` | torque and stiffness |
     | `vts_rl/VTSStiffness-v0` | `stiffness` | stiffness only; the feedback-linearization baseline tracks |
     | `vts_rl/VTSResidual-v0` | `residual` | a residual torque and a stiffness offset on top of the baseline |
-    | `vts_rl/VTS-v1`, `vts_rl/VTSStiffness-v1`, `vts_rl/VTSResidual-v1` | as v0 | as v0, observing the reference `V1_PREVIEW["preview_horizon_s"]` ahead (see Version History) |
 
     ## Action Space
 
@@ -159,7 +158,7 @@ class VTSEnv(gym.Env):
     | `termination_penalty` | float | 100 | reward penalty on termination [-] |
     | `preview_steps` | int | 5 | future reference angles in the observation |
     | `preview_stride` | int | 2 | steps between previewed angles |
-    | `preview_horizon_s` | float or None | None (v1: see Version History) | how far ahead the last previewed angle lies [s]; sets the stride to preview_horizon_s / preview_steps periods (a whole number); give it or `preview_stride`, not both |
+    | `preview_horizon_s` | float or None | None | how far ahead the last previewed angle lies [s]; sets the stride to preview_horizon_s / preview_steps periods (a whole number); give it or `preview_stride`, not both |
     | `residual_torque_nm` | float | 20 | residual torque range [Nm] (`VTSResidual-v0`) |
     | `residual_stiffness_nm_per_rad` | float | 50 | residual stiffness range [Nm/rad] (`VTSResidual-v0`) |
     | `baseline_stiffness` | str | antiresonance | law of the residual task's baseline stiffness (`antiresonance`, `second_mode`) |
@@ -170,11 +169,10 @@ class VTSEnv(gym.Env):
 
     ## Version History
 
-    * v0: initial version (`reward_shape` added later; its default keeps the original reward).
-      Preview: 5 angles over 0.1 s.
-    * v1: the preview of `V1_PREVIEW` (`vts_rl.envs`): angles over a longer horizon, chosen by the
-      measurement in studies/preview_horizon (a distilled student's energy against its teacher's for
-      horizons 0.1-2 s). Everything else as v0; v0 and every agent trained on it are unchanged.
+    * v0: initial version (`reward_shape` added later; its default keeps the original reward;
+      `preview_horizon_s` added later, its default None keeps the preview of 5 angles over 0.1 s).
+      A longer default preview was measured (studies/preview_horizon: students distilled from the
+      oracle and from the MPC baseline, previews 0.1-2 s) and did not pay, so there is no v1.
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 100}

@@ -1,10 +1,10 @@
-# PPO on vts_rl/VTS-v1 (torque and stiffness, the longer preview) over the broad_band family:
+# PPO on vts_rl/VTS-v0 (torque and stiffness) over the broad_band family:
 # configs/ppo_vts.yaml's algorithm and network unchanged, only the env and the family differ. Also the
-# student of configs/distill/mpc_vts_v1.yaml (behaviour cloning + DAgger from the MPC baseline) and its
+# student of configs/distill/mpc_vts_broad.yaml (behaviour cloning + DAgger from the MPC baseline) and its
 # RL fine-tuning:
-#   vts-rl distill configs/distill/mpc_vts_v1.yaml --out runs/bc_vts
-#   vts-rl train configs/ppo_vts_v1.yaml init_from=runs/bc_vts --out runs/bc_rl_vts
-env_id: vts_rl/VTS-v1
+#   vts-rl distill configs/distill/mpc_vts_broad.yaml --out runs/bc_vts
+#   vts-rl train configs/ppo_vts_broad.yaml init_from=runs/bc_vts --out runs/bc_rl_vts
+env_id: vts_rl/VTS-v0
 env_kwargs: {scenario: broad_band}
 algo: ppo
 n_envs: 16

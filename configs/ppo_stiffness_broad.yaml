@@ -1,10 +1,10 @@
-# PPO on vts_rl/VTSStiffness-v1 (the longer preview) over the broad_band family: configs/ppo_stiffness.yaml's
+# PPO on vts_rl/VTSStiffness-v0 over the broad_band family: configs/ppo_stiffness.yaml's
 # algorithm and network unchanged (its choices are measured in agents/README.md), only the env and the
-# family differ. Also the student of configs/distill/oracle_stiffness_v1.yaml (behaviour cloning + DAgger
+# family differ. Also the student of configs/distill/oracle_stiffness_broad.yaml (behaviour cloning + DAgger
 # from the oracle), and its RL fine-tuning:
-#   vts-rl distill configs/distill/oracle_stiffness_v1.yaml --out runs/bc_stiffness
-#   vts-rl train configs/ppo_stiffness_v1.yaml init_from=runs/bc_stiffness --out runs/bc_rl_stiffness
-env_id: vts_rl/VTSStiffness-v1
+#   vts-rl distill configs/distill/oracle_stiffness_broad.yaml --out runs/bc_stiffness
+#   vts-rl train configs/ppo_stiffness_broad.yaml init_from=runs/bc_stiffness --out runs/bc_rl_stiffness
+env_id: vts_rl/VTSStiffness-v0
 env_kwargs: {scenario: broad_band, reward_shape: log}
 algo: ppo
 n_envs: 16

@@ -1,0 +1,74 @@
+"""A distilled agent against its teacher and the laws on validation references (never a test reference).
+
+Validation references: fresh draws from the `broad_band` training family (the seed of
+studies/preview_horizon, used by no training config or suite), nominal plant, seed 0, 10 s episodes.
+Per method: RMS tracking error [deg], total energy [J], terminated episodes, and whether the method
+passes each episode's tracking gate (protocol v3: RMS within min(10 % of the reference's RMS, 1 deg)).
+
+    python studies/distillation/evaluate.py runs/bc_vts_mpc --teacher mpc_h0.25 [--references 12]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+VALIDATION_SEED = 20261221
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("agents", nargs="+")
+    ap.add_argument("--teacher", required=True)
+    ap.add_argument("--references", type=int, default=12)
+    ap.add_argument("--out", default=None, help="results JSON")
+    args = ap.parse_args(argv)
+
+    import vts_rl  # noqa: F401
+    from vts_rl.agents import load_agent
+    from vts_rl.benchmark.metrics import batch_metrics, method_metrics
+    from vts_rl.benchmark.split import draw_iid_references
+    from vts_rl.envs import SCENARIOS
+    from vts_rl.methods import BASELINES, Method, is_mpc
+    from vts_rl.suite_spec import ReferenceSpec
+
+    family = SCENARIOS["broad_band"]["reference_family"]
+    refs = [ReferenceSpec(s, s["name"]) for s in draw_iid_references(family, args.references, VALIDATION_SEED)]
+    from vts_rl.benchmark.gate import gate_deg, reference_rms_deg
+    from vts_rl.suite_spec import Gate
+
+    gates = [gate_deg(Gate(), reference_rms_deg(r.as_dict(), 1000)) for r in refs]
+    env_id = "vts_rl/VTS-v0" if is_mpc(args.teacher) else "vts_rl/VTSStiffness-v0"
+    rows = {}
+    for name in dict.fromkeys([args.teacher, "antiresonance", "oracle"]):
+        method = Method(name, "baseline", env_id, BASELINES[name][1])
+        rows[name] = method_metrics(method, refs, [0], 1000, {})
+    for path in args.agents:
+        agent = load_agent(path)
+        config = yaml.safe_load((Path(path) / "config.yaml").read_text())
+        # the agent's own observation: its preview arguments (the plant and the references are the validation's)
+        preview = {k: v for k, v in config.get("env_kwargs", {}).items() if k.startswith("preview_")}
+        rows[Path(path).name] = batch_metrics(agent.env_id, refs, [0], lambda env, a=agent: a.batch_policy(), 1000,
+                                              preview)
+    out = {"teacher": args.teacher, "validation_seed": VALIDATION_SEED, "references": [r.label for r in refs],
+           "gate_deg": gates, "methods": {}}
+    for name, result in rows.items():
+        rms = [m["rms_error_deg"] for *_, m in result]
+        energy = [m["total_energy_j"] for *_, m in result]
+        term = [m["terminated"] for *_, m in result]
+        passed = [not t and r <= g for r, g, t in zip(rms, gates, term)]
+        out["methods"][name] = {"rms_error_deg": rms, "energy_j": energy, "terminated": term, "passed": passed}
+        print(f"{name:24} passes {sum(passed):2d}/{len(refs)}, terminated {sum(term)}, RMS median "
+              f"{np.median(rms):.3f} deg, energy median {np.median(energy):.2f} J", file=sys.stderr)
+    if args.out:
+        Path(args.out).write_text(json.dumps(out, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
