@@ -210,7 +210,7 @@ def test_iqm_over_three_training_seeds(tmp_path):
     verdict = [v for v in json.loads((tmp_path / "rep" / "results.json").read_text())["verdicts"]
                if v["kind"] == "agent"][0]
     assert verdict["group"] == "grp" and verdict["seeds"] == 3 and len(verdict["all"]["won_per_seed"]) == 3
-    assert "| grp | agent | 3 |" in (tmp_path / "rep" / "leaderboard.md").read_text()
+    assert "| grp | agent (RL) | 3 |" in (tmp_path / "rep" / "leaderboard.md").read_text()
 
 
 def test_the_optimal_method_is_replayed_bounded_by_the_baseline_and_reported(tmp_path, monkeypatch):

@@ -147,6 +147,12 @@ def test_rl_fine_tuning_starts_from_the_distilled_policy(distilled, tmp_path):
     np.testing.assert_array_equal(ours, theirs)
     run = train(config, tmp_path / "tuned", progress_bar=False)
     assert (run / "final_model.zip").is_file() and load_agent(run).env_id == "vts_rl/VTSStiffness-v0"
+    # the leaderboard's labels: how each agent learned, and from whom
+    from vts_rl.agents import agent_lineage
+
+    assert agent_lineage(distilled) == ("imitation", "oracle")
+    assert agent_lineage(run) == ("imitation + RL", "oracle")
+    assert agent_lineage(Path(__file__).resolve().parents[1] / "agents" / "ppo_vts") == ("RL", None)
     wider = validate_config({**STUDENT, "model_kwargs": {**STUDENT["model_kwargs"],
                                                          "policy_kwargs": {"net_arch": [32, 32]}}})
     env2, _ = make_envs(wider, 0)

@@ -38,4 +38,4 @@ def test_a_reused_report_gives_the_full_runs_row_and_a_changed_suite_is_not_reus
     suite_file.write_text(json.dumps(TINY))
     assert main(["evaluate", str(agents[0]), "--suite", str(suite_file), "--report", str(tmp_path / "rep")]) == 0
     out = capsys.readouterr().out
-    assert "model-based episodes reused from" in out and "| ppo_stiffness | agent | 1 |" in out
+    assert "model-based episodes reused from" in out and "| ppo_stiffness | agent (RL) | 1 |" in out

@@ -183,6 +183,26 @@ def load_agent(path: PathLike, name: str | None = None, algo: str | None = None,
                        normalization=normalization)
 
 
+def agent_lineage(folder: PathLike) -> tuple[str, str | None]:
+    """How an agent learned, from its folder: ("imitation", teacher) for a `vts-rl distill` result (its
+    distill.yaml), ("imitation + RL", teacher) for a run fine-tuned from one (`init_from` in its
+    config.yaml), else ("RL", None). The leaderboard labels each agent group with it."""
+    folder = Path(folder)
+    distilled = folder / "distill.yaml"
+    if distilled.is_file():
+        spec = read_yaml(distilled, "distillation record")
+        return "imitation", str(spec.get("teacher")) if isinstance(spec, dict) else None
+    config = folder / "config.yaml"
+    if config.is_file():
+        cfg = read_yaml(config, "config")
+        start = cfg.get("init_from") if isinstance(cfg, dict) else None
+        if start:
+            source = Path(start)
+            _, teacher = agent_lineage(source if source.is_dir() else source.parent)
+            return "imitation + RL", teacher
+    return "RL", None
+
+
 def _algo_from_zip(model_file: Path) -> str | None:
     try:
         with zipfile.ZipFile(model_file) as z:

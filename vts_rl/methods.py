@@ -54,6 +54,9 @@ class Method:
     agent_algo: str | None = None  # given for bare model files (--algo); else from their config
     # with a suite's training_family: whether the agent trained only inside it (None: unknown, a bare zip)
     held_out: bool | None = None
+    # how an agent learned (`agents.agent_lineage`): "RL", "imitation" or "imitation + RL", and its teacher
+    category: str | None = None
+    teacher: str | None = None
 
     def policy(self, env: Any) -> Policy:
         from .baselines import FeedbackLinearizationPolicy

@@ -232,7 +232,7 @@ def methods_for(suite: Suite, extra_agents: Sequence[PathLike] = (), root: PathL
                 algo: str | None = None, env_id: str | None = None) -> list[Method]:
     """Baselines of the suite, then its agents and any extra agent paths (`algo`, `env_id`: for extra
     agents that are bare SB3 model files without a config beside them)."""
-    from ..agents import load_agent
+    from ..agents import agent_lineage, load_agent
 
     out = [Method(name, OPTIMAL if name == OPTIMAL else "baseline", "vts_rl/VTS-v0", BASELINES[name][1])
            for name in suite.baselines]
@@ -252,8 +252,11 @@ def methods_for(suite: Suite, extra_agents: Sequence[PathLike] = (), root: PathL
         if held_out is False and not extra:
             raise UserError(f"suite agent {raw!r} trained on references outside the suite's {SPLIT_KEY}: its test "
                             "references would not be held out")
-        out.append(Method(agent.name, "agent", str(agent.env_id), f"{str(agent.algo).upper()} agent on {agent.env_id}",
-                          str(path), seed, agent.algo if extra else None, held_out))
+        category, teacher = agent_lineage(folder)
+        learned = category if teacher is None else f"{category}, teacher {teacher}"
+        out.append(Method(agent.name, "agent", str(agent.env_id),
+                          f"{str(agent.algo).upper()} agent on {agent.env_id} ({learned})",
+                          str(path), seed, agent.algo if extra else None, held_out, category, teacher))
         _AGENTS[str(path)] = agent  # loaded once: Method.policy finds it here
     names = [m.name for m in out]
     dup = {n for n in names if names.count(n) > 1}

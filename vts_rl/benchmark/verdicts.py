@@ -525,8 +525,10 @@ def group_verdict(ep: EpisodeArrays, methods: Sequence[Method], name: str, membe
     opp_point, opp_boot = opponents_stats or _opponents_both(ep, methods, boot)
     g = _GroupArrays.of(ep, members, boot, opp_point, opp_boot, gate, stiff)
     labels = [f"{c[1]} [{c[0]}]" for c in ep.cases]
-    kind = next(m.kind for m in methods if m.name == members[0])
-    out: dict[str, Any] = {"group": name, "kind": kind, "members": list(members), "seeds": len(members)}
+    first = next(m for m in methods if m.name == members[0])
+    out: dict[str, Any] = {"group": name, "kind": first.kind, "members": list(members), "seeds": len(members)}
+    if first.category:  # an agent group: how it learned (the leaderboard's kind column)
+        out["category"], out["teacher"] = first.category, first.teacher
     splits = np.array(ep.splits)
     for split in SPLITS:
         mask = np.ones(len(ep.cases), bool) if split == "all" else splits == split
@@ -627,7 +629,8 @@ def results_json(suite: Suite, rows: Sequence[Row], methods: Sequence[Method],
                       "scenarios": list(suite.scenarios), "seeds": list(suite.seeds),
                       "episode_steps": suite.episode_steps, "training_family": suite.training_family},
             "methods": [{"name": m.name, "kind": m.kind, "env_id": m.env_id, "description": m.description,
-                         "training_seed": m.training_seed, "held_out": m.held_out} for m in methods],
+                         "training_seed": m.training_seed, "held_out": m.held_out,
+                         **({"category": m.category, "teacher": m.teacher} if m.category else {})} for m in methods],
             "cases": [{"method": m.name, "scenario": c[0], "reference": c[1], "total_energy_j": e,
                        "rms_error_deg": rms, "terminated": t, "passed": passes[m.name][c]}
                       for m in methods for c, (e, rms, t) in sorted(_case_means(rows, m.name).items())],
@@ -649,7 +652,10 @@ def leaderboard_rows(results: dict, split: str = "all") -> list[list[str]]:
             continue
         agent = v["kind"] == "agent"
         n = d["cases"]
-        body.append([v["group"], v["kind"], str(v["seeds"]), f"{_count(d['passed'])} / {n}",
+        kind = v["kind"]
+        if v.get("category"):  # reports written before agents carried their lineage show the bare kind
+            kind += f" ({v['category']}{', ' + v['teacher'] if v.get('teacher') else ''})"
+        body.append([v["group"], kind, str(v["seeds"]), f"{_count(d['passed'])} / {n}",
                      _count(d["won"]) if agent else "-", f"{d['tied'][0]:.1f}" if agent else "-",
                      _count(d["lost"]) if agent else "-", f"{d['alone'][0]:.1f}",
                      (_ci(d["iqm_normalized_score"], ".2f") + f" ({d['score_cases']} cases)"
