@@ -25,6 +25,12 @@ from .typing_aliases import PathLike
 from .yaml_files import read_yaml
 
 
+def normalize_observation(obs: np.ndarray, obs_rms: Any, clip_obs: float, epsilon: float) -> np.ndarray:
+    """VecNormalize's observation transform with fixed statistics: clip((obs - mean) / sqrt(var + eps)), float32."""
+    o = (np.asarray(obs, dtype=np.float64) - obs_rms.mean) / np.sqrt(obs_rms.var + epsilon)
+    return np.clip(o, -clip_obs, clip_obs).astype(np.float32)
+
+
 @dataclass
 class AgentPolicy:
     """An SB3 model plus its observation normalization."""
@@ -44,8 +50,7 @@ class AgentPolicy:
     def normalize(self, obs: np.ndarray) -> np.ndarray:
         if self.obs_rms is None:
             return obs
-        o = (np.asarray(obs, dtype=np.float64) - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + self.epsilon)
-        return np.clip(o, -self.clip_obs, self.clip_obs).astype(np.float32)
+        return normalize_observation(obs, self.obs_rms, self.clip_obs, self.epsilon)
 
     def batch_policy(self) -> Any:
         """The policy batched evaluation runs: the compiled actor (`compiled_actor.ExportedActor`, whose

@@ -61,13 +61,13 @@ def student_config(horizon_s: float, samples: int, env_id: str = "vts_rl/VTSStif
 
 def record(teacher: str, seed: int, steps: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The teacher's rollouts: observations with RECORDED_ANGLES angles, its actions, consecutive pairs."""
-    from vts_rl.distill.dagger import _teacher, collect
+    from vts_rl.distill.dagger import collect, teacher_policy
     from vts_rl.envs.vector import make_sb3_vec_env
 
     env_id = TEACHER_ENV[teacher]
     env = make_sb3_vec_env(env_id, 16, seed=seed, scenario=FAMILY_SCENARIO, preview_steps=RECORDED_ANGLES,
                            preview_stride=1)
-    obs, actions, pairs, _ = collect(env, _teacher(teacher, env, env_id), None, None, 1.0, steps,
+    obs, actions, pairs, _ = collect(env, teacher_policy(teacher, env, env_id), None, None, 1.0, steps,
                                      np.random.default_rng(0))
     return obs, actions, pairs
 

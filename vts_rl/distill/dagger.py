@@ -22,8 +22,6 @@ student refitted each round on inputs that moved would chase its own scale.
 from __future__ import annotations
 
 import json
-import os
-import shutil
 import sys
 import time
 from dataclasses import dataclass, field
@@ -63,7 +61,8 @@ class Dataset:
 
 
 class ObsNormalizer:
-    """VecNormalize's observation transform with fixed statistics: clip((obs - mean) / sqrt(var + eps))."""
+    """Fixed observation statistics of a dataset, applied as VecNormalize applies them
+    (`agents.normalize_observation`)."""
 
     def __init__(self, observations: np.ndarray, clip_obs: float = 10.0, epsilon: float = 1e-8) -> None:
         from stable_baselines3.common.running_mean_std import RunningMeanStd
@@ -73,8 +72,9 @@ class ObsNormalizer:
         self.clip_obs, self.epsilon = float(clip_obs), float(epsilon)
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
-        o = (np.asarray(obs, dtype=np.float64) - self.rms.mean) / np.sqrt(self.rms.var + self.epsilon)
-        return np.clip(o, -self.clip_obs, self.clip_obs).astype(np.float32)
+        from ..agents import normalize_observation
+
+        return normalize_observation(obs, self.rms, self.clip_obs, self.epsilon)
 
 
 def student_actions(policy: Any, normalized_obs: np.ndarray) -> np.ndarray:
@@ -98,6 +98,7 @@ def collect(env: Any, teacher: Any, policy: Any | None, normalizer: ObsNormalize
     :param beta: probability that a step executes the teacher's action
     """
     n = env.num_envs
+    mixed = policy is not None and normalizer is not None and beta < 1.0  # else the teacher acts at every step
     obs = env.reset()
     observations, labels, executed_teacher, sq_err, ended = [], [], 0, 0.0, 0
     continues = []  # per step: which copies' next sample is the same episode's next step
@@ -106,10 +107,11 @@ def collect(env: Any, teacher: Any, policy: Any | None, normalizer: ObsNormalize
         label = np.clip(np.asarray(label, dtype=np.float32).reshape(n, -1), -1.0, 1.0)
         observations.append(np.asarray(obs, dtype=np.float32).copy())
         labels.append(label)
-        if policy is None or normalizer is None or beta >= 1.0:
+        if not mixed:
             action = label
             executed_teacher += n
         else:
+            assert policy is not None and normalizer is not None
             own = student_actions(policy, normalizer(obs))
             sq_err += float(np.sum((own - label) ** 2))
             use_teacher = rng.random(n) < beta
@@ -122,7 +124,6 @@ def collect(env: Any, teacher: Any, policy: Any | None, normalizer: ObsNormalize
     cont = np.array(continues[:-1], dtype=bool).reshape(-1, n)  # the last step's successor was not recorded
     t, i = np.nonzero(cont)
     pairs = np.stack([t * n + i, (t + 1) * n + i], axis=1)
-    mixed = policy is not None and beta < 1.0
     stats = {"samples": float(len(o)), "teacher_share": executed_teacher / len(o),
              "student_action_rms": float(np.sqrt(sq_err / a.size)) if mixed else float("nan"),
              "episodes_ended": float(ended)}
@@ -138,6 +139,8 @@ def fit(policy: Any, observations: np.ndarray, actions: np.ndarray, epochs: int,
     student's own `temporal_smoothness`: without it a cloned constant stiffness follows the motion's
     phase, and every bearing motion costs energy). Returns the last epoch's mean squared error [-]."""
     import torch
+
+    from ..training.smooth_ppo import temporal_penalty
 
     critic = ("value_net", "mlp_extractor.value_net")
     params = [p for name, p in policy.named_parameters() if not name.startswith(critic) and name != "log_std"]
@@ -159,7 +162,7 @@ def fit(policy: Any, observations: np.ndarray, actions: np.ndarray, epochs: int,
                 pick = consecutive[rng.integers(len(consecutive), size=min(batch_size, len(consecutive)))]
                 both = policy.get_distribution(x_all[torch.as_tensor(pick.reshape(-1))]).mode()
                 both = both.reshape(len(pick), 2, -1)
-                loss = loss + ((both[:, 1] - both[:, 0]).abs() * weights).sum(dim=1).mean()
+                loss = loss + temporal_penalty(both[:, 0], both[:, 1], weights)
             optimizer.zero_grad()
             loss.backward()
             optimizer.step()
@@ -175,7 +178,8 @@ def _student_env(student: dict[str, Any], seed: int) -> Any:
     return make_sb3_vec_env(student["env_id"], student["n_envs"], seed=seed, **student["env_kwargs"])
 
 
-def _teacher(name: str, env: Any, env_id: str) -> Any:
+def teacher_policy(name: str, env: Any, env_id: str) -> Any:
+    """The baseline `name` acting on `env` (its copies' states), SB3-style: the teacher of a distillation."""
     from ..methods import BASELINES, Method
 
     return Method(name, "baseline", env_id, BASELINES[name][1]).policy(env)
@@ -194,9 +198,8 @@ def distill(config: dict[str, Any], out: PathLike, command: Sequence[str] | None
     from stable_baselines3.common.utils import set_random_seed
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-    import vts_rl
-
-    from ..training.runner import _git_commit, new_model, portable_command
+    from ..atomic import atomic_folder
+    from ..training.runner import new_model, portable_command, run_meta
 
     out = Path(out)
     if out.exists():
@@ -215,7 +218,7 @@ def distill(config: dict[str, Any], out: PathLike, command: Sequence[str] | None
     started = time.perf_counter()
     for r, beta in enumerate(config["beta"]):
         env = _student_env(student, config["seed"] + (r + 1) * ROUND_SEED_STRIDE)
-        teacher = _teacher(config["teacher"], env, student["env_id"])
+        teacher = teacher_policy(config["teacher"], env, student["env_id"])
         obs, labels, pairs, stats = collect(env, teacher, policy if r else None, normalizer, beta,
                                             config["steps_per_round"], rng)
         env.close()
@@ -232,10 +235,7 @@ def distill(config: dict[str, Any], out: PathLike, command: Sequence[str] | None
             print(f"round {r}: beta {beta:g}, {int(stats['samples'])} samples (dataset {len(data)}), student-teacher "
                   f"action RMS {stats['student_action_rms']:.4f}, fit MSE {stats['fit_mse']:.5f}, "
                   f"{stats['elapsed_s']:.0f} s", file=sys.stderr, flush=True)
-    tmp = out.parent / f".tmp_{out.name}_{os.getpid()}"
-    shutil.rmtree(tmp, ignore_errors=True)
-    tmp.mkdir(parents=True)
-    try:
+    with atomic_folder(out) as tmp:
         model.save(tmp / "final_model.zip")
         if isinstance(vec, VecNormalize):
             assert normalizer is not None
@@ -246,13 +246,6 @@ def distill(config: dict[str, Any], out: PathLike, command: Sequence[str] | None
         write_text(tmp / "distill.yaml", yaml.safe_dump(public, sort_keys=False))
         write_text(tmp / "distill.json", json.dumps({"rounds": rounds}, indent=2) + "\n")
         write_text(tmp / "command.txt", portable_command(command or ["vts-rl", *sys.argv[1:]]) + "\n")
-        write_text(tmp / "meta.json", json.dumps({"package": "vts-rl", "version": vts_rl.__version__,
-                                                  "git_commit": _git_commit(), "seed": config["seed"],
-                                                  "teacher": config["teacher"],
-                                                  "started": time.strftime("%Y-%m-%dT%H:%M:%S%z")},
-                                                 indent=2, sort_keys=True) + "\n")
-        os.replace(tmp, out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+        write_text(tmp / "meta.json", json.dumps(run_meta(config["seed"], teacher=config["teacher"]), indent=2,
+                                                 sort_keys=True) + "\n")
     return out

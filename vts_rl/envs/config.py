@@ -112,7 +112,12 @@ class EnvConfig:
         horizon is given, else preview_stride."""
         if self.preview_horizon_s is None:
             return self.preview_stride
-        return int(round(self.preview_horizon_s * self.control_hz / self.preview_steps))
+        return int(round(self._horizon_stride()))
+
+    def _horizon_stride(self) -> float:
+        """preview_horizon_s / preview_steps in control periods (validated to be a whole number >= 1)."""
+        assert self.preview_horizon_s is not None
+        return self.preview_horizon_s * self.control_hz / self.preview_steps
 
     @property
     def preview_span_s(self) -> float:
@@ -214,7 +219,7 @@ class EnvConfig:
         check_number(horizon, "VTS env: preview_horizon_s", low=0, low_open=True)
         if self.preview_steps < 1:
             _fail("preview_horizon_s", f"needs preview_steps >= 1, got preview_steps={self.preview_steps!r}")
-        stride = horizon * self.control_hz / self.preview_steps
+        stride = self._horizon_stride()
         if abs(stride - round(stride)) > 1e-6 or round(stride) < 1:
             _fail("preview_horizon_s", f"must be a whole number (>= 1) of control periods per previewed angle: "
                   f"{horizon!r} s over {self.preview_steps} angles at {self.control_hz} Hz is {stride:.4g} "

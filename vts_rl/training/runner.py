@@ -254,8 +254,6 @@ def train(config: dict[str, Any], run_dir: PathLike, command: Sequence[str] | No
     import torch
     from stable_baselines3.common.callbacks import CallbackList
 
-    import vts_rl
-
     run_dir = Path(run_dir)
     torch.set_num_threads(config["torch_threads"])
     state = _RunState(run_dir, config["checkpoint_freq"])
@@ -276,9 +274,7 @@ def train(config: dict[str, Any], run_dir: PathLike, command: Sequence[str] | No
         run_dir.mkdir(parents=True, exist_ok=True)
         write_text(run_dir / "config.yaml", yaml.safe_dump(config, sort_keys=False))
         write_text(run_dir / "command.txt", portable_command(command or ["vts-rl", *sys.argv[1:]]) + "\n")
-        _write_json(run_dir / "meta.json", {"package": "vts-rl", "version": vts_rl.__version__,
-                                            "git_commit": _git_commit(), "seed": config["seed"],
-                                            "started": time.strftime("%Y-%m-%dT%H:%M:%S%z")})
+        _write_json(run_dir / "meta.json", run_meta(config["seed"]))
         model.set_logger(_logger(run_dir))
         saved = None
     metrics = EpisodeMetricsCallback(config["n_envs"])
@@ -317,6 +313,14 @@ def train(config: dict[str, Any], run_dir: PathLike, command: Sequence[str] | No
     save()
     _write_json(run_dir / "status.json", {"state": "done", "timesteps": int(model.num_timesteps)})
     return run_dir
+
+
+def run_meta(seed: int, **extra: Any) -> dict[str, Any]:
+    """meta.json of a run or agent directory: package, version, git commit, seed, start time (and `extra`)."""
+    import vts_rl
+
+    return {"package": "vts-rl", "version": vts_rl.__version__, "git_commit": _git_commit(), "seed": seed,
+            "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"), **extra}
 
 
 def portable_command(argv: Sequence[str]) -> str:

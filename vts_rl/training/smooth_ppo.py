@@ -23,6 +23,12 @@ import torch as th
 from stable_baselines3 import PPO
 
 
+def temporal_penalty(now: th.Tensor, nxt: th.Tensor, weights: th.Tensor) -> th.Tensor:
+    """sum_d w_d mean |mu_d(s_{t+1}) - mu_d(s_t)|: the policy means at consecutive steps, (pairs, action dim)
+    each (also the behaviour-cloning fit's term, `distill.dagger.fit`)."""
+    return ((nxt - now).abs() * weights).sum(dim=1).mean()
+
+
 class SmoothPPO(PPO):
     """SB3 PPO plus `temporal_smoothness` (a number, or one weight per action dimension)."""
 
@@ -60,8 +66,7 @@ class SmoothPPO(PPO):
         features = self.policy.extract_features(both)  # one tensor: actor and critic share the extractor
         latent_pi = self.policy.mlp_extractor.forward_actor(features)  # type: ignore[arg-type]
         mean = self.policy.action_net(latent_pi)
-        now, nxt = mean[: len(pick)], mean[len(pick):]
-        return ((nxt - now).abs() * weights).sum(dim=1).mean()
+        return temporal_penalty(mean[: len(pick)], mean[len(pick):], weights)
 
     def train(self) -> None:
         weights = self._weights()
