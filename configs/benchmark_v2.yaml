@@ -4,7 +4,7 @@
 # trained on any of them. Evaluation only: configs, seeds and hyperparameters are never chosen on these.
 version: 1
 # protocol 3 (vts_rl/benchmark/gate.py, verdicts.py): a method passes a case only if no episode terminated
-# and each episode's RMS error is within min(10 % of the reference's own RMS, 1 deg); wins need the winner to
+# and its mean RMS error over the case's episodes is within min(10 % of the reference's own RMS, 1 deg); wins need the winner to
 # pass; energies within 1 % tie. The gate is the protocol-v3 issue's default, not tuned on any result.
 protocol: 3
 gate: {relative: 0.1, max_deg: 1.0, tie_energy: 0.01, tie_rms_deg: 0.01}
@@ -38,7 +38,7 @@ references:
 # the IID split: 24 references drawn from training_family by numpy's Generator with this seed (no training run
 # seeds a generator with it), appended after the listed ones as "iid 01: ..." (vts_rl/benchmark/split.py)
 iid_references: {count: 24, seed: 918273645}
-baselines: [antiresonance, second_mode, stiff, oracle, optimal]
+baselines: [antiresonance, second_mode, stiff, oracle, optimal, mpc_h0.25]
 # `optimal`: the trajectory optimum (vts_rl.optimal) of the nominal plant's seed-0 episodes of the eleven
 # first references (the normalized score's 1); the other episodes (friction, mismatch, noise, seeds 1-9, the
 # added and IID references) are the fronts issue's coverage: days of IPOPT at today's solve times. Least energy from the episode's own start at an RMS error no larger than the

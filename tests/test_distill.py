@@ -167,3 +167,35 @@ def test_the_shipped_distillation_configs_validate():
     for path in paths:
         cfg = load_distill_config(path)
         assert cfg["student_config"]["env_kwargs"]["scenario"] == "broad_band"
+
+
+def test_the_report_checks_a_distilled_agent_against_its_teacher(distilled, tmp_path):
+    """The representability row: the student's energy over its teacher's on the cases both pass,
+    recomputed here from the report's own episodes."""
+    import json
+
+    from vts_rl.benchmark.report import read_episodes, write_report
+    from vts_rl.benchmark.run import run_suite
+    from vts_rl.benchmark.suite import validate_suite
+
+    suite = validate_suite({"version": 1, "seeds": [0, 1], "episode_steps": 200, "scenarios": ["nominal"],
+                            "references": [SINE, {**SINE, "frequency_hz": 1.5}],
+                            "baselines": ["stiff", "oracle"], "agents": [str(distilled)]})
+    text = write_report(tmp_path, suite, run_suite(suite)).read_text()
+    assert "## Distilled agents against their teachers" in text
+    (record,) = json.loads((tmp_path / "results.json").read_text())["distilled"]
+    assert record["teacher"] == "oracle" and record["scenario"] == "nominal" and record["cases"] == 2
+    rows = read_episodes(tmp_path)
+    student = next(r["method"] for r in rows if r["method"] not in ("stiff", "oracle"))
+
+    def case(method, frequency_hz):
+        sel = [r for r in rows if r["method"] == method and r["frequency_hz"] == frequency_hz]
+        rms_deg = np.mean([r["rms_error_deg"] for r in sel])
+        tracks = not any(r["terminated"] for r in sel) and rms_deg <= sel[0]["gate_deg"]
+        return np.mean([r["total_energy_j"] for r in sel]), tracks
+
+    pairs = [(case(student, a), case("oracle", a)) for a in (2.0, 1.5)]
+    both = [(s[0], t[0]) for s, t in pairs if s[1] and t[1]]
+    assert record["teacher_passes"] == sum(t[1] for _, t in pairs) and record["compared_cases"] == len(both)
+    if both:  # the IQM of two ratios with one seed is their mean
+        assert abs(record["energy_ratio_iqm"] - np.mean([s / t for s, t in both])) < 1e-9

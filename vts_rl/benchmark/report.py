@@ -15,6 +15,7 @@ from ..mpc.episodes import SOLVER_KEYS
 from ..suite_spec import Suite
 from ..typing_aliases import PathLike, Row
 from .cases_report import md_cases, md_friction, md_plants, md_split, md_spread, md_training_plants
+from .distill_report import distilled_checks, md_distilled
 from .gate import PROTOCOL_VERSION
 from .ladders import PERTURBATIONS, ladder_summary, ladder_wins
 from .markdown import fmt, table
@@ -24,7 +25,15 @@ from .optimal_report import front_records, md_fronts, optimal_checks, optimum_po
 from .plots import front_plot, ladder_plots, suite_plots
 from .run import column
 from .targets import evaluate_targets, target_lines
-from .verdicts import LEADERBOARD_COLUMNS, SPLITS, case_table, leaderboard_rows, verdict_lines, write_results
+from .verdicts import (
+    LEADERBOARD_COLUMNS,
+    SPLITS,
+    case_table,
+    leaderboard_rows,
+    seed_groups,
+    verdict_lines,
+    write_results,
+)
 from .verdicts import verdicts as compute_verdicts
 
 if TYPE_CHECKING:
@@ -97,7 +106,8 @@ def _write_report(out, suite, result, command) -> None:
     targets = evaluate_targets(suite, rows, methods, {v["group"]: v["members"] for v in verdicts
                                                       if v["kind"] == "agent"})
     cases = case_table(rows, methods)
-    write_results(out, suite, rows, methods, verdicts, targets, cases)
+    distilled = distilled_checks(rows, methods, seed_groups(methods), scenarios)
+    write_results(out, suite, rows, methods, verdicts, targets, cases, distilled)
     plots = suite_plots(out, rows, result.traces, methods, summary)
     front_scenario, front_seed = (cases[0] for cases in suite.optimal_cases())  # the first case it solves
     # the table and plot show that case's fronts (with `front_episodes: all` the verdicts use every one)
@@ -113,7 +123,7 @@ def _write_report(out, suite, result, command) -> None:
         md += _md_scenario(sc, methods, summary)
     md += _md_per_reference(rows, methods, scenarios[0])
     md += _md_nonfinite(rows)
-    md += md_mpc(rows, methods, suite)
+    md += md_mpc(rows, methods, suite) + md_distilled(distilled)
     if result.ladders:
         write_text(out / "ladders.json", json.dumps(result.ladders, indent=1) + "\n")
         plots += ladder_plots(out, lsum, methods)

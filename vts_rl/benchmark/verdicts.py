@@ -698,13 +698,16 @@ def leaderboard_md(results: dict, results_name: str = "results.json") -> str:
 
 def write_results(out: Path, suite: Suite, rows: Sequence[Row], methods: Sequence[Method],
                   vs: Sequence[dict[str, Any]], targets: Sequence[dict[str, Any]] = (),
-                  cases: Sequence[dict[str, Any]] | None = None) -> None:
+                  cases: Sequence[dict[str, Any]] | None = None, distilled: Sequence[dict[str, Any]] = ()) -> None:
     """results.json and leaderboard.md into `out` (a report folder being built) from the `verdicts`.
-    With the suite's measured `targets` (`targets.evaluate_targets`) the file has a "targets" key too."""
+    With the suite's measured `targets` (`targets.evaluate_targets`) the file has a "targets" key too, with
+    distilled agents' checks against their teachers (`distill_report.distilled_checks`) a "distilled" key."""
     from ..atomic import write_text
 
     data = results_json(suite, rows, methods, vs, cases)
     if targets:
         data["targets"] = list(targets)
+    if distilled:
+        data["distilled"] = list(distilled)
     write_text(out / "results.json", json.dumps(data, indent=1) + "\n")
     write_text(out / "leaderboard.md", leaderboard_md(data))
