@@ -372,8 +372,6 @@ def reset_copies(indices: np.ndarray, kinds: np.ndarray, uniforms: np.ndarray, p
     perturbations[i]: the start perturbation's two. `ref_params[i]` receives the drawn reference's
     parameters (see `ReferenceFamily.reference`).
     """
-    # numba caches this function by kernel.py's content alone, with `family_pack` compiled in: a change to the
-    # family's kinds (reference_packing.KIND_CODES: sine, chirp, steps, multisine, fourier) must touch this text
     for i in indices:
         u = 0
         if G.family_kinds.shape[0] > 0:
