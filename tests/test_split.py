@@ -61,7 +61,7 @@ def test_shipped_agents_trained_inside_the_family_and_are_held_out():
     suite = load_suite(V2)
     agents = [m for m in methods_for(suite, root=ROOT) if m.kind == "agent"]
     assert len(agents) == 35 and all(m.held_out is True for m in agents)  # 7 configs x 5 seeds
-    from vts_rl.benchmark.verdicts import seed_groups
+    from vts_rl.benchmark.groups import seed_groups
 
     assert {name: len(members) for name, members in seed_groups(agents).items()} == {
         "ppo_vts": 5, "ppo_stiffness": 5, "ppo_residual": 5, "ppo_robust": 5, "sac_stiffness": 5, "td3_stiffness": 5,

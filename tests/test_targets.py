@@ -7,9 +7,9 @@ import pytest
 from rliable import metrics
 from synthetic_runs import agent_seed_runs, row
 
+from vts_rl.benchmark.groups import seed_groups
 from vts_rl.benchmark.suite import Method, validate_suite
 from vts_rl.benchmark.targets import evaluate_targets, target_lines
-from vts_rl.benchmark.verdicts import seed_groups
 from vts_rl.errors import UserError
 from vts_rl.suite_spec import ReferenceSpec, Suite, Target
 

@@ -9,23 +9,14 @@ from rliable import library as rly
 from rliable import metrics
 from synthetic_runs import agent_seed_runs, row
 
+from vts_rl.benchmark.cases import case_passes, opponents
+from vts_rl.benchmark.groups import seed_groups
 from vts_rl.benchmark.metrics import iqm, iqm_stratified_ci
 from vts_rl.benchmark.optimal_report import optimum_points
+from vts_rl.benchmark.results_file import RESULTS_SCHEMA, leaderboard_md, results_json, verdict_lines
+from vts_rl.benchmark.rliable_stats import probability_of_improvement
 from vts_rl.benchmark.suite import Method
-from vts_rl.benchmark.verdicts import (
-    RESULTS_SCHEMA,
-    EpisodeArrays,
-    case_passes,
-    group_verdict,
-    leaderboard_md,
-    least_energy_at,
-    opponents,
-    probability_of_improvement,
-    results_json,
-    seed_groups,
-    verdict_lines,
-    verdicts,
-)
+from vts_rl.benchmark.verdicts import EpisodeArrays, group_verdict, least_energy_at, verdicts
 from vts_rl.suite_spec import Gate, Suite
 
 CASES = [("nominal", "sine 1 Hz"), ("nominal", "sine 2 Hz"), ("friction", "sine 1 Hz"), ("friction", "sine 2 Hz")]
@@ -217,17 +208,17 @@ def test_aggregates_are_rliables_on_known_inputs():
 def test_the_array_bootstraps_give_rliables_intervals_bit_for_bit(shape):
     """iqm_interval and improvement_probability draw and reduce rliable's resamples as arrays; the
     numbers are those of rliable's own (looping) bootstrap under the same seed."""
-    from vts_rl.benchmark.verdicts import BOOTSTRAP_REPS, _rliable_random, improvement_probability, iqm_interval
+    from vts_rl.benchmark.rliable_stats import BOOTSTRAP_REPS, improvement_probability, iqm_interval, rliable_random
 
     rng = np.random.default_rng(sum(shape))
     x, base = rng.lognormal(size=shape), rng.lognormal(size=(1, shape[1]))
     x[0, 0] = base[0, 0]  # a tie
     for seed in (0, 3):
-        with _rliable_random(seed) as rs:
+        with rliable_random(seed) as rs:
             point, ci = rly.get_interval_estimates({"x": x}, lambda s: np.array([metrics.aggregate_iqm(s)]),
                                                    reps=BOOTSTRAP_REPS, random_state=rs)
         assert iqm_interval(x, seed) == (point["x"][0], ci["x"][0, 0], ci["x"][1, 0])
-        with _rliable_random(seed) as rs:
+        with rliable_random(seed) as rs:
             point, ci = rly.get_interval_estimates({"xy": (-x, -base)}, probability_of_improvement,
                                                    reps=BOOTSTRAP_REPS, random_state=rs)
         assert improvement_probability(x, base, seed) == (np.ravel(point["xy"])[0], *np.ravel(ci["xy"]))

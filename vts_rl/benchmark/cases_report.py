@@ -11,8 +11,8 @@ import numpy as np
 
 from ..suite_spec import Suite
 from ..typing_aliases import Row
+from .groups import seed_groups
 from .markdown import fmt, table
-from .verdicts import seed_groups
 
 if TYPE_CHECKING:
     from ..methods import Method

@@ -3,12 +3,12 @@
 A policy cloned from a model-based teacher (`vts-rl distill`) shows what a network of the student's size
 can represent of that teacher's behaviour on the suite's episodes, apart from whether RL finds it. Per
 group and scenario, over the cases both were evaluated on (means over the evaluation seeds per case,
-protocol v3's gate, `verdicts.case_passes`):
+protocol v3's gate, `cases.case_passes`):
 
 - cases the teacher passes, and the student's passes (mean over its training seeds);
 - the student's energy over the teacher's on the cases the teacher passes and *every* training seed of the
   student passes (a ratio where one side does not track compares nothing), as rliable's IQM over
-  (training seeds x cases) with its stratified-bootstrap 95 % interval (`verdicts.iqm_interval`);
+  (training seeds x cases) with its stratified-bootstrap 95 % interval (`rliable_stats.iqm_interval`);
 - the median RMS error of each side over the same cases.
 
 A teacher the suite does not run (not among its baselines) is listed, without numbers.
@@ -22,15 +22,16 @@ import numpy as np
 
 from ..methods import Method
 from ..typing_aliases import Row
+from .cases import case_means, case_passes
 from .markdown import fmt, table
-from .verdicts import _case_means, case_passes, iqm_interval
+from .rliable_stats import iqm_interval
 
 
 def distilled_checks(rows: Sequence[Row], methods: Sequence[Method], groups: dict[str, list[str]],
                      scenarios: Sequence[str]) -> list[dict[str, Any]]:
     """One record per (distilled group, scenario): the numbers of the module docstring.
 
-    :param groups: {group name: [agent method names]} (`verdicts.seed_groups`)
+    :param groups: {group name: [agent method names]} (`groups.seed_groups`)
     """
     by_name = {m.name: m for m in methods}
     present = {r["method"] for r in rows}
@@ -43,8 +44,8 @@ def distilled_checks(rows: Sequence[Row], methods: Sequence[Method], groups: dic
         if teacher not in present:
             out.append({"group": group, "teacher": teacher, "scenario": None, "seeds": len(members)})
             continue
-        t_means, t_pass = _case_means(rows, teacher), case_passes(rows, teacher)
-        s_means = [_case_means(rows, m) for m in members]
+        t_means, t_pass = case_means(rows, teacher), case_passes(rows, teacher)
+        s_means = [case_means(rows, m) for m in members]
         s_pass = [case_passes(rows, m) for m in members]
         for sc in scenarios:
             cases = [c for c in t_means if c[0] == sc and all(c in means for means in s_means)]

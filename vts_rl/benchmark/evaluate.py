@@ -52,7 +52,8 @@ def find_report(suite: Suite) -> Path | None:
 def evaluation_lines(evaluation: dict[str, Any]) -> list[str]:
     """The printout of `evaluate_agents`: the leaderboard rows, the verdict sentences, the ladder scores."""
     from .markdown import table
-    from .verdicts import LEADERBOARD_COLUMNS, SPLITS, leaderboard_rows, verdict_lines
+    from .results_file import LEADERBOARD_COLUMNS, leaderboard_rows, verdict_lines
+    from .verdicts import SPLITS
 
     lines = []
     for split in SPLITS:

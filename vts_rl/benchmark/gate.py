@@ -6,7 +6,7 @@ The reference's own RMS is that of q_d over the episode's control steps, i.e. th
 link at 0 rad: a gate of 10 % of it says "tracks ten times better than not moving", and the 1 deg
 ceiling keeps the gate a tracking standard on large references. A method passes a *case* (scenario,
 reference) when none of its episodes there terminated and its mean RMS error over them is within the
-gate (`verdicts.case_passes`). Everything here is computed from the reference and the episode rows.
+gate (`cases.case_passes`). Everything here is computed from the reference and the episode rows.
 """
 
 from __future__ import annotations

@@ -111,6 +111,6 @@ def iqm(values: ArrayLike) -> float:
 def iqm_stratified_ci(scores: np.ndarray, seed: int = 0) -> tuple[float, float, float]:
     """IQM over (training seeds x cases) with rliable's stratified bootstrap (seeds resampled within
     each case, its recommendation for few runs). `scores` is (n_seeds, n_cases)."""
-    from .verdicts import iqm_interval
+    from .rliable_stats import iqm_interval
 
     return iqm_interval(scores, seed)

@@ -16,8 +16,8 @@ import numpy as np
 from ..methods import Method, is_mpc
 from ..suite_spec import Suite
 from ..typing_aliases import Row
+from .cases import case_means, case_passes
 from .markdown import fmt, table
-from .verdicts import _case_means, case_passes
 
 
 def mpc_wins(rows: Sequence[Row], methods: Sequence[Method], suite: Suite) -> dict[str, dict[str, Any]]:
@@ -25,10 +25,10 @@ def mpc_wins(rows: Sequence[Row], methods: Sequence[Method], suite: Suite) -> di
     not MPC (the laws, the stiff spring, the oracle)."""
     others = [m.name for m in methods if m.kind == "baseline" and not is_mpc(m.name)]
     tie = suite.gate.tie_energy
-    theirs = [(_case_means(rows, b), case_passes(rows, b)) for b in others]
+    theirs = [(case_means(rows, b), case_passes(rows, b)) for b in others]
     out: dict[str, dict[str, Any]] = {}
     for m in (m for m in methods if is_mpc(m.name)):
-        mine, my_pass = _case_means(rows, m.name), case_passes(rows, m.name)
+        mine, my_pass = case_means(rows, m.name), case_passes(rows, m.name)
         per: dict[str, list[int]] = {}
         for case in mine:
             count = per.setdefault(case[0], [0, 0, 0])

@@ -1,9 +1,9 @@
 """The report's plots, one thing each: error and power over frequency, the energy-vs-error plane, example
 traces, the robustness ladders and the optimizer's fronts.
 
-Every plot draws method *groups* (an agent's training seeds are one group: `verdicts.seed_groups`; each
+Every plot draws method *groups* (an agent's training seeds are one group: `groups.seed_groups`; each
 model-based method is its own), an agent group as the IQM over its seeds with a 95 % interval band
-(`verdicts.iqm_interval`, rliable's stratified bootstrap). Model-based methods and agents are drawn on
+(`rliable_stats.iqm_interval`, rliable's stratified bootstrap). Model-based methods and agents are drawn on
 separate axes, so no axes holds more than 8 series; the legend sits outside the data; one colour per
 group in every plot (`group_colour`); energies on log axes; units on every axis.
 """
@@ -38,7 +38,7 @@ _SPARE = ("#637939", "#8c6d31", "#843c39", "#7b4173", "#5254a3", "#6b6ecf", "#b5
 
 def method_groups(methods: Sequence[Method]) -> list[tuple[str, str, list[str]]]:
     """(group name, kind, member method names): each model-based method alone, agents by training seeds."""
-    from .verdicts import seed_groups
+    from .groups import seed_groups
 
     out = [(m.name, m.kind, [m.name]) for m in methods if m.kind != "agent"]
     return out + [(name, "agent", members) for name, members in seed_groups(methods).items()]
@@ -52,7 +52,7 @@ def group_colour(name: str, groups: Sequence[tuple[str, str, list[str]]]) -> str
 
 
 def _iqm_band(values: Sequence[float]) -> tuple[float, float, float]:
-    from .verdicts import iqm_interval
+    from .rliable_stats import iqm_interval
 
     x = np.asarray([v for v in values if np.isfinite(v)], dtype=float)
     if not len(x):

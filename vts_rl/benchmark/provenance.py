@@ -17,8 +17,10 @@ if TYPE_CHECKING:
 # the package's folders and files whose code decides an episode (the report's wording does not)
 _EPISODE_CODE_EXCLUDED = ("benchmark/report.py", "benchmark/plots.py", "benchmark/readme.py", "benchmark/markdown.py",
                           "benchmark/verdicts.py", "benchmark/targets.py", "benchmark/optimal_report.py",
-                          "benchmark/evaluate.py", "benchmark/provenance.py", "benchmark/cases_report.py", "cli.py",
-                          "figures.py", "plotting.py", "training/", "distill/")
+                          "benchmark/evaluate.py", "benchmark/provenance.py", "benchmark/cases_report.py",
+                          "benchmark/cases.py", "benchmark/groups.py", "benchmark/rliable_stats.py",
+                          "benchmark/results_file.py", "benchmark/mpc_report.py", "benchmark/distill_report.py",
+                          "cli.py", "figures.py", "plotting.py", "training/", "distill/")
 
 
 @functools.lru_cache(maxsize=None)  # once per process: the installed code and solutions do not change under it

@@ -57,18 +57,20 @@ def _target_bullets(lines: list[str]) -> list[str]:
 
 def compact_leaderboard(results: dict) -> str:
     """One row per method group of a results file on all its cases: cases passed and won, the normalized
-    energy score, the RMS error and x optimal, with their intervals (`verdicts.leaderboard_rows`' numbers)."""
-    from .verdicts import _ci, _count
+    energy score, the RMS error and x optimal, with their intervals (`results_file.leaderboard_rows`' numbers)."""
+    from .results_file import count_text, interval_text
 
     out = ["| method | kind | seeds | cases passed | won | normalized energy score | RMS error [deg] | x optimal |",
            "|---|---|---|---|---|---|---|---|"]
     for v in results["verdicts"]:
         d = v["all"]
         agent = v["kind"] == "agent"
-        score = f"{_ci(d['iqm_normalized_score'], '.2f')} ({d['score_cases']})" if d.get("score_cases") else "-"
-        xopt = f"{_ci(d['iqm_x_optimal'])} ({d['x_optimal_cases']})" if d.get("x_optimal_cases") else "-"
-        out.append(f"| {v['group']} | {v['kind']} | {v['seeds']} | {_count(d['passed'])} / {d['cases']} | "
-                   f"{_count(d['won']) if agent else '-'} | {score} | {_ci(d['iqm_rms_error_deg'])} | {xopt} |")
+        score = (f"{interval_text(d['iqm_normalized_score'], '.2f')} ({d['score_cases']})"
+                 if d.get("score_cases") else "-")
+        xopt = f"{interval_text(d['iqm_x_optimal'])} ({d['x_optimal_cases']})" if d.get("x_optimal_cases") else "-"
+        out.append(f"| {v['group']} | {v['kind']} | {v['seeds']} | {count_text(d['passed'])} / {d['cases']} | "
+                   f"{count_text(d['won']) if agent else '-'} | {score} | "
+                   f"{interval_text(d['iqm_rms_error_deg'])} | {xopt} |")
     solved = [c for c in results.get("case_table", []) if c["optimum"] != "not solved"]
     if solved:  # the optimum's own row: its solved cases, score 1 and x optimal 1 by definition
         from scipy import stats

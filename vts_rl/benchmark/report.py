@@ -17,23 +17,17 @@ from ..typing_aliases import PathLike, Row
 from .cases_report import md_cases, md_friction, md_plants, md_split, md_spread, md_training_plants
 from .distill_report import distilled_checks, md_distilled
 from .gate import PROTOCOL_VERSION
+from .groups import seed_groups
 from .ladders import PERTURBATIONS, ladder_summary, ladder_wins
 from .markdown import fmt, table
 from .metrics import EPISODE_METRICS, METRIC_NAMES, mean_ci
 from .mpc_report import md_mpc
 from .optimal_report import front_records, md_fronts, optimal_checks, optimum_points
 from .plots import front_plot, ladder_plots, suite_plots
+from .results_file import LEADERBOARD_COLUMNS, leaderboard_rows, verdict_lines, write_results
 from .run import column
 from .targets import evaluate_targets, target_lines
-from .verdicts import (
-    LEADERBOARD_COLUMNS,
-    SPLITS,
-    case_table,
-    leaderboard_rows,
-    seed_groups,
-    verdict_lines,
-    write_results,
-)
+from .verdicts import SPLITS, case_table
 from .verdicts import verdicts as compute_verdicts
 
 if TYPE_CHECKING:

@@ -1,7 +1,7 @@
 """A suite's stated targets, measured from the rows: met or not, with the numbers.
 
 A suite may list `targets`, each naming the agent groups it applies to (a group
-is the training seeds of one config, `verdicts.seed_groups`, named after its
+is the training seeds of one config, `groups.seed_groups`, named after its
 first member's folder) and the scenario it is measured in. Every statistic is
 an IQM over the group's training seeds (rliable, stratified-bootstrap 95 %
 interval); per case the episodes are averaged over the evaluation seeds and the
@@ -34,8 +34,10 @@ import numpy as np
 from ..errors import UserError, check_number
 from ..suite_spec import Suite, Target
 from ..typing_aliases import Row
+from .cases import case_means, opponents, score_matrix
+from .groups import group_name
 from .markdown import table
-from .verdicts import _case_means, _score_matrix, group_name, iqm_interval, opponents
+from .rliable_stats import iqm_interval
 
 if TYPE_CHECKING:
     from ..methods import Method
@@ -92,8 +94,8 @@ def _energy_per_reference(target, labels, kinds, opp, means) -> dict[str, Any]:
                             "met": False})
             continue
         name, opp_e, opp_rms = opp[case]
-        ratio = _score_matrix(means, [case], opp, "energy")
-        rms = _score_matrix(means, [case], opp, "rms")
+        ratio = score_matrix(means, [case], opp, "energy")
+        rms = score_matrix(means, [case], opp, "rms")
         terminated = sum(bool(m[case][2]) for m in means)
         single = kinds[label] == "sine"
         bound = 1.0 + within if single else 1.0
@@ -127,7 +129,7 @@ def evaluate_targets(suite: Suite, rows: Sequence[Row], methods: Sequence[Method
                      groups: dict[str, list[str]]) -> list[dict[str, Any]]:
     """One result per (target, agent group) of the suite's `targets` (module docstring).
 
-    :param groups: {group name: member method names}, as `verdicts.seed_groups` forms them; groups absent
+    :param groups: {group name: member method names}, as `groups.seed_groups` forms them; groups absent
         from this run (say with --no-shipped-agents) are left out
     """
     # a suite with a train/test split states its targets on its listed test references (the OOD split),
@@ -140,7 +142,7 @@ def evaluate_targets(suite: Suite, rows: Sequence[Row], methods: Sequence[Method
         for name in target.agents:
             if name not in groups:
                 continue
-            means = [_case_means(rows, m) for m in groups[name]]
+            means = [case_means(rows, m) for m in groups[name]]
             res: dict[str, Any] = {**{k: v for k, v in target.as_dict().items() if k != "agents"}, "agent": name,
                                    "seeds": len(groups[name])}
             if target.kind == "energy_per_reference":
@@ -158,11 +160,11 @@ def evaluate_targets(suite: Suite, rows: Sequence[Row], methods: Sequence[Method
                 res.update({"met": False, "not_evaluable": "no case of the scenario has an opponent that passes "
                             "the tracking gate"})
             elif target.kind == "rms_at_most":
-                r = iqm_interval(_score_matrix(means, cases, opp, "rms"))
+                r = iqm_interval(score_matrix(means, cases, opp, "rms"))
                 res.update({"iqm_rms_error_deg": r, "episodes_terminated": term,
                             "met": bool(r[0] <= float(target.rms_deg or 0.0) and term == 0)})
             else:
-                e = iqm_interval(_score_matrix(means, cases, opp, "energy"))
+                e = iqm_interval(score_matrix(means, cases, opp, "energy"))
                 r = iqm_interval(_rms_x_opponent(means, cases, opp))
                 res.update({"iqm_energy_x_opponent": e, "iqm_rms_x_opponent": r, "episodes_terminated": term,
                             "met": bool(e[0] < 1.0 and r[0] < 1.0 and term == 0)})

@@ -32,198 +32,35 @@ and starts), so each bootstrap resample draws evaluation seeds with replacement,
 bootstrap); the gate, the opponent and every score are recomputed in each resample. Optimum-based scores
 resample only the evaluation seeds the optimum covers (one seed covered: intervals over training seeds).
 
-`results_json` gathers the verdicts in a fixed schema (RESULTS_SCHEMA, with the protocol version) and
-`leaderboard_md` writes leaderboard.md from that file alone. No sentence here is written by hand.
+`results_file.py` gathers the verdicts in a fixed schema with the protocol version and writes leaderboard.md
+from that file alone; no sentence is written by hand. The per-case means are `cases.py`'s, the agent groups
+`groups.py`'s, rliable's interval estimates `rliable_stats.py`'s.
 """
 
 from __future__ import annotations
 
-import contextlib
-import json
-import warnings
 from dataclasses import dataclass
-from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable, Sequence
+from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
-from rliable import metrics
 from scipy import stats
 
 from ..optimal.front import TIGHTER, Front
-from ..typing_aliases import ArrayLike, Row
-from .gate import PROTOCOL_VERSION, passes
-from .markdown import table
+from ..typing_aliases import Row
+from .cases import case_passes, opponent_names, opponents
+from .groups import seed_groups
+from .rliable_stats import BOOTSTRAP_REPS, percentile_interval
 
 if TYPE_CHECKING:
     from ..methods import Method
     from ..suite_spec import Gate, Suite
 
 
-RESULTS_SCHEMA = "vts_rl.results/3"
-BOOTSTRAP_REPS = 2000
 SPLITS = ("all", "iid", "ood")
 # An optimum solved at a method's own error meets it to IPOPT's feasibility tolerance (5e-5 of the bound,
 # tests/test_benchmark.py), so a solve within this fraction of the method's RMS error counts as at it.
 RMS_MATCH_REL = 1e-4
 OUTCOMES = ("passed", "won", "tied", "lost", "alone")
-
-
-def _case_means(rows, method, episodes=None):
-    """{(scenario, reference): (energy [J], RMS [deg], terminated any)} averaged over evaluation seeds
-    (with `episodes`, a set of (scenario, reference, seed): over those episodes only)."""
-    out: dict = {}
-    for r in rows:
-        if r["method"] == method and (episodes is None or (r["scenario"], r["reference"], r["seed"]) in episodes):
-            out.setdefault((r["scenario"], r["reference"]), []).append(r)
-    return {case: (float(np.mean([r["total_energy_j"] for r in rs])), float(np.mean([r["rms_error_deg"] for r in rs])),
-                   any(r["terminated"] for r in rs)) for case, rs in out.items()}
-
-
-def case_passes(rows: Sequence[Row], method: str) -> dict[tuple[str, str], bool]:
-    """{case: whether `method` passes it: no terminated episode and a mean RMS error within the gate (rows
-    carry `gate_deg`: gate.annotate)}."""
-    per: dict = {}
-    for r in rows:
-        if r["method"] == method:
-            per.setdefault((r["scenario"], r["reference"]), []).append(r)
-    return {case: passes(rs) for case, rs in per.items()}
-
-
-def _opponent_names(methods) -> list:
-    """The deployable model-based methods (kind "baseline"; not the optimal bound, not agents)."""
-    return [m.name for m in methods if m.kind == "baseline"]
-
-
-def opponents(rows: Sequence[Row], methods: Sequence[Method]) -> dict[tuple[str, str], tuple[str, float, float]]:
-    """{case: (baseline name, energy, RMS)}: the least-energy baseline that passes the gate (cases where
-    none passes are absent)."""
-    baselines = _opponent_names(methods)
-    means = {b: _case_means(rows, b) for b in baselines}
-    passes = {b: case_passes(rows, b) for b in baselines}
-    out = {}
-    for case in dict.fromkeys((r["scenario"], r["reference"]) for r in rows):  # the suite's order
-        alive = [(means[b][case][0], means[b][case][1], b) for b in baselines if passes[b].get(case)]
-        if alive:
-            e, rms, b = min(alive)
-            out[case] = (b, e, rms)
-    return out
-
-
-def group_name(agent_path: str) -> str:
-    """A group's name from its first member's path: the folder, or the folder holding seed_N folders."""
-    import re
-
-    path = Path(agent_path)
-    return path.parent.name if re.fullmatch(r"seed_?\d+", path.name) else path.name
-
-
-def seed_groups(methods: Sequence[Method]) -> dict[str, list[str]]:
-    """{group name: [agent method names]}: agents whose training configs are equal but for the seed.
-    The group is named after its first member's folder (or the folder holding seed_N folders)."""
-    import yaml
-
-    from ..agents import _run_config
-
-    groups: dict = {}
-    names: dict = {}
-    for m in methods:
-        if m.kind != "agent" or m.agent_path is None:
-            continue
-        config, _ = _run_config(Path(m.agent_path) if Path(m.agent_path).is_file() else _model_in(m.agent_path))
-        key = yaml.safe_dump({k: v for k, v in config.items() if k != "seed"}, sort_keys=True) if config else m.name
-        names.setdefault(key, group_name(m.agent_path))
-        groups.setdefault(key, []).append(m.name)
-    return {names[k]: v for k, v in groups.items()}
-
-
-def _model_in(folder) -> Path:
-    from ..agents import _model_file
-
-    return _model_file(Path(folder))
-
-
-def _score_matrix(member_means, cases, opp, key):
-    """(seeds, cases) scores of a group: energy over the opponent's, or the RMS error [deg] (targets.py)."""
-    s = np.empty((len(member_means), len(cases)))
-    for i, means in enumerate(member_means):
-        for j, case in enumerate(cases):
-            e, rms, _ = means[case]
-            s[i, j] = e / opp[case][1] if key == "energy" else rms
-    return s
-
-
-@contextlib.contextmanager
-def _rliable_random(seed: int):
-    """rliable's stratified bootstrap draws its indices from numpy's *global* generator
-    (`StratifiedBootstrap.update_indices` calls np.random.choice; the random_state it takes is not used
-    there), so the same intervals on every run need that generator seeded: it is, and restored after.
-    arch's warning that RandomState is deprecated is silenced here only."""
-    state = np.random.get_state()
-    np.random.seed(seed)
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", FutureWarning)
-            yield np.random.RandomState(seed)
-    finally:
-        np.random.set_state(state)
-
-
-def iqm_interval(scores: np.ndarray, seed: int = 0) -> tuple[float, float, float]:
-    """rliable: IQM of a (runs x tasks) matrix and its stratified-bootstrap 95 % interval.
-
-    The numbers of `rliable.library.get_interval_estimates` (stratified bootstrap, percentile method,
-    BOOTSTRAP_REPS, indices drawn from numpy's generator seeded with `seed`, as `_rliable_random` seeds
-    it), bit for bit (tests/test_verdicts.py), with the resamples drawn and reduced as arrays: rliable
-    loops in Python over them (1.2 s per interval of 5 x 44 here, 27 ms this way)."""
-    x = np.asarray(scores, dtype=float)
-    results = _stratified_resamples(x, seed, lambda boot: stats.trim_mean(boot.reshape(len(boot), -1), 0.25, axis=1))
-    return (float(metrics.aggregate_iqm(x)), *_percentile_interval(results))
-
-
-def _stratified_resamples(x: np.ndarray, seed: int, statistic: Callable[[np.ndarray], np.ndarray]) -> np.ndarray:
-    """`statistic` of each of BOOTSTRAP_REPS stratified resamples of x (runs x tasks): runs drawn with
-    replacement within each task, in the order rliable's `StratifiedBootstrap.update_indices` draws them
-    (one np.random.choice of shape (runs, tasks) per resample, consecutively from the seeded generator)."""
-    runs, tasks = x.shape
-    idx = np.random.RandomState(seed).choice(runs, (BOOTSTRAP_REPS, runs, tasks), replace=True)
-    return statistic(x[idx, np.arange(tasks)])
-
-
-def _percentile_interval(results: np.ndarray, size: float = 0.95) -> tuple[float, float]:
-    """arch's percentile interval of bootstrap results (its alpha arithmetic, so the same bits)."""
-    alpha = (1.0 - size) / 2.0
-    lo, hi = np.percentile(results, [100 * alpha, 100 * (1.0 - alpha)])
-    return float(lo), float(hi)
-
-
-def probability_of_improvement(scores_x: ArrayLike, scores_y: ArrayLike) -> float:
-    """rliable's `metrics.probability_of_improvement` (higher is better; the Mann-Whitney U statistic per
-    task over n x m, averaged over tasks), vectorized: rliable's loops scipy over the tasks, 32 s per
-    bootstrap of 2000 here, this is the same number (tested) in milliseconds."""
-    x = np.asarray(scores_x, dtype=float)[:, None, :]
-    y = np.asarray(scores_y, dtype=float)[None, :, :]
-    return float(np.mean((x > y) + 0.5 * (x == y)))
-
-
-def improvement_probability(lower_x: np.ndarray, lower_y: np.ndarray, seed: int = 0) -> tuple[float, float, float]:
-    """rliable: P(X better than Y) for scores where lower is better, with its 95 % interval.
-
-    Against a single run Y (a baseline: one "seed") rliable's `StratifiedIndependentBootstrap` draws
-    nothing for Y, so its resamples are X's stratified ones: computed as arrays, the same bits
-    (tests/test_verdicts.py); otherwise rliable's own loop."""
-    x, y = -np.asarray(lower_x, dtype=float), -np.asarray(lower_y, dtype=float)
-    point = probability_of_improvement(x, y)
-    if y.shape[0] == 1:
-        results = _stratified_resamples(x, seed, lambda boot: np.mean(
-            (boot[:, :, None, :] > y[None, None]) + 0.5 * (boot[:, :, None, :] == y[None, None]), axis=(1, 2, 3)))
-        return (point, *_percentile_interval(results))
-    from rliable import library as rly
-
-    with _rliable_random(seed) as rs:
-        _, ci = rly.get_interval_estimates({"xy": (x, y)}, probability_of_improvement, reps=BOOTSTRAP_REPS,
-                                           random_state=rs)
-    lo, hi = np.ravel(ci["xy"])
-    return point, float(lo), float(hi)
 
 
 # ----- protocol v3: per-episode arrays, the crossed bootstrap, outcomes and scores -----
@@ -403,7 +240,7 @@ def _iqm_resamples(values: np.ndarray) -> np.ndarray:
 
 def _interval(point: float, resamples: np.ndarray) -> list:
     finite = resamples[np.isfinite(resamples)]
-    lo, hi = _percentile_interval(finite) if len(finite) else (float("nan"), float("nan"))
+    lo, hi = percentile_interval(finite) if len(finite) else (float("nan"), float("nan"))
     return [float(point), lo, hi]
 
 
@@ -542,7 +379,7 @@ def group_verdict(ep: EpisodeArrays, methods: Sequence[Method], name: str, membe
 
 
 def _opponents_both(ep, methods, boot) -> tuple:
-    baselines = _opponent_names(methods)
+    baselines = opponent_names(methods)
     return _opponent_stats(ep, baselines, boot.point), _opponent_stats(ep, baselines, boot.weights)
 
 
@@ -578,136 +415,3 @@ def case_table(rows: Sequence[Row], methods: Sequence[Method]) -> list[dict[str,
     return out
 
 
-def _ci(v: Sequence[float], digits: str = ".3g") -> str:
-    return f"{v[0]:{digits}} [{v[1]:{digits}}, {v[2]:{digits}}]"
-
-
-def _count(v: Sequence[float]) -> str:
-    return f"{v[0]:.1f} [{v[1]:.1f}, {v[2]:.1f}]"
-
-
-def verdict_lines(vs: Sequence[dict[str, Any]]) -> list[str]:
-    """The report's generated sentences, one per agent group (model-based rows are in the leaderboard)."""
-    lines = []
-    for v in vs:
-        if v["kind"] != "agent":
-            continue
-        parts = []
-        for split in SPLITS:
-            d = v.get(split)
-            if not d or not d["cases"]:
-                continue
-            score = (f"; normalized energy score {_ci(d['iqm_normalized_score'])} over {d['score_cases']} cases"
-                     if d.get("score_cases") else "")
-            parts.append(f"{split} ({d['cases']} cases): passes the gate in {_count(d['passed'])}, wins "
-                         f"{_count(d['won'])}, ties {_count(d['tied'])}, loses {_count(d['lost'])}, tracks where "
-                         f"no model-based method does in {_count(d['alone'])}" + score)
-        lines.append(f"**{v['group']}** ({v['seeds']} training seed{'s' if v['seeds'] > 1 else ''}): "
-                     + "; ".join(parts) + f". Wins (most seeds): {_by_reference(v['won_cases'])}.")
-    return lines
-
-
-def _by_reference(cases) -> str:
-    """'sine 4 Hz [nominal, noise]; gait knee 1 Hz [friction]' (or 'none')."""
-    refs: dict = {}
-    for c in cases:
-        refs.setdefault(c["reference"], []).append(c["scenario"])
-    return "; ".join(f"{ref} [{', '.join(scs)}]" for ref, scs in refs.items()) or "none"
-
-
-def results_json(suite: Suite, rows: Sequence[Row], methods: Sequence[Method],
-                 vs: Sequence[dict[str, Any]], cases: Sequence[dict[str, Any]] | None = None) -> dict[str, Any]:
-    """The fixed-schema results file: protocol, suite identity, methods, per-case means, verdicts.
-
-    :param cases: the run's `case_table`, where the caller has it (computed here otherwise)"""
-    from .provenance import episodes_key
-
-    passes = {m.name: case_passes(rows, m.name) for m in methods}
-    return {"schema": RESULTS_SCHEMA, "protocol": PROTOCOL_VERSION, "episodes_key": episodes_key(suite),
-            "suite": {"version": suite.version, "protocol": suite.protocol, "gate": suite.gate.as_dict(),
-                      "references": suite.reference_specs(), "splits": {r.label: r.split for r in suite.references},
-                      "scenarios": list(suite.scenarios), "seeds": list(suite.seeds),
-                      "episode_steps": suite.episode_steps, "training_family": suite.training_family},
-            "methods": [{"name": m.name, "kind": m.kind, "env_id": m.env_id, "description": m.description,
-                         "training_seed": m.training_seed, "held_out": m.held_out,
-                         **({"category": m.category, "teacher": m.teacher} if m.category else {})} for m in methods],
-            "cases": [{"method": m.name, "scenario": c[0], "reference": c[1], "total_energy_j": e,
-                       "rms_error_deg": rms, "terminated": t, "passed": passes[m.name][c]}
-                      for m in methods for c, (e, rms, t) in sorted(_case_means(rows, m.name).items())],
-            "case_table": list(cases) if cases is not None else case_table(rows, methods),
-            "verdicts": vs}
-
-
-LEADERBOARD_COLUMNS = ["method", "kind", "seeds", "cases passed [CI]", "won [CI]", "tied", "lost [CI]",
-                       "tracks alone", "normalized energy score [CI]", "RMS error deg [CI]", "x opponent [CI]",
-                       "x optimal [CI]"]
-
-
-def leaderboard_rows(results: dict, split: str = "all") -> list[list[str]]:
-    """One row per method group of a results file, on one split (model-based methods included)."""
-    body = []
-    for v in results["verdicts"]:
-        d = v.get(split)
-        if not d or not d["cases"]:
-            continue
-        agent = v["kind"] == "agent"
-        n = d["cases"]
-        kind = v["kind"]
-        if v.get("category"):  # reports written before agents carried their lineage show the bare kind
-            kind += f" ({v['category']}{', ' + v['teacher'] if v.get('teacher') else ''})"
-        body.append([v["group"], kind, str(v["seeds"]), f"{_count(d['passed'])} / {n}",
-                     _count(d["won"]) if agent else "-", f"{d['tied'][0]:.1f}" if agent else "-",
-                     _count(d["lost"]) if agent else "-", f"{d['alone'][0]:.1f}",
-                     (_ci(d["iqm_normalized_score"], ".2f") + f" ({d['score_cases']} cases)"
-                      if d.get("score_cases") else "-") + _better_than_optimum(d), _ci(d["iqm_rms_error_deg"]),
-                     _ci(d["iqm_energy_x_opponent"]) + f" ({d['x_opponent_cases']} cases)"
-                     if agent and d["x_opponent_cases"] else "-",
-                     _ci(d["iqm_x_optimal"]) + f" ({d['x_optimal_cases']} cases)" if d.get("x_optimal_cases") else "-"])
-    return body
-
-
-def _better_than_optimum(d: dict) -> str:
-    """'; 2 cases track better than every solved bound' where a method has such cases (no score there)."""
-    n = len(d.get("tracks_better_than_optimum", []))
-    return f"; {n} case{'s' if n > 1 else ''} better than every solved optimum" if n else ""
-
-
-def leaderboard_md(results: dict, results_name: str = "results.json") -> str:
-    """leaderboard.md from a results file: per split, one row per method group (baselines included)."""
-    s = results["suite"]
-    g = s.get("gate", {})
-    head = [f"# vts_rl leaderboard (protocol v{results.get('protocol', '?')})", "",
-            f"Generated from `{results_name}` (schema `{results['schema']}`): {len(s['references'])} references x "
-            f"{len(s['scenarios'])} scenarios ({', '.join(s['scenarios'])}), evaluation seeds {s['seeds']}. "
-            "A case is a (scenario, reference) pair. A method passes a case when none of its episodes terminated "
-            f"and its mean RMS error is within the gate, min({g.get('relative', 0.1):g} x the reference's own RMS, "
-            f"{g.get('max_deg', 1.0):g} deg). The opponent is the least-energy model-based method that passes; a "
-            f"win needs the agent to pass and spend less than {1 - g.get('tie_energy', 0.01):g}x the opponent's "
-            f"energy at an RMS error at most {g.get('tie_rms_deg', 0.01):g} deg above it; 'tracks alone': passes "
-            "where no model-based method does. Normalized energy score: stiff actuator 0, optimal-control optimum "
-            "1, where the optimum was solved and tracks no better than the method. IQM over (training seeds x "
-            "cases); 95 % intervals from a bootstrap over training seeds and evaluation seeds.", ""]
-    md = head
-    for split in SPLITS:
-        body = leaderboard_rows(results, split)
-        if not body:
-            continue
-        md += [f"## Split `{split}`", "", table(LEADERBOARD_COLUMNS, body), ""]
-    return "\n".join(md)
-
-
-def write_results(out: Path, suite: Suite, rows: Sequence[Row], methods: Sequence[Method],
-                  vs: Sequence[dict[str, Any]], targets: Sequence[dict[str, Any]] = (),
-                  cases: Sequence[dict[str, Any]] | None = None, distilled: Sequence[dict[str, Any]] = ()) -> None:
-    """results.json and leaderboard.md into `out` (a report folder being built) from the `verdicts`.
-    With the suite's measured `targets` (`targets.evaluate_targets`) the file has a "targets" key too, with
-    distilled agents' checks against their teachers (`distill_report.distilled_checks`) a "distilled" key."""
-    from ..atomic import write_text
-
-    data = results_json(suite, rows, methods, vs, cases)
-    if targets:
-        data["targets"] = list(targets)
-    if distilled:
-        data["distilled"] = list(distilled)
-    write_text(out / "results.json", json.dumps(data, indent=1) + "\n")
-    write_text(out / "leaderboard.md", leaderboard_md(data))
