@@ -22,7 +22,7 @@ ADJACENT_BRACKETS = re.compile(r"\] \[")
 
 def on_page_markdown(markdown, page, config, files):  # noqa: ANN001, ANN201  (mkdocs' hook signature)
     from vts_rl.benchmark.readme import compact_leaderboard
-    from vts_rl.benchmark.verdicts import leaderboard_md
+    from vts_rl.benchmark.results_file import leaderboard_md
 
     docs = Path(config["docs_dir"])
 
