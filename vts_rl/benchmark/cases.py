@@ -16,9 +16,11 @@ from .gate import passes
 if TYPE_CHECKING:
     from ..methods import Method
 
+Case = tuple[str, str]  # (scenario, reference label)
+CaseMeans = dict[Case, tuple[float, float, bool]]  # case: (energy [J], RMS [deg], terminated any)
 
-def case_means(rows: Sequence[Row], method: str, episodes: set | None = None
-               ) -> dict[tuple[str, str], tuple[float, float, bool]]:
+
+def case_means(rows: Sequence[Row], method: str, episodes: set | None = None) -> CaseMeans:
     """{(scenario, reference): (energy [J], RMS [deg], terminated any)} averaged over evaluation seeds
     (with `episodes`, a set of (scenario, reference, seed): over those episodes only)."""
     out: dict = {}
@@ -29,7 +31,7 @@ def case_means(rows: Sequence[Row], method: str, episodes: set | None = None
                    any(r["terminated"] for r in rs)) for case, rs in out.items()}
 
 
-def case_passes(rows: Sequence[Row], method: str) -> dict[tuple[str, str], bool]:
+def case_passes(rows: Sequence[Row], method: str) -> dict[Case, bool]:
     """{case: whether `method` passes it: no terminated episode and a mean RMS error within the gate (rows
     carry `gate_deg`: gate.annotate)}."""
     per: dict = {}
@@ -39,12 +41,12 @@ def case_passes(rows: Sequence[Row], method: str) -> dict[tuple[str, str], bool]
     return {case: passes(rs) for case, rs in per.items()}
 
 
-def opponent_names(methods) -> list:
+def opponent_names(methods: Sequence[Method]) -> list[str]:
     """The deployable model-based methods (kind "baseline"; not the optimal bound, not agents)."""
     return [m.name for m in methods if m.kind == "baseline"]
 
 
-def opponents(rows: Sequence[Row], methods: Sequence[Method]) -> dict[tuple[str, str], tuple[str, float, float]]:
+def opponents(rows: Sequence[Row], methods: Sequence[Method]) -> dict[Case, tuple[str, float, float]]:
     """{case: (baseline name, energy, RMS)}: the least-energy baseline that passes the gate (cases where
     none passes are absent)."""
     baselines = opponent_names(methods)
@@ -59,8 +61,10 @@ def opponents(rows: Sequence[Row], methods: Sequence[Method]) -> dict[tuple[str,
     return out
 
 
-def score_matrix(member_means, cases, opp, key):
-    """(seeds, cases) scores of a group: energy over the opponent's, or the RMS error [deg] (targets.py)."""
+def score_matrix(member_means: Sequence[CaseMeans], cases: Sequence[Case], opp: dict[Case, tuple[str, float, float]],
+                 key: str) -> np.ndarray:
+    """(seeds, cases) scores of a group: energy over the opponent's (`key` "energy"), or the RMS error [deg]
+    (targets.py); `member_means` are the members' `case_means`, `opp` the `opponents`."""
     s = np.empty((len(member_means), len(cases)))
     for i, means in enumerate(member_means):
         for j, case in enumerate(cases):

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import warnings
-from typing import Callable
+from typing import Callable, Iterator
 
 import numpy as np
 from rliable import metrics
@@ -22,7 +22,7 @@ BOOTSTRAP_REPS = 2000
 
 
 @contextlib.contextmanager
-def rliable_random(seed: int):
+def rliable_random(seed: int) -> Iterator[np.random.RandomState]:
     """rliable's stratified bootstrap draws its indices from numpy's *global* generator
     (`StratifiedBootstrap.update_indices` calls np.random.choice; the random_state it takes is not used
     there), so the same intervals on every run need that generator seeded: it is, and restored after.
