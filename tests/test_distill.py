@@ -112,6 +112,8 @@ def test_fitting_lowers_the_error_and_the_smoothness_term_smooths():
     ({"teacher": "mpc_h0.25"}, "its student must act in the full task"),
     ({"beta": [0.5, 0.5]}, "beta[0] must be 1"),
     ({"beta": [1.0]}, "beta must list one probability per round"),
+    ({"random_hold": [0.5]}, "random_hold must list one share per round"),
+    ({"random_hold": [0.5, 1.5]}, "random_hold entry"),
     ({"fit": {"epochs": 0}}, "fit.epochs"),
     ({"fit": [1]}, "fit must be a mapping"),
     ({"student": "nowhere.yaml"}, "no such training config"),
@@ -199,3 +201,27 @@ def test_the_report_checks_a_distilled_agent_against_its_teacher(distilled, tmp_
     assert record["teacher_passes"] == sum(t[1] for _, t in pairs) and record["compared_cases"] == len(both)
     if both:  # the IQM of two ratios with one seed is their mean
         assert abs(record["energy_ratio_iqm"] - np.mean([s / t for s, t in both])) < 1e-9
+
+
+def test_random_hold_drives_episodes_by_held_random_actions_that_the_teacher_labels():
+    """With random_hold the visited stiffness is not the teacher's, yet every label is the teacher's."""
+    from vts_rl.distill.dagger import collect, teacher_policy
+    from vts_rl.envs.observation import O_K
+    from vts_rl.envs.vector import make_sb3_vec_env
+
+    def run(share):
+        env = make_sb3_vec_env("vts_rl/VTSStiffness-v0", 4, seed=0, reference=SINE, initial_stiffness_nm_per_rad=150.0)
+        out = collect(env, teacher_policy("oracle", env, "vts_rl/VTSStiffness-v0"), None, None, 1.0, 4 * 150,
+                      np.random.default_rng(0), share)
+        env.close()
+        return out
+
+    obs, labels, _, stats = run(0.0)
+    assert stats["teacher_share"] == 1.0
+    held_obs, held_labels, _, held_stats = run(1.0)
+    assert held_stats["teacher_share"] == 0.0
+    np.testing.assert_array_equal(held_labels, labels)  # one sine, one constant stiffness: the same labels
+    last = slice(-4, None)  # the copies' last step: under the teacher they all reach its stiffness
+    assert np.ptp(obs[last, O_K]) < 1e-3 < np.ptp(held_obs[last, O_K])
+    again = run(1.0)
+    np.testing.assert_array_equal(again[0], held_obs)  # the held actions come from the seeded generator

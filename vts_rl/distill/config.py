@@ -7,6 +7,9 @@
     rounds: 4                                # round 0: behaviour cloning on the teacher's own rollouts; then DAgger
     steps_per_round: 20000                   # env steps collected per round (all copies together)
     beta: [1.0, 0.5, 0.25, 0.0]              # per round: probability that a step executes the teacher's action
+    random_hold: [0.5, 0.5, 0.0, 0.0]        # optional, per round: share of episodes driven by a random action
+                                             # held for the episode (the teacher still labels every state), so
+                                             # the data's state is not the teacher's own (default: none)
     fit: {epochs: 10, batch_size: 1024, learning_rate: 0.001}   # supervised fit on the aggregated data;
                                              # fit.temporal_smoothness: the student's own by default
     seed: 0
@@ -25,10 +28,10 @@ from ..errors import UserError, check_number
 from ..typing_aliases import PathLike
 from ..yaml_files import read_yaml
 
-KEYS = ("student", "teacher", "rounds", "steps_per_round", "beta", "fit", "seed", "student_overrides")
+KEYS = ("student", "teacher", "rounds", "steps_per_round", "beta", "random_hold", "fit", "seed", "student_overrides")
 FIT_KEYS = {"epochs": 10, "batch_size": 1024, "learning_rate": 1e-3, "temporal_smoothness": None}
-DEFAULTS: dict[str, Any] = {"rounds": 4, "steps_per_round": 20000, "beta": None, "fit": dict(FIT_KEYS), "seed": 0,
-                            "student_overrides": []}
+DEFAULTS: dict[str, Any] = {"rounds": 4, "steps_per_round": 20000, "beta": None, "random_hold": None,
+                            "fit": dict(FIT_KEYS), "seed": 0, "student_overrides": []}
 
 
 class DistillConfigError(UserError):
@@ -75,6 +78,7 @@ def load_distill_config(path: PathLike) -> dict[str, Any]:
     check_number(cfg["steps_per_round"], f"{origin}: steps_per_round", integer=True, low=1, error=DistillConfigError)
     check_number(cfg["seed"], f"{origin}: seed", integer=True, low=0, high=2**32 - 1, error=DistillConfigError)
     cfg["beta"] = _beta(cfg["beta"], cfg["rounds"], origin)
+    cfg["random_hold"] = _random_hold(cfg["random_hold"], cfg["rounds"], origin)
     _check_fit(cfg["fit"], origin)
     cfg["fit"].setdefault("temporal_smoothness", student["model_kwargs"].get("temporal_smoothness", 0.0))
     cfg["student"] = str(cfg["student"])
@@ -118,6 +122,16 @@ def _beta(beta: Any, rounds: int, origin: Path) -> list[float]:
         raise DistillConfigError(f"{origin}: beta[0] must be 1 (round 0 clones the teacher's own rollouts; the "
                                  f"student has not been fitted yet), got {beta[0]!r}")
     return [float(b) for b in beta]
+
+
+def _random_hold(share: Any, rounds: int, origin: Path) -> list[float]:
+    if share is None:
+        return [0.0] * rounds
+    if not isinstance(share, list) or len(share) != rounds:
+        raise DistillConfigError(f"{origin}: random_hold must list one share per round ({rounds}), got {share!r}")
+    for value in share:
+        check_number(value, f"{origin}: random_hold entry", low=0, high=1, error=DistillConfigError)
+    return [float(v) for v in share]
 
 
 def _check_fit(fit: dict[str, Any], origin: Path) -> None:

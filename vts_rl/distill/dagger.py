@@ -87,7 +87,8 @@ def student_actions(policy: Any, normalized_obs: np.ndarray) -> np.ndarray:
 
 
 def collect(env: Any, teacher: Any, policy: Any | None, normalizer: ObsNormalizer | None, beta: float, steps: int,
-            rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict[str, float]]:
+            rng: np.random.Generator, random_hold: float = 0.0
+            ) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict[str, float]]:
     """Run `env` (an SB3 VecEnv of n copies) for steps // n steps; return the visited raw observations, the
     teacher's action at each (step-major: sample t * n + i is copy i at step t), the (K, 2) index pairs of
     consecutive steps of one episode, and what the round saw (teacher share, student-teacher action
@@ -96,11 +97,23 @@ def collect(env: Any, teacher: Any, policy: Any | None, normalizer: ObsNormalize
     :param teacher: SB3-style predict reading the env's state (a `baselines.ControllerPolicy`)
     :param policy: the student's SB3 policy (None in round 0: beta must be 1)
     :param beta: probability that a step executes the teacher's action
+    :param random_hold: share of episodes (drawn per copy at each episode start) that execute instead one
+        uniformly random action held for the whole episode: states whose actuator state is not the
+        teacher's, labelled by it (a teacher whose action does not depend on that state, such as the
+        oracle's constant stiffness, otherwise teaches a student to copy its current stiffness)
     """
     n = env.num_envs
     mixed = policy is not None and normalizer is not None and beta < 1.0  # else the teacher acts at every step
     obs = env.reset()
     observations, labels, executed_teacher, sq_err, ended = [], [], 0, 0.0, 0
+    holding, held = np.zeros(n, dtype=bool), np.zeros((n, env.action_space.shape[0]), dtype=np.float32)
+
+    def draw_holds(copies: np.ndarray) -> None:  # no draw at all without random_hold: the rng stream is unchanged
+        if random_hold > 0 and len(copies):
+            holding[copies] = rng.random(len(copies)) < random_hold
+            held[copies] = rng.uniform(-1.0, 1.0, (len(copies), held.shape[1]))
+
+    draw_holds(np.arange(n))
     continues = []  # per step: which copies' next sample is the same episode's next step
     for _ in range(max(1, steps // n)):
         label, _ = teacher.predict(obs, deterministic=True)
@@ -117,8 +130,12 @@ def collect(env: Any, teacher: Any, policy: Any | None, normalizer: ObsNormalize
             use_teacher = rng.random(n) < beta
             executed_teacher += int(use_teacher.sum())
             action = np.where(use_teacher[:, None], label, own)
+        if holding.any():
+            executed_teacher -= int(np.sum(holding & np.all(action == label, axis=1)))
+            action = np.where(holding[:, None], held, action)
         obs, _, dones, _ = env.step(action)
         ended += int(np.sum(dones))
+        draw_holds(np.flatnonzero(dones))
         continues.append(~np.asarray(dones, dtype=bool))
     o, a = np.concatenate(observations), np.concatenate(labels)
     cont = np.array(continues[:-1], dtype=bool).reshape(-1, n)  # the last step's successor was not recorded
@@ -220,7 +237,7 @@ def distill(config: dict[str, Any], out: PathLike, command: Sequence[str] | None
         env = _student_env(student, config["seed"] + (r + 1) * ROUND_SEED_STRIDE)
         teacher = teacher_policy(config["teacher"], env, student["env_id"])
         obs, labels, pairs, stats = collect(env, teacher, policy if r else None, normalizer, beta,
-                                            config["steps_per_round"], rng)
+                                            config["steps_per_round"], rng, config["random_hold"][r])
         env.close()
         data.add(obs, labels, pairs)
         if normalizer is None:
