@@ -175,3 +175,18 @@ def test_every_mpc_episode_of_a_shipped_suite_ships_and_none_is_an_orphan():
     assert shipped and not [p.name for p in shipped if p.stem not in keys]
     sample = mpc_episodes.load(shipped[0])
     assert mpc_episodes.episode_key(sample.problem) == shipped[0].stem
+
+
+def test_a_campaign_computes_each_episode_once_though_ladders_repeat_level_0(tmp_path):
+    """Level 0 of the friction, mismatch and noise ladders is one episode (env arguments {}): one task."""
+    from vts_rl.benchmark.suite import validate_suite
+    from vts_rl.mpc.campaign import missing_problems, suite_problems
+
+    suite = validate_suite({"version": 1, "seeds": [0], "episode_steps": 20, "scenarios": ["nominal"],
+                            "references": [SINE], "baselines": ["mpc_h0.25"], "agents": [],
+                            "ladders": {"references": [0], "friction": [0, 0.5, 1, 1.5, 2],
+                                        "mismatch": [0, 0.05, 0.1, 0.2, 0.3], "noise": [0, 0.5, 1, 2, 4]}})
+    problems = suite_problems(suite)
+    assert len(problems) == 1 + 15
+    missing = missing_problems(problems, tmp_path)
+    assert len(missing) == 1 + 13 == len({mpc_episodes.episode_key(p) for p in problems})

@@ -41,6 +41,17 @@ def suite_problems(suite: Suite) -> list[dict[str, Any]]:
     return out
 
 
+def missing_problems(problems: Sequence[dict[str, Any]], folder: PathLike) -> list[dict[str, Any]]:
+    """The problems no cache holds, each episode once: level 0 of the friction, mismatch and noise ladders is
+    the same episode (no perturbation drawn: `ladders.level_kwargs` gives {} for each), one key."""
+    out: dict[str, dict[str, Any]] = {}
+    for prob in problems:
+        key = episodes.episode_key(prob)
+        if key not in out and episodes.lookup(key, [folder]) is None:
+            out[key] = prob
+    return list(out.values())
+
+
 def _label(problem: dict[str, Any]) -> str:
     ref = problem["reference"]
     kind = ref.get("kind", "?")
@@ -111,7 +122,7 @@ def compute_all(suite: Suite, folder: PathLike, jobs: int | None = None, backend
 
     folder = Path(folder)
     problems = suite_problems(suite)
-    missing = [p for p in problems if episodes.lookup(episodes.episode_key(p), [folder]) is None]
+    missing = missing_problems(problems, folder)
     if not missing:
         return 0, len(problems)
     jobs = max(1, min(jobs or os.cpu_count() or 1, len(missing)))
@@ -122,4 +133,4 @@ def compute_all(suite: Suite, folder: PathLike, jobs: int | None = None, backend
             bar.update()
             if progress:
                 bar.write(f"done     {_label(prob)}")
-    return len(missing), len(problems) - len(missing)
+    return len(missing), len(problems) - len(missing)  # computed, and the rest (cached, or a repeat of one)
