@@ -21,33 +21,23 @@ import os
 import sys
 from pathlib import Path
 
+from .source_files import PACKAGE, package_sources, update_digest
+
 ENV = "NUMBA_CACHE_DIR"
 PREFIX = "vts_rl-"
-PACKAGE = Path(__file__).resolve().parent
 # package paths (relative, "/" ends a folder) whose code compiled functions never reach
 NOT_COMPILED = ("benchmark/", "training/", "distill/", "mpc/", "cli.py", "figures.py", "plotting.py")
-SKIPPED_FOLDERS = {"__pycache__", "data"}  # byte code, numba's old caches, shipped solutions and episodes
 
 
 def reachable_sources(root: Path = PACKAGE) -> list[Path]:
     """The package's .py files that compiled code can reach (all but `NOT_COMPILED`), sorted."""
-    out = []
-    for folder, subfolders, files in os.walk(root):
-        subfolders[:] = [d for d in subfolders if d not in SKIPPED_FOLDERS]  # not rglob: it walks every cache file
-        for name in files:
-            path = Path(folder) / name
-            rel = path.relative_to(root).as_posix()
-            if name.endswith(".py") and not any(rel == ex or (ex.endswith("/") and rel.startswith(ex))
-                                                for ex in NOT_COMPILED):
-                out.append(path)
-    return sorted(out)
+    return package_sources(NOT_COMPILED, root)
 
 
 def sources_digest(root: Path = PACKAGE) -> str:
     """SHA-256 (16 hex digits) of the reachable sources' paths and contents."""
     h = hashlib.sha256()
-    for path in reachable_sources(root):
-        h.update(path.relative_to(root).as_posix().encode() + b"\0" + path.read_bytes() + b"\0")
+    update_digest(h, reachable_sources(root), root)
     return h.hexdigest()[:16]
 
 

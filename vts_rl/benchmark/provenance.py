@@ -8,8 +8,9 @@ from __future__ import annotations
 import functools
 import hashlib
 import json
-from pathlib import Path
 from typing import TYPE_CHECKING
+
+from ..source_files import PACKAGE, package_sources, update_digest
 
 if TYPE_CHECKING:
     from ..suite_spec import Suite
@@ -25,15 +26,9 @@ _EPISODE_CODE_EXCLUDED = ("benchmark/report.py", "benchmark/plots.py", "benchmar
 
 @functools.lru_cache(maxsize=None)  # once per process: the installed code and solutions do not change under it
 def _code_digest() -> str:
-    root = Path(__file__).resolve().parents[1]
     h = hashlib.sha256()
-    for path in sorted(root.rglob("*.py")):
-        rel = path.relative_to(root).as_posix()
-        if any(rel == ex or (ex.endswith("/") and rel.startswith(ex)) for ex in _EPISODE_CODE_EXCLUDED):
-            continue
-        h.update(rel.encode() + b"\0" + path.read_bytes() + b"\0")
-    for path in sorted((root / "data").rglob("*.npz")):  # the shipped optima the report replays
-        h.update(path.relative_to(root).as_posix().encode() + b"\0" + path.read_bytes() + b"\0")
+    update_digest(h, package_sources(_EPISODE_CODE_EXCLUDED))
+    update_digest(h, sorted((PACKAGE / "data").rglob("*.npz")))  # the shipped optima the report replays
     return h.hexdigest()
 
 

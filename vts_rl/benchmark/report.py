@@ -17,7 +17,6 @@ from ..typing_aliases import PathLike, Row
 from .cases_report import md_cases, md_friction, md_plants, md_split, md_spread, md_training_plants
 from .distill_report import distilled_checks, md_distilled
 from .gate import PROTOCOL_VERSION
-from .groups import seed_groups
 from .ladders import PERTURBATIONS, ladder_summary, ladder_wins
 from .markdown import fmt, table
 from .metrics import EPISODE_METRICS, METRIC_NAMES, mean_ci
@@ -97,10 +96,10 @@ def _write_report(out, suite, result, command) -> None:
     summary = summarize(rows, methods, scenarios)
     _write_data(out, rows, summary, result)
     verdicts = compute_verdicts(rows, methods, suite, optimum_points(rows, result.fronts))
-    targets = evaluate_targets(suite, rows, methods, {v["group"]: v["members"] for v in verdicts
-                                                      if v["kind"] == "agent"})
+    groups = {v["group"]: v["members"] for v in verdicts if v["kind"] == "agent"}  # the verdicts' seed groups
+    targets = evaluate_targets(suite, rows, methods, groups)
     cases = case_table(rows, methods)
-    distilled = distilled_checks(rows, methods, seed_groups(methods), scenarios)
+    distilled = distilled_checks(rows, methods, groups, scenarios)
     write_results(out, suite, rows, methods, verdicts, targets, cases, distilled)
     plots = suite_plots(out, rows, result.traces, methods, summary)
     front_scenario, front_seed = (cases[0] for cases in suite.optimal_cases())  # the first case it solves

@@ -114,24 +114,24 @@ def _check_teacher(teacher: Any, student: dict[str, Any], origin: Path) -> None:
 def _beta(beta: Any, rounds: int, origin: Path) -> list[float]:
     if beta is None:  # imitation's default schedule: teacher only in round 0, then halving
         beta = [0.5 ** r for r in range(rounds)]
-    if not isinstance(beta, list) or len(beta) != rounds:
-        raise DistillConfigError(f"{origin}: beta must list one probability per round ({rounds}), got {beta!r}")
-    for value in beta:
-        check_number(value, f"{origin}: beta entry", low=0, high=1, error=DistillConfigError)
+    beta = _per_round(beta, "beta", "probability", rounds, origin)
     if beta[0] != 1:
         raise DistillConfigError(f"{origin}: beta[0] must be 1 (round 0 clones the teacher's own rollouts; the "
                                  f"student has not been fitted yet), got {beta[0]!r}")
-    return [float(b) for b in beta]
+    return beta
 
 
 def _random_hold(share: Any, rounds: int, origin: Path) -> list[float]:
-    if share is None:
-        return [0.0] * rounds
-    if not isinstance(share, list) or len(share) != rounds:
-        raise DistillConfigError(f"{origin}: random_hold must list one share per round ({rounds}), got {share!r}")
-    for value in share:
-        check_number(value, f"{origin}: random_hold entry", low=0, high=1, error=DistillConfigError)
-    return [float(v) for v in share]
+    return [0.0] * rounds if share is None else _per_round(share, "random_hold", "share", rounds, origin)
+
+
+def _per_round(values: Any, key: str, noun: str, rounds: int, origin: Path) -> list[float]:
+    """A list of one number in [0, 1] per round, as floats (one-line error naming `key` otherwise)."""
+    if not isinstance(values, list) or len(values) != rounds:
+        raise DistillConfigError(f"{origin}: {key} must list one {noun} per round ({rounds}), got {values!r}")
+    for value in values:
+        check_number(value, f"{origin}: {key} entry", low=0, high=1, error=DistillConfigError)
+    return [float(v) for v in values]
 
 
 def _check_fit(fit: dict[str, Any], origin: Path) -> None:

@@ -121,18 +121,16 @@ def collect(env: Any, teacher: Any, policy: Any | None, normalizer: ObsNormalize
         observations.append(np.asarray(obs, dtype=np.float32).copy())
         labels.append(label)
         if not mixed:
-            action = label
-            executed_teacher += n
+            action, use_teacher = label, np.ones(n, dtype=bool)
         else:
             assert policy is not None and normalizer is not None
             own = student_actions(policy, normalizer(obs))
             sq_err += float(np.sum((own - label) ** 2))
             use_teacher = rng.random(n) < beta
-            executed_teacher += int(use_teacher.sum())
             action = np.where(use_teacher[:, None], label, own)
         if holding.any():
-            executed_teacher -= int(np.sum(holding & np.all(action == label, axis=1)))
             action = np.where(holding[:, None], held, action)
+        executed_teacher += int(np.sum(use_teacher & ~holding))
         obs, _, dones, _ = env.step(action)
         ended += int(np.sum(dones))
         draw_holds(np.flatnonzero(dones))
