@@ -224,13 +224,13 @@ def _mpc(args) -> None:
     from pathlib import Path
 
     from .benchmark import load_suite
-    from .methods import is_mpc
+    from .methods import MPC_METHODS, is_mpc
     from .mpc.campaign import compute_all, status_lines
 
     _check_jobs(args)
     suite = load_suite(resolve_project_file(args.suite, "suite"))
     if not any(is_mpc(b) for b in suite.baselines):
-        raise UserError(f"{args.suite}: baselines lists no MPC method (mpc_h0.25, mpc_h0.5, mpc_h1); nothing to run")
+        raise UserError(f"{args.suite}: baselines lists no MPC method ({', '.join(MPC_METHODS)}); nothing to run")
     if args.status:
         print("\n".join(status_lines(suite, Path(args.out))))
         return

@@ -15,9 +15,21 @@ if TYPE_CHECKING:
 
 
 OPTIMAL = "optimal"
-# the MPC baselines: name -> `mpc.MPCSettings` keywords (the rest at their defaults)
+# the MPC baselines: name -> `mpc.MPCSettings` keywords (the rest at their defaults). mpc_h0.25_w1e4: the
+# tracking weight chosen against the gate on validation references only (studies/mpc_tracking_weight)
 MPC_METHODS: dict[str, dict[str, Any]] = {"mpc_h0.25": {"horizon_s": 0.25}, "mpc_h0.5": {"horizon_s": 0.5},
-                                          "mpc_h1": {"horizon_s": 1.0}}
+                                          "mpc_h1": {"horizon_s": 1.0},
+                                          "mpc_h0.25_w1e4": {"horizon_s": 0.25, "tracking_weight_w_per_rad2": 1e4}}
+
+
+def _mpc_description(settings: dict[str, Any]) -> str:
+    weight = settings.get("tracking_weight_w_per_rad2")
+    weighted = "" if weight is None else f" (tracking weight {weight:g} W/rad^2)"
+    return (f"receding-horizon nonlinear MPC (FATROP), {settings['horizon_s']:g} s reference preview: least "
+            f"energy plus a tracking cost{weighted} on the nominal model (+ Table I friction where the plant has "
+            "it), from the measured state (noise included); the env's delay acts on it, unmodelled")
+
+
 BASELINES = {
     # name: (stiffness policy of FeedbackLinearizationPolicy, description)
     "antiresonance": ("antiresonance", "feedback linearization + antiresonance law (eq. 14)"),
@@ -27,10 +39,7 @@ BASELINES = {
                          "(inverse dynamics, nominal model)"),
     "dominant_sine": ("dominant_sine", "feedback linearization + best constant stiffness for a sine at the "
                                        "dominant frequency (v1's 'oracle')"),
-    **{name: (None, f"receding-horizon nonlinear MPC (FATROP), {settings['horizon_s']:g} s reference preview: least "
-                    "energy plus a tracking cost on the nominal model (+ Table I friction where the plant has it), "
-                    "from the measured state (noise included); the env's delay acts on it, unmodelled")
-       for name, settings in MPC_METHODS.items()},
+    **{name: (None, _mpc_description(settings)) for name, settings in MPC_METHODS.items()},
     OPTIMAL: (None, "trajectory-optimal torque and stiffness for the episode's true plant and start "
                     "(CasADi/IPOPT), replayed open loop; RMS error bounded by the tolerance baseline's"),
 }
