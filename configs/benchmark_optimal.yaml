@@ -24,7 +24,7 @@ references:
 # the receding-horizon MPC baselines (vts_rl/mpc, docs/baselines.md) with 0.25, 0.5 and 1 s preview; their 60
 # episodes ship in vts_rl/data/mpc (actions and solve times, replayed by the benchmark), computed with
 #   vts-rl mpc --suite configs/benchmark_optimal.yaml --out vts_rl/data/mpc --jobs 2
-baselines: [antiresonance, second_mode, stiff, oracle, mpc_h0.25, mpc_h0.5, mpc_h1, optimal]
+baselines: [antiresonance, second_mode, stiff, oracle, mpc_h0.25, mpc_h0.25_w1e4, mpc_h0.5, mpc_h1, optimal]
 optimal:
   tolerance: antiresonance
   # the front of every episode on a log-spaced grid (vts_rl.optimal.front.FRONT_GRID_DEG): each method is

@@ -33,7 +33,7 @@ references:
 # mpc_h0.25: receding-horizon MPC with a 0.25 s preview (vts_rl/mpc), the configuration that solves within a
 # control period; its 400 episodes ship in vts_rl/data/mpc (actions and solve times, replayed), computed with
 #   vts-rl mpc --suite configs/benchmark_suite.yaml --out vts_rl/data/mpc --jobs 2
-baselines: [antiresonance, second_mode, stiff, oracle, mpc_h0.25, optimal]
+baselines: [antiresonance, second_mode, stiff, oracle, mpc_h0.25, mpc_h0.25_w1e4, optimal]
 optimal:
   tolerance: antiresonance
   front_rms_deg: [0.5, 1.0, 2.0]
