@@ -45,6 +45,11 @@ def test_settings_refuse_bad_values(key, value):
 def test_names_are_baselines():
     assert set(MPC_METHODS) <= set(BASELINES)
     assert MPCSettings(**MPC_METHODS["mpc_h0.5"]).periods(0.01) == 50
+    # the methods table states what differs from the defaults: the preview, and a tracking weight set by name
+    assert mpc_episodes.settings_of("mpc_h0.25_w1e4").tracking_weight_w_per_rad2 == 1e4
+    assert "tracking weight 10000 W/rad^2" in BASELINES["mpc_h0.25_w1e4"][1]
+    assert "0.25 s reference preview" in BASELINES["mpc_h0.25_w1e4"][1]
+    assert "tracking weight" not in BASELINES["mpc_h0.25"][1]
 
 
 def test_short_episode_tracks_is_deterministic_and_replays_exactly():
