@@ -39,3 +39,38 @@ def test_a_reused_report_gives_the_full_runs_row_and_a_changed_suite_is_not_reus
     assert main(["evaluate", str(agents[0]), "--suite", str(suite_file), "--report", str(tmp_path / "rep")]) == 0
     out = capsys.readouterr().out
     assert "model-based episodes reused from" in out and "| ppo_stiffness | agent (RL) | 1 |" in out
+
+
+def test_the_key_covers_the_suites_own_mpc_episodes_only(tmp_path, monkeypatch):
+    """A campaign writing episodes another suite or method asks for leaves a suite's key alone; a change to
+    one of the suite's own MPC episode files (or its arrival) changes it."""
+    from vts_rl.content_key import npz_path
+    from vts_rl.mpc import episodes
+    from vts_rl.mpc.campaign import suite_problems
+
+    suite = validate_suite({**TINY, "seeds": [0], "baselines": ["antiresonance", "mpc_h0.25"], "ladders": None})
+    monkeypatch.setattr(episodes, "SHIPPED", tmp_path)
+    before = episodes_key(suite)
+    other = npz_path(tmp_path, "ab" + "0" * 62)
+    other.parent.mkdir(parents=True)
+    other.write_bytes(b"another campaign's episode")
+    assert episodes_key(suite) == before
+    own = npz_path(tmp_path, episodes.episode_key(suite_problems(suite)[0]))
+    own.parent.mkdir(parents=True, exist_ok=True)
+    own.write_bytes(b"one")
+    arrived = episodes_key(suite)
+    assert arrived != before
+    own.write_bytes(b"two")
+    assert episodes_key(suite) not in (before, arrived)
+
+
+def test_the_shipped_reports_keys_are_the_codes():
+    """Each shipped report was made by this code from these episodes: `vts-rl evaluate --report` reuses it."""
+    from vts_rl.benchmark.suite import load_suite
+
+    # each report's suite (its report.md gives the command)
+    suites = {"benchmark": "benchmark_suite", "benchmark_stiffness_seeds": "benchmark_suite",
+              "benchmark_v2": "benchmark_v2", "benchmark_optimal": "benchmark_optimal"}
+    for folder, name in suites.items():
+        results = json.loads((ROOT / "docs" / folder / "results.json").read_text())
+        assert results["episodes_key"] == episodes_key(load_suite(ROOT / "configs" / f"{name}.yaml")), folder

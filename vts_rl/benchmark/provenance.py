@@ -28,16 +28,33 @@ _EPISODE_CODE_EXCLUDED = ("benchmark/report.py", "benchmark/plots.py", "benchmar
 def _code_digest() -> str:
     h = hashlib.sha256()
     update_digest(h, package_sources(_EPISODE_CODE_EXCLUDED))
-    update_digest(h, sorted((PACKAGE / "data").rglob("*.npz")))  # the shipped optima the report replays
+    # every shipped optimum: which ones a suite replays depends on its baselines' errors (its tolerances),
+    # known only after its episodes ran
+    update_digest(h, sorted((PACKAGE / "data" / "optimal").rglob("*.npz")))
+    return h.hexdigest()
+
+
+def _mpc_digest(suite: Suite) -> str:
+    """The shipped MPC episode files this suite replays, and which of them are missing (those it would
+    compute): not the whole folder, so a campaign for another suite or method leaves the key alone."""
+    from ..content_key import npz_path
+    from ..mpc.campaign import suite_problems
+    from ..mpc.episodes import SHIPPED, episode_key
+
+    h = hashlib.sha256()
+    for key in sorted({episode_key(p) for p in suite_problems(suite)}):
+        path = npz_path(SHIPPED, key)
+        h.update(key.encode() + b"\0" + (path.read_bytes() if path.is_file() else b"missing") + b"\0")
     return h.hexdigest()
 
 
 def episodes_key(suite: Suite) -> str:
     """What the model-based episodes of a suite depend on: its episodes' definition (references and the
     IID draws, scenarios, seeds, length, baselines, optimum, ladders), the gate their rows carry (protocol
-    and gate), and the code and shipped solutions that run them."""
+    and gate), and the code, shipped optima and the suite's own shipped MPC episodes that run them."""
     data = suite.as_dict()
     parts = {k: data.get(k) for k in ("references", "iid_references", "scenarios", "seeds", "episode_steps",
                                       "baselines", "optimal", "ladders", "protocol", "gate")}
     digest = hashlib.sha256(json.dumps(parts, sort_keys=True, default=str).encode()).hexdigest()
-    return f"{digest[:16]}-{_code_digest()[:16]}"
+    code = hashlib.sha256((_code_digest() + _mpc_digest(suite)).encode()).hexdigest()
+    return f"{digest[:16]}-{code[:16]}"
