@@ -109,7 +109,6 @@ def test_fitting_lowers_the_error_and_the_smoothness_term_smooths():
 @pytest.mark.parametrize("change, fragment", [
     ({"colour": 1}, "unknown key 'colour'"),
     ({"teacher": "optimal"}, "teacher must be a feedback baseline"),
-    ({"teacher": "mpc_h0.25"}, "its student must act in the full task"),
     ({"beta": [0.5, 0.5]}, "beta[0] must be 1"),
     ({"beta": [1.0]}, "beta must list one probability per round"),
     ({"random_hold": [0.5]}, "random_hold must list one share per round"),

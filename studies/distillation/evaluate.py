@@ -51,8 +51,9 @@ def main(argv=None) -> int:
     for path in args.agents:
         agent = load_agent(path)
         config = yaml.safe_load((Path(path) / "config.yaml").read_text())
-        # the agent's own observation: its preview arguments (the plant and the references are the validation's)
-        preview = {k: v for k, v in config.get("env_kwargs", {}).items() if k.startswith("preview_")}
+        # the agent's own observation and action interface: its preview and residual-range arguments (the
+        # plant and the references are the validation's)
+        preview = {k: v for k, v in config.get("env_kwargs", {}).items() if k.startswith(("preview_", "residual_"))}
         rows[Path(path).name] = batch_metrics(agent.env_id, refs, [0], lambda env, a=agent: a.batch_policy(), 1000,
                                               preview)
     out = {"teacher": args.teacher, "validation_seed": VALIDATION_SEED, "references": [r.label for r in refs],

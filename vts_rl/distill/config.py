@@ -2,8 +2,8 @@
 
     student: configs/ppo_stiffness_broad.yaml   # its env, observation normalization and network; RL fine-tuning
                                              # trains it further (`init_from` in a training config)
-    teacher: oracle                          # a model-based baseline by name (`methods.BASELINES`; the MPC ones
-                                             # on the full task)
+    teacher: oracle                          # a model-based baseline by name (`methods.BASELINES`; an MPC one
+                                             # advises in any task: `distill.teachers`)
     rounds: 4                                # round 0: behaviour cloning on the teacher's own rollouts; then DAgger
     steps_per_round: 20000                   # env steps collected per round (all copies together)
     beta: [1.0, 0.5, 0.25, 0.0]              # per round: probability that a step executes the teacher's action
@@ -101,14 +101,11 @@ def _student(cfg: dict[str, Any], origin: Path) -> dict[str, Any]:
 
 
 def _check_teacher(teacher: Any, student: dict[str, Any], origin: Path) -> None:
-    from ..methods import BASELINES, OPTIMAL, is_mpc
+    from ..methods import BASELINES, OPTIMAL
 
     if not isinstance(teacher, str) or teacher not in BASELINES or teacher == OPTIMAL:
         known = ", ".join(b for b in BASELINES if b != OPTIMAL)
         raise DistillConfigError(f"{origin}: teacher must be a feedback baseline ({known}), got {teacher!r}")
-    if is_mpc(teacher) and not student["env_id"].startswith("vts_rl/VTS-"):
-        raise DistillConfigError(f"{origin}: teacher {teacher!r} commands torque and stiffness; its student must act "
-                                 f"in the full task (vts_rl/VTS-v*), got {student['env_id']!r}")
 
 
 def _beta(beta: Any, rounds: int, origin: Path) -> list[float]:

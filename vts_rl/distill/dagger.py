@@ -194,9 +194,13 @@ def _student_env(student: dict[str, Any], seed: int) -> Any:
 
 
 def teacher_policy(name: str, env: Any, env_id: str) -> Any:
-    """The baseline `name` acting on `env` (its copies' states), SB3-style: the teacher of a distillation."""
-    from ..methods import BASELINES, Method
+    """The baseline `name` acting on `env` (its copies' states), SB3-style: the teacher of a distillation
+    (an MPC one advises in the student's task: `teachers.TaskTeacher`)."""
+    from ..methods import BASELINES, Method, is_mpc
+    from .teachers import mpc_teacher
 
+    if is_mpc(name):
+        return mpc_teacher(name, env)
     return Method(name, "baseline", env_id, BASELINES[name][1]).policy(env)
 
 

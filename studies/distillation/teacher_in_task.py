@@ -1,0 +1,74 @@
+"""The MPC teacher in each student's task, before any student learns: does its advice control well there?
+
+`vts_rl.distill.teachers` turns the MPC's torque and stiffness into the actions of the full, residual and
+stiffness tasks. Run in each (the teacher executing every step, as DAgger's round 0 does), on the
+validation references of evaluate.py (broad_band draws, seed 20261221, nominal plant, seed 0, 10 s),
+beside the laws; residual task both with its default ranges (+-20 Nm, +-50 Nm/rad around the law) and
+with ranges that cover the actuator (+-40 Nm, +-300 Nm/rad).
+
+    cd studies/distillation && python teacher_in_task.py --teacher mpc_h0.25_w1e4 --out results_teacher_in_task.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from evaluate import VALIDATION_SEED
+
+WIDE = {"residual_stiffness_nm_per_rad": 300.0, "residual_torque_nm": 40.0}
+TASKS = (("full", "vts_rl/VTS-v0", {}), ("residual", "vts_rl/VTSResidual-v0", {}),
+         ("residual, wide ranges", "vts_rl/VTSResidual-v0", WIDE), ("stiffness", "vts_rl/VTSStiffness-v0", {}))
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--teacher", default="mpc_h0.25_w1e4")
+    ap.add_argument("--references", type=int, default=12)
+    ap.add_argument("--out", default=None, help="results JSON")
+    args = ap.parse_args(argv)
+
+    import vts_rl  # noqa: F401
+    from vts_rl.benchmark.gate import gate_deg, reference_rms_deg
+    from vts_rl.benchmark.metrics import batch_metrics, method_metrics
+    from vts_rl.benchmark.split import draw_iid_references
+    from vts_rl.distill.teachers import mpc_teacher
+    from vts_rl.envs import SCENARIOS
+    from vts_rl.methods import BASELINES, Method
+    from vts_rl.suite_spec import Gate, ReferenceSpec
+
+    family = SCENARIOS["broad_band"]["reference_family"]
+    refs = [ReferenceSpec(s, s["name"]) for s in draw_iid_references(family, args.references, VALIDATION_SEED)]
+    gates = [gate_deg(Gate(), reference_rms_deg(r.as_dict(), 1000)) for r in refs]
+    rows = {name: method_metrics(Method(name, "baseline", "vts_rl/VTSStiffness-v0", BASELINES[name][1]), refs, [0],
+                                 1000, {}) for name in ("antiresonance", "oracle")}
+    seconds = {}
+    for task, env_id, kwargs in TASKS:
+        started = time.perf_counter()
+        rows[f"{args.teacher} in the {task} task"] = batch_metrics(
+            env_id, refs, [0], lambda env: mpc_teacher(args.teacher, env), 1000, kwargs)
+        seconds[task] = time.perf_counter() - started
+    oracle = np.array([m["total_energy_j"] for *_, m in rows["oracle"]])
+    out = {"teacher": args.teacher, "validation_seed": VALIDATION_SEED, "references": [r.label for r in refs],
+           "gate_deg": gates, "wall_s": seconds, "methods": {}}
+    for name, result in rows.items():
+        rms = [m["rms_error_deg"] for *_, m in result]
+        energy = [m["total_energy_j"] for *_, m in result]
+        term = [m["terminated"] for *_, m in result]
+        passed = [not t and r <= g for r, g, t in zip(rms, gates, term)]
+        ratio = float(np.exp(np.mean(np.log(np.array(energy) / oracle))))
+        out["methods"][name] = {"rms_error_deg": rms, "energy_j": energy, "terminated": term, "passed": passed,
+                                "energy_over_oracle_geometric_mean": ratio}
+        print(f"| {name} | {sum(passed)} / {len(refs)} | {sum(term)} | {np.median(rms):.3f} | {np.median(energy):.2f} "
+              f"| {ratio:.2f} |", file=sys.stderr)
+    if args.out:
+        Path(args.out).write_text(json.dumps(out, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
