@@ -226,7 +226,12 @@ def test_the_optimal_method_is_replayed_bounded_by_the_baseline_and_reported(tmp
         # met to IPOPT's feasibility tolerance: 1e-4 on (RMS / bound)^2, i.e. 5e-5 of the bound
         assert opt["rms_error_deg"] <= tolerance_deg(law["rms_error_deg"]) * (1 + 5e-5)
         assert opt["total_energy_j"] < law["total_energy_j"]
-        assert opt["energy_x_optimal"] == 1.0 and law["energy_x_optimal"] > 1.0
+        # on the episode's front at their own errors: the optimum itself at 1 (the front through its own point,
+        # within RMS_MATCH_REL of its error), the law above it
+        assert opt["energy_x_optimal"] == pytest.approx(1.0, rel=1e-3) and law["energy_x_optimal"] > 1.0
+        # nominal has the 1 deg front point beyond both errors; friction only the episode's own solve
+        expected = "on the front" if scenario == "nominal" else "looser than the front"
+        assert opt["optimum_position"] == law["optimum_position"] == expected
     assert all(r["converged"] for r in result.optimal + result.fronts) and len(result.fronts) == 1
     # the front point's bound (1 deg) is looser than the episode's: it never shows more energy
     from vts_rl.benchmark.optimal_report import reported_point

@@ -60,3 +60,24 @@ def test_distance_is_one_on_the_front_and_zero_at_the_stiff_law():
     assert on["score"] == pytest.approx(1.0) and on["x_optimal"] == pytest.approx(1.0) and on["position"] == INSIDE
     assert distance(front, energy_j=100.0, rms_deg=0.3, stiff_energy_j=100.0)["score"] == pytest.approx(0.0)
     assert distance(front, energy_j=3 * optimum, rms_deg=0.3, stiff_energy_j=100.0)["x_optimal"] == pytest.approx(3.0)
+
+
+def test_each_episode_row_is_placed_on_its_own_episodes_front():
+    """episodes.csv's energy_x_optimal: E over E* at the row's own error on its episode's front (the optimum's
+    solves), none where it tracks better than every solve or the episode has no optimum."""
+    from vts_rl.benchmark.run import _add_energy_multiples
+
+    def row(method, kind, rms, energy, seed=0):
+        return {"method": method, "kind": kind, "scenario": "nominal", "reference": "sine 1 Hz", "seed": seed,
+                "rms_error_deg": rms, "total_energy_j": energy, "terminated": False}
+
+    rows = [row("optimal", "optimal", 0.2, 10.0), row("tight", "baseline", 0.1, 30.0),
+            row("loose", "baseline", 0.8, 20.0), row("other seed", "baseline", 0.2, 20.0, seed=1)]
+    front = [{"scenario": "nominal", "reference": "sine 1 Hz", "seed": 0, "tolerance_rms_deg": 0.5,
+              "replay_energy_j": 5.0, "replay_rms_error_deg": 0.5, "converged": True, "replay_terminated": False}]
+    _add_energy_multiples(rows, front)
+    by = {r["method"]: r for r in rows}
+    assert by["optimal"]["energy_x_optimal"] == pytest.approx(1.0, rel=1e-3)
+    assert by["tight"]["energy_x_optimal"] is None and by["tight"]["optimum_position"] == TIGHTER
+    assert by["loose"]["energy_x_optimal"] == pytest.approx(20.0 / 5.0) and by["loose"]["optimum_position"] == LOOSER
+    assert by["other seed"]["energy_x_optimal"] is None and by["other seed"]["optimum_position"] is None

@@ -97,7 +97,7 @@ def evaluate_agents(suite: Suite, agents: Sequence[PathLike], report: PathLike |
                          backend=backend, address=address)
         methods = [m for m in methods_for(bare) if m.kind in MODEL_BASED] + mine.methods
         rows = [dict(r) for r in reused[0]] + mine.rows
-        _add_energy_multiples(rows)
+        _add_energy_multiples(rows, reused[2])
         result = SuiteResult(rows, mine.traces, methods, ladders=reused[1] + mine.ladders, fronts=reused[2])
     vs = verdicts(result.rows, result.methods, suite, optimum_points(result.rows, result.fronts))
     agent_names = {m.name for m in result.methods if m.kind == "agent"}

@@ -45,7 +45,7 @@ def read_episodes(folder: PathLike) -> list[Row]:
     with gzip.open(Path(folder) / EPISODES_JSON, "rt", encoding="utf-8") as fh:
         return json.load(fh)
 ROW_KEYS = ("method", "kind", "env_id", "scenario", "reference", "frequency_hz", "seed", "training_seed", "steps")
-EXTRA_KEYS = ("energy_x_optimal", "reference_rms_deg", "gate_deg", "passed", *SOLVER_KEYS)
+EXTRA_KEYS = ("energy_x_optimal", "optimum_position", "reference_rms_deg", "gate_deg", "passed", *SOLVER_KEYS)
 ENERGY_METRICS = ("motion_energy_j", "setting_energy_j", "stiffness_work_j", "total_energy_j", "mean_power_w")
 
 

@@ -129,7 +129,7 @@ def _run_suite(suite, methods, progress, optimal_cache, jobs, solve_progress, ba
     optimal = [m for m in methods if m.kind == OPTIMAL]
     if optimal:
         _run_optimal(suite, optimal[0], result, optimal_cache, jobs, solve_progress, backend, address)
-        _add_energy_multiples(result.rows)
+        _add_energy_multiples(result.rows, result.fronts)
     annotate(result.rows, suite)
     annotate(result.ladders, suite)
     return result
@@ -196,12 +196,24 @@ def _run_optimal(suite, method, result, optimal_cache, jobs, solve_progress, bac
             result.traces[method.name] = _trace(ep)
 
 
-def _add_energy_multiples(rows):
-    """energy_x_optimal: each episode's total energy over the optimal method's on the same episode."""
-    best = {(r["scenario"], r["reference"], r["seed"]): r["total_energy_j"] for r in rows if r["kind"] == OPTIMAL}
+def _add_energy_multiples(rows, fronts):
+    """energy_x_optimal: each episode's total energy over the least energy at its own RMS error on the
+    episode's front (the optimum's solves through `optimal_report.optimum_points`, as the verdicts place a
+    method), and optimum_position: where that error lies on the front. None where the episode has no
+    optimum, or where the method tracks better than every solved point (never a looser optimum)."""
+    from ..optimal.front import RMS_MATCH_REL, TIGHTER, least_energy_through
+    from .optimal_report import optimum_points
+
+    points = optimum_points(rows, fronts)
     for r in rows:
-        e_opt = best.get((r["scenario"], r["reference"], r["seed"]))
-        r["energy_x_optimal"] = None if not e_opt else r["total_energy_j"] / e_opt
+        episode = points.get((r["scenario"], r["reference"], r["seed"]))
+        r["energy_x_optimal"], r["optimum_position"] = None, None
+        if not episode or not np.isfinite(r["rms_error_deg"]):
+            continue
+        e_star, position = least_energy_through(episode, r["rms_error_deg"] * (1.0 + RMS_MATCH_REL))
+        r["optimum_position"] = position
+        if position != TIGHTER and e_star > 0:
+            r["energy_x_optimal"] = r["total_energy_j"] / e_star
 
 
 def by(rows: Sequence[Row], **match: Any) -> list[Row]:

@@ -45,7 +45,7 @@ from typing import TYPE_CHECKING, Any, Sequence
 import numpy as np
 from scipy import stats
 
-from ..optimal.front import TIGHTER, Front
+from ..optimal.front import RMS_MATCH_REL, TIGHTER, least_energy_through
 from ..typing_aliases import Row
 from .cases import case_passes, opponent_names, opponents
 from .groups import seed_groups
@@ -57,9 +57,6 @@ if TYPE_CHECKING:
 
 
 SPLITS = ("all", "iid", "ood")
-# An optimum solved at a method's own error meets it to IPOPT's feasibility tolerance (5e-5 of the bound,
-# tests/test_benchmark.py), so a solve within this fraction of the method's RMS error counts as at it.
-RMS_MATCH_REL = 1e-4
 OUTCOMES = ("passed", "won", "tied", "lost", "alone")
 
 
@@ -197,9 +194,7 @@ def least_energy_at(ep: EpisodeArrays, name: str) -> tuple[np.ndarray, np.ndarra
             continue
         # the front through the solved points (each at the error it reached), monotone; between two points
         # log-log interpolation, beyond the loosest its energy (an upper bound on E* there)
-        errors, energies = zip(*points)
-        front = Front.from_points(errors, energies, np.ones(len(points), bool), errors)
-        energy, position = front.least_energy_at(rms[c, s] * (1.0 + RMS_MATCH_REL))
+        energy, position = least_energy_through(points, rms[c, s] * (1.0 + RMS_MATCH_REL))
         if position == TIGHTER:
             better[c, s] = True
         else:

@@ -31,6 +31,9 @@ from ..typing_aliases import ArrayLike
 FRONT_GRID_DEG = (0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0)
 ENERGY_FLOOR_J = 1e-9  # log interpolation needs E > 0; a front at 0 J is at the floor
 INSIDE, TIGHTER, LOOSER = "on the front", "tighter than the front", "looser than the front"
+# An optimum solved at a method's own error meets it to IPOPT's feasibility tolerance (5e-5 of the bound,
+# tests/test_benchmark.py), so a solve within this fraction of the method's RMS error counts as at it.
+RMS_MATCH_REL = 1e-4
 
 
 @dataclass(frozen=True)
@@ -66,6 +69,14 @@ class Front:
             return float(e[-1]), (INSIDE if rms_deg == b[-1] else LOOSER)
         log_e = np.interp(math.log(rms_deg), np.log(b), np.log(e))
         return float(math.exp(log_e)), INSIDE
+
+
+def least_energy_through(points: list[tuple[float, float]], rms_deg: float) -> tuple[float, str]:
+    """(E*(rms_deg) [J], position) on the monotone front through solved (RMS error [deg], energy [J])
+    points, each placed at the error it reached: `Front.least_energy_at` (NaN and "tighter than the
+    front" where rms_deg is below every point)."""
+    errors, energies = zip(*points)
+    return Front.from_points(errors, energies, np.ones(len(points), bool), errors).least_energy_at(rms_deg)
 
 
 def distance(front: Front, energy_j: float, rms_deg: float, stiff_energy_j: float) -> dict:
