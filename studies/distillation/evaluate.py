@@ -21,6 +21,19 @@ import yaml
 VALIDATION_SEED = 20261221
 
 
+def validation_set(n: int) -> tuple[list, list[float]]:
+    """The first n validation references (broad_band draws of VALIDATION_SEED) and each one's tracking
+    gate [deg] over 10 s."""
+    from vts_rl.benchmark.gate import gate_deg, reference_rms_deg
+    from vts_rl.benchmark.split import draw_iid_references
+    from vts_rl.envs import SCENARIOS
+    from vts_rl.suite_spec import Gate, ReferenceSpec
+
+    family = SCENARIOS["broad_band"]["reference_family"]
+    refs = [ReferenceSpec(s, s["name"]) for s in draw_iid_references(family, n, VALIDATION_SEED)]
+    return refs, [gate_deg(Gate(), reference_rms_deg(r.as_dict(), 1000)) for r in refs]
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("agents", nargs="+")
@@ -32,17 +45,9 @@ def main(argv=None) -> int:
     import vts_rl  # noqa: F401
     from vts_rl.agents import load_agent
     from vts_rl.benchmark.metrics import batch_metrics, method_metrics
-    from vts_rl.benchmark.split import draw_iid_references
-    from vts_rl.envs import SCENARIOS
     from vts_rl.methods import BASELINES, Method, is_mpc
-    from vts_rl.suite_spec import ReferenceSpec
 
-    family = SCENARIOS["broad_band"]["reference_family"]
-    refs = [ReferenceSpec(s, s["name"]) for s in draw_iid_references(family, args.references, VALIDATION_SEED)]
-    from vts_rl.benchmark.gate import gate_deg, reference_rms_deg
-    from vts_rl.suite_spec import Gate
-
-    gates = [gate_deg(Gate(), reference_rms_deg(r.as_dict(), 1000)) for r in refs]
+    refs, gates = validation_set(args.references)
     env_id = "vts_rl/VTS-v0" if is_mpc(args.teacher) else "vts_rl/VTSStiffness-v0"
     rows = {}
     for name in dict.fromkeys([args.teacher, "antiresonance", "oracle"]):

@@ -17,6 +17,7 @@ import argparse
 import time
 
 import numpy as np
+from mpc_label_fit import fit_mlp
 
 
 def main(argv=None) -> int:
@@ -60,22 +61,7 @@ def main(argv=None) -> int:
             inputs = x.clone()
             if drop_stiffness:
                 inputs[:, O_K] = 0.0
-            torch.manual_seed(0)
-            net = torch.nn.Sequential(torch.nn.Linear(inputs.shape[1], 128), torch.nn.Tanh(), torch.nn.Linear(128, 128),
-                                      torch.nn.Tanh(), torch.nn.Linear(128, 1))
-            opt = torch.optim.Adam(net.parameters(), lr=1e-3)
-            xt, yt, rng = inputs[tr], y[tr], np.random.default_rng(0)
-            for _ in range(epochs):
-                order = rng.permutation(len(xt))
-                for s in range(0, len(order), 1024):
-                    i = torch.as_tensor(order[s:s + 1024])
-                    loss = ((net(xt[i]) - yt[i]) ** 2).mean()
-                    opt.zero_grad()
-                    loss.backward()
-                    opt.step()
-            with torch.no_grad():
-                mse_tr = float(((net(xt) - yt) ** 2).mean())
-                mse_va = float(((net(inputs[va]) - y[va]) ** 2).mean())
+            mse_tr, mse_va = (float(m[0]) for m in fit_mlp(inputs, y, train, [128, 128], epochs))
             print(f"epochs {epochs:4d}, stiffness entry {'zeroed' if drop_stiffness else 'kept  '}: "
                   f"MSE training {mse_tr:.4f}, validation {mse_va:.4f}")
     return 0

@@ -21,7 +21,9 @@ WIDE = {"residual_stiffness_nm_per_rad": 300.0, "residual_torque_nm": 40.0}
 TASKS = {"full": ("vts_rl/VTS-v0", {}), "residual-wide": ("vts_rl/VTSResidual-v0", WIDE)}
 
 
-def _fit(x, y, train, hidden, epochs):
+def fit_mlp(x, y, train, hidden, epochs):
+    """Fit a tanh MLP with `hidden` widths to y on the rows `train` (Adam 1e-3, batches of 1024, seeded);
+    returns the per-dimension mean squared error on the training and on the other rows."""
     import torch
 
     torch.manual_seed(0)
@@ -77,7 +79,7 @@ def main(argv=None) -> int:
         print(f"  label variance {np.round(labels[train].var(0), 4)}, step-to-step change RMS "
               f"{np.round(np.sqrt((step ** 2).mean(0)), 4)}, share at the bound +-1 {at_bound}")
         for hidden in ([128, 128], [256, 256, 256]):
-            mse_tr, mse_va = _fit(x, y, train, hidden, args.epochs)
+            mse_tr, mse_va = fit_mlp(x, y, train, hidden, args.epochs)
             print(f"  MLP {hidden}, {args.epochs} epochs: MSE training {np.round(mse_tr, 4)}, validation "
                   f"{np.round(mse_va, 4)}", flush=True)
     return 0

@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from evaluate import VALIDATION_SEED
+from evaluate import VALIDATION_SEED, validation_set
 
 WIDE = {"residual_stiffness_nm_per_rad": 300.0, "residual_torque_nm": 40.0}
 TASKS = (("full", "vts_rl/VTS-v0", {}), ("residual", "vts_rl/VTSResidual-v0", {}),
@@ -33,17 +33,11 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     import vts_rl  # noqa: F401
-    from vts_rl.benchmark.gate import gate_deg, reference_rms_deg
     from vts_rl.benchmark.metrics import batch_metrics, method_metrics
-    from vts_rl.benchmark.split import draw_iid_references
     from vts_rl.distill.teachers import mpc_teacher
-    from vts_rl.envs import SCENARIOS
     from vts_rl.methods import BASELINES, Method
-    from vts_rl.suite_spec import Gate, ReferenceSpec
 
-    family = SCENARIOS["broad_band"]["reference_family"]
-    refs = [ReferenceSpec(s, s["name"]) for s in draw_iid_references(family, args.references, VALIDATION_SEED)]
-    gates = [gate_deg(Gate(), reference_rms_deg(r.as_dict(), 1000)) for r in refs]
+    refs, gates = validation_set(args.references)
     rows = {name: method_metrics(Method(name, "baseline", "vts_rl/VTSStiffness-v0", BASELINES[name][1]), refs, [0],
                                  1000, {}) for name in ("antiresonance", "oracle")}
     seconds = {}
