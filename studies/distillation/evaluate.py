@@ -34,6 +34,15 @@ def validation_set(n: int) -> tuple[list, list[float]]:
     return refs, [gate_deg(Gate(), reference_rms_deg(r.as_dict(), 1000)) for r in refs]
 
 
+def episode_record(result: list, gates: list[float]) -> dict:
+    """Per validation episode of `batch_metrics`' result: RMS error [deg], energy [J], terminated, and
+    whether it passes its gate (within it, not terminated)."""
+    rms = [m["rms_error_deg"] for *_, m in result]
+    term = [m["terminated"] for *_, m in result]
+    return {"rms_error_deg": rms, "energy_j": [m["total_energy_j"] for *_, m in result], "terminated": term,
+            "passed": [not t and r <= g for r, g, t in zip(rms, gates, term)]}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("agents", nargs="+")
@@ -64,13 +73,10 @@ def main(argv=None) -> int:
     out = {"teacher": args.teacher, "validation_seed": VALIDATION_SEED, "references": [r.label for r in refs],
            "gate_deg": gates, "methods": {}}
     for name, result in rows.items():
-        rms = [m["rms_error_deg"] for *_, m in result]
-        energy = [m["total_energy_j"] for *_, m in result]
-        term = [m["terminated"] for *_, m in result]
-        passed = [not t and r <= g for r, g, t in zip(rms, gates, term)]
-        out["methods"][name] = {"rms_error_deg": rms, "energy_j": energy, "terminated": term, "passed": passed}
-        print(f"{name:24} passes {sum(passed):2d}/{len(refs)}, terminated {sum(term)}, RMS median "
-              f"{np.median(rms):.3f} deg, energy median {np.median(energy):.2f} J", file=sys.stderr)
+        out["methods"][name] = rec = episode_record(result, gates)
+        print(f"{name:24} passes {sum(rec['passed']):2d}/{len(refs)}, terminated {sum(rec['terminated'])}, RMS median "
+              f"{np.median(rec['rms_error_deg']):.3f} deg, energy median {np.median(rec['energy_j']):.2f} J",
+              file=sys.stderr)
     if args.out:
         Path(args.out).write_text(json.dumps(out, indent=1) + "\n")
     return 0

@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from evaluate import VALIDATION_SEED, validation_set
+from evaluate import VALIDATION_SEED, episode_record, validation_set
 
 WIDE = {"residual_stiffness_nm_per_rad": 300.0, "residual_torque_nm": 40.0}
 TASKS = (("full", "vts_rl/VTS-v0", {}), ("residual", "vts_rl/VTSResidual-v0", {}),
@@ -50,15 +50,13 @@ def main(argv=None) -> int:
     out = {"teacher": args.teacher, "validation_seed": VALIDATION_SEED, "references": [r.label for r in refs],
            "gate_deg": gates, "wall_s": seconds, "methods": {}}
     for name, result in rows.items():
-        rms = [m["rms_error_deg"] for *_, m in result]
-        energy = [m["total_energy_j"] for *_, m in result]
-        term = [m["terminated"] for *_, m in result]
-        passed = [not t and r <= g for r, g, t in zip(rms, gates, term)]
-        ratio = float(np.exp(np.mean(np.log(np.array(energy) / oracle))))
-        out["methods"][name] = {"rms_error_deg": rms, "energy_j": energy, "terminated": term, "passed": passed,
-                                "energy_over_oracle_geometric_mean": ratio}
-        print(f"| {name} | {sum(passed)} / {len(refs)} | {sum(term)} | {np.median(rms):.3f} | {np.median(energy):.2f} "
-              f"| {ratio:.2f} |", file=sys.stderr)
+        rec = episode_record(result, gates)
+        ratio = float(np.exp(np.mean(np.log(np.array(rec["energy_j"]) / oracle))))
+        rec["energy_over_oracle_geometric_mean"] = ratio
+        out["methods"][name] = rec
+        print(f"| {name} | {sum(rec['passed'])} / {len(refs)} | {sum(rec['terminated'])} | "
+              f"{np.median(rec['rms_error_deg']):.3f} | {np.median(rec['energy_j']):.2f} | {ratio:.2f} |",
+              file=sys.stderr)
     if args.out:
         Path(args.out).write_text(json.dumps(out, indent=1) + "\n")
     return 0
