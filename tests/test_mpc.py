@@ -36,7 +36,8 @@ def _short(method="mpc_h0.25", seed=0, steps=STEPS):
 
 
 @pytest.mark.parametrize("key, value", [("horizon_s", 0.0), ("substeps", 0), ("solver", "qrqp"),
-                                        ("tracking_weight_w_per_rad2", float("nan")), ("max_iter", 1.5)])
+                                        ("tracking_weight_w_per_rad2", float("nan")), ("max_iter", 1.5),
+                                        ("torque_rate_weight_j_per_nm2", -1e-4)])
 def test_settings_refuse_bad_values(key, value):
     with pytest.raises(ValueError, match=key):
         MPCSettings(**{key: value})
@@ -50,6 +51,26 @@ def test_names_are_baselines():
     assert "tracking weight 10000 W/rad^2" in BASELINES["mpc_h0.25_w1e4"][1]
     assert "0.25 s reference preview" in BASELINES["mpc_h0.25_w1e4"][1]
     assert "tracking weight" not in BASELINES["mpc_h0.25"][1]
+
+
+def test_torque_rate_term_is_absent_by_default_and_smooths_the_torque():
+    from vts_rl.mpc.ocp import _nlp
+    from vts_rl.optimal.model import N_MODEL
+
+    off, on = MPCSettings(horizon_s=0.1), MPCSettings(horizon_s=0.1, torque_rate_weight_j_per_nm2=1e-3)
+    # off: the problem and the settings' record are what they were before the term existed
+    assert "torque_rate_weight_j_per_nm2" not in off.as_dict()
+    assert on.as_dict()["torque_rate_weight_j_per_nm2"] == 1e-3
+    assert _nlp(off, 0.01, 10)["p"].numel() == 5 + 10 + N_MODEL
+    assert _nlp(on, 0.01, 10)["p"].numel() == 5 + 10 + N_MODEL + 1
+
+    def torque_change_rms(settings):
+        env = gym.make("vts_rl/VTS-v0", reference=SINE)
+        ep = run_episode(env, MPCPolicy(env, settings), seed=0, max_steps=60)
+        return float(np.sqrt(np.mean(np.diff(ep.info["input_torque_nm"][10:]) ** 2)))
+
+    # a weight that costs 0.1 J per 10 Nm of change halves (at least) how much the torque moves per step
+    assert torque_change_rms(on) < 0.5 * torque_change_rms(off)
 
 
 def test_short_episode_tracks_is_deterministic_and_replays_exactly():

@@ -7,7 +7,7 @@ moves from one step to the next (RMS of the step-to-step change), and the traini
 squared error [action units^2]. A training error near the variance says the network cannot represent the
 label from the observation; a training error far below the validation error says it needs more data.
 
-    cd studies/distillation && python mpc_label_fit.py --samples 16000
+    cd studies/distillation && python mpc_label_fit.py --samples 16000 [--torque-rate 1e-4]
 """
 
 from __future__ import annotations
@@ -50,6 +50,8 @@ def fit_mlp(x, y, train, hidden, epochs):
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--teacher", default="mpc_h0.25_w1e4")
+    ap.add_argument("--torque-rate", type=float, default=0.0,
+                    help="the teacher's torque_rate_weight_j_per_nm2 (`mpc.MPCSettings`; default: the baseline's, off)")
     ap.add_argument("--samples", type=int, default=16000)
     ap.add_argument("--tasks", nargs="+", default=list(TASKS), choices=list(TASKS))
     ap.add_argument("--epochs", type=int, default=100)
@@ -57,16 +59,18 @@ def main(argv=None) -> int:
 
     import torch
 
-    from vts_rl.distill.dagger import ObsNormalizer, collect, teacher_policy
+    from vts_rl.distill.dagger import ObsNormalizer, collect
+    from vts_rl.distill.teachers import mpc_teacher
     from vts_rl.envs.vector import make_sb3_vec_env
 
     torch.set_num_threads(1)
     n = 16
+    overrides = {"torque_rate_weight_j_per_nm2": args.torque_rate} if args.torque_rate else {}
     for task in args.tasks:
         env_id, extra = TASKS[task]
         env = make_sb3_vec_env(env_id, n, seed=123, scenario="broad_band", max_episode_steps=250, **extra)
         started = time.perf_counter()
-        obs, labels, pairs, stats = collect(env, teacher_policy(args.teacher, env, env_id), None, None, 1.0,
+        obs, labels, pairs, stats = collect(env, mpc_teacher(args.teacher, env, **overrides), None, None, 1.0,
                                             args.samples, np.random.default_rng(0))
         env.close()
         print(f"{task} ({env_id} {extra}): {len(obs)} samples, {int(stats['episodes_ended'])} episodes, "

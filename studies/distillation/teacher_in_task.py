@@ -7,6 +7,9 @@ beside the laws; residual task both with its default ranges (+-20 Nm, +-50 Nm/ra
 with ranges that cover the actuator (+-40 Nm, +-300 Nm/rad).
 
     cd studies/distillation && python teacher_in_task.py --teacher mpc_h0.25_w1e4 --out results_teacher_in_task.json
+
+`--torque-rate W` adds the MPC's torque-rate term (W [J/Nm^2] per squared change of torque between periods)
+to the teacher: a smoother torque for a student to learn (`mpc_label_fit.py`).
 """
 
 from __future__ import annotations
@@ -28,6 +31,9 @@ TASKS = (("full", "vts_rl/VTS-v0", {}), ("residual", "vts_rl/VTSResidual-v0", {}
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--teacher", default="mpc_h0.25_w1e4")
+    ap.add_argument("--torque-rate", type=float, default=0.0,
+                    help="the teacher's torque_rate_weight_j_per_nm2 (`mpc.MPCSettings`; default: the baseline's, off)")
+    ap.add_argument("--tasks", nargs="+", default=[t[0] for t in TASKS], choices=[t[0] for t in TASKS])
     ap.add_argument("--references", type=int, default=12)
     ap.add_argument("--out", default=None, help="results JSON")
     args = ap.parse_args(argv)
@@ -41,13 +47,15 @@ def main(argv=None) -> int:
     rows = {name: method_metrics(Method(name, "baseline", "vts_rl/VTSStiffness-v0", BASELINES[name][1]), refs, [0],
                                  1000, {}) for name in ("antiresonance", "oracle")}
     seconds = {}
-    for task, env_id, kwargs in TASKS:
+    overrides = {"torque_rate_weight_j_per_nm2": args.torque_rate} if args.torque_rate else {}
+    teacher = args.teacher + (f" + torque rate {args.torque_rate:g} J/Nm^2" if overrides else "")
+    for task, env_id, kwargs in (t for t in TASKS if t[0] in args.tasks):
         started = time.perf_counter()
-        rows[f"{args.teacher} in the {task} task"] = batch_metrics(
-            env_id, refs, [0], lambda env: mpc_teacher(args.teacher, env), 1000, kwargs)
+        rows[f"{teacher} in the {task} task"] = batch_metrics(
+            env_id, refs, [0], lambda env: mpc_teacher(args.teacher, env, **overrides), 1000, kwargs)
         seconds[task] = time.perf_counter() - started
     oracle = np.array([m["total_energy_j"] for *_, m in rows["oracle"]])
-    out = {"teacher": args.teacher, "validation_seed": VALIDATION_SEED, "references": [r.label for r in refs],
+    out = {"teacher": teacher, "validation_seed": VALIDATION_SEED, "references": [r.label for r in refs],
            "gate_deg": gates, "wall_s": seconds, "methods": {}}
     for name, result in rows.items():
         rec = episode_record(result, gates)

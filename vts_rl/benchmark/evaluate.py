@@ -81,7 +81,6 @@ def evaluate_agents(suite: Suite, agents: Sequence[PathLike], report: PathLike |
     :returns: {"verdicts", "ladders" (ladder summary rows of the agents), "reused" (bool), "methods"}
     """
     from .ladders import ladder_summary
-    from .optimal_report import optimum_points
     from .run import SuiteResult, _add_energy_multiples, run_suite
     from .suite import methods_for
     from .verdicts import verdicts
@@ -97,9 +96,10 @@ def evaluate_agents(suite: Suite, agents: Sequence[PathLike], report: PathLike |
                          backend=backend, address=address)
         methods = [m for m in methods_for(bare) if m.kind in MODEL_BASED] + mine.methods
         rows = [dict(r) for r in reused[0]] + mine.rows
-        _add_energy_multiples(rows, reused[2])
-        result = SuiteResult(rows, mine.traces, methods, ladders=reused[1] + mine.ladders, fronts=reused[2])
-    vs = verdicts(result.rows, result.methods, suite, optimum_points(result.rows, result.fronts))
+        points = _add_energy_multiples(rows, reused[2])
+        result = SuiteResult(rows, mine.traces, methods, ladders=reused[1] + mine.ladders, fronts=reused[2],
+                             optimum_points=points)
+    vs = verdicts(result.rows, result.methods, suite, result.optimum_points)
     agent_names = {m.name for m in result.methods if m.kind == "agent"}
     lsum = ladder_summary(result.ladders) if result.ladders and suite.ladders else {}
     return {"verdicts": vs, "reused": reused is not None, "methods": result.methods,

@@ -21,7 +21,7 @@ from .ladders import PERTURBATIONS, ladder_summary, ladder_wins
 from .markdown import fmt, table
 from .metrics import EPISODE_METRICS, METRIC_NAMES, mean_ci
 from .mpc_report import md_mpc
-from .optimal_report import front_records, md_fronts, optimal_checks, optimum_points
+from .optimal_report import front_records, md_fronts, optimal_checks
 from .plots import front_plot, ladder_plots, suite_plots
 from .results_file import LEADERBOARD_COLUMNS, leaderboard_rows, verdict_lines, write_results
 from .run import column
@@ -95,7 +95,7 @@ def _write_report(out, suite, result, command) -> None:
     scenarios = list(suite.scenarios)
     summary = summarize(rows, methods, scenarios)
     _write_data(out, rows, summary, result)
-    verdicts = compute_verdicts(rows, methods, suite, optimum_points(rows, result.fronts))
+    verdicts = compute_verdicts(rows, methods, suite, result.optimum_points)
     groups = {v["group"]: v["members"] for v in verdicts if v["kind"] == "agent"}  # the verdicts' seed groups
     targets = evaluate_targets(suite, rows, methods, groups)
     cases = case_table(rows, methods)

@@ -36,6 +36,9 @@ class SuiteResult:
     optimal: list = field(default_factory=list)
     fronts: list = field(default_factory=list)
     ladders: list = field(default_factory=list)  # one row per robustness-ladder episode (ladders.py)
+    # {(scenario, reference, seed): [(RMS [deg], energy [J])]}: what each method is placed against
+    # (`optimal_report.optimum_points`), computed once with the rows' energy_x_optimal
+    optimum_points: dict = field(default_factory=dict)
 
 
 def run_suite(suite: Suite, extra_agents: Sequence[PathLike] = (), root: PathLike | None = None,
@@ -129,7 +132,7 @@ def _run_suite(suite, methods, progress, optimal_cache, jobs, solve_progress, ba
     optimal = [m for m in methods if m.kind == OPTIMAL]
     if optimal:
         _run_optimal(suite, optimal[0], result, optimal_cache, jobs, solve_progress, backend, address)
-        _add_energy_multiples(result.rows, result.fronts)
+        result.optimum_points = _add_energy_multiples(result.rows, result.fronts)
     annotate(result.rows, suite)
     annotate(result.ladders, suite)
     return result
@@ -196,11 +199,12 @@ def _run_optimal(suite, method, result, optimal_cache, jobs, solve_progress, bac
             result.traces[method.name] = _trace(ep)
 
 
-def _add_energy_multiples(rows, fronts):
+def _add_energy_multiples(rows, fronts) -> dict:
     """energy_x_optimal: each episode's total energy over the least energy at its own RMS error on the
     episode's front (the optimum's solves through `optimal_report.optimum_points`, as the verdicts place a
     method), and optimum_position: where that error lies on the front. None where the episode has no
-    optimum, or where the method tracks better than every solved point (never a looser optimum)."""
+    optimum, or where the method tracks better than every solved point (never a looser optimum).
+    Returns those optimum points (`SuiteResult.optimum_points`)."""
     from ..optimal.front import RMS_MATCH_REL, TIGHTER, least_energy_through
     from .optimal_report import optimum_points
 
@@ -212,8 +216,9 @@ def _add_energy_multiples(rows, fronts):
             continue
         e_star, position = least_energy_through(episode, r["rms_error_deg"] * (1.0 + RMS_MATCH_REL))
         r["optimum_position"] = position
-        if position != TIGHTER and e_star > 0:
+        if position != TIGHTER:  # E* > 0: the front floors its energies at ENERGY_FLOOR_J
             r["energy_x_optimal"] = r["total_energy_j"] / e_star
+    return points
 
 
 def by(rows: Sequence[Row], **match: Any) -> list[Row]:

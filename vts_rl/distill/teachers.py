@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from ..baselines import ControllerPolicy, FeedbackLinearizationController, find_batch
-from ..envs.actions import residual_stiffness_action
+from ..envs.actions import residual_stiffness_action, stiffness_from_residual_action
 
 
 class TaskTeacher(ControllerPolicy):
@@ -52,24 +52,25 @@ class TaskTeacher(ControllerPolicy):
         tau = self.controller.torque(inputs, k_cmd)
         offset = residual_stiffness_action(k_cmd, inputs.residual_law_nm_per_rad,
                                            cfg.residual_stiffness_nm_per_rad).astype(np.float32)
-        # the stiffness the env commands from that (float32) offset, as the kernel computes it
-        k_sent = np.clip(inputs.residual_law_nm_per_rad + offset.astype(np.float64) * cfg.residual_stiffness_nm_per_rad,
-                         p.stiffness_min_nm_per_rad, p.stiffness_max_nm_per_rad)
+        # the stiffness the env commands from that (float32) offset
+        k_sent = stiffness_from_residual_action(offset.astype(np.float64), inputs.residual_law_nm_per_rad,
+                                                cfg.residual_stiffness_nm_per_rad, p.stiffness_min_nm_per_rad,
+                                                p.stiffness_max_nm_per_rad)
         tau_law = self.env_law.torque(inputs, k_sent)
         a_tau = np.clip((tau - tau_law) / cfg.residual_torque_nm, -1.0, 1.0)
         action = np.stack([a_tau, offset], axis=-1).astype(np.float32)
         return (action[0] if single else action), state
 
 
-def mpc_teacher(name: str, env: Any) -> TaskTeacher:
-    """The MPC baseline `name` (`methods.MPC_METHODS`) advising in `env`'s task."""
+def mpc_teacher(name: str, env: Any, **overrides: Any) -> TaskTeacher:
+    """The MPC baseline `name` (`methods.MPC_METHODS`) advising in `env`'s task.
+
+    :param overrides: `MPCSettings` fields that differ from the baseline's (studies of other teachers)
+    """
     from ..methods import MPC_METHODS
     from ..mpc import MPCController, MPCSettings
 
-    config = find_batch(env).config
-    controller = MPCController(config.params, config.period_s, MPCSettings(**MPC_METHODS[name]),
-                               plant_friction=config.friction)
-    return TaskTeacher(env, controller)
+    return TaskTeacher(env, MPCController.for_env(env, MPCSettings(**{**MPC_METHODS[name], **overrides})))
 
 
 __all__ = ["TaskTeacher", "mpc_teacher"]

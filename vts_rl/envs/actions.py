@@ -24,8 +24,16 @@ def action_from_stiffness(k_nm_per_rad: ArrayLike, k_min: float, k_max: float) -
     return np.clip(2.0 * (np.asarray(k_nm_per_rad, dtype=float) - k_min) / (k_max - k_min) - 1.0, -1.0, 1.0)
 
 
+@njit(cache=True, inline="always")
+def stiffness_from_residual_action(a: FloatOrArray, law_nm_per_rad: FloatOrArray, residual_range_nm_per_rad: float,
+                                   k_min: float, k_max: float) -> FloatOrArray:
+    """Stiffness command [Nm/rad] of a residual action a in [-1, 1]: the law's stiffness (raised to k_min)
+    plus a * residual_range, clipped to [k_min, k_max] (what the env kernel commands)."""
+    return np.minimum(np.maximum(np.maximum(law_nm_per_rad, k_min) + a * residual_range_nm_per_rad, k_min), k_max)
+
+
 def residual_stiffness_action(k_nm_per_rad: ArrayLike, law_nm_per_rad: ArrayLike,
                               residual_range_nm_per_rad: float) -> np.ndarray:
     """The residual action that turns the env's law stiffness into k [Nm/rad] (clipped to [-1, 1]):
-    the inverse of the kernel's k = law + a * residual_stiffness_nm_per_rad."""
+    the inverse of `stiffness_from_residual_action` where nothing clips."""
     return np.clip((np.asarray(k_nm_per_rad, dtype=float) - law_nm_per_rad) / residual_range_nm_per_rad, -1.0, 1.0)

@@ -28,7 +28,7 @@ from ..mechanism import length_from_stiffness, stiffness_from_length, stiffness_
 from ..params import gravity_torque_nm, link_inertia_kg_m2
 from ..reference_packing import family_pack, packed_angle, packed_row, reference_row, uniform_between
 from ..sim import control_step_scalar
-from .actions import stiffness_from_action
+from .actions import stiffness_from_action, stiffness_from_residual_action
 from .config import MODE_FULL, MODE_STIFFNESS
 from .observation import (
     ANGLE_SCALE_RAD,
@@ -174,9 +174,7 @@ def _stiffness_command(mode, law, cfg, nominal_plant, a0, a1, f_ref_hz):
     if mode == MODE_STIFFNESS:
         return stiffness_from_action(a0, k_min, k_max)
     k_law = antiresonance_law(f_ref_hz, nominal_plant) if law == 0 else second_mode_law(f_ref_hz, nominal_plant)
-    if k_law < k_min:
-        k_law = k_min
-    return _clip(k_law + a1 * cfg[C_RES_K], k_min, k_max)
+    return stiffness_from_residual_action(a1, k_law, cfg[C_RES_K], k_min, k_max)
 
 
 @njit(cache=True, inline="always")

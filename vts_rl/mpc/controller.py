@@ -62,6 +62,13 @@ class MPCController(Controller):
         self._plans: dict[int, _Plan] = {}
         self._torque = np.zeros(0)
 
+    @classmethod
+    def for_env(cls, env: Any, settings: MPCSettings | None = None) -> MPCController:
+        """The controller of a vts_rl env (wrapped or not, or a vector env): its nominal parameters, control
+        period and whether its plant has drive friction."""
+        config = find_batch(env).config
+        return cls(config.params, config.period_s, settings, plant_friction=config.friction)
+
     def plan(self, copy: int) -> _Plan:
         """The warm start and records of copy `copy`."""
         return self._plans.setdefault(copy, _Plan())
@@ -74,7 +81,7 @@ class MPCController(Controller):
         else:
             w0, lx0, lg0 = prob.shifted(*plan.warm)
         t0 = time.perf_counter()
-        w, lam_x, lam_g, stats = prob.solve(state, q_d, w0, lx0, lg0)
+        w, lam_x, lam_g, stats = prob.solve(state, q_d, w0, lx0, lg0, torque_prev_nm=plan.command[0])
         plan.solve_time_s.append(time.perf_counter() - t0)
         plan.iterations.append(int(stats.get("iter_count", 0)))
         if stats.get("success", False) or np.all(np.isfinite(w)):
@@ -122,12 +129,11 @@ class MPCPolicy(ControllerPolicy):
     """
 
     def __init__(self, env: Any, settings: MPCSettings | None = None) -> None:
-        batch = find_batch(env)
-        config = batch.config
-        if config.mode != "full":
+        mode = find_batch(env).config.mode
+        if mode != "full":
             raise ValueError(f"MPCPolicy commands torque and stiffness: it needs the full task (vts_rl/VTS-v0), "
-                             f"got mode {config.mode!r}")
-        controller = MPCController(config.params, config.period_s, settings, plant_friction=config.friction)
+                             f"got mode {mode!r}")
+        controller = MPCController.for_env(env, settings)
         super().__init__(env, controller)
         self.mpc = controller
 

@@ -13,7 +13,10 @@ period); s_0 is pinned to the measured state by an equality row.
 
 Cost, in joules: the energy the benchmark counts (motion, setting, stiffness-change work), each
 signed term through sqrt(e^2 + eps^2) - eps (eps = `energy_smoothing_j`, a smooth |e|), plus
-tracking_weight * period * (q_o,j - q_d,j)^2 at the end of each period j = 1..N. Tracking is a
+tracking_weight * period * (q_o,j - q_d,j)^2 at the end of each period j = 1..N, and where
+`torque_rate_weight_j_per_nm2` > 0 that weight times (tau_j - tau_{j-1})^2 for j = 0..N-1, tau_{-1}
+the torque applied in the last period (a parameter): a smoother torque, which a network can learn from
+(the energy alone is nearly an L1 cost whose minimizers switch from period to period). Tracking is a
 cost, not a constraint as in the offline optimum: an RMS bound over a short window is infeasible
 after any disturbance (a noisy measurement, a wrong model), and a solve that fails every time the
 plant surprises it is no controller. The weight sets the trade-off (docs/baselines.md, MPC).
@@ -57,6 +60,8 @@ class MPCSettings:
     :param solver: "fatrop" (CasADi's bundled stage-structured interior point) or "ipopt"
     :param mu_init: the barrier parameter a warm-started solve begins with
     :param warm_duals: also warm-start the multipliers from the shifted solution (else primal only)
+    :param torque_rate_weight_j_per_nm2: weight of the squared torque change from one period to the next
+        [J/Nm^2]; 0 (the default) leaves the term, and its parameter, out of the problem
     """
 
     horizon_s: float = 0.5
@@ -68,6 +73,7 @@ class MPCSettings:
     solver: str = "fatrop"
     mu_init: float = 1e-4
     warm_duals: bool = False
+    torque_rate_weight_j_per_nm2: float = 0.0
 
     def __post_init__(self) -> None:
         if self.solver not in SOLVERS:
@@ -80,13 +86,26 @@ class MPCSettings:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ValueError(f"MPCSettings: {name} must be a positive integer, got {value!r}")
+        rate = self.torque_rate_weight_j_per_nm2
+        if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not np.isfinite(rate) or rate < 0:
+            raise ValueError(f"MPCSettings: torque_rate_weight_j_per_nm2 must be a number >= 0, got {rate!r}")
+
+    @property
+    def rate_term(self) -> bool:
+        """Whether the cost has the torque-rate term (and p the last applied torque)."""
+        return self.torque_rate_weight_j_per_nm2 > 0
 
     def periods(self, period_s: float) -> int:
         """Control periods N in the horizon (at least 1)."""
         return max(1, int(round(self.horizon_s / period_s)))
 
     def as_dict(self) -> dict[str, Any]:
-        return asdict(self)
+        """The settings as plain values; the torque-rate weight only where it is on, so that the settings
+        of every controller from before the term existed (and the keys of their cached episodes) stay."""
+        out = asdict(self)
+        if not self.rate_term:
+            del out["torque_rate_weight_j_per_nm2"]
+        return out
 
 
 def _smooth_abs(value: ca.SX, eps: float) -> ca.SX:
@@ -94,7 +113,8 @@ def _smooth_abs(value: ca.SX, eps: float) -> ca.SX:
 
 
 def _nlp(settings: MPCSettings, period_s: float, n: int) -> dict:
-    """The NLP dict (x, p, f, g) of an n-period horizon; p = (s_0 (5), q_d (n) [rad], model (N_MODEL))."""
+    """The NLP dict (x, p, f, g) of an n-period horizon; p = (s_0 (5), q_d (n) [rad], model (N_MODEL)) and,
+    with the torque-rate term, the last applied torque [Nm]."""
     step = period_function(settings.substeps, period_s / settings.substeps)
     s0 = ca.SX.sym("s0", NS)
     q_d = ca.SX.sym("q_d", n)
@@ -104,13 +124,19 @@ def _nlp(settings: MPCSettings, period_s: float, n: int) -> dict:
     rows = [stages[0] - s0]
     cost = ca.SX(0.0)
     weight = settings.tracking_weight_w_per_rad2 * period_s
+    tau_prev = ca.SX.sym("tau_prev")
+    previous = tau_prev
     for j in range(n):
         s, u = stages[-1], ca.SX.sym(f"u_{j}", NU)
         s_next, x_next, terms = step(s[:4], s[4], u[0], u[1], model, pattern, 1)
         cost += ca.sum1(_smooth_abs(terms, settings.energy_smoothing_j)) + weight * (s_next[0] - q_d[j]) ** 2
+        if settings.rate_term:
+            cost += settings.torque_rate_weight_j_per_nm2 * (u[0] - previous) ** 2
+            previous = u[0]
         stages += [u, ca.SX.sym(f"s_{j + 1}", NS)]
         rows.append(stages[-1] - ca.vertcat(s_next, x_next))
-    return {"x": ca.vertcat(*stages), "p": ca.vertcat(s0, q_d, model), "f": cost, "g": ca.vertcat(*rows)}
+    p = ca.vertcat(s0, q_d, model, tau_prev) if settings.rate_term else ca.vertcat(s0, q_d, model)
+    return {"x": ca.vertcat(*stages), "p": p, "f": cost, "g": ca.vertcat(*rows)}
 
 
 def _solver_options(settings: MPCSettings, n: int) -> dict[str, Any]:
@@ -197,11 +223,13 @@ class HorizonProblem:
         return np.r_[w[k:], w[-k:]], np.r_[lam_x[k:], lam_x[-k:]], np.r_[lam_g[NS:], lam_g[-NS:]]
 
     def solve(self, state: np.ndarray, q_d: np.ndarray, w0: np.ndarray, lam_x0: np.ndarray,
-              lam_g0: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
+              lam_g0: np.ndarray, torque_prev_nm: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
         """(w, lam_x, lam_g, IPOPT's stats) from the measured stage state (5,) and q_d (N,) [rad] at the
-        ends of the horizon's periods."""
+        ends of the horizon's periods; `torque_prev_nm` [Nm], the torque applied in the last period, enters
+        only the torque-rate term."""
         duals = {"lam_x0": lam_x0, "lam_g0": lam_g0} if self.settings.warm_duals else {}
-        sol = self.solver(x0=w0, p=np.concatenate([state, q_d, self.model]), lbx=self.lbx, ubx=self.ubx,
+        p = [state, q_d, self.model] + ([np.array([torque_prev_nm])] if self.settings.rate_term else [])
+        sol = self.solver(x0=w0, p=np.concatenate(p), lbx=self.lbx, ubx=self.ubx,
                           lbg=0.0, ubg=0.0, **duals)
         return (np.asarray(sol["x"]).ravel(), np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel(),
                 self.solver.stats())
