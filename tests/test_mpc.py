@@ -99,6 +99,25 @@ def test_short_episode_tracks_is_deterministic_and_replays_exactly():
         assert not a.terminated
 
 
+def test_episode_files_are_compact_and_old_ones_still_read(tmp_path):
+    rng = np.random.default_rng(0)
+    ep = mpc_episodes.MPCEpisode(rng.uniform(-1, 1, (50, 2)).astype(np.float32), rng.uniform(1e-3, 0.05, 50),
+                                 rng.integers(1, 100, 50), rng.integers(0, 3, 50), {"method": "mpc_h0.25"})
+    np.testing.assert_array_equal(np.round(ep.solve_time_s * 1e6) / 1e6, ep.solve_time_s)  # whole microseconds
+    path = mpc_episodes.save(tmp_path, "ab" + "0" * 62, ep)
+    with np.load(path) as data:
+        assert data["solve_time_us"].dtype == np.uint32 and data["outcome"].dtype == np.int8
+    # the layout before: float64 seconds, int64 counts
+    old = tmp_path / "old.npz"
+    np.savez_compressed(old, problem=np.array('{"method": "mpc_h0.25"}'), actions=ep.actions,
+                        solve_time_s=ep.solve_time_s, iterations=ep.iterations, outcome=ep.outcome)
+    for loaded in (mpc_episodes.load(path), mpc_episodes.load(old)):
+        for name in ("actions", "solve_time_s", "iterations", "outcome"):
+            np.testing.assert_array_equal(getattr(loaded, name), getattr(ep, name))
+            assert getattr(loaded, name).dtype == getattr(ep, name).dtype
+        assert loaded.solver_summary() == ep.solver_summary() and loaded.problem == ep.problem
+
+
 def test_controller_interface_on_a_gym_env():
     env = gym.make("vts_rl/VTS-v0", reference=SINE)
     policy = MPCPolicy(env, MPCSettings(horizon_s=0.1))

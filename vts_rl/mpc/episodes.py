@@ -3,7 +3,8 @@
 An MPC episode is deterministic (same settings, plant, reference and seed give the same actions on
 a machine), but it costs 3-20 s where a law's takes milliseconds. The benchmark therefore computes
 each episode once, stores the float32 actions it sent beside the solver's per-step records (wall
-time, iterations, outcome), and replays the actions in the batched env loop every other method runs
+time in whole microseconds, iterations, outcome, in the narrowest integer types that hold them: the
+shipped episodes are most of the wheel), and replays the actions in the batched env loop every other method runs
 in. The env is deterministic given its seed and actions, so the replayed episode is the live one to
 the bit (tests/test_mpc.py checks it); the solve times are those measured when it was computed.
 
@@ -31,7 +32,7 @@ from .ocp import MPCSettings
 FORMULATION = 1  # bump when the controller's problem or the stored fields change: cached episodes are then stale
 SHIPPED = Path(__file__).resolve().parent.parent / "data" / "mpc"
 USER_CACHE_ENV = "VTS_RL_MPC_CACHE"
-ARRAYS = ("actions", "solve_time_s", "iterations", "outcome")
+US_PER_S = 1e6  # solve times are kept in whole microseconds (`MPCEpisode`), on disk as uint32 `solve_time_us`
 # the per-episode solver summary an MPC row carries (`MPCEpisode.solver_summary`)
 SOLVER_KEYS = ("solve_time_median_ms", "solve_time_p99_ms", "solve_time_max_ms", "solver_iterations_median",
                "solver_not_converged_steps", "solver_fallback_steps")
@@ -52,6 +53,12 @@ class MPCEpisode:
     iterations: np.ndarray
     outcome: np.ndarray   # controller.CONVERGED, NOT_CONVERGED, FALLBACK
     problem: dict
+
+    def __post_init__(self) -> None:
+        # the stored precision, whether computed or loaded, so a live episode's summary is its replay's
+        object.__setattr__(self, "solve_time_s", np.round(np.asarray(self.solve_time_s, float) * US_PER_S) / US_PER_S)
+        object.__setattr__(self, "iterations", np.asarray(self.iterations, np.int64))
+        object.__setattr__(self, "outcome", np.asarray(self.outcome, np.int64))
 
     def solver_summary(self) -> dict[str, Any]:
         """Median, 99th percentile and max solve time [ms], and the steps not converged / fallen back."""
@@ -85,13 +92,18 @@ def save(folder: PathLike, key: str, episode: MPCEpisode) -> Path:
     with atomic_path(path) as tmp:
         with open(tmp, "wb") as fh:
             np.savez_compressed(fh, problem=np.array(json.dumps(episode.problem, default=jsonable)),
-                                **{name: getattr(episode, name) for name in ARRAYS})
+                                actions=episode.actions.astype(np.float32),
+                                solve_time_us=np.round(episode.solve_time_s * US_PER_S).astype(np.uint32),
+                                iterations=episode.iterations.astype(np.int32), outcome=episode.outcome.astype(np.int8))
     return path
 
 
 def load(path: PathLike) -> MPCEpisode:
     with np.load(path, allow_pickle=False) as data:
-        return MPCEpisode(**{name: data[name] for name in ARRAYS}, problem=json.loads(str(data["problem"])))
+        # files written before the compact layout hold float64 seconds (user caches: still read)
+        times = data["solve_time_us"] / US_PER_S if "solve_time_us" in data.files else data["solve_time_s"]
+        return MPCEpisode(data["actions"], times, data["iterations"], data["outcome"],
+                          problem=json.loads(str(data["problem"])))
 
 
 def lookup(key: str, folders: Iterable[PathLike] = ()) -> MPCEpisode | None:
