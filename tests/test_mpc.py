@@ -51,6 +51,9 @@ def test_names_are_baselines():
     assert "tracking weight 10000 W/rad^2" in BASELINES["mpc_h0.25_w1e4"][1]
     assert "0.25 s reference preview" in BASELINES["mpc_h0.25_w1e4"][1]
     assert "tracking weight" not in BASELINES["mpc_h0.25"][1]
+    assert mpc_episodes.settings_of("mpc_h0.25_w1e4_r1e-4").torque_rate_weight_j_per_nm2 == 1e-4
+    assert "torque-rate cost (0.0001 J/Nm^2)" in BASELINES["mpc_h0.25_w1e4_r1e-4"][1]
+    assert "torque-rate" not in BASELINES["mpc_h0.25_w1e4"][1]
 
 
 def test_torque_rate_term_is_absent_by_default_and_smooths_the_torque():

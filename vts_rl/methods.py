@@ -16,18 +16,25 @@ if TYPE_CHECKING:
 
 OPTIMAL = "optimal"
 # the MPC baselines: name -> `mpc.MPCSettings` keywords (the rest at their defaults). mpc_h0.25_w1e4: the
-# tracking weight chosen against the gate on validation references only (studies/mpc_tracking_weight)
-MPC_METHODS: dict[str, dict[str, Any]] = {"mpc_h0.25": {"horizon_s": 0.25}, "mpc_h0.5": {"horizon_s": 0.5},
-                                          "mpc_h1": {"horizon_s": 1.0},
-                                          "mpc_h0.25_w1e4": {"horizon_s": 0.25, "tracking_weight_w_per_rad2": 1e4}}
+# tracking weight chosen against the gate on validation references only (studies/mpc_tracking_weight);
+# mpc_h0.25_w1e4_r1e-4: with a torque-rate term, the teacher whose torque a network can fit, its weight
+# chosen on validation references and training-family rollouts only (studies/distillation)
+MPC_METHODS: dict[str, dict[str, Any]] = {
+    "mpc_h0.25": {"horizon_s": 0.25}, "mpc_h0.5": {"horizon_s": 0.5}, "mpc_h1": {"horizon_s": 1.0},
+    "mpc_h0.25_w1e4": {"horizon_s": 0.25, "tracking_weight_w_per_rad2": 1e4},
+    "mpc_h0.25_w1e4_r1e-4": {"horizon_s": 0.25, "tracking_weight_w_per_rad2": 1e4,
+                             "torque_rate_weight_j_per_nm2": 1e-4},
+}
 
 
 def _mpc_description(settings: dict[str, Any]) -> str:
     weight = settings.get("tracking_weight_w_per_rad2")
     weighted = "" if weight is None else f" (tracking weight {weight:g} W/rad^2)"
+    rate = settings.get("torque_rate_weight_j_per_nm2")
+    rated = "" if rate is None else f" and a torque-rate cost ({rate:g} J/Nm^2)"
     return (f"receding-horizon nonlinear MPC (FATROP), {settings['horizon_s']:g} s reference preview: least "
-            f"energy plus a tracking cost{weighted} on the nominal model (+ Table I friction where the plant has "
-            "it), from the measured state (noise included); the env's delay acts on it, unmodelled")
+            f"energy plus a tracking cost{weighted}{rated} on the nominal model (+ Table I friction where the plant "
+            "has it), from the measured state (noise included); the env's delay acts on it, unmodelled")
 
 
 BASELINES = {
