@@ -15,7 +15,7 @@ Cost, in joules: the energy the benchmark counts (motion, setting, stiffness-cha
 signed term through sqrt(e^2 + eps^2) - eps (eps = `energy_smoothing_j`, a smooth |e|), plus
 tracking_weight * period * (q_o,j - q_d,j)^2 at the end of each period j = 1..N, and where
 `torque_rate_weight_j_per_nm2` > 0 that weight times (tau_j - tau_{j-1})^2 for j = 0..N-1, tau_{-1}
-the torque applied in the last period (a parameter): a smoother torque, which a network can learn from
+the torque it sent in the last period (a parameter): a smoother torque, which a network can learn from
 (the energy alone is nearly an L1 cost whose minimizers switch from period to period). Tracking is a
 cost, not a constraint as in the offline optimum: an RMS bound over a short window is infeasible
 after any disturbance (a noisy measurement, a wrong model), and a solve that fails every time the
@@ -225,7 +225,7 @@ class HorizonProblem:
     def solve(self, state: np.ndarray, q_d: np.ndarray, w0: np.ndarray, lam_x0: np.ndarray,
               lam_g0: np.ndarray, torque_prev_nm: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
         """(w, lam_x, lam_g, IPOPT's stats) from the measured stage state (5,) and q_d (N,) [rad] at the
-        ends of the horizon's periods; `torque_prev_nm` [Nm], the torque applied in the last period, enters
+        ends of the horizon's periods; `torque_prev_nm` [Nm], the torque sent in the last period, enters
         only the torque-rate term."""
         duals = {"lam_x0": lam_x0, "lam_g0": lam_g0} if self.settings.warm_duals else {}
         p = [state, q_d, self.model] + ([np.array([torque_prev_nm])] if self.settings.rate_term else [])
