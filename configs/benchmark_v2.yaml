@@ -38,7 +38,7 @@ references:
 # the IID split: 24 references drawn from training_family by numpy's Generator with this seed (no training run
 # seeds a generator with it), appended after the listed ones as "iid 01: ..." (vts_rl/benchmark/split.py)
 iid_references: {count: 24, seed: 918273645}
-baselines: [antiresonance, second_mode, stiff, oracle, mpc_h0.25, optimal]
+baselines: [antiresonance, second_mode, stiff, oracle, mpc_h0.25, mpc_h0.25_w1e4, optimal]
 # `optimal`: the trajectory optimum (vts_rl.optimal) of the nominal plant's seed-0 episodes of the eleven
 # first references (the normalized score's 1); the other episodes (friction, mismatch, noise, seeds 1-9, the
 # added and IID references) are the fronts issue's coverage: days of IPOPT at today's solve times. Least energy from the episode's own start at an RMS error no larger than the
