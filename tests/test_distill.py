@@ -116,6 +116,11 @@ def test_fitting_lowers_the_error_and_the_smoothness_term_smooths():
     ({"fit": {"epochs": 0}}, "fit.epochs"),
     ({"fit": [1]}, "fit must be a mapping"),
     ({"student": "nowhere.yaml"}, "no such training config"),
+    ({"teacher_settings": [1]}, "teacher_settings must be a mapping"),
+    ({"teacher_settings": {"torque_rate_weight_j_per_nm2": 1e-4}}, "teacher_settings applies to an MPC teacher"),
+    ({"teacher": "mpc_h0.25", "teacher_settings": {"colour": 1}}, "unknown key 'teacher_settings.colour'"),
+    ({"teacher": "mpc_h0.25", "teacher_settings": {"torque_rate_weight_j_per_nm2": -1}},
+     "torque_rate_weight_j_per_nm2 must be a number >= 0"),
 ])
 def test_bad_distillation_configs_are_one_line_errors_naming_the_file_and_key(tmp_path, change, fragment):
     path = _write(tmp_path, {**DISTILL, **change})

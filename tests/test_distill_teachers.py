@@ -8,7 +8,7 @@ import pytest
 
 import vts_rl  # noqa: F401
 from vts_rl.distill.teachers import mpc_teacher
-from vts_rl.methods import BASELINES, Method
+from vts_rl.methods import BASELINES, MPC_METHODS, Method
 
 REFERENCE = {"kind": "sine", "frequency_hz": 1.5, "amplitude_deg": 10.0}
 WIDE = {"residual_stiffness_nm_per_rad": 300.0, "residual_torque_nm": 40.0}
@@ -65,3 +65,15 @@ def test_in_the_stiffness_task_it_commands_the_mpcs_stiffness():
         sent = stiffness_from_action(float(action[0]), p.stiffness_min_nm_per_rad, p.stiffness_max_nm_per_rad)
         assert abs(sent - np.clip(planned, p.stiffness_min_nm_per_rad, p.stiffness_max_nm_per_rad)) < 1e-4
         obs, *_ = env.step(action)
+
+
+def test_a_distillation_configs_teacher_settings_reach_the_mpc(tmp_path):
+    from vts_rl.distill.dagger import teacher_policy
+
+    env = gym.make("vts_rl/VTS-v0", reference=REFERENCE)
+    env.reset(seed=3)
+    plain = teacher_policy("mpc_h0.25", env, "vts_rl/VTS-v0")
+    rated = teacher_policy("mpc_h0.25", env, "vts_rl/VTS-v0", {"torque_rate_weight_j_per_nm2": 1e-4})
+    assert plain.controller.settings.torque_rate_weight_j_per_nm2 == 0
+    assert rated.controller.settings.torque_rate_weight_j_per_nm2 == 1e-4
+    assert rated.controller.settings.horizon_s == MPC_METHODS["mpc_h0.25"]["horizon_s"] == 0.25

@@ -6,6 +6,9 @@ Per method: RMS tracking error [deg], total energy [J], terminated episodes, and
 passes each episode's tracking gate (protocol v3: RMS within min(10 % of the reference's RMS, 1 deg)).
 
     python studies/distillation/evaluate.py runs/bc_vts_mpc --teacher mpc_h0.25 [--references 12]
+
+`--torque-rate W`: the teacher is the MPC baseline with its torque-rate weight set to W [J/Nm^2] (a
+distillation config's `teacher_settings: {torque_rate_weight_j_per_nm2: W}`), run in the full task.
 """
 
 from __future__ import annotations
@@ -47,6 +50,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("agents", nargs="+")
     ap.add_argument("--teacher", required=True)
+    ap.add_argument("--torque-rate", type=float, default=0.0,
+                    help="the MPC teacher's torque_rate_weight_j_per_nm2 (default: the baseline's)")
     ap.add_argument("--references", type=int, default=12)
     ap.add_argument("--out", default=None, help="results JSON")
     args = ap.parse_args(argv)
@@ -59,7 +64,16 @@ def main(argv=None) -> int:
     refs, gates = validation_set(args.references)
     env_id = "vts_rl/VTS-v0" if is_mpc(args.teacher) else "vts_rl/VTSStiffness-v0"
     rows = {}
+    teacher = args.teacher
+    if args.torque_rate:
+        from vts_rl.distill.teachers import mpc_teacher
+
+        teacher = f"{args.teacher} + torque rate {args.torque_rate:g} J/Nm^2"
+        rows[teacher] = batch_metrics(env_id, refs, [0], lambda env: mpc_teacher(
+            args.teacher, env, torque_rate_weight_j_per_nm2=args.torque_rate), 1000, {})
     for name in dict.fromkeys([args.teacher, "antiresonance", "oracle"]):
+        if name == args.teacher and args.torque_rate:
+            continue
         method = Method(name, "baseline", env_id, BASELINES[name][1])
         rows[name] = method_metrics(method, refs, [0], 1000, {})
     for path in args.agents:
@@ -70,7 +84,7 @@ def main(argv=None) -> int:
         preview = {k: v for k, v in config.get("env_kwargs", {}).items() if k.startswith(("preview_", "residual_"))}
         rows[Path(path).name] = batch_metrics(agent.env_id, refs, [0], lambda env, a=agent: a.batch_policy(), 1000,
                                               preview)
-    out = {"teacher": args.teacher, "validation_seed": VALIDATION_SEED, "references": [r.label for r in refs],
+    out = {"teacher": teacher, "validation_seed": VALIDATION_SEED, "references": [r.label for r in refs],
            "gate_deg": gates, "methods": {}}
     for name, result in rows.items():
         out["methods"][name] = rec = episode_record(result, gates)

@@ -4,6 +4,8 @@
                                              # trains it further (`init_from` in a training config)
     teacher: oracle                          # a model-based baseline by name (`methods.BASELINES`; an MPC one
                                              # advises in any task: `distill.teachers`)
+    teacher_settings: {}                     # MPC teachers only: `mpc.MPCSettings` fields that differ from the
+                                             # baseline's, e.g. {torque_rate_weight_j_per_nm2: 1.0e-4} (default: none)
     rounds: 4                                # round 0: behaviour cloning on the teacher's own rollouts; then DAgger
     steps_per_round: 20000                   # env steps collected per round (all copies together)
     beta: [1.0, 0.5, 0.25, 0.0]              # per round: probability that a step executes the teacher's action
@@ -28,10 +30,11 @@ from ..errors import UserError, check_number
 from ..typing_aliases import PathLike
 from ..yaml_files import read_yaml
 
-KEYS = ("student", "teacher", "rounds", "steps_per_round", "beta", "random_hold", "fit", "seed", "student_overrides")
+KEYS = ("student", "teacher", "teacher_settings", "rounds", "steps_per_round", "beta", "random_hold", "fit", "seed",
+        "student_overrides")
 FIT_KEYS = {"epochs": 10, "batch_size": 1024, "learning_rate": 1e-3, "temporal_smoothness": None}
-DEFAULTS: dict[str, Any] = {"rounds": 4, "steps_per_round": 20000, "beta": None, "random_hold": None,
-                            "fit": dict(FIT_KEYS), "seed": 0, "student_overrides": []}
+DEFAULTS: dict[str, Any] = {"teacher_settings": {}, "rounds": 4, "steps_per_round": 20000, "beta": None,
+                            "random_hold": None, "fit": dict(FIT_KEYS), "seed": 0, "student_overrides": []}
 
 
 class DistillConfigError(UserError):
@@ -74,6 +77,7 @@ def load_distill_config(path: PathLike) -> dict[str, Any]:
     cfg["fit"] = {**{k: v for k, v in FIT_KEYS.items() if v is not None}, **(raw.get("fit") or {})}
     student = _student(cfg, origin)
     _check_teacher(cfg["teacher"], student, origin)
+    _check_teacher_settings(cfg["teacher"], cfg["teacher_settings"], origin)
     check_number(cfg["rounds"], f"{origin}: rounds", integer=True, low=1, high=1000, error=DistillConfigError)
     check_number(cfg["steps_per_round"], f"{origin}: steps_per_round", integer=True, low=1, error=DistillConfigError)
     check_number(cfg["seed"], f"{origin}: seed", integer=True, low=0, high=2**32 - 1, error=DistillConfigError)
@@ -106,6 +110,31 @@ def _check_teacher(teacher: Any, student: dict[str, Any], origin: Path) -> None:
     if not isinstance(teacher, str) or teacher not in BASELINES or teacher == OPTIMAL:
         known = ", ".join(b for b in BASELINES if b != OPTIMAL)
         raise DistillConfigError(f"{origin}: teacher must be a feedback baseline ({known}), got {teacher!r}")
+
+
+def _check_teacher_settings(teacher: str, settings: Any, origin: Path) -> None:
+    """`teacher_settings`: a mapping of `MPCSettings` fields, for an MPC teacher only, that make valid settings."""
+    import dataclasses
+
+    from ..methods import MPC_METHODS
+    from ..mpc import MPCSettings
+
+    if not isinstance(settings, dict):
+        raise DistillConfigError(f"{origin}: teacher_settings must be a mapping of MPCSettings fields, "
+                                 f"got {settings!r}")
+    if not settings:
+        return
+    if teacher not in MPC_METHODS:
+        raise DistillConfigError(f"{origin}: teacher_settings applies to an MPC teacher ({', '.join(MPC_METHODS)}); "
+                                 f"teacher is {teacher!r}")
+    fields = [f.name for f in dataclasses.fields(MPCSettings)]
+    for key in settings:
+        if key not in fields:
+            raise DistillConfigError(f"{origin}: unknown key 'teacher_settings.{key}'; known: {', '.join(fields)}")
+    try:
+        MPCSettings(**{**MPC_METHODS[teacher], **settings})
+    except ValueError as err:  # the settings' own one-line message, with the file
+        raise DistillConfigError(f"{origin}: teacher_settings: {err}") from None
 
 
 def _beta(beta: Any, rounds: int, origin: Path) -> list[float]:

@@ -193,14 +193,17 @@ def _student_env(student: dict[str, Any], seed: int) -> Any:
     return make_sb3_vec_env(student["env_id"], student["n_envs"], seed=seed, **student["env_kwargs"])
 
 
-def teacher_policy(name: str, env: Any, env_id: str) -> Any:
+def teacher_policy(name: str, env: Any, env_id: str, settings: dict[str, Any] | None = None) -> Any:
     """The baseline `name` acting on `env` (its copies' states), SB3-style: the teacher of a distillation
-    (an MPC one advises in the student's task: `teachers.TaskTeacher`)."""
+    (an MPC one advises in the student's task: `teachers.TaskTeacher`).
+
+    :param settings: an MPC teacher's `MPCSettings` fields that differ from the baseline's
+    """
     from ..methods import BASELINES, Method, is_mpc
     from .teachers import mpc_teacher
 
     if is_mpc(name):
-        return mpc_teacher(name, env)
+        return mpc_teacher(name, env, **(settings or {}))
     return Method(name, "baseline", env_id, BASELINES[name][1]).policy(env)
 
 
@@ -237,7 +240,7 @@ def distill(config: dict[str, Any], out: PathLike, command: Sequence[str] | None
     started = time.perf_counter()
     for r, beta in enumerate(config["beta"]):
         env = _student_env(student, config["seed"] + (r + 1) * ROUND_SEED_STRIDE)
-        teacher = teacher_policy(config["teacher"], env, student["env_id"])
+        teacher = teacher_policy(config["teacher"], env, student["env_id"], config["teacher_settings"])
         obs, labels, pairs, stats = collect(env, teacher, policy if r else None, normalizer, beta,
                                             config["steps_per_round"], rng, config["random_hold"][r])
         env.close()
