@@ -142,7 +142,10 @@ def test_rl_fine_tuning_starts_from_the_distilled_policy(distilled, tmp_path):
     from vts_rl.training.config import validate_config
     from vts_rl.training.runner import make_envs, new_model, start_from, train
 
-    config = validate_config({**STUDENT, "init_from": str(distilled)})
+    # the fine-tune's own action noise (log_std_init -3), not the clone's untrained one
+    kwargs = {**STUDENT["model_kwargs"], "policy_kwargs": {**STUDENT["model_kwargs"].get("policy_kwargs", {}),
+                                                           "log_std_init": -3.0}}
+    config = validate_config({**STUDENT, "model_kwargs": kwargs, "init_from": str(distilled)})
     env, _ = make_envs(config, 0)
     model = new_model(config, env)
     start_from(model, env, distilled)
@@ -151,8 +154,14 @@ def test_rl_fine_tuning_starts_from_the_distilled_policy(distilled, tmp_path):
     ours, _ = model.predict(env.normalize_obs(obs), deterministic=True)
     theirs, _ = source.predict(obs, deterministic=True)
     np.testing.assert_array_equal(ours, theirs)
+    assert np.all(model.policy.log_std.detach().numpy() == -3.0)
+    assert not np.all(source.model.policy.log_std.detach().numpy() == -3.0)
     run = train(config, tmp_path / "tuned", progress_bar=False)
     assert (run / "final_model.zip").is_file() and load_agent(run).env_id == "vts_rl/VTSStiffness-v0"
+    # the clone's observation statistics held through fine-tuning's rollouts
+    held, original = load_agent(run).obs_rms, source.obs_rms
+    np.testing.assert_allclose(held.mean, original.mean, rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(held.var, original.var, rtol=1e-6)
     # the leaderboard's labels: how each agent learned, and from whom
     from vts_rl.agents import agent_lineage
 

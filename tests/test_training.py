@@ -100,6 +100,8 @@ def test_config_errors_name_the_key_and_file(tmp_path):
                                ("env_id=vts_rl/Nope-v0", "is not registered"),
                                ("model_kwargs.learning_rate={linear: [0.001]}", "learning_rate must be a number or"),
                                ("model_kwargs.clip_range={cosine: [0.2, 0.0]}", "clip_range must be a number or"),
+                               ("model_kwargs.critic_warmup_steps=-1", "critic_warmup_steps must be a whole number"),
+                               ("model_kwargs.critic_warmup_steps=1.5", "critic_warmup_steps must be a whole number"),
                                ("model_kwargs.gamma=[0.9,", r"override 'model_kwargs.gamma': value '\[0.9,' is not "
                                                             "valid YAML")]:
         with pytest.raises(ConfigError, match=fragment) as exc:
@@ -282,3 +284,27 @@ def _terminate_seeds_and_check(proc, tmp_path):
         status = json.loads((tmp_path / f"seed_{s}" / "status.json").read_text())
         assert status["state"] == "interrupted" and status["timesteps"] < 10_000_000
     assert not alive(children), f"outlived its launcher: {alive(children)}"
+
+
+def test_critic_warmup_trains_the_value_function_alone_then_everything(tmp_path):
+    """While no more env steps than critic_warmup_steps were collected only the critic moves (a cloned
+    actor survives its untrained critic); afterwards PPO updates the actor as usual."""
+    from vts_rl.training.runner import make_envs, new_model
+
+    def config(warmup, steps):
+        return load_config(ROOT / "configs" / "ppo_stiffness.yaml",
+                           small("ppo") + [f"total_timesteps={steps}", f"model_kwargs.critic_warmup_steps={warmup}"])
+
+    def run(warmup, steps):
+        return _params(train(config(warmup, steps), tmp_path / f"w{warmup}", progress_bar=False) / "final_model.zip")
+
+    cfg = config(0, 512)
+    start = {k: v.clone() for k, v in new_model(cfg, make_envs(cfg, cfg["seed"])[0]).policy.state_dict().items()}
+    frozen = run(10**9, 512)  # 4 rollouts of 128 steps, all within the warmup
+    partly = run(256, 512)  # 2 rollouts within the warmup, then 2 ordinary updates
+    actor = [k for k in start if not k.startswith(("mlp_extractor.value_net", "value_net"))]
+    critic = [k for k in start if k.startswith(("mlp_extractor.value_net", "value_net"))]
+    assert actor and critic
+    assert all(torch.equal(start[k], frozen[k]) for k in actor)
+    assert not all(torch.equal(start[k], frozen[k]) for k in critic)
+    assert not all(torch.equal(start[k], partly[k]) for k in actor)

@@ -21,7 +21,9 @@ keyword arguments, verbatim, with `policy_kwargs` nested as YAML):
 NormalActionNoise; `activation_fn: tanh` inside policy_kwargs names a torch
 activation; `temporal_smoothness: [0.0, 1.0]` (PPO only) weights a penalty
 on the policy mean's change between consecutive steps, per action dimension
-(see `smooth_ppo.py`); `learning_rate: {linear: [0.0003, 0.0]}` (also `clip_range`) anneals
+(see `smooth_ppo.py`); `critic_warmup_steps: 500000` (PPO only) trains the value
+function alone over the first env steps (fine-tuning a cloned policy, `init_from`);
+`learning_rate: {linear: [0.0003, 0.0]}` (also `clip_range`) anneals
 linearly from the first value at the start to the second at the end of
 training (SB3's LinearSchedule). No Python in strings.
 """
@@ -72,7 +74,7 @@ class ConfigError(UserError):
 
 
 # keys this package adds to an algorithm's SB3 constructor kwargs
-EXTRA_MODEL_KEYS = {"ppo": ("temporal_smoothness",)}
+EXTRA_MODEL_KEYS = {"ppo": ("temporal_smoothness", "critic_warmup_steps")}
 
 
 def _type_name(t):
@@ -239,6 +241,10 @@ def _per_action(value, dim: int) -> bool:
 
 
 def _validate_per_action(kwargs: dict, origin: str, algo: str, action_dim: int) -> None:
+    warmup = kwargs.get("critic_warmup_steps", 0)
+    if isinstance(warmup, bool) or not isinstance(warmup, int) or warmup < 0:
+        raise ConfigError(f"{origin}: model_kwargs.critic_warmup_steps must be a whole number of env steps >= 0, "
+                          f"got {warmup!r}")
     smooth = kwargs.get("temporal_smoothness", 0.0)
     if not _per_action(smooth, action_dim):
         raise ConfigError(f"{origin}: model_kwargs.temporal_smoothness must be a number >= 0 or a list of "

@@ -37,7 +37,7 @@ POLICY_RANGES: dict[str, tuple[bool, float | None, float | None, bool]] = {
 }
 TRAINER_KEYS = ("env", "seed", "tensorboard_log", "verbose", "device", "_init_setup_model")
 # handled by the config module itself (YAML forms of objects)
-SPECIAL_KEYS = ("policy", "policy_kwargs", "action_noise", "temporal_smoothness")
+SPECIAL_KEYS = ("policy", "policy_kwargs", "action_noise", "temporal_smoothness", "critic_warmup_steps")
 POLICY_SET_BY_ALGO = ("observation_space", "action_space", "lr_schedule")
 
 

@@ -353,9 +353,34 @@ def new_model(config: dict[str, Any], env: Any) -> Any:
                                       **build_model_kwargs(config))
 
 
+# count given to a cloned policy's observation statistics when RL fine-tunes it: VecNormalize updates them at
+# every training step, and each update then moves them by less than 1e-8 of themselves
+HELD_COUNT = 1e12
+
+
+def held_statistics(obs_rms: Any) -> Any:
+    """A copy of observation statistics that VecNormalize's running updates leave (to 1e-8) as they are.
+
+    The policy was fitted on observations normalized by these statistics (the DAgger fit holds them
+    after round 0); updated by fine-tuning's own rollouts they change the function it computes. Measured
+    on the full task: with the actor frozen, the statistics of a velocity entry moved 1.8 standard
+    deviations (its spread 17x) within 550,000 steps and the clone's rollouts went from 1.1 to 4 deg RMS.
+    """
+    import copy
+
+    held = copy.deepcopy(obs_rms)
+    held.count = HELD_COUNT
+    return held
+
+
 def start_from(model: Any, env: Any, agent: PathLike) -> None:
     """Load an agent's policy weights and observation statistics into a fresh `model` on `env` (RL
-    fine-tuning of a distilled agent). The networks must have the same shapes.
+    fine-tuning of a distilled agent). The networks must have the same shapes; the observation statistics
+    are held (`held_statistics`). The action noise stays
+    this config's (`log_std_init`): distillation fits the Gaussian's mean only, so the agent's log_std is
+    the value its student config started with, and a noise that the cloned policy's tracking does not
+    survive (std 0.135 of the action range terminated the full task's episodes within 0.5 s) turns PPO's
+    first rollouts into crashes.
 
     :raises UserError: one line naming the agent and what differs
     """
@@ -368,11 +393,12 @@ def start_from(model: Any, env: Any, agent: PathLike) -> None:
             shape = tuple(theirs[name].shape) if name in theirs else "missing"
             raise UserError(f"init_from {agent}: its policy's {name} is {shape}, this config's is "
                             f"{tuple(value.shape)}; use the same network and env")
+    theirs = {**theirs, **{k: v for k, v in ours.items() if k == "log_std"}}
     model.policy.load_state_dict(theirs)
     if source.obs_rms is not None:
         if not _is_normalized(env):
             raise UserError(f"init_from {agent}: it normalizes observations; this config has normalize: false")
-        env.obs_rms = source.obs_rms
+        env.obs_rms = held_statistics(source.obs_rms)
 
 
 def _logger(run_dir: Path):

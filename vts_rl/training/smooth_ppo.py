@@ -12,6 +12,12 @@ sees it. The term below acts on the policy mean itself:
 over consecutive states of one episode in the rollout (never across a reset).
 Per-dimension weights let a torque stay free while a stiffness is smoothed.
 With all weights 0 this is stable-baselines3's PPO, step for step.
+
+`critic_warmup_steps`: while no more env steps than this have been collected, each update trains the
+value function only (the actor's parameters frozen). For RL fine-tuning of a cloned policy
+(`init_from`): its critic is untrained, and PPO's first updates, driven by advantages from a random value
+function, undo what the clone learned (measured: a full-task clone that passed 12 / 12 validation
+references passed 0 / 12 after fine-tuning without it, studies/distillation). 0 (default): plain PPO.
 """
 
 from __future__ import annotations
@@ -32,8 +38,10 @@ def temporal_penalty(now: th.Tensor, nxt: th.Tensor, weights: th.Tensor) -> th.T
 class SmoothPPO(PPO):
     """SB3 PPO plus `temporal_smoothness` (a number, or one weight per action dimension)."""
 
-    def __init__(self, *args: Any, temporal_smoothness: float | Sequence[float] = 0.0, **kwargs: Any) -> None:
+    def __init__(self, *args: Any, temporal_smoothness: float | Sequence[float] = 0.0, critic_warmup_steps: int = 0,
+                 **kwargs: Any) -> None:
         self.temporal_smoothness = temporal_smoothness
+        self.critic_warmup_steps = critic_warmup_steps
         super().__init__(*args, **kwargs)
         if getattr(self, "action_space", None) is not None:
             try:
@@ -68,7 +76,23 @@ class SmoothPPO(PPO):
         mean = self.policy.action_net(latent_pi)
         return temporal_penalty(mean[: len(pick)], mean[len(pick):], weights)
 
+    def actor_parameters(self) -> list[th.nn.Parameter]:
+        """The parameters of the policy's action distribution (everything but the value function's)."""
+        critic = ("mlp_extractor.value_net", "value_net", "vf_features_extractor")
+        return [p for name, p in self.policy.named_parameters() if not name.startswith(critic)]
+
     def train(self) -> None:
+        if self.num_timesteps <= getattr(self, "critic_warmup_steps", 0):  # models saved before it: absent
+            actor = self.actor_parameters()
+            for p in actor:
+                p.requires_grad_(False)
+            try:
+                super().train()  # the value loss alone moves anything; no smoothness term on a frozen actor
+            finally:
+                for p in actor:
+                    p.requires_grad_(True)
+            self.logger.record("train/critic_warmup", 1.0)
+            return None
         weights = self._weights()
         if not bool((weights > 0).any()):
             return super().train()
