@@ -3,7 +3,9 @@ reference (evaluate.py's draws, nominal plant, seed 0, 10 s).
 
 Prints, for the student and for the teacher each driving the episode: the energy split [J] (motion,
 setting, stiffness work), the torque's RMS and step-to-step change [Nm] and the stiffness [Nm/rad] at a
-few times; then, along the student's own episode, the stiffness each teacher asks for at those times.
+few times; then, along the student's own episode, the stiffness each teacher asks for at those times, and
+what it asks when that step's solve starts cold (no warm start from its previous plan): whether a held
+stiffness is the horizon's cost or the warm start's locality.
 
     cd studies/distillation && python stiffness_drift.py ../../runs/bc_full_mpc_h025_rate --reference 0 \\
         --teachers mpc_h0.25 mpc_h0.5 mpc_h1 --torque-rate 1e-4
@@ -83,13 +85,22 @@ def main(argv=None) -> int:
         teacher = mpc_teacher(name, e, **overrides)
         p = e.unwrapped.params
         obs, _ = e.reset(seed=0)
-        asked = []
+        asked, cold = [], {}
+
+        def stiffness(label):
+            return stiffness_from_action(float(label[1]), p.stiffness_min_nm_per_rad, p.stiffness_max_nm_per_rad)
+
         for t in range(len(student["stiffness"])):
-            label, _ = teacher.predict(obs)
-            asked.append(stiffness_from_action(float(label[1]), p.stiffness_min_nm_per_rad, p.stiffness_max_nm_per_rad))
+            plan = teacher.controller.plan(0)
+            if t in TIMES and t > 0:  # solve this step cold first, then as the teacher does (warm)
+                warm = plan.warm
+                plan.warm = None
+                cold[t] = stiffness(teacher.predict(obs)[0])
+                plan.warm, plan.last_time_s = warm, -1.0
+            asked.append(stiffness(teacher.predict(obs)[0]))
             obs, *_ = e.step(agent.predict(obs[None], deterministic=True)[0][0])
-        pairs = ", ".join(f"{student['stiffness'][t - 1] if t else np.nan:.0f} -> {asked[t]:.0f}" for t in TIMES
-                          if t < len(asked))
+        pairs = ", ".join(f"{student['stiffness'][t - 1] if t else np.nan:.0f} -> {asked[t]:.0f}"
+                          + (f" (cold {cold[t]:.0f})" if t in cold else "") for t in TIMES if t < len(asked))
         print(f"  {name} along the student's episode, stiffness now -> asked at steps {TIMES}: {pairs}")
     return 0
 
