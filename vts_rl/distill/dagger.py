@@ -155,11 +155,9 @@ def fit(policy: Any, observations: np.ndarray, actions: np.ndarray, epochs: int,
     phase, and every bearing motion costs energy). Returns the last epoch's mean squared error [-]."""
     import torch
 
-    from ..training.smooth_ppo import temporal_penalty
+    from ..training.smooth_ppo import actor_parameters, temporal_penalty
 
-    critic = ("value_net", "mlp_extractor.value_net")
-    params = [p for name, p in policy.named_parameters() if not name.startswith(critic) and name != "log_std"]
-    optimizer = torch.optim.Adam(params, lr=learning_rate)
+    optimizer = torch.optim.Adam(actor_parameters(policy, with_log_std=False), lr=learning_rate)
     x_all, y_all = torch.as_tensor(observations), torch.as_tensor(actions)
     weights = torch.as_tensor(np.broadcast_to(np.asarray(smoothness, dtype=np.float32), (actions.shape[1],)).copy())
     smooth = consecutive is not None and len(consecutive) > 0 and bool((weights > 0).any())

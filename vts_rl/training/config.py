@@ -230,6 +230,7 @@ def _validate_model_kwargs(algo: str, kwargs: dict, origin: str, action_dim: int
     check_policy_kwargs(sb3_class.policy_aliases["MlpPolicy"], pk, f"{origin}: model_kwargs.policy_kwargs",
                         ConfigError, tuple(ACTIVATIONS))
     _validate_per_action(kwargs, origin, algo, action_dim)
+    _validate_critic_warmup(kwargs, origin)
     _validate_schedules(kwargs, origin)
     _validate_sizes(algo, kwargs, origin, n_envs)
 
@@ -240,11 +241,14 @@ def _per_action(value, dim: int) -> bool:
         _non_negative_number(v) for v in values)
 
 
-def _validate_per_action(kwargs: dict, origin: str, algo: str, action_dim: int) -> None:
+def _validate_critic_warmup(kwargs: dict, origin: str) -> None:
     warmup = kwargs.get("critic_warmup_steps", 0)
     if isinstance(warmup, bool) or not isinstance(warmup, int) or warmup < 0:
         raise ConfigError(f"{origin}: model_kwargs.critic_warmup_steps must be a whole number of env steps >= 0, "
                           f"got {warmup!r}")
+
+
+def _validate_per_action(kwargs: dict, origin: str, algo: str, action_dim: int) -> None:
     smooth = kwargs.get("temporal_smoothness", 0.0)
     if not _per_action(smooth, action_dim):
         raise ConfigError(f"{origin}: model_kwargs.temporal_smoothness must be a number >= 0 or a list of "

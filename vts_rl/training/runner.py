@@ -393,7 +393,8 @@ def start_from(model: Any, env: Any, agent: PathLike) -> None:
             shape = tuple(theirs[name].shape) if name in theirs else "missing"
             raise UserError(f"init_from {agent}: its policy's {name} is {shape}, this config's is "
                             f"{tuple(value.shape)}; use the same network and env")
-    theirs = {**theirs, **{k: v for k, v in ours.items() if k == "log_std"}}
+    if "log_std" in ours:  # the fine-tune's own action noise (log_std_init), not the clone's unfitted one
+        theirs = {**theirs, "log_std": ours["log_std"]}
     model.policy.load_state_dict(theirs)
     if source.obs_rms is not None:
         if not _is_normalized(env):

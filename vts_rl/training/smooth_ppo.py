@@ -15,9 +15,10 @@ With all weights 0 this is stable-baselines3's PPO, step for step.
 
 `critic_warmup_steps`: while no more env steps than this have been collected, each update trains the
 value function only (the actor's parameters frozen). For RL fine-tuning of a cloned policy
-(`init_from`): its critic is untrained, and PPO's first updates, driven by advantages from a random value
-function, undo what the clone learned (measured: a full-task clone that passed 12 / 12 validation
-references passed 0 / 12 after fine-tuning without it, studies/distillation). 0 (default): plain PPO.
+(`init_from`): its critic is untrained, and PPO's first updates follow advantages from a random value
+function. (In studies/distillation a full-task clone that passed 12 / 12 validation references passed
+0 / 12 after fine-tuning with no warm-up, but also with too large an action noise and drifting observation
+statistics, `runner.start_from`; the warm-up's own share was not isolated.) 0 (default): plain PPO.
 """
 
 from __future__ import annotations
@@ -27,6 +28,16 @@ from typing import Any, Sequence
 import numpy as np
 import torch as th
 from stable_baselines3 import PPO
+
+# parameter names of the policy's value function (SB3's ActorCriticPolicy): everything else is the actor's
+CRITIC_PREFIXES = ("mlp_extractor.value_net", "value_net", "vf_features_extractor")
+
+
+def actor_parameters(policy: Any, with_log_std: bool = True) -> list[th.nn.Parameter]:
+    """The parameters of a PPO policy's action distribution (all but the value function's); without its
+    log_std where only the Gaussian's mean is fitted (`distill.dagger.fit`)."""
+    return [p for name, p in policy.named_parameters()
+            if not name.startswith(CRITIC_PREFIXES) and (with_log_std or name != "log_std")]
 
 
 def temporal_penalty(now: th.Tensor, nxt: th.Tensor, weights: th.Tensor) -> th.Tensor:
@@ -76,14 +87,9 @@ class SmoothPPO(PPO):
         mean = self.policy.action_net(latent_pi)
         return temporal_penalty(mean[: len(pick)], mean[len(pick):], weights)
 
-    def actor_parameters(self) -> list[th.nn.Parameter]:
-        """The parameters of the policy's action distribution (everything but the value function's)."""
-        critic = ("mlp_extractor.value_net", "value_net", "vf_features_extractor")
-        return [p for name, p in self.policy.named_parameters() if not name.startswith(critic)]
-
     def train(self) -> None:
         if self.num_timesteps <= getattr(self, "critic_warmup_steps", 0):  # models saved before it: absent
-            actor = self.actor_parameters()
+            actor = actor_parameters(self.policy)
             for p in actor:
                 p.requires_grad_(False)
             try:
