@@ -37,6 +37,17 @@ def validation_set(n: int) -> tuple[list, list[float]]:
     return refs, [gate_deg(Gate(), reference_rms_deg(r.as_dict(), 1000)) for r in refs]
 
 
+def rate_overrides(torque_rate: float) -> dict:
+    """The `MPCSettings` overrides of a study's `--torque-rate W` [J/Nm^2] (none at 0: the baseline's own)."""
+    return {"torque_rate_weight_j_per_nm2": torque_rate} if torque_rate else {}
+
+
+def rated_teacher(name: str, torque_rate: float) -> tuple[str, dict]:
+    """An MPC teacher's label and its `rate_overrides`."""
+    label = f"{name} + torque rate {torque_rate:g} J/Nm^2" if torque_rate else name
+    return label, rate_overrides(torque_rate)
+
+
 def episode_record(result: list, gates: list[float]) -> dict:
     """Per validation episode of `batch_metrics`' result: RMS error [deg], energy [J], terminated, and
     whether it passes its gate (within it, not terminated)."""
@@ -64,16 +75,13 @@ def main(argv=None) -> int:
     refs, gates = validation_set(args.references)
     env_id = "vts_rl/VTS-v0" if is_mpc(args.teacher) else "vts_rl/VTSStiffness-v0"
     rows = {}
-    teacher = args.teacher
-    if args.torque_rate:
+    teacher, overrides = rated_teacher(args.teacher, args.torque_rate)
+    if overrides:  # not a baseline by name: the MPC with those settings, in the full task
         from vts_rl.distill.teachers import mpc_teacher
 
-        teacher = f"{args.teacher} + torque rate {args.torque_rate:g} J/Nm^2"
-        rows[teacher] = batch_metrics(env_id, refs, [0], lambda env: mpc_teacher(
-            args.teacher, env, torque_rate_weight_j_per_nm2=args.torque_rate), 1000, {})
-    for name in dict.fromkeys([args.teacher, "antiresonance", "oracle"]):
-        if name == args.teacher and args.torque_rate:
-            continue
+        rows[teacher] = batch_metrics(env_id, refs, [0], lambda env: mpc_teacher(args.teacher, env, **overrides),
+                                      1000, {})
+    for name in dict.fromkeys(([] if overrides else [args.teacher]) + ["antiresonance", "oracle"]):
         method = Method(name, "baseline", env_id, BASELINES[name][1])
         rows[name] = method_metrics(method, refs, [0], 1000, {})
     for path in args.agents:

@@ -58,6 +58,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     import torch
+    from evaluate import rate_overrides
 
     from vts_rl.distill.dagger import ObsNormalizer, collect
     from vts_rl.distill.teachers import mpc_teacher
@@ -65,7 +66,7 @@ def main(argv=None) -> int:
 
     torch.set_num_threads(1)
     n = 16
-    overrides = {"torque_rate_weight_j_per_nm2": args.torque_rate} if args.torque_rate else {}
+    overrides = rate_overrides(args.torque_rate)
     for task in args.tasks:
         env_id, extra = TASKS[task]
         env = make_sb3_vec_env(env_id, n, seed=123, scenario="broad_band", max_episode_steps=250, **extra)

@@ -57,7 +57,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     import gymnasium as gym
-    from evaluate import validation_set
+    from evaluate import rate_overrides, validation_set
 
     import vts_rl  # noqa: F401
     from vts_rl.agents import load_agent
@@ -68,7 +68,7 @@ def main(argv=None) -> int:
     agent = load_agent(args.agent)
     config = yaml.safe_load((Path(args.agent) / "config.yaml").read_text())
     preview = {k: v for k, v in config.get("env_kwargs", {}).items() if k.startswith("preview_")}
-    overrides = {"torque_rate_weight_j_per_nm2": args.torque_rate} if args.torque_rate else {}
+    overrides = rate_overrides(args.torque_rate)
 
     def env():
         return gym.make(agent.env_id, reference=refs[args.reference].as_dict(), **preview)
@@ -92,11 +92,11 @@ def main(argv=None) -> int:
 
         for t in range(len(student["stiffness"])):
             plan = teacher.controller.plan(0)
-            if t in TIMES and t > 0:  # solve this step cold first, then as the teacher does (warm)
-                warm = plan.warm
+            if t in TIMES and t > 0:  # solve this step cold first, then as the teacher does (warm), from
+                warm, command = plan.warm, plan.command  # the same last torque and warm start as without it
                 plan.warm = None
                 cold[t] = stiffness(teacher.predict(obs)[0])
-                plan.warm, plan.last_time_s = warm, -1.0
+                plan.warm, plan.command, plan.last_time_s = warm, command, -1.0
             asked.append(stiffness(teacher.predict(obs)[0]))
             obs, *_ = e.step(agent.predict(obs[None], deterministic=True)[0][0])
         pairs = ", ".join(f"{student['stiffness'][t - 1] if t else np.nan:.0f} -> {asked[t]:.0f}"

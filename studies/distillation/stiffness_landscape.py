@@ -38,14 +38,14 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     import gymnasium as gym
-    from evaluate import validation_set
+    from evaluate import rate_overrides, validation_set
 
     import vts_rl  # noqa: F401
     from vts_rl.distill.teachers import mpc_teacher
 
     refs, gates = validation_set(args.reference + 1)
     ref = refs[args.reference]
-    overrides = {"torque_rate_weight_j_per_nm2": args.torque_rate} if args.torque_rate else {}
+    overrides = rate_overrides(args.torque_rate)
     print(f"reference {ref.label}, gate {gates[args.reference]:.3f} deg; teacher {args.teacher} {overrides}")
     cases = [(None, "free (50-350)")] + [(k, f"{k:g} +- 1") for k in args.stiffness]
     for k, label in cases:

@@ -21,7 +21,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from evaluate import VALIDATION_SEED, episode_record, validation_set
+from evaluate import VALIDATION_SEED, episode_record, rated_teacher, validation_set
 
 WIDE = {"residual_stiffness_nm_per_rad": 300.0, "residual_torque_nm": 40.0}
 TASKS = (("full", "vts_rl/VTS-v0", {}), ("residual", "vts_rl/VTSResidual-v0", {}),
@@ -47,8 +47,7 @@ def main(argv=None) -> int:
     rows = {name: method_metrics(Method(name, "baseline", "vts_rl/VTSStiffness-v0", BASELINES[name][1]), refs, [0],
                                  1000, {}) for name in ("antiresonance", "oracle")}
     seconds = {}
-    overrides = {"torque_rate_weight_j_per_nm2": args.torque_rate} if args.torque_rate else {}
-    teacher = args.teacher + (f" + torque rate {args.torque_rate:g} J/Nm^2" if overrides else "")
+    teacher, overrides = rated_teacher(args.teacher, args.torque_rate)
     for task, env_id, kwargs in (t for t in TASKS if t[0] in args.tasks):
         started = time.perf_counter()
         rows[f"{teacher} in the {task} task"] = batch_metrics(
