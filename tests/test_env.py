@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import vts_rl
-from vts_rl.envs import ENV_IDS, SCENARIOS
+from vts_rl.envs import ENV_IDS, SCENARIOS, registered_spec
 from vts_rl.envs.kernel import INFO_FIELDS
 from vts_rl.envs.vector import make_sb3_vec_env
 
@@ -23,8 +23,30 @@ IDS = list(ENV_IDS)
 def test_gymnasium_and_sb3_checkers_pass_with_warnings_as_errors(env_id):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        gym_check_env(gym.make(env_id).unwrapped)
-        sb3_check_env(gym.make(env_id).unwrapped, warn=True)
+        # through the spec: gym.make of a v0 id by name warns that v1 exists (test_v0_ids_say_v1_exists)
+        gym_check_env(gym.make(registered_spec(env_id)).unwrapped)
+        sb3_check_env(gym.make(registered_spec(env_id)).unwrapped, warn=True)
+
+
+def test_v0_ids_say_v1_exists_and_keep_their_observation():
+    """Gymnasium's way for an old version: it still works, and making it by name says a newer one exists."""
+    for task in ("VTS", "VTSStiffness", "VTSResidual"):
+        with pytest.warns(DeprecationWarning, match="upgrading to version `v1`"):
+            warnings.simplefilter("always")
+            old = gym.make(f"vts_rl/{task}-v0")
+        new = gym.make(f"vts_rl/{task}-v1")
+        assert old.observation_space.shape == (17,) and new.observation_space.shape == (22,)
+        assert old.unwrapped.config.preview_span_s == pytest.approx(0.1)
+        assert new.unwrapped.config.preview_span_s == pytest.approx(0.5)
+        assert old.action_space == new.action_space
+        same = gym.make(registered_spec(f"vts_rl/{task}-v0"), preview_steps=10, preview_horizon_s=0.5)
+        a, b = new.reset(seed=7)[0], same.reset(seed=7)[0]
+        for _ in range(5):
+            action = new.action_space.sample()
+            np.testing.assert_array_equal(a, b)
+            a, b = new.step(action)[0], same.step(action)[0]
+        assert registered_spec(f"vts_rl/{task}-v1").kwargs == {"mode": ENV_IDS[f"vts_rl/{task}-v1"],
+                                                              "preview_steps": 10, "preview_horizon_s": 0.5}
 
 
 def test_registration_without_prior_import():

@@ -21,6 +21,7 @@ from gymnasium.utils import seeding
 from .envs.batch import VTSBatch
 from .envs.config import EnvConfig
 from .envs.kernel import INFO_FIELDS
+from .envs.registry import registered_spec
 from .evaluation import NONFINITE_ACTION, Episode, Policy
 from .params import VTSParams
 
@@ -48,9 +49,8 @@ def env_params(env_kwargs: dict[str, Any]) -> VTSParams:
 
 def make_batch(env_id: str, references: Sequence[Any], env_kwargs: dict[str, Any] | None = None) -> VTSBatch:
     """A `VTSBatch` of a registered id with one fixed reference per copy (other arguments as `gym.make`)."""
-    import gymnasium as gym
 
-    kwargs = {**gym.spec(env_id).kwargs, **(env_kwargs or {})}
+    kwargs = {**registered_spec(env_id).kwargs, **(env_kwargs or {})}
     kwargs.pop("reference", None)
     config = EnvConfig.from_kwargs(reference=references[0], **kwargs)
     return VTSBatch(config, len(references), references=list(references))

@@ -6,6 +6,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .envs.registry import registered_spec
 from .params import VTSParams, resolve
 
 if TYPE_CHECKING:
@@ -27,7 +28,7 @@ def stiffness_transition_run(params: VTSParams | None = None,
 
     p = resolve(params)
     schedule = PolynomialSchedule(160.0, 60.0, 3.0, 4.0)
-    env = gym.make("vts_rl/VTS-v0", reference=FIG6_REFERENCE, params=p, control_hz=control_hz,
+    env = gym.make(registered_spec("vts_rl/VTS-v0"), reference=FIG6_REFERENCE, params=p, control_hz=control_hz,
                    initial_stiffness_nm_per_rad=160.0, initial_perturbation_rad=0.0,
                    max_episode_steps=int(round(10.0 * control_hz)))
     # the paper's controller: current stiffness, dk/dt terms neglected

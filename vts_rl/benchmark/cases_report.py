@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
+from ..envs.registry import registered_spec
 from ..suite_spec import Suite
 from ..typing_aliases import Row
 from .groups import seed_groups
@@ -127,8 +128,8 @@ def mismatch_draws(seeds: Sequence[int]) -> list[dict[str, float]]:
 
     out = []
     for seed in seeds:
-        env = gym.make("vts_rl/VTS-v0", scenario=["mismatch"], reference={"kind": "sine", "frequency_hz": 1.0,
-                                                                          "amplitude_deg": 10.0})
+        env = gym.make(registered_spec("vts_rl/VTS-v0"), scenario=["mismatch"],
+                       reference={"kind": "sine", "frequency_hz": 1.0, "amplitude_deg": 10.0})
         env.reset(seed=int(seed))
         unwrapped: Any = env.unwrapped
         b = unwrapped.batch
@@ -199,7 +200,6 @@ def _training_kwargs(method: Method) -> dict[str, Any] | None:
 
 def md_training_plants(suite: Suite, methods: Sequence[Method]) -> list[str]:
     """Per agent group: were the plants of each test scenario inside what it trained on (`split.plant_inside`)."""
-    import gymnasium as gym
 
     from .split import plant_inside
 
@@ -211,8 +211,8 @@ def md_training_plants(suite: Suite, methods: Sequence[Method]) -> list[str]:
         if kwargs is None:
             body.append([name] + ["unknown (no config)"] * len(suite.scenarios))
             continue
-        train = {**gym.spec(m.env_id).kwargs, **kwargs}
-        body.append([name] + ["inside" if plant_inside(train, {**gym.spec(m.env_id).kwargs, "scenario": [sc]})
+        train = {**registered_spec(m.env_id).kwargs, **kwargs}
+        body.append([name] + ["inside" if plant_inside(train, {**registered_spec(m.env_id).kwargs, "scenario": [sc]})
                               else "outside" for sc in suite.scenarios])
     if not body:
         return []

@@ -20,9 +20,9 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
-import gymnasium as gym
 import numpy as np
 
+from ..envs.registry import registered_spec
 from ..errors import UserError
 from ..references import Chirp, FrequencySteps, MultiSine, ReferenceFamily, Sine, make_reference
 
@@ -95,7 +95,7 @@ def trained_within(env_id: str, env_kwargs: dict, family: ReferenceFamily) -> bo
     """Whether an agent trained on `env_id` with `env_kwargs` saw only references inside `family`."""
     from ..envs.config import EnvConfig
 
-    cfg = EnvConfig.from_kwargs(**{**gym.spec(env_id).kwargs, **(env_kwargs or {})})
+    cfg = EnvConfig.from_kwargs(**{**registered_spec(env_id).kwargs, **(env_kwargs or {})})
     if cfg.reference is not None:
         return family_draws(family, cfg.reference)
     return family_within(ReferenceFamily.from_mapping(cfg.reference_family), family)

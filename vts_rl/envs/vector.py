@@ -24,6 +24,7 @@ from .batch import VTSBatch
 from .config import EnvConfig
 from .kernel import INFO_FIELDS
 from .observation import OBS_CLIP
+from .registry import registered_spec
 
 
 class _BatchCore:
@@ -214,9 +215,8 @@ def make_sb3_vec_env(env_id: str, num_envs: int, seed: int | None = None, **kwar
     :param seed: seed of copy 0 (copy i gets seed + i), or None
     :param kwargs: env arguments (`VTSEnv`'s table), over the registry's
     """
-    import gymnasium as gym
 
-    spec = gym.spec(env_id)
+    spec = registered_spec(env_id)
     merged = {**spec.kwargs, **kwargs}
     merged.setdefault("max_episode_steps", spec.max_episode_steps)
     env = VTSSB3VecEnv(num_envs, **merged)

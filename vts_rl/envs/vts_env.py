@@ -1,4 +1,4 @@
-"""The single-copy gymnasium environment `vts_rl/VTS-v0` and its task variants."""
+"""The single-copy gymnasium environment `vts_rl/VTS-v1` (and v0) and its task variants."""
 
 from __future__ import annotations
 
@@ -38,17 +38,18 @@ class VTSEnv(gym.Env):
     with as little energy as possible. The ideal stiff actuator needs 15 W for
     a 10 deg, 2 Hz sine; a drive tuned to the antiresonance needs < 0.1 W.
 
-    Task variants (registered ids):
+    Task variants (registered ids, each in two versions that differ only in the default preview,
+    see Version History):
 
     | id | mode | the agent commands |
     |----|------|--------------------|
-    | `vts_rl/VTS-v0` | `full` | torque and stiffness |
-    | `vts_rl/VTSStiffness-v0` | `stiffness` | stiffness only; the feedback-linearization baseline tracks |
-    | `vts_rl/VTSResidual-v0` | `residual` | a residual torque and a stiffness offset on top of the baseline |
+    | `vts_rl/VTS-v1` | `full` | torque and stiffness |
+    | `vts_rl/VTSStiffness-v1` | `stiffness` | stiffness only; the feedback-linearization baseline tracks |
+    | `vts_rl/VTSResidual-v1` | `residual` | a residual torque and a stiffness offset on top of the baseline |
 
     ## Action Space
 
-    `Box(-1, 1, (2,), float32)` (`(1,)` for `VTSStiffness-v0`). Values are
+    `Box(-1, 1, (2,), float32)` (`(1,)` for `VTSStiffness`). Values are
     clipped to [-1, 1]; NaN or infinite actions raise `ValueError`.
 
     | index | full | residual | unit |
@@ -62,8 +63,9 @@ class VTSEnv(gym.Env):
 
     ## Observation Space
 
-    `Box(-10, 10, (12 + preview_steps,), float32)`: (17,) for v0's preview of
-    5 angles; every row is value / scale, clipped to [-10, 10]. Angles and
+    `Box(-10, 10, (12 + preview_steps,), float32)`: (22,) for v1's preview of
+    10 angles over 0.5 s, (17,) for v0's 5 angles over 0.1 s; every row is
+    value / scale, clipped to [-10, 10]. Angles and
     velocities are the measured ones (sensor noise where configured).
 
     | index | observation | unit | scale |
@@ -156,11 +158,11 @@ class VTSEnv(gym.Env):
     | `max_torsion_rad` | float | 1 | termination bound on abs(q_o - q_i) [rad] |
     | `max_velocity_rad_per_s` | float | 50 | termination bound on abs(dq_o), abs(dq_i) [rad/s] |
     | `termination_penalty` | float | 100 | reward penalty on termination [-] |
-    | `preview_steps` | int | 5 | future reference angles in the observation |
-    | `preview_stride` | int | 2 | steps between previewed angles |
-    | `preview_horizon_s` | float or None | None | how far ahead the last previewed angle lies [s]; sets the stride to preview_horizon_s / preview_steps periods (a whole number); give it or `preview_stride`, not both |
-    | `residual_torque_nm` | float | 20 | residual torque range [Nm] (`VTSResidual-v0`) |
-    | `residual_stiffness_nm_per_rad` | float | 50 | residual stiffness range [Nm/rad] (`VTSResidual-v0`) |
+    | `preview_steps` | int | 10 (v0: 5) | future reference angles in the observation |
+    | `preview_stride` | int | 2 | steps between previewed angles (used where `preview_horizon_s` is None) |
+    | `preview_horizon_s` | float or None | 0.5 (v0: None) | how far ahead the last previewed angle lies [s]; sets the stride to preview_horizon_s / preview_steps periods (a whole number); give it or `preview_stride`, not both |
+    | `residual_torque_nm` | float | 20 | residual torque range [Nm] (`VTSResidual`) |
+    | `residual_stiffness_nm_per_rad` | float | 50 | residual stiffness range [Nm/rad] (`VTSResidual`) |
     | `baseline_stiffness` | str | antiresonance | law of the residual task's baseline stiffness (`antiresonance`, `second_mode`) |
     | `baseline_friction_compensation` | str | auto | `none`, `measured`, `sampled`; auto = sampled with plant friction, else none |
     | `baseline_dk_terms` | bool | True | the internal baseline adds the dk/dt terms the paper neglects (rates predicted from the bearing's motion) |
@@ -169,10 +171,15 @@ class VTSEnv(gym.Env):
 
     ## Version History
 
+    * v1: the default preview is 10 angles over 0.5 s (`preview_steps=10`, `preview_horizon_s=0.5`),
+      observation (22,); nothing else changed. Chosen by measurement (studies/distillation, "Full-task
+      students of the torque-rate teachers"): the full-task clone of the MPC teacher passes every
+      validation reference with either preview and spends about a quarter less energy with 0.5 s. (An
+      earlier study, studies/preview_horizon, found no gain for students of teachers that were not
+      learnable yet.) On v1, passing `preview_stride` needs `preview_horizon_s=None`.
     * v0: initial version (`reward_shape` added later; its default keeps the original reward;
       `preview_horizon_s` added later, its default None keeps the preview of 5 angles over 0.1 s).
-      A longer default preview was measured (studies/preview_horizon: students distilled from the
-      oracle and from the MPC baseline, previews 0.1-2 s) and did not pay, so there is no v1.
+      Kept as it was: every v0 agent and the baselines act in it; `gym.make` by name says v1 exists.
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 100}

@@ -43,6 +43,7 @@ from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
 import numpy as np
 
+from ..envs.registry import registered_spec
 from ..errors import UserError
 from ..layout import M_VMAX
 from ..params import VTSParams
@@ -159,7 +160,8 @@ def make_env(reference: dict[str, Any] | Reference, duration_s: float, control_h
         kwargs["params"] = params
     kwargs.update(extra)
     steps = int(round(duration_s * control_hz))
-    return gym.make(ENV_ID, reference=reference, control_hz=control_hz, max_episode_steps=steps, **kwargs)
+    return gym.make(registered_spec(ENV_ID), reference=reference, control_hz=control_hz, max_episode_steps=steps,
+                    **kwargs)
 
 
 def _rollout(env, stiffness, seed, steps):

@@ -38,6 +38,7 @@ from typing import Any, Iterable
 import yaml
 
 from ..algos import ALGO_MODULES, ALGOS, algo_class  # noqa: F401  (re-exported)
+from ..envs.registry import registered_spec
 from ..errors import UserError, check_number, is_number
 from ..typing_aliases import PathLike
 from ..yaml_files import read_yaml
@@ -309,11 +310,10 @@ def _is_float(text: str) -> bool:
 
 def action_dim(resolved: dict) -> int:
     """Action dimension of the config's env (1 for the stiffness task, 2 otherwise)."""
-    import gymnasium as gym
 
     from ..envs.config import EnvConfig
 
-    return EnvConfig.from_kwargs(**{**gym.spec(resolved["env_id"]).kwargs, **resolved["env_kwargs"]}).action_dim
+    return EnvConfig.from_kwargs(**{**registered_spec(resolved["env_id"]).kwargs, **resolved["env_kwargs"]}).action_dim
 
 
 def _validate_env(resolved: dict, origin: str) -> int:
@@ -326,7 +326,7 @@ def _validate_env(resolved: dict, origin: str) -> int:
         raise ConfigError(f"{origin}: env_id {env_id!r} is not registered")
     from ..envs.config import EnvConfig
 
-    spec = gym.spec(env_id)
+    spec = registered_spec(env_id)
     for where, kwargs in (("env_kwargs", resolved["env_kwargs"]), ("eval.env_kwargs", resolved["eval"]["env_kwargs"])):
         merged = {**spec.kwargs, **resolved["env_kwargs"], **(kwargs if where != "env_kwargs" else {})}
         try:
