@@ -121,6 +121,7 @@ def test_fitting_lowers_the_error_and_the_smoothness_term_smooths():
     ({"teacher": "mpc_h0.25", "teacher_settings": {"colour": 1}}, "unknown key 'teacher_settings.colour'"),
     ({"teacher": "mpc_h0.25", "teacher_settings": {"torque_rate_weight_j_per_nm2": -1}},
      "torque_rate_weight_j_per_nm2 must be a number >= 0"),
+    ({"stiffness_label": "future"}, "stiffness_label must be one of state, schedule"),
 ])
 def test_bad_distillation_configs_are_one_line_errors_naming_the_file_and_key(tmp_path, change, fragment):
     path = _write(tmp_path, {**DISTILL, **change})
@@ -168,6 +169,11 @@ def test_rl_fine_tuning_starts_from_the_distilled_policy(distilled, tmp_path):
     assert agent_lineage(distilled) == ("imitation", "oracle")
     assert agent_lineage(run) == ("imitation + RL", "oracle")
     assert agent_lineage(Path(__file__).resolve().parents[1] / "agents" / "ppo_vts") == ("RL", None)
+    rated = tmp_path / "rated"
+    rated.mkdir()
+    (rated / "distill.yaml").write_text("teacher: mpc_h0.25\n"
+                                        "teacher_settings: {torque_rate_weight_j_per_nm2: 1.0e-4}\n")
+    assert agent_lineage(rated) == ("imitation", "mpc_h0.25 (torque_rate_weight_j_per_nm2=0.0001)")
     wider = validate_config({**STUDENT, "model_kwargs": {**STUDENT["model_kwargs"],
                                                          "policy_kwargs": {"net_arch": [32, 32]}}})
     env2, _ = make_envs(wider, 0)
@@ -238,3 +244,78 @@ def test_random_hold_drives_episodes_by_held_random_actions_that_the_teacher_lab
     assert np.ptp(obs[last, O_K]) < 1e-3 < np.ptp(held_obs[last, O_K])
     again = run(1.0)
     np.testing.assert_array_equal(again[0], held_obs)  # the held actions come from the seeded generator
+
+
+def test_schedule_labels_are_the_teachers_own_stiffness_at_each_step_whatever_the_student_does():
+    """stiffness_label: schedule. The student acts alone (beta 0); its stiffness labels are those of the
+    teacher's own rollout of the same episodes, step for step, where the teacher's advice from the visited
+    states differs (the MPC holds a stiffness it finds); its torque labels stay that advice."""
+    from vts_rl.distill.dagger import ObsNormalizer, Schedule, collect, teacher_policy
+    from vts_rl.envs.vector import make_sb3_vec_env
+    from vts_rl.training.config import validate_config
+    from vts_rl.training.runner import new_model
+
+    env_id, kwargs = "vts_rl/VTS-v0", {"reference_family": {"kinds": ["sine"], "frequency_hz": [1.0, 3.0],
+                                                           "amplitude_deg": [5.0, 10.0]}}
+    n, steps = 2, 40
+
+    def env():
+        return make_sb3_vec_env(env_id, n, seed=5, max_episode_steps=steps, **kwargs)
+
+    def run(schedule=None):
+        e = env()
+        policy_or_none, norm = (policy, normalizer) if schedule is not False else (None, None)
+        out = collect(e, teacher_policy("mpc_h0.25", e, env_id), policy_or_none, norm, 1.0 if schedule is False
+                      else 0.0, n * steps, np.random.default_rng(0), schedule=schedule or None)
+        e.close()
+        return out
+
+    policy, normalizer = new_model(validate_config({**STUDENT, "env_id": env_id, "env_kwargs": kwargs, "n_envs": n}),
+                                   env()).policy, None  # (SB3 reseeds the env it is built on)
+    own_obs, own_labels, _, _ = run(False)  # the teacher alone
+    normalizer = ObsNormalizer(own_obs)
+    shadow = env()
+    obs, labels, _, stats = run(Schedule(shadow, teacher_policy("mpc_h0.25", shadow, env_id)))
+    plain_obs, plain_labels, _, _ = run()
+    assert stats["teacher_share"] == 0.0 and stats["schedule_in_step"] == 1.0  # the episodes end together
+    np.testing.assert_array_equal(obs, plain_obs)  # the same student's states either way
+    assert np.max(np.abs(obs - own_obs)) > 0.1  # which the teacher did not visit
+    np.testing.assert_array_equal(labels[:, 1], own_labels[:, 1])  # stiffness: the teacher's own schedule
+    assert np.max(np.abs(plain_labels[:, 1] - labels[:, 1])) > 0.01  # not its advice from those states
+    np.testing.assert_array_equal(labels[:, 0], plain_labels[:, 0])  # torque: the advice from the visited state
+
+
+def test_a_schedule_copy_leaves_the_lockstep_when_only_one_side_ends():
+    from vts_rl.distill.dagger import Schedule
+
+    class Shadow:
+        num_envs = 2
+        action_space = type("Box", (), {"shape": (2,)})()
+
+        def reset(self):
+            return np.zeros((2, 3), dtype=np.float32)
+
+        def step(self, action):
+            return np.zeros((2, 3), dtype=np.float32), None, np.array([True, False]), None
+
+    class Teacher:
+        def predict(self, obs, deterministic=True):
+            return np.full((2, 2), 0.5, dtype=np.float32), None
+
+    schedule = Schedule(Shadow(), Teacher())
+    label = np.zeros((2, 2), dtype=np.float32)
+    np.testing.assert_array_equal(schedule.relabel(label), [[0, 0.5], [0, 0.5]])
+    schedule.follow(np.array([True, True]))  # copy 1 ended here only: out of step
+    np.testing.assert_array_equal(schedule.relabel(label), [[0, 0.5], [0, 0]])
+
+
+def test_schedule_labels_need_a_task_whose_action_is_the_stiffness(tmp_path):
+    residual = {**STUDENT, "env_id": "vts_rl/VTSResidual-v0"}
+    path = _write(tmp_path, {**DISTILL, "stiffness_label": "schedule"}, student=residual)
+    with pytest.raises(DistillConfigError, match="stiffness_label: schedule needs a task"):
+        load_distill_config(path)
+    cfg = load_distill_config(_write(tmp_path, {**DISTILL, "stiffness_label": "schedule"}))
+    from vts_rl.distill.config import public_record
+
+    assert public_record(cfg)["stiffness_label"] == "schedule"
+    assert "stiffness_label" not in public_record(load_distill_config(_write(tmp_path)))  # the default: unrecorded

@@ -188,6 +188,16 @@ def load_agent(path: PathLike, name: str | None = None, algo: str | None = None,
                        normalization=normalization)
 
 
+def teacher_label(spec: dict[str, Any]) -> str:
+    """A distillation record's teacher as the leaderboard names it: the baseline, with the `MPCSettings`
+    fields its `teacher_settings` changed, e.g. "mpc_h0.25 (torque_rate_weight_j_per_nm2=0.0001)" (two
+    teachers of one name are two teachers)."""
+    settings = spec.get("teacher_settings") or {}
+    changed = ", ".join(f"{key}={value:g}" if isinstance(value, float) else f"{key}={value}"
+                        for key, value in sorted(settings.items()))
+    return f"{spec.get('teacher')} ({changed})" if changed else str(spec.get("teacher"))
+
+
 def agent_lineage(folder: PathLike) -> tuple[str, str | None]:
     """How an agent learned, from its folder: ("imitation", teacher) for a `vts-rl distill` result (its
     distill.yaml), ("imitation + RL", teacher) for a run fine-tuned from one (`init_from` in its
@@ -196,7 +206,7 @@ def agent_lineage(folder: PathLike) -> tuple[str, str | None]:
     distilled = folder / "distill.yaml"
     if distilled.is_file():
         spec = read_yaml(distilled, "distillation record")
-        return "imitation", str(spec.get("teacher")) if isinstance(spec, dict) else None
+        return "imitation", teacher_label(spec) if isinstance(spec, dict) else None
     config = folder / "config.yaml"
     if config.is_file():
         cfg = read_yaml(config, "config")

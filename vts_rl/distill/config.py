@@ -14,6 +14,11 @@
                                              # the data's state is not the teacher's own (default: none)
     fit: {epochs: 10, batch_size: 1024, learning_rate: 0.001}   # supervised fit on the aggregated data;
                                              # fit.temporal_smoothness: the student's own by default
+    stiffness_label: state                   # the stiffness label of a visited state: `state` (the teacher's
+                                             # advice from that state, default) or `schedule` (the stiffness
+                                             # the teacher commands at that step when it runs the episode
+                                             # alone: a target the student's drift does not move; full and
+                                             # stiffness tasks)
     seed: 0
 
 `student` is resolved relative to the project root when it is not a file relative to the config.
@@ -31,10 +36,12 @@ from ..typing_aliases import PathLike
 from ..yaml_files import read_yaml
 
 KEYS = ("student", "teacher", "teacher_settings", "rounds", "steps_per_round", "beta", "random_hold", "fit", "seed",
-        "student_overrides")
+        "student_overrides", "stiffness_label")
+STIFFNESS_LABELS = ("state", "schedule")
 FIT_KEYS = {"epochs": 10, "batch_size": 1024, "learning_rate": 1e-3, "temporal_smoothness": None}
 DEFAULTS: dict[str, Any] = {"teacher_settings": {}, "rounds": 4, "steps_per_round": 20000, "beta": None,
-                            "random_hold": None, "fit": dict(FIT_KEYS), "seed": 0, "student_overrides": []}
+                            "random_hold": None, "fit": dict(FIT_KEYS), "seed": 0, "student_overrides": [],
+                            "stiffness_label": "state"}
 
 
 class DistillConfigError(UserError):
@@ -84,6 +91,7 @@ def load_distill_config(path: PathLike) -> dict[str, Any]:
     cfg["beta"] = _beta(cfg["beta"], cfg["rounds"], origin)
     cfg["random_hold"] = _random_hold(cfg["random_hold"], cfg["rounds"], origin)
     _check_fit(cfg["fit"], origin)
+    _check_stiffness_label(cfg["stiffness_label"], student, origin)
     cfg["fit"].setdefault("temporal_smoothness", student["model_kwargs"].get("temporal_smoothness", 0.0))
     cfg["student"] = str(cfg["student"])
     cfg["student_config"] = student
@@ -135,6 +143,29 @@ def _check_teacher_settings(teacher: str, settings: Any, origin: Path) -> None:
         MPCSettings(**{**MPC_METHODS[teacher], **settings})
     except ValueError as err:  # the settings' own one-line message, with the file
         raise DistillConfigError(f"{origin}: teacher_settings: {err}") from None
+
+
+def _check_stiffness_label(label: Any, student: dict[str, Any], origin: Path) -> None:
+    """`stiffness_label`: one of STIFFNESS_LABELS; `schedule` needs an action that commands the stiffness
+    itself (full and stiffness tasks; the residual task's is an offset from the env's law)."""
+    from ..envs.registry import registered_spec
+
+    if label not in STIFFNESS_LABELS:
+        raise DistillConfigError(f"{origin}: stiffness_label must be one of {', '.join(STIFFNESS_LABELS)}, "
+                                 f"got {label!r}")
+    mode = registered_spec(student["env_id"]).kwargs.get("mode")
+    if label == "schedule" and mode == "residual":
+        raise DistillConfigError(f"{origin}: stiffness_label: schedule needs a task whose action commands the "
+                                 f"stiffness (full or stiffness); the student's {student['env_id']} is residual")
+
+
+def public_record(cfg: dict[str, Any]) -> dict[str, Any]:
+    """The config as distill.yaml records it: without the resolved student, and without `stiffness_label`
+    where it is the default (records from before the key existed stay equal)."""
+    out = {k: v for k, v in cfg.items() if k != "student_config"}
+    if out.get("stiffness_label") == DEFAULTS["stiffness_label"]:
+        del out["stiffness_label"]
+    return out
 
 
 def _beta(beta: Any, rounds: int, origin: Path) -> list[float]:

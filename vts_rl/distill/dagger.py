@@ -34,6 +34,7 @@ import yaml
 from ..atomic import write_text
 from ..errors import UserError
 from ..typing_aliases import PathLike
+from .config import public_record
 
 ROUND_SEED_STRIDE = 100_003  # env seed of round r: seed + r * stride (copies get seed + i): rounds never share a draw
 
@@ -86,8 +87,43 @@ def student_actions(policy: Any, normalized_obs: np.ndarray) -> np.ndarray:
     return np.clip(mean.numpy(), -1.0, 1.0).astype(np.float32)
 
 
+class Schedule:
+    """The teacher running the collection's episodes alone, in lockstep: its stiffness command at each step
+    is the stiffness label there (`stiffness_label: schedule`).
+
+    The shadow env has the collection env's seed, so each copy draws the same references and starts as
+    long as both copies' episodes end on the same steps (every 10 s truncation). A copy whose episode ends
+    on one side only (a termination) is out of step from then on, and its labels stay the teacher's advice
+    from the visited state.
+
+    :param env: an SB3 VecEnv equal to the collection env (same id, arguments, copies and seed), reset
+    :param teacher: a teacher acting on `env` (its own instance: an MPC keeps per-copy warm starts)
+    """
+
+    def __init__(self, env: Any, teacher: Any) -> None:
+        self.env, self.teacher = env, teacher
+        self.obs = env.reset()
+        self.in_step = np.ones(env.num_envs, dtype=bool)
+        self.stiffness_index = env.action_space.shape[0] - 1  # full task: (torque, stiffness); stiffness task: (k,)
+
+    def relabel(self, label: np.ndarray) -> np.ndarray:
+        """`label` (n, action_dim) with its stiffness column replaced by the teacher's own this step, in-step
+        copies only; advances the shadow env one step."""
+        own, _ = self.teacher.predict(self.obs, deterministic=True)
+        own = np.clip(np.asarray(own, dtype=np.float32).reshape(label.shape), -1.0, 1.0)
+        out = label.copy()
+        j = self.stiffness_index
+        out[:, j] = np.where(self.in_step, own[:, j], label[:, j])
+        self.obs, _, self.dones, _ = self.env.step(own)
+        return out
+
+    def follow(self, dones: np.ndarray) -> None:
+        """After the collection env's step: a copy whose episode ended on one side only leaves the lockstep."""
+        self.in_step &= np.asarray(dones, dtype=bool) == np.asarray(self.dones, dtype=bool)
+
+
 def collect(env: Any, teacher: Any, policy: Any | None, normalizer: ObsNormalizer | None, beta: float, steps: int,
-            rng: np.random.Generator, random_hold: float = 0.0
+            rng: np.random.Generator, random_hold: float = 0.0, schedule: Schedule | None = None
             ) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict[str, float]]:
     """Run `env` (an SB3 VecEnv of n copies) for steps // n steps; return the visited raw observations, the
     teacher's action at each (step-major: sample t * n + i is copy i at step t), the (K, 2) index pairs of
@@ -118,6 +154,8 @@ def collect(env: Any, teacher: Any, policy: Any | None, normalizer: ObsNormalize
     for _ in range(max(1, steps // n)):
         label, _ = teacher.predict(obs, deterministic=True)
         label = np.clip(np.asarray(label, dtype=np.float32).reshape(n, -1), -1.0, 1.0)
+        if schedule is not None:
+            label = schedule.relabel(label)
         observations.append(np.asarray(obs, dtype=np.float32).copy())
         labels.append(label)
         if not mixed:
@@ -132,6 +170,8 @@ def collect(env: Any, teacher: Any, policy: Any | None, normalizer: ObsNormalize
             action = np.where(holding[:, None], held, action)
         executed_teacher += int(np.sum(use_teacher & ~holding))
         obs, _, dones, _ = env.step(action)
+        if schedule is not None:
+            schedule.follow(dones)
         ended += int(np.sum(dones))
         draw_holds(np.flatnonzero(dones))
         continues.append(~np.asarray(dones, dtype=bool))
@@ -140,6 +180,7 @@ def collect(env: Any, teacher: Any, policy: Any | None, normalizer: ObsNormalize
     t, i = np.nonzero(cont)
     pairs = np.stack([t * n + i, (t + 1) * n + i], axis=1)
     stats = {"samples": float(len(o)), "teacher_share": executed_teacher / len(o),
+             **({"schedule_in_step": float(np.mean(schedule.in_step))} if schedule is not None else {}),
              "student_action_rms": float(np.sqrt(sq_err / a.size)) if mixed else float("nan"),
              "episodes_ended": float(ended)}
     return o, a, pairs, stats
@@ -239,9 +280,16 @@ def distill(config: dict[str, Any], out: PathLike, command: Sequence[str] | None
     for r, beta in enumerate(config["beta"]):
         env = _student_env(student, config["seed"] + (r + 1) * ROUND_SEED_STRIDE)
         teacher = teacher_policy(config["teacher"], env, student["env_id"], config["teacher_settings"])
+        schedule = None
+        if config.get("stiffness_label", "state") == "schedule" and r > 0:  # round 0: the teacher's own rollouts
+            shadow = _student_env(student, config["seed"] + (r + 1) * ROUND_SEED_STRIDE)
+            schedule = Schedule(shadow, teacher_policy(config["teacher"], shadow, student["env_id"],
+                                                       config["teacher_settings"]))
         obs, labels, pairs, stats = collect(env, teacher, policy if r else None, normalizer, beta,
-                                            config["steps_per_round"], rng, config["random_hold"][r])
+                                            config["steps_per_round"], rng, config["random_hold"][r], schedule)
         env.close()
+        if schedule is not None:
+            schedule.env.close()
         data.add(obs, labels, pairs)
         if normalizer is None:
             normalizer = ObsNormalizer(obs, norm.get("clip_obs", 10.0), norm.get("epsilon", 1e-8))
@@ -262,8 +310,7 @@ def distill(config: dict[str, Any], out: PathLike, command: Sequence[str] | None
             vec.obs_rms = normalizer.rms  # type: ignore[assignment]  # a Box observation: one RunningMeanStd
             vec.save(str(tmp / "vecnormalize.pkl"))
         write_text(tmp / "config.yaml", yaml.safe_dump(student, sort_keys=False))
-        public = {k: v for k, v in config.items() if k != "student_config"}
-        write_text(tmp / "distill.yaml", yaml.safe_dump(public, sort_keys=False))
+        write_text(tmp / "distill.yaml", yaml.safe_dump(public_record(config), sort_keys=False))
         write_text(tmp / "distill.json", json.dumps({"rounds": rounds}, indent=2) + "\n")
         write_text(tmp / "command.txt", portable_command(command or ["vts-rl", *sys.argv[1:]]) + "\n")
         write_text(tmp / "meta.json", json.dumps(run_meta(config["seed"], teacher=config["teacher"]), indent=2,
