@@ -13,8 +13,10 @@ from setuptools.command.build_py import build_py
 
 HERE = Path(__file__).resolve().parent
 # (source folder, glob): the suites and training configs, and the shipped agents' files
-SHIPPED = (("configs", "*.yaml"), ("agents", "README.md"), ("agents", "**/*.zip"), ("agents", "**/*.pkl"),
-           ("agents", "**/config.yaml"), ("agents", "**/meta.json"), ("agents", "**/command.txt"))
+# (distill.yaml: how a distilled agent learned, its teacher, which the reports label it with)
+SHIPPED = (("configs", "*.yaml"), ("configs", "distill/*.yaml"), ("agents", "README.md"), ("agents", "**/*.zip"),
+           ("agents", "**/*.pkl"), ("agents", "**/config.yaml"), ("agents", "**/meta.json"),
+           ("agents", "**/command.txt"), ("agents", "**/distill.yaml"))
 
 
 class BuildWithShippedData(build_py):

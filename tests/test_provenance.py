@@ -1,6 +1,7 @@
 """Provenance: training commands are written relative to the project, and each shipped agent's command
 reruns to the config it shipped with."""
 
+import json
 import shlex
 import subprocess
 import sys
@@ -46,3 +47,31 @@ def test_shipped_agent_commands_rerun(agent, tmp_path):
         trained["model_kwargs"].pop(key), shipped["model_kwargs"].pop(key)
     assert trained == shipped
     assert (out / "final_model.zip").is_file()
+
+
+def _distilled_agents() -> list[Path]:
+    return sorted(p.parent for p in (ROOT / "agents").rglob("distill.yaml"))
+
+
+def test_shipped_distilled_agents_record_the_config_and_command_that_made_them():
+    """Each shipped `vts-rl distill` agent: its command names a shipped distillation config, and its
+    distill.yaml and config.yaml are that config (with the command's --seed) and its student, resolved now."""
+    from vts_rl.distill import load_distill_config
+    from vts_rl.distill.config import public_record
+
+    folders = _distilled_agents()
+    assert folders, "no shipped distilled agent"
+    for folder in folders:
+        words = shlex.split((folder / "command.txt").read_text())
+        assert words[:2] == ["vts-rl", "distill"] and not any(w.startswith("/") for w in words), folder
+        config = load_distill_config(ROOT / words[2])
+        if "--seed" in words:
+            config["seed"] = int(words[words.index("--seed") + 1])
+        meta = json.loads((folder / "meta.json").read_text())
+        assert meta["seed"] == config["seed"], folder
+
+        def plain(value):
+            return yaml.safe_load(yaml.safe_dump(value, sort_keys=False))
+
+        assert yaml.safe_load((folder / "distill.yaml").read_text()) == plain(public_record(config)), folder
+        assert yaml.safe_load((folder / "config.yaml").read_text()) == plain(config["student_config"]), folder

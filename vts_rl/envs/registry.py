@@ -6,9 +6,9 @@ from typing import Any
 from .config import MAX_EPISODE_STEPS
 
 # v1 differs from v0 only in its default preview: 10 angles over 0.5 s (v0: 5 over 0.1 s). Chosen by
-# measurement (studies/distillation, "Full-task students of the torque-rate teachers"): the full-task
-# clone of the MPC teacher passed every validation reference with either preview and spent about a
-# quarter less energy with 0.5 s (two distillation seeds each). Both stay arguments of either version.
+# measurement on validation references (studies/distillation/README.md, "Full-task students of the
+# torque-rate teachers", where the numbers and seeds are): the full-task clone of the MPC teacher tracks
+# with either preview and spends less energy with 0.5 s. Both stay arguments of either version.
 V1_PREVIEW = MappingProxyType({"preview_steps": 10, "preview_horizon_s": 0.5})
 ENV_VERSIONS = MappingProxyType({"v0": MappingProxyType({}), "v1": V1_PREVIEW})  # version -> registry kwargs
 _TASKS = {"VTS": "full", "VTSStiffness": "stiffness", "VTSResidual": "residual"}

@@ -173,8 +173,9 @@ class VTSEnv(gym.Env):
 
     * v1: the default preview is 10 angles over 0.5 s (`preview_steps=10`, `preview_horizon_s=0.5`),
       observation (22,); nothing else changed. Chosen by measurement (studies/distillation, "Full-task
-      students of the torque-rate teachers"): the full-task clone of the MPC teacher passes every
-      validation reference with either preview and spends about a quarter less energy with 0.5 s. (An
+      students of the torque-rate teachers", with the numbers and seeds): the full-task clone of the
+      MPC teacher tracks the validation references with either preview and spends less energy with
+      0.5 s. (An
       earlier study, studies/preview_horizon, found no gain for students of teachers that were not
       learnable yet.) On v1, passing `preview_stride` needs `preview_horizon_s=None`.
     * v0: initial version (`reward_shape` added later; its default keeps the original reward;
