@@ -74,3 +74,20 @@ def test_the_shipped_reports_keys_are_the_codes():
     for folder, name in suites.items():
         results = json.loads((ROOT / "docs" / folder / "results.json").read_text())
         assert results["episodes_key"] == episodes_key(load_suite(ROOT / "configs" / f"{name}.yaml")), folder
+
+
+def test_an_agent_that_trained_beyond_the_suites_family_is_said_not_to_be_held_out():
+    """bc_vts trains on broad_band (amplitudes 3-20 deg, Fourier series), wider than v2's training family:
+    `vts-rl evaluate` scores it and says first that its rows are not a held-out result."""
+    suite = validate_suite({"version": 1, "seeds": [0], "episode_steps": 60, "scenarios": ["nominal"],
+                            "references": [{"kind": "sine", "frequency_hz": 0.3, "amplitude_deg": 10.0}],
+                            "baselines": ["antiresonance"],
+                            "training_family": {"kinds": ["sine", "multisine", "chirp", "steps"],
+                                                "frequency_hz": [0.5, 3.5], "amplitude_deg": [5.0, 15.0]}})
+    evaluation = evaluate_agents(suite, [ROOT / "agents" / "bc_vts", ROOT / "agents" / "ppo_stiffness"], None,
+                                 root=ROOT)
+    lines = evaluation_lines(evaluation)
+    assert lines[0].startswith("Not held out: bc_vts trained on references outside")
+    assert not any(line.startswith("Not held out: ppo_stiffness") for line in lines)
+    assert any("| bc_vts | agent (imitation, mpc_h0.25 (torque_rate_weight_j_per_nm2=0.0001)) |" in line
+               for line in lines)

@@ -49,13 +49,23 @@ def find_report(suite: Suite) -> Path | None:
     return None
 
 
+def not_held_out(methods: Sequence[Any]) -> list[str]:
+    """The agent groups (training seeds as one: `group/seed_N` counts as `group`) that trained on references
+    outside the suite's training family (`Method.held_out` False)."""
+    names = [str(m.name).split("/seed_")[0] for m in methods if m.kind == "agent" and m.held_out is False]
+    return list(dict.fromkeys(names))
+
+
 def evaluation_lines(evaluation: dict[str, Any]) -> list[str]:
     """The printout of `evaluate_agents`: the leaderboard rows, the verdict sentences, the ladder scores."""
     from .markdown import table
     from .results_file import LEADERBOARD_COLUMNS, leaderboard_rows, verdict_lines
     from .verdicts import SPLITS
 
-    lines = []
+    lines = [f"Not held out: {name} trained on references outside the suite's training family, so some of the "
+             "suite's test references may lie inside what it trained on; its rows below are not a held-out result."
+             for name in not_held_out(evaluation["methods"])]
+    lines += [""] if lines else []
     for split in SPLITS:
         body = leaderboard_rows({"verdicts": evaluation["verdicts"]}, split)
         if body:
