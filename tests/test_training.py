@@ -260,7 +260,7 @@ def test_a_terminated_seeds_launcher_stops_and_checkpoints_every_seed(tmp_path):
     proc = subprocess.Popen(cli, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     try:
         _terminate_seeds_and_check(proc, tmp_path)
-    finally:  # a failure leaves nothing running (the seeds run in sessions of their own)
+    finally:  # a failure leaves nothing running (the seeds run in process groups of their own)
         proc.kill()
         for seed in (0, 1):
             pid_file = tmp_path / f"seed_{seed}.pid"
@@ -278,6 +278,9 @@ def _terminate_seeds_and_check(proc, tmp_path):
     for seed, pid in enumerate(children):  # for the clean-up after a failure
         (tmp_path / f"seed_{seed}.pid").write_text(str(pid))
     assert len(children) == 2
+    for pid in children:  # Ctrl-C's process group is the launcher's alone; the session (and so the
+        # autogroup in which `nice` acts) is the launcher's, so a nice launcher's seeds stay nice
+        assert os.getpgid(pid) != os.getpgid(proc.pid) and os.getsid(pid) == os.getsid(proc.pid)
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err.decode()

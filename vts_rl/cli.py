@@ -108,9 +108,11 @@ def _train_seeds(args, seeds) -> None:
                "--out", str(base / f"seed_{seed}"), "--no-progress"]
         if args.timesteps is not None:
             cmd += ["--timesteps", str(args.timesteps)]
-        # a session of its own: Ctrl-C reaches this process only, which forwards one SIGTERM to each seed
-        # (a second signal would make a seed abort without its checkpoint)
-        procs.append((seed, subprocess.Popen(cmd, env=env, start_new_session=True)))
+        # a process group of its own: Ctrl-C reaches this process only, which forwards one SIGTERM to each seed
+        # (a second signal would make a seed abort without its checkpoint). Not a session of its own: Linux
+        # schedules each session as one autogroup, between which `nice` does not act, so seeds started in
+        # new sessions took the CPU from everything beside them however nice they were started
+        procs.append((seed, subprocess.Popen(cmd, env=env, process_group=0)))
     try:
         with sigterm_as_interrupt():  # `kill PID` reaches the seeds (vts_rl.interrupt)
             failed = [seed for seed, p in procs if p.wait() != 0]
