@@ -318,4 +318,9 @@ def test_schedule_labels_need_a_task_whose_action_is_the_stiffness(tmp_path):
     from vts_rl.distill.config import public_record
 
     assert public_record(cfg)["stiffness_label"] == "schedule"
+    import json
+
+    out = distill(cfg, tmp_path / "scheduled", progress=False)  # the wiring: round 1 runs the lockstep copy
+    rounds = json.loads((out / "distill.json").read_text())["rounds"]
+    assert "schedule_in_step" not in rounds[0] and rounds[1]["schedule_in_step"] == 1.0
     assert "stiffness_label" not in public_record(load_distill_config(_write(tmp_path)))  # the default: unrecorded

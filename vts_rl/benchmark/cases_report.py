@@ -200,7 +200,6 @@ def _training_kwargs(method: Method) -> dict[str, Any] | None:
 
 def md_training_plants(suite: Suite, methods: Sequence[Method]) -> list[str]:
     """Per agent group: were the plants of each test scenario inside what it trained on (`split.plant_inside`)."""
-
     from .split import plant_inside
 
     by_name = {m.name: m for m in methods}
@@ -211,8 +210,9 @@ def md_training_plants(suite: Suite, methods: Sequence[Method]) -> list[str]:
         if kwargs is None:
             body.append([name] + ["unknown (no config)"] * len(suite.scenarios))
             continue
-        train = {**registered_spec(m.env_id).kwargs, **kwargs}
-        body.append([name] + ["inside" if plant_inside(train, {**registered_spec(m.env_id).kwargs, "scenario": [sc]})
+        registered = registered_spec(m.env_id).kwargs
+        train = {**registered, **kwargs}
+        body.append([name] + ["inside" if plant_inside(train, {**registered, "scenario": [sc]})
                               else "outside" for sc in suite.scenarios])
     if not body:
         return []

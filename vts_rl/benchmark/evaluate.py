@@ -50,10 +50,12 @@ def find_report(suite: Suite) -> Path | None:
 
 
 def not_held_out(methods: Sequence[Any]) -> list[str]:
-    """The agent groups (training seeds as one: `group/seed_N` counts as `group`) that trained on references
-    outside the suite's training family (`Method.held_out` False)."""
-    names = [str(m.name).split("/seed_")[0] for m in methods if m.kind == "agent" and m.held_out is False]
-    return list(dict.fromkeys(names))
+    """The agent groups (`groups.seed_groups`, as the leaderboard names them) with a member that trained on
+    references outside the suite's training family (`Method.held_out` False)."""
+    from .groups import seed_groups
+
+    outside = {m.name for m in methods if m.kind == "agent" and m.held_out is False}
+    return [group for group, members in seed_groups(methods).items() if outside & set(members)]
 
 
 def evaluation_lines(evaluation: dict[str, Any]) -> list[str]:

@@ -148,13 +148,12 @@ def _check_teacher_settings(teacher: str, settings: Any, origin: Path) -> None:
 def _check_stiffness_label(label: Any, student: dict[str, Any], origin: Path) -> None:
     """`stiffness_label`: one of STIFFNESS_LABELS; `schedule` needs an action that commands the stiffness
     itself (full and stiffness tasks; the residual task's is an offset from the env's law)."""
-    from ..envs.registry import registered_spec
+    from ..envs.registry import ENV_IDS
 
     if label not in STIFFNESS_LABELS:
         raise DistillConfigError(f"{origin}: stiffness_label must be one of {', '.join(STIFFNESS_LABELS)}, "
                                  f"got {label!r}")
-    mode = registered_spec(student["env_id"]).kwargs.get("mode")
-    if label == "schedule" and mode == "residual":
+    if label == "schedule" and ENV_IDS.get(student["env_id"]) == "residual":
         raise DistillConfigError(f"{origin}: stiffness_label: schedule needs a task whose action commands the "
                                  f"stiffness (full or stiffness); the student's {student['env_id']} is residual")
 

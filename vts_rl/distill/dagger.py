@@ -104,6 +104,7 @@ class Schedule:
         self.env, self.teacher = env, teacher
         self.obs = env.reset()
         self.in_step = np.ones(env.num_envs, dtype=bool)
+        self.dones = np.zeros(env.num_envs, dtype=bool)  # the shadow's episode ends of its last step
         self.stiffness_index = env.action_space.shape[0] - 1  # full task: (torque, stiffness); stiffness task: (k,)
 
     def relabel(self, label: np.ndarray) -> np.ndarray:
@@ -137,6 +138,8 @@ def collect(env: Any, teacher: Any, policy: Any | None, normalizer: ObsNormalize
         uniformly random action held for the whole episode: states whose actuator state is not the
         teacher's, labelled by it (a teacher whose action does not depend on that state, such as the
         oracle's constant stiffness, otherwise teaches a student to copy its current stiffness)
+    :param schedule: where given, each stiffness label is the teacher's own at that step (`Schedule`; the
+        stats then report the share of copies still in step)
     """
     n = env.num_envs
     mixed = policy is not None and normalizer is not None and beta < 1.0  # else the teacher acts at every step
@@ -246,6 +249,21 @@ def teacher_policy(name: str, env: Any, env_id: str, settings: dict[str, Any] | 
     return Method(name, "baseline", env_id, BASELINES[name][1]).policy(env)
 
 
+def _round_teaching(config: dict[str, Any], r: int) -> tuple[Any, Any, Schedule | None]:
+    """Round r's collection env and its teacher, and with `stiffness_label: schedule` (rounds after 0: round
+    0's data are the teacher's own rollouts already) the `Schedule` on a lockstep copy of that env."""
+    student = config["student_config"]
+    seed = config["seed"] + (r + 1) * ROUND_SEED_STRIDE
+
+    def taught() -> tuple[Any, Any]:
+        env = _student_env(student, seed)
+        return env, teacher_policy(config["teacher"], env, student["env_id"], config["teacher_settings"])
+
+    env, teacher = taught()
+    schedule = Schedule(*taught()) if config["stiffness_label"] == "schedule" and r > 0 else None
+    return env, teacher, schedule
+
+
 def distill(config: dict[str, Any], out: PathLike, command: Sequence[str] | None = None,
             progress: bool = True) -> Path:
     """Run behaviour cloning + DAgger as `config` says (`load_distill_config`) and write the agent to `out`.
@@ -278,13 +296,7 @@ def distill(config: dict[str, Any], out: PathLike, command: Sequence[str] | None
     data, normalizer, rounds = Dataset(), None, []
     started = time.perf_counter()
     for r, beta in enumerate(config["beta"]):
-        env = _student_env(student, config["seed"] + (r + 1) * ROUND_SEED_STRIDE)
-        teacher = teacher_policy(config["teacher"], env, student["env_id"], config["teacher_settings"])
-        schedule = None
-        if config.get("stiffness_label", "state") == "schedule" and r > 0:  # round 0: the teacher's own rollouts
-            shadow = _student_env(student, config["seed"] + (r + 1) * ROUND_SEED_STRIDE)
-            schedule = Schedule(shadow, teacher_policy(config["teacher"], shadow, student["env_id"],
-                                                       config["teacher_settings"]))
+        env, teacher, schedule = _round_teaching(config, r)
         obs, labels, pairs, stats = collect(env, teacher, policy if r else None, normalizer, beta,
                                             config["steps_per_round"], rng, config["random_hold"][r], schedule)
         env.close()

@@ -310,7 +310,6 @@ def _is_float(text: str) -> bool:
 
 def action_dim(resolved: dict) -> int:
     """Action dimension of the config's env (1 for the stiffness task, 2 otherwise)."""
-
     from ..envs.config import EnvConfig
 
     return EnvConfig.from_kwargs(**{**registered_spec(resolved["env_id"]).kwargs, **resolved["env_kwargs"]}).action_dim
