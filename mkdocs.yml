@@ -29,6 +29,7 @@ nav:
   - Rules: rules.md
   - Leaderboards:
       - Benchmark v2: leaderboards/v2.md
+      - "broad_band test set": leaderboards/broad.md
       - Benchmark v1: leaderboards/v1.md
       - "v1: stiffness agent, five seeds": leaderboards/v1-stiffness-seeds.md
       - "v1 nominal: the optimum on every episode": leaderboards/optimal.md

@@ -14,8 +14,8 @@ from urllib.parse import unquote, urlparse
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-PAGES = ("index.html", "leaderboards/v2/index.html", "leaderboards/v1/index.html", "environments/index.html",
-         "benchmark_v2/report/index.html")
+PAGES = ("index.html", "leaderboards/v2/index.html", "leaderboards/v1/index.html", "leaderboards/broad/index.html",
+         "environments/index.html", "benchmark_v2/report/index.html")
 
 pytest.importorskip("mkdocs", reason="the docs extra: pip install -e .[docs]")
 selenium = pytest.importorskip("selenium", reason="the docs extra: pip install -e .[docs]")

@@ -70,7 +70,8 @@ def test_the_shipped_reports_keys_are_the_codes():
 
     # each report's suite (its report.md gives the command)
     suites = {"benchmark": "benchmark_suite", "benchmark_stiffness_seeds": "benchmark_suite",
-              "benchmark_v2": "benchmark_v2", "benchmark_optimal": "benchmark_optimal"}
+              "benchmark_v2": "benchmark_v2", "benchmark_optimal": "benchmark_optimal",
+              "benchmark_broad": "benchmark_broad"}
     for folder, name in suites.items():
         results = json.loads((ROOT / "docs" / folder / "results.json").read_text())
         assert results["episodes_key"] == episodes_key(load_suite(ROOT / "configs" / f"{name}.yaml")), folder

@@ -193,7 +193,7 @@ def test_campaign_lists_every_episode_and_ladder_level(tmp_path):
     assert lines[-1] == f"0 of {len(problems)} MPC episodes cached" and lines[0].startswith("missing")
 
 
-MPC_SUITES = ("benchmark_suite.yaml", "benchmark_optimal.yaml", "benchmark_v2.yaml")
+MPC_SUITES = ("benchmark_suite.yaml", "benchmark_optimal.yaml", "benchmark_v2.yaml", "benchmark_broad.yaml")
 # suite: the MPC baseline whose episodes of it are being computed and ship in part (a resumable campaign; the
 # suite lists the baseline once all ship, so that no command computes hours of them on a fresh clone)
 MPC_IN_PROGRESS: dict[str, str] = {}

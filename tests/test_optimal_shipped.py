@@ -44,10 +44,11 @@ def _recorded_problem(solution) -> dict:
     return problem
 
 
-@pytest.mark.parametrize("suite_file", ["benchmark_suite.yaml", "benchmark_optimal.yaml", "benchmark_v2.yaml"])
+@pytest.mark.parametrize("suite_file", ["benchmark_suite.yaml", "benchmark_optimal.yaml", "benchmark_v2.yaml",
+                                        "benchmark_broad.yaml"])
 def test_every_solution_of_a_suite_the_readme_runs_ships(suite_file):
     """The README's commands must finish in minutes on a fresh clone, not start hours of solves: the main
-    suite, the quick optimal one and v2 name `optimal`, and every one of the episodes it is solved for
+    suite, the quick optimal one, v2 and the broad_band suite name `optimal`, and every one of the episodes it is solved for
     (tolerances from their antiresonance episodes) and front points has a shipped solution, found by
     the same key the benchmark computes."""
     suite = load_suite(ROOT / "configs" / suite_file)

@@ -5,13 +5,14 @@ from pathlib import Path
 
 import pytest
 
-from vts_rl.benchmark.readme import compact_leaderboard, markers, results_block, update_readme
+from vts_rl.benchmark.readme import compact_leaderboard, leaderboard_markers, markers, results_block, update_readme
 from vts_rl.errors import UserError
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-@pytest.mark.parametrize("report, name", [("docs/benchmark/report.md", ""), ("docs/benchmark_v2/report.md", "v2")])
+@pytest.mark.parametrize("report, name", [("docs/benchmark/report.md", ""), ("docs/benchmark_v2/report.md", "v2"),
+                                          ("docs/benchmark_broad/report.md", "broad")])
 def test_results_page_blocks_equal_what_the_shipped_reports_generate(report, name):
     start, end = markers(name)
     page = (ROOT / "docs" / "results.md").read_text()
@@ -22,15 +23,17 @@ def test_results_page_blocks_equal_what_the_shipped_reports_generate(report, nam
         f"python -m vts_rl.benchmark.readme {report} docs/results.md {name}")
 
 
-def test_readme_leaderboard_is_the_v2_results_files():
+@pytest.mark.parametrize("folder, name", [("benchmark_v2", ""), ("benchmark_broad", "broad")])
+def test_readme_leaderboards_are_the_results_files(folder, name):
     import json
 
     readme = (ROOT / "README.md").read_text()
-    block = readme.split("<!-- leaderboard:start -->", 1)[1].split("<!-- leaderboard:end -->", 1)[0]
-    results = json.loads((ROOT / "docs" / "benchmark_v2" / "results.json").read_text())
+    start, end = leaderboard_markers(name)
+    block = readme.split(start, 1)[1].split(end, 1)[0]
+    results = json.loads((ROOT / "docs" / folder / "results.json").read_text())
     assert block == "\n" + compact_leaderboard(results), (
         "README's leaderboard is stale: python -m vts_rl.benchmark.readme --leaderboard "
-        "docs/benchmark_v2/results.json README.md")
+        f"docs/{folder}/results.json README.md {name}")
     assert len(readme.splitlines()) <= 250 and len(readme) <= 15_000  # a README that fits on a few screens
 
 

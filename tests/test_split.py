@@ -116,3 +116,23 @@ def test_the_broad_band_scenario_is_the_family_the_split_reads():
 
     fam = ReferenceFamily.from_mapping(SCENARIOS["broad_band"]["reference_family"])
     assert fam == BROAD and family_within(WIDE, BROAD)
+
+
+def test_the_broad_band_suite_holds_broad_band_agents_out_and_reuses_v2s_outside_references():
+    """configs/benchmark_broad.yaml: its OOD split is v2's references outside broad_band, in v2's order (so
+    their model-based episodes and optima are v2's), its IID split is drawn from broad_band, and every agent
+    it lists (the broad_band imitation agent and v2's wide_band agents) trained inside broad_band."""
+    suite = load_suite(ROOT / "configs" / "benchmark_broad.yaml")
+    family = ReferenceFamily.from_mapping(dict(suite.training_family))
+    assert family == BROAD
+    ood = [r.as_dict() for r in suite.references if r.split == "ood"]
+    iid = [r.as_dict() for r in suite.references if r.split == "iid"]
+    v2_outside = [r for r in yaml.safe_load(V2.read_text())["references"] if not family_draws(BROAD, r)]
+    assert ood == v2_outside and len(ood) == 12
+    assert len(iid) >= 20 and all(family_draws(BROAD, r) for r in iid)
+    assert any(r["kind"] == "multisine" and len(r["frequencies_hz"]) > 2 for r in iid)  # Fourier series drawn
+    v2_iid = [r.as_dict() for r in load_suite(V2).references if r.split == "iid"]
+    assert not [r for r in iid if r in v2_iid]  # fresh draws, not v2's
+    agents = [m for m in methods_for(suite, root=ROOT) if m.kind == "agent"]
+    assert len(agents) == 40 and all(m.held_out is True for m in agents)
+    assert {m.name for m in agents if m.category == "imitation"} >= {"bc_vts"}

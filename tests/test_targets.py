@@ -100,6 +100,59 @@ def test_beats_opponent_needs_both_energy_and_tracking_below_it(tmp_path):
     assert not res["met"] and "below the opponent on energy and on RMS error: not met" in target_lines([res])[-1]
 
 
+def _split_setup(tmp_path, plan):
+    """Baselines b (10 J, 1 deg) and c (7 J, 0.5 deg) on an IID sine and an OOD multi-sine (nominal plant),
+    and a group `grp` of len(plan) seeds; plan[seed] maps a reference label to (energy [J], RMS [deg])."""
+    methods = [Method("b", "baseline", "vts_rl/VTS-v0", "law"), Method("c", "baseline", "vts_rl/VTS-v0", "law")]
+    rows = [row(m, "nominal", ref, e, rms, seed=k) for m, e, rms in (("b", 10.0, 1.0), ("c", 7.0, 0.5))
+            for ref in (SINE, MULTI) for k in (0, 1)]
+    agents = agent_seed_runs(tmp_path, "grp", range(len(plan)))
+    for m, cases in zip(agents, plan):
+        rows += [row(m.name, "nominal", ref, e, rms, seed=k) for ref, (e, rms) in cases.items() for k in (0, 1)]
+    suite = Suite(version=1, seeds=(0,), episode_steps=1000, scenarios=("nominal",),
+                  references=(ReferenceSpec.of(REFS[0], "iid"), ReferenceSpec.of(REFS[1], "ood")),
+                  baselines=("antiresonance",))
+    return suite, rows, methods + agents
+
+
+def _wins_target(split, against, share):
+    return Target("wins_share", ("grp",), "nominal", split=split, against=tuple(against), share=share)
+
+
+def test_wins_share_counts_wins_against_the_named_methods_on_its_split_and_needs_every_case_passed(tmp_path):
+    # IID sine: 9 J (a win against b), 9.95 J (within b's 1 % tie: no win), 5 J (a win against b and c)
+    plan = [{SINE: (9.0, 0.5), MULTI: (20.0, 0.5)}, {SINE: (9.95, 0.5), MULTI: (20.0, 0.5)},
+            {SINE: (5.0, 0.5), MULTI: (20.0, 0.5)}]
+    suite, rows, methods = _split_setup(tmp_path, plan)
+    run = lambda *targets: evaluate_targets(suite.replace(targets=list(targets)), rows, methods,  # noqa: E731
+                                             seed_groups(methods))
+    (res,) = run(_wins_target("iid", ["b"], 0.6))
+    assert res["cases"] == 1 and res["won_per_seed"] == [1, 0, 1] and res["pairs_failing_gate"] == 0
+    assert res["iqm_win_share"][0] == pytest.approx(metrics.aggregate_iqm(np.array([[1.0], [0.0], [1.0]])))
+    assert res["met"]
+    (res,) = run(_wins_target("iid", ["b", "c"], 0.6))  # c passes at 7 J: it is the opponent
+    assert res["won_per_seed"] == [0, 0, 1] and not res["met"]
+    (res,) = run(_wins_target("ood", ["b"], 0.0))  # 20 J on the OOD multi-sine: no wins, yet every case passed
+    assert res["won_per_seed"] == [0, 0, 0] and res["met"]
+    text = "\n".join(target_lines([res]))
+    assert "split `ood`: wins at least 0% of its cases against the least-energy of b that passes" in text
+    plan[1][SINE] = (5.0, 2.0)  # seed 1 fails the gate (1.5 deg) on the IID sine
+    suite, rows, methods = _split_setup(tmp_path / "f", plan)
+    (res,) = evaluate_targets(suite.replace(targets=[_wins_target("all", ["b"], 0.0)]), rows, methods,
+                              seed_groups(methods))
+    assert res["cases"] == 2 and res["pairs_failing_gate"] == 1 and not res["met"]
+
+
+def test_passes_every_case_counts_the_failing_pairs_per_split(tmp_path):
+    plan = [{SINE: (9.0, 0.5), MULTI: (20.0, 0.5)}, {SINE: (9.0, 0.5), MULTI: (20.0, 3.0)}]
+    suite, rows, methods = _split_setup(tmp_path, plan)
+    target = Target("passes_every_case", ("grp",), "nominal")
+    (res,) = evaluate_targets(suite.replace(targets=[target]), rows, methods, seed_groups(methods))
+    assert res["splits"] == {"iid": {"cases": 1, "passed_per_seed": [1, 1], "pairs_failing_gate": 0},
+                             "ood": {"cases": 1, "passed_per_seed": [1, 0], "pairs_failing_gate": 1}}
+    assert not res["met"] and "passes the tracking gate on every case: not met" in target_lines([res])[-1]
+
+
 BASE = {"version": 1, "references": REFS, "scenarios": ["nominal"], "baselines": ["antiresonance"],
         "agents": ["agents/ppo_stiffness", "agents/seeds/ppo_stiffness/seed_1"]}
 
@@ -116,6 +169,14 @@ BASE = {"version": 1, "references": REFS, "scenarios": ["nominal"], "baselines":
     ([{"kind": "beats_opponent", "agents": ["ppo_stiffness"], "scenario": "nominal", "rms_deg": 1}],
      "unknown key 'rms_deg' for kind beats_opponent"),
     ([], "targets must be a non-empty list"),
+    ([{"kind": "wins_share", "agents": ["ppo_stiffness"], "scenario": "nominal", "split": "test",
+       "against": ["antiresonance"], "share": 0.8}], "targets[0].split must be one of iid, ood, all"),
+    ([{"kind": "wins_share", "agents": ["ppo_stiffness"], "scenario": "nominal", "split": "iid",
+       "against": ["oracle"], "share": 0.8}], "targets[0].against: 'oracle' is no model-based method of the suite"),
+    ([{"kind": "wins_share", "agents": ["ppo_stiffness"], "scenario": "nominal", "split": "iid",
+       "against": ["antiresonance"], "share": 1.5}], "targets[0].share"),
+    ([{"kind": "wins_share", "agents": ["ppo_stiffness"], "scenario": "nominal", "split": "iid",
+       "against": ["antiresonance"]}], "targets[0]: needs share"),
 ])
 def test_bad_target_sections_are_one_line_errors_naming_file_and_key(targets, fragment):
     with pytest.raises(UserError, match="^s.yaml: ") as err:

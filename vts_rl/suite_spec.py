@@ -167,11 +167,14 @@ class LadderSection:
 class Target:
     """One measured target of the suite (`benchmark.targets`).
 
-    :param kind: "energy_per_reference", "rms_at_most" or "beats_opponent"
+    :param kind: "energy_per_reference", "rms_at_most", "beats_opponent", "wins_share" or "passes_every_case"
     :param agents: agent group names it is measured for
     :param scenario: the scenario it is measured in
     :param single_sine_within: energy_per_reference: allowed excess on single sines [fraction]
     :param rms_deg: rms_at_most: the RMS error bound [deg]
+    :param split: wins_share: the cases it is measured on ("iid", "ood" or "all")
+    :param against: wins_share: the model-based methods whose least-energy passing one is each case's opponent
+    :param share: wins_share: the share of the split's cases to win, at least [fraction]
     """
 
     kind: str
@@ -179,13 +182,17 @@ class Target:
     scenario: str
     single_sine_within: float | None = None
     rms_deg: float | None = None
+    split: str | None = None
+    against: tuple[str, ...] | None = None
+    share: float | None = None
 
     def as_dict(self) -> dict[str, Any]:
         out: dict[str, Any] = {"kind": self.kind, "agents": list(self.agents), "scenario": self.scenario}
-        if self.single_sine_within is not None:
-            out["single_sine_within"] = self.single_sine_within
-        if self.rms_deg is not None:
-            out["rms_deg"] = self.rms_deg
+        for key in ("single_sine_within", "rms_deg", "split", "share"):
+            if getattr(self, key) is not None:
+                out[key] = getattr(self, key)
+        if self.against is not None:
+            out["against"] = list(self.against)
         return out
 
 

@@ -3,7 +3,9 @@ that no sentence about winning is typed by hand.
 
     python -m vts_rl.benchmark.readme docs/benchmark/report.md docs/results.md
     python -m vts_rl.benchmark.readme docs/benchmark_v2/report.md docs/results.md v2
+    python -m vts_rl.benchmark.readme docs/benchmark_broad/report.md docs/results.md broad
     python -m vts_rl.benchmark.readme --leaderboard docs/benchmark_v2/results.json README.md
+    python -m vts_rl.benchmark.readme --leaderboard docs/benchmark_broad/results.json README.md broad
 
 Replaces everything between `<!-- results:start -->` and `<!-- results:end -->` (with a block name
 N: `<!-- results-N:start -->` ...) in the README with the report's command and its "Verdicts" section
@@ -22,7 +24,8 @@ from ..typing_aliases import PathLike
 
 START, END = "<!-- results:start -->", "<!-- results:end -->"
 TITLES = {"": "Results: where trained agents stand against the model-based side",
-          "v2": "Benchmark v2: held-out test references, verdicts per case"}
+          "v2": "Benchmark v2: held-out test references, verdicts per case",
+          "broad": "The broad_band test set: held out for agents trained on the broad family"}
 
 
 def markers(name: str = "") -> tuple[str, str]:
@@ -58,7 +61,7 @@ def _target_bullets(lines: list[str]) -> list[str]:
 def compact_leaderboard(results: dict) -> str:
     """One row per method group of a results file on all its cases: cases passed and won, the normalized
     energy score, the RMS error and x optimal, with their intervals (`results_file.leaderboard_rows`' numbers)."""
-    from .results_file import count_text, interval_text
+    from .results_file import count_text, interval_text, kind_text
 
     out = ["| method | kind | seeds | cases passed | won | normalized energy score | RMS error [deg] | x optimal |",
            "|---|---|---|---|---|---|---|---|"]
@@ -68,7 +71,7 @@ def compact_leaderboard(results: dict) -> str:
         score = (f"{interval_text(d['iqm_normalized_score'], '.2f')} ({d['score_cases']})"
                  if d.get("score_cases") else "-")
         xopt = f"{interval_text(d['iqm_x_optimal'])} ({d['x_optimal_cases']})" if d.get("x_optimal_cases") else "-"
-        out.append(f"| {v['group']} | {v['kind']} | {v['seeds']} | {count_text(d['passed'])} / {d['cases']} | "
+        out.append(f"| {v['group']} | {kind_text(v)} | {v['seeds']} | {count_text(d['passed'])} / {d['cases']} | "
                    f"{count_text(d['won']) if agent else '-'} | {score} | "
                    f"{interval_text(d['iqm_rms_error_deg'])} | {xopt} |")
     solved = [c for c in results.get("case_table", []) if c["optimum"] != "not solved"]
@@ -83,11 +86,18 @@ def compact_leaderboard(results: dict) -> str:
     return "\n".join(out) + "\n"
 
 
-def update_leaderboard(results_path: PathLike, readme_path: PathLike) -> None:
-    """Replace README's `<!-- leaderboard:start -->` ... `<!-- leaderboard:end -->` with the compact table."""
+def leaderboard_markers(name: str = "") -> tuple[str, str]:
+    """README's leaderboard block markers (block name N: `<!-- leaderboard-N:start -->` ...)."""
+    tag = f"leaderboard-{name}" if name else "leaderboard"
+    return f"<!-- {tag}:start -->", f"<!-- {tag}:end -->"
+
+
+def update_leaderboard(results_path: PathLike, readme_path: PathLike, name: str = "") -> None:
+    """Replace README's `<!-- leaderboard:start -->` ... `<!-- leaderboard:end -->` (with a block name N:
+    `<!-- leaderboard-N:start -->` ...) with the compact table of a results file."""
     import json
 
-    start, end = "<!-- leaderboard:start -->", "<!-- leaderboard:end -->"
+    start, end = leaderboard_markers(name)
     readme = Path(readme_path).read_text()
     if start not in readme or end not in readme:
         raise UserError(f"{readme_path}: no {start} ... {end} block")
@@ -113,6 +123,6 @@ def update_readme(report_path: PathLike, readme_path: PathLike, name: str = "") 
 
 if __name__ == "__main__":
     if sys.argv[1] == "--leaderboard":
-        update_leaderboard(*sys.argv[2:4])
+        update_leaderboard(*sys.argv[2:5])
     else:
         update_readme(*sys.argv[1:4])

@@ -88,6 +88,14 @@ LEADERBOARD_COLUMNS = ["method", "kind", "seeds", "cases passed [CI]", "won [CI]
                        "x optimal [CI]"]
 
 
+def kind_text(verdict: dict) -> str:
+    """A verdict group's kind with how it learned: "agent (imitation, mpc_h0.25 (...))", "baseline"."""
+    kind = verdict["kind"]
+    if verdict.get("category"):  # reports written before agents carried their lineage show the bare kind
+        kind += f" ({verdict['category']}{', ' + verdict['teacher'] if verdict.get('teacher') else ''})"
+    return kind
+
+
 def leaderboard_rows(results: dict, split: str = "all") -> list[list[str]]:
     """One row per method group of a results file, on one split (model-based methods included)."""
     body = []
@@ -97,10 +105,7 @@ def leaderboard_rows(results: dict, split: str = "all") -> list[list[str]]:
             continue
         agent = v["kind"] == "agent"
         n = d["cases"]
-        kind = v["kind"]
-        if v.get("category"):  # reports written before agents carried their lineage show the bare kind
-            kind += f" ({v['category']}{', ' + v['teacher'] if v.get('teacher') else ''})"
-        body.append([v["group"], kind, str(v["seeds"]), f"{count_text(d['passed'])} / {n}",
+        body.append([v["group"], kind_text(v), str(v["seeds"]), f"{count_text(d['passed'])} / {n}",
                      count_text(d["won"]) if agent else "-", f"{d['tied'][0]:.1f}" if agent else "-",
                      count_text(d["lost"]) if agent else "-", f"{d['alone'][0]:.1f}",
                      (interval_text(d["iqm_normalized_score"], ".2f") + f" ({d['score_cases']} cases)"

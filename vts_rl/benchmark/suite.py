@@ -133,7 +133,7 @@ def validate_suite(suite: Any, origin: str = "suite") -> Suite:
                         f"got {agents!r}")
     validate_split(suite.get(SPLIT_KEY), suite["references"], origin)
     ladders = validate_ladders(suite["ladders"], len(suite["references"]), origin) if "ladders" in suite else None
-    targets = (validate_targets(suite["targets"], suite["agents"], suite["scenarios"], origin)
+    targets = (validate_targets(suite["targets"], suite["agents"], suite["scenarios"], origin, suite["baselines"])
                if "targets" in suite else ())
     listed_split = "ood" if suite.get(SPLIT_KEY) is not None else ""
     references = tuple(ReferenceSpec.of(r, listed_split) for r in suite["references"])

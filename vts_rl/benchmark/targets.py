@@ -9,7 +9,7 @@ opponent is the verdicts' one (protocol v3): the least-energy model-based method
 that passes the tracking gate; a case without one cannot count for a target
 measured against an opponent. With a train/test split the targets are measured
 on the suite's listed (OOD) references, the set they were stated for, not on
-its IID draws. Three kinds:
+its IID draws (the kinds with a `split` name theirs). Five kinds:
 
 - `energy_per_reference`: on every reference of the scenario, IQM energy at most
   (1 + `single_sine_within`) x the opponent's on a single sine and below the
@@ -21,6 +21,12 @@ its IID draws. Three kinds:
 - `beats_opponent`: IQM over (seeds x the scenario's references) of the energy
   as a multiple of the opponent's below 1 and of the RMS error as a multiple of
   the opponent's below 1, without a terminated episode.
+- `wins_share`: on the cases of `split` ("iid", "ood" or "all"), the share of cases the agent wins against
+  the least-energy method among `against` that passes the gate there (a win as the verdicts count it:
+  passing, below (1 - tie_energy) x its energy at an RMS error no worse than its + tie_rms_deg; where none
+  of them passes, the case cannot be won), IQM over training seeds at least `share`, and every (seed,
+  case) of the split passing the gate.
+- `passes_every_case`: every (seed, case) of the scenario, every split, passes the gate.
 
 A target is met or not from these numbers alone; nothing here is written by hand.
 """
@@ -34,7 +40,7 @@ import numpy as np
 from ..errors import UserError, check_number
 from ..suite_spec import Suite, Target
 from ..typing_aliases import Row
-from .cases import case_means, opponents, score_matrix
+from .cases import Case, case_means, case_passes, opponents, score_matrix
 from .groups import group_name
 from .markdown import table
 from .rliable_stats import iqm_interval
@@ -42,12 +48,28 @@ from .rliable_stats import iqm_interval
 if TYPE_CHECKING:
     from ..methods import Method
 
-TARGET_KEYS = {"energy_per_reference": ("single_sine_within",), "rms_at_most": ("rms_deg",), "beats_opponent": ()}
+TARGET_KEYS = {"energy_per_reference": ("single_sine_within",), "rms_at_most": ("rms_deg",), "beats_opponent": (),
+               "wins_share": ("split", "against", "share"), "passes_every_case": ()}
 COMMON_KEYS = ("kind", "agents", "scenario")
+TARGET_SPLITS = ("iid", "ood", "all")
 
 
-def validate_targets(targets: Any, agents: Sequence[str], scenarios: Sequence[str], origin: str) -> tuple[Target, ...]:
-    """The suite's `targets` list, checked against its scenarios and agent paths."""
+def _validate_wins_share(t: dict, baselines: Sequence[str], where: str) -> None:
+    if t["split"] not in TARGET_SPLITS:
+        raise UserError(f"{where}.split must be one of {', '.join(TARGET_SPLITS)}, got {t['split']!r}")
+    against = t["against"]
+    if not isinstance(against, list) or not against or not all(isinstance(a, str) for a in against):
+        raise UserError(f"{where}.against must be a non-empty list of the suite's baselines, got {against!r}")
+    for a in against:
+        if a not in baselines or a == "optimal":
+            raise UserError(f"{where}.against: {a!r} is no model-based method of the suite; its baselines: "
+                            f"{', '.join(b for b in baselines if b != 'optimal')}")
+    check_number(t["share"], f"{where}.share", low=0.0, high=1.0)
+
+
+def validate_targets(targets: Any, agents: Sequence[str], scenarios: Sequence[str], origin: str,
+                     baselines: Sequence[str] = ()) -> tuple[Target, ...]:
+    """The suite's `targets` list, checked against its scenarios, agent paths and baselines."""
     if not isinstance(targets, list) or not targets:
         raise UserError(f"{origin}: targets must be a non-empty list of targets, got {targets!r}")
     groups = {group_name(a) for a in agents}
@@ -77,9 +99,13 @@ def validate_targets(targets: Any, agents: Sequence[str], scenarios: Sequence[st
             check_number(t["single_sine_within"], f"{where}.single_sine_within", low=0.0)
         if t["kind"] == "rms_at_most":
             check_number(t["rms_deg"], f"{where}.rms_deg", low=0.0)
+        if t["kind"] == "wins_share":
+            _validate_wins_share(t, baselines, where)
         out.append(Target(t["kind"], tuple(named), t["scenario"],
                           float(t["single_sine_within"]) if "single_sine_within" in t else None,
-                          float(t["rms_deg"]) if "rms_deg" in t else None))
+                          float(t["rms_deg"]) if "rms_deg" in t else None, t.get("split"),
+                          tuple(t["against"]) if "against" in t else None,
+                          float(t["share"]) if "share" in t else None))
     return tuple(out)
 
 
@@ -125,6 +151,51 @@ def _rms_x_opponent(means, cases, opp) -> np.ndarray:
     return np.array([[m[c][1] / max(opp[c][2], 1e-12) for c in cases] for m in means])
 
 
+def _member_passes(rows: Sequence[Row], members: Sequence[str], cases: Sequence[Case]) -> np.ndarray:
+    """(seeds, cases): whether each member passes each case (False where it has no episode there)."""
+    per = [case_passes(rows, m) for m in members]
+    return np.array([[bool(p.get(c, False)) for c in cases] for p in per], dtype=bool).reshape(len(members),
+                                                                                                len(cases))
+
+
+def _wins_share(target: Target, suite: Suite, rows: Sequence[Row], members: Sequence[str]) -> dict[str, Any]:
+    split = target.split
+    labels = [r.label for r in suite.references if split == "all" or r.split == split]
+    cases = [(target.scenario, label) for label in labels]
+    against = list(target.against or ())
+    means = {b: case_means(rows, b) for b in against}
+    passing = {b: case_passes(rows, b) for b in against}
+    opp: dict[Case, tuple[str, float, float]] = {}
+    for c in cases:
+        alive = [(means[b][c][0], means[b][c][1], b) for b in against if passing[b].get(c)]
+        if alive:
+            e, rms, b = min(alive)
+            opp[c] = (b, e, rms)
+    passed = _member_passes(rows, members, cases)
+    member_means = [case_means(rows, m) for m in members]
+    gate = suite.gate
+    won = np.array([[bool(passed[i, j] and c in opp and mm[c][0] < (1.0 - gate.tie_energy) * opp[c][1]
+                          and mm[c][1] <= opp[c][2] + gate.tie_rms_deg) for j, c in enumerate(cases)]
+                    for i, mm in enumerate(member_means)], dtype=bool).reshape(len(members), len(cases))
+    share = iqm_interval(won.mean(axis=1, keepdims=True)) if cases else (0.0, 0.0, 0.0)
+    failed = int((~passed).sum())
+    return {"cases": len(cases), "cases_with_opponent": len(opp), "iqm_win_share": share,
+            "won_per_seed": won.sum(axis=1).tolist(), "pairs_failing_gate": failed,
+            "met": bool(cases) and bool(share[0] >= float(target.share or 0.0) and failed == 0)}
+
+
+def _passes_every_case(target: Target, suite: Suite, rows: Sequence[Row], members: Sequence[str]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for split in ("iid", "ood", ""):
+        labels = [r.label for r in suite.references if r.split == split]
+        if not labels:
+            continue
+        passed = _member_passes(rows, members, [(target.scenario, label) for label in labels])
+        out[split or "listed"] = {"cases": len(labels), "passed_per_seed": passed.sum(axis=1).tolist(),
+                                  "pairs_failing_gate": int((~passed).sum())}
+    return {"splits": out, "met": all(v["pairs_failing_gate"] == 0 for v in out.values())}
+
+
 def evaluate_targets(suite: Suite, rows: Sequence[Row], methods: Sequence[Method],
                      groups: dict[str, list[str]]) -> list[dict[str, Any]]:
     """One result per (target, agent group) of the suite's `targets` (module docstring).
@@ -147,6 +218,11 @@ def evaluate_targets(suite: Suite, rows: Sequence[Row], methods: Sequence[Method
                                    "seeds": len(groups[name])}
             if target.kind == "energy_per_reference":
                 res.update(_energy_per_reference(target, labels, kinds, opp, means))
+                out.append(res)
+                continue
+            if target.kind in ("wins_share", "passes_every_case"):  # their own cases and opponents
+                measure = _wins_share if target.kind == "wins_share" else _passes_every_case
+                res.update(measure(target, suite, rows, groups[name]))
                 out.append(res)
                 continue
             if target.kind == "rms_at_most":  # needs no opponent: every case of the scenario
@@ -207,6 +283,18 @@ def target_lines(results: Sequence[dict[str, Any]]) -> list[str]:
                        table(["reference", "class", "opponent", "opponent energy [J] / RMS [deg]",
                               "energy bound [x]", "IQM energy x opponent [CI]", "IQM RMS error [deg] [CI]",
                               "seeds terminated", "met"], rows)]
+        elif r["kind"] == "wins_share":
+            md.append(f"- {who}, split `{r['split']}`: wins at least {r['share']:.0%} of its cases against the "
+                      f"least-energy of {', '.join(r['against'])} that passes, passing the gate on every case: "
+                      f"{_yes(r['met'])} (IQM share won {_ci(r['iqm_win_share'])} of {r['cases']} cases, "
+                      f"{r['cases_with_opponent']} with an opponent that passes; cases won per seed "
+                      f"{', '.join(map(str, r['won_per_seed']))}; (seed, case) pairs failing the gate: "
+                      f"{r['pairs_failing_gate']}).")
+        elif r["kind"] == "passes_every_case":
+            parts = "; ".join(f"{split}: {v['cases']} cases, passed per seed "
+                              f"{', '.join(map(str, v['passed_per_seed']))}, failing (seed, case) pairs "
+                              f"{v['pairs_failing_gate']}" for split, v in r["splits"].items())
+            md.append(f"- {who}: passes the tracking gate on every case: {_yes(r['met'])} ({parts}).")
         elif "not_evaluable" in r:
             md.append(f"- {who}, {r['kind']}: not met: {r['not_evaluable']} ({r['cases']} cases).")
         elif r["kind"] == "rms_at_most":

@@ -1,0 +1,77 @@
+# The broad_band test set: the held-out benchmark of agents trained on the `broad_band` family (the
+# agents-with-preview issue's family: vts_rl/envs/scenarios.py), such as agents/bc_vts. Benchmark v2's
+# training family is the narrower `wide_band`, and four of v2's references (the amplitude-only sines and
+# its IID draws' family) lie inside broad_band, so v2 cannot hold a broad_band agent out; this suite can.
+# Every agent trained inside broad_band is held out here, the wide_band agents too (wide_band lies inside it).
+# Evaluation only: configs, seeds and hyperparameters are never chosen on these references.
+version: 1
+protocol: 3
+gate: {relative: 0.1, max_deg: 1.0, tie_energy: 0.01, tie_rms_deg: 0.01}
+training_family: {kinds: [sine, multisine, chirp, steps, fourier], frequency_hz: [0.5, 3.5], amplitude_deg: [3.0, 20.0]}
+seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
+episode_steps: 1000
+# the nominal plant only: the agents-with-preview issue's targets are set on it, and each further scenario
+# needs 480 MPC episodes of the IID references (about 0.8 CPU-hour and 5.5 MB: the wheel's 100 MB holds
+# this suite's nominal ones and no more). v2 measures the perturbed plants of the wide_band agents.
+scenarios: [nominal]
+# the out-of-distribution split: benchmark v2's references that lie outside broad_band (all but its 20 deg
+# and 3 deg sines, which broad_band's 3-20 deg draws), in v2's order; their model-based episodes are v2's
+references:
+  - {kind: gait, joint: knee, cadence_hz: 0.8, amplitude_deg: 10.0}
+  - {kind: gait, joint: knee, cadence_hz: 1.0, amplitude_deg: 10.0}
+  - {kind: gait, joint: knee, cadence_hz: 1.2, amplitude_deg: 10.0}
+  - {kind: gait, joint: hip, cadence_hz: 0.8, amplitude_deg: 10.0}
+  - {kind: gait, joint: hip, cadence_hz: 1.2, amplitude_deg: 10.0}
+  - {kind: sine, frequency_hz: 0.3, amplitude_deg: 10.0}
+  - {kind: sine, frequency_hz: 4.0, amplitude_deg: 10.0}
+  - {kind: chirp, f_start_hz: 4.0, f_end_hz: 0.4, duration_s: 10.0, amplitude_deg: 10.0}
+  - {kind: multisine, amplitudes_deg: [7.0, 3.0], frequencies_hz: [0.4, 1.9], phases_rad: [0.0, 1.0]}
+  - {kind: sine, frequency_hz: 0.25, amplitude_deg: 10.0}
+  - {kind: sine, frequency_hz: 7.0, amplitude_deg: 10.0}
+  - {kind: multisine, amplitudes_deg: [7.0, 3.0], frequencies_hz: [0.25, 7.0], phases_rad: [0.0, 0.0]}
+# the IID split: 24 references drawn from training_family (broad_band) by numpy's Generator with this seed,
+# fixed before any method ran on them (no training run, study or other suite seeds a generator with it)
+iid_references: {count: 24, seed: 564738291}
+baselines: [antiresonance, second_mode, stiff, oracle, mpc_h0.25, mpc_h0.25_w1e4, optimal]
+# `optimal`: v2's shipped optima of the nominal plant's seed-0 episodes of the nine first references (the same
+# problems: v2's references 0-6, 9 and 10), least energy at the antiresonance law's RMS error (v2's rule; the
+# fronts issue replaces it)
+optimal: {tolerance: antiresonance, front_rms_deg: [], scenarios: [nominal], seeds: [0],
+          references: [0, 1, 2, 3, 4, 5, 6, 7, 8]}
+# the broad_band imitation agent over five training seeds, and every agent of benchmark v2 (held out too)
+agents: [agents/bc_vts, agents/seeds/bc_vts/seed_1, agents/seeds/bc_vts/seed_2, agents/seeds/bc_vts/seed_3,
+         agents/seeds/bc_vts/seed_4,
+         agents/ppo_vts, agents/seeds/ppo_vts/seed_1, agents/seeds/ppo_vts/seed_2, agents/seeds/ppo_vts/seed_3,
+         agents/seeds/ppo_vts/seed_4,
+         agents/ppo_stiffness, agents/seeds/ppo_stiffness/seed_1, agents/seeds/ppo_stiffness/seed_2,
+         agents/seeds/ppo_stiffness/seed_3, agents/seeds/ppo_stiffness/seed_4,
+         agents/ppo_residual, agents/seeds/ppo_residual/seed_1, agents/seeds/ppo_residual/seed_2,
+         agents/seeds/ppo_residual/seed_3, agents/seeds/ppo_residual/seed_4,
+         agents/ppo_robust, agents/seeds/ppo_robust/seed_1, agents/seeds/ppo_robust/seed_2,
+         agents/seeds/ppo_robust/seed_3, agents/seeds/ppo_robust/seed_4,
+         agents/sac_stiffness, agents/seeds/sac_stiffness/seed_1, agents/seeds/sac_stiffness/seed_2,
+         agents/seeds/sac_stiffness/seed_3, agents/seeds/sac_stiffness/seed_4,
+         agents/td3_stiffness, agents/seeds/td3_stiffness/seed_1, agents/seeds/td3_stiffness/seed_2,
+         agents/seeds/td3_stiffness/seed_3, agents/seeds/td3_stiffness/seed_4,
+         agents/tqc_stiffness, agents/seeds/tqc_stiffness/seed_1, agents/seeds/tqc_stiffness/seed_2,
+         agents/seeds/tqc_stiffness/seed_3, agents/seeds/tqc_stiffness/seed_4]
+# robustness ladders (as v2's) on the 0.8 Hz knee gait, whose episodes are v2's: v2's second ladder
+# reference (the 20 deg sine) lies inside broad_band
+ladders:
+  references: [0]
+  friction: [0, 0.25, 0.5, 1.0, 1.5]
+  mismatch: [0, 0.05, 0.1, 0.2, 0.3]
+  noise: [0, 0.5, 1, 2, 4]
+  delay: [0, 1, 2, 3]
+  torque_limit_nm: [120, 100, 80, 60, 40]
+# the agents-with-preview issue's targets (nominal plant, 5 training seeds, IQM with intervals), measured
+# here (vts_rl/benchmark/targets.py; report section "Targets"): a stiffness-task group beats the least-energy
+# of the laws and the oracle on >= 80 % of the IID cases and >= 50 % of the OOD ones, passing the gate on every
+# case; the full-task agents pass the gate on every nominal case of both splits. (The issue's other targets,
+# the normalized score against the oracle's and the MPC's, are the leaderboard's per-split score columns.)
+targets:
+  - {kind: wins_share, agents: [ppo_stiffness, sac_stiffness, td3_stiffness, tqc_stiffness, bc_vts],
+     scenario: nominal, split: iid, against: [antiresonance, second_mode, stiff, oracle], share: 0.8}
+  - {kind: wins_share, agents: [ppo_stiffness, sac_stiffness, td3_stiffness, tqc_stiffness, bc_vts],
+     scenario: nominal, split: ood, against: [antiresonance, second_mode, stiff, oracle], share: 0.5}
+  - {kind: passes_every_case, agents: [bc_vts, ppo_vts], scenario: nominal}
