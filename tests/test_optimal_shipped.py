@@ -48,9 +48,9 @@ def _recorded_problem(solution) -> dict:
                                         "benchmark_broad.yaml"])
 def test_every_solution_of_a_suite_the_readme_runs_ships(suite_file):
     """The README's commands must finish in minutes on a fresh clone, not start hours of solves: the main
-    suite, the quick optimal one, v2 and the broad_band suite name `optimal`, and every one of the episodes it is solved for
-    (tolerances from their antiresonance episodes) and front points has a shipped solution, found by
-    the same key the benchmark computes."""
+    suite, the quick optimal one, v2 and the broad_band suite name `optimal`, and every one of the episodes
+    it is solved for (tolerances from their antiresonance episodes) and front points has a shipped
+    solution, found by the same key the benchmark computes."""
     suite = load_suite(ROOT / "configs" / suite_file)
     assert "optimal" in suite.baselines
     problems = _problems(suite_file)
