@@ -89,6 +89,7 @@ def test_an_agent_that_trained_beyond_the_suites_family_is_said_not_to_be_held_o
                                  root=ROOT)
     lines = evaluation_lines(evaluation)
     assert lines[0].startswith("Not held out: bc_vts trained on references outside")
+    assert lines[0].endswith("(shipped suites that hold it out: benchmark_broad; `--suite benchmark_broad`).")
     assert not any(line.startswith("Not held out: ppo_stiffness") for line in lines)
     assert any("| bc_vts | agent (imitation, mpc_h0.25 (torque_rate_weight_j_per_nm2=0.0001)) |" in line
                for line in lines)

@@ -34,15 +34,16 @@ def small(algo):
 
 def test_every_shipped_config_validates():
     # ppo, sac, td3 per task, tqc on the stiffness task and VTS-v0, ppo_robust, ppo on broad_band (two tasks),
-    # ppo on VTS-v1 (the imitation agent's student)
-    assert len(CONFIGS) == 15
+    # ppo on VTS-v1 (the imitation agent's student) and on VTSStiffness-v1 (the stiffness task's pure RL)
+    assert len(CONFIGS) == 16
     seen = set()
     for path in CONFIGS:
         cfg = load_config(path)
         seen.add((cfg["algo"], cfg["env_id"]))
     tasks = ("vts_rl/VTS-v0", "vts_rl/VTSStiffness-v0", "vts_rl/VTSResidual-v0")
     assert seen == ({(a, t) for a in ("ppo", "sac", "td3") for t in tasks}
-                    | {("tqc", "vts_rl/VTSStiffness-v0"), ("tqc", "vts_rl/VTS-v0"), ("ppo", "vts_rl/VTS-v1")})
+                    | {("tqc", "vts_rl/VTSStiffness-v0"), ("tqc", "vts_rl/VTS-v0"), ("ppo", "vts_rl/VTS-v1"),
+                       ("ppo", "vts_rl/VTSStiffness-v1")})
 
 
 @pytest.mark.parametrize("algo", ["ppo", "sac", "td3", "tqc"])

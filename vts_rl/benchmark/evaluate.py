@@ -58,15 +58,45 @@ def not_held_out(methods: Sequence[Any]) -> list[str]:
     return [group for group, members in seed_groups(methods).items() if outside & set(members)]
 
 
+def suites_holding_out(methods: Sequence[Any], group: str) -> list[str]:
+    """The shipped suites (configs/benchmark*.yaml with a training family) inside whose family every member
+    of agent group `group` trained: where its rows are a held-out result."""
+    from ..agents import _run_config
+    from ..methods import _cached_agent
+    from ..references import ReferenceFamily
+    from ..shipped import shipped_root
+    from ..yaml_files import read_yaml
+    from .groups import seed_groups
+    from .split import SPLIT_KEY, trained_within
+
+    members = [m for m in methods if m.name in set(seed_groups(methods)[group])]
+    configs = [_run_config(Path(str(_cached_agent(m.agent_path, m.agent_algo, m.env_id).path)))[0] for m in members]
+    out = []
+    for path in sorted((shipped_root() / "configs").glob("benchmark*.yaml")):
+        family = read_yaml(path, "suite").get(SPLIT_KEY)
+        if family is not None and configs and all(
+                cfg and trained_within(str(m.env_id), cfg.get("env_kwargs", {}), ReferenceFamily.from_mapping(family))
+                for m, cfg in zip(members, configs)):
+            out.append(path.stem)
+    return out
+
+
+def _not_held_out_line(methods: Sequence[Any], group: str) -> str:
+    holding = suites_holding_out(methods, group)
+    where = (f" (shipped suites that hold it out: {', '.join(holding)}; `--suite {holding[0]}`)" if holding
+             else "")
+    return (f"Not held out: {group} trained on references outside the suite's training family, so some of the "
+            f"suite's test references may lie inside what it trained on; its rows below are not a held-out "
+            f"result{where}.")
+
+
 def evaluation_lines(evaluation: dict[str, Any]) -> list[str]:
     """The printout of `evaluate_agents`: the leaderboard rows, the verdict sentences, the ladder scores."""
     from .markdown import table
     from .results_file import LEADERBOARD_COLUMNS, leaderboard_rows, verdict_lines
     from .verdicts import SPLITS
 
-    lines = [f"Not held out: {name} trained on references outside the suite's training family, so some of the "
-             "suite's test references may lie inside what it trained on; its rows below are not a held-out result."
-             for name in not_held_out(evaluation["methods"])]
+    lines = [_not_held_out_line(evaluation["methods"], name) for name in not_held_out(evaluation["methods"])]
     lines += [""] if lines else []
     for split in SPLITS:
         body = leaderboard_rows({"verdicts": evaluation["verdicts"]}, split)
