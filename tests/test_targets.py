@@ -132,6 +132,8 @@ def test_wins_share_counts_wins_against_the_named_methods_on_its_split_and_needs
     assert res["met"]
     (res,) = run(_wins_target("iid", ["b", "c"], 0.6))  # c passes at 7 J: it is the opponent
     assert res["won_per_seed"] == [0, 0, 1] and not res["met"]
+    expected = metrics.aggregate_iqm(np.array([[9.0 / 7.0], [9.95 / 7.0], [5.0 / 7.0]]))
+    assert res["energy_cases"] == 1 and res["iqm_energy_x_opponent"][0] == pytest.approx(expected)
     (res,) = run(_wins_target("ood", ["b"], 0.0))  # 20 J on the OOD multi-sine: no wins, yet every case passed
     assert res["won_per_seed"] == [0, 0, 0] and res["met"]
     text = "\n".join(target_lines([res]))

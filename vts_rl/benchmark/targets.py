@@ -179,8 +179,13 @@ def _wins_share(target: Target, suite: Suite, rows: Sequence[Row], members: Sequ
                     for i, mm in enumerate(member_means)], dtype=bool).reshape(len(members), len(cases))
     share = iqm_interval(won.mean(axis=1, keepdims=True)) if cases else (0.0, 0.0, 0.0)
     failed = int((~passed).sum())
+    # how far from winning: energy over the opponent's on the cases every seed passes and an opponent does too
+    common = [c for j, c in enumerate(cases) if c in opp and passed[:, j].all()]
+    ratio = (iqm_interval(np.array([[mm[c][0] / opp[c][1] for c in common] for mm in member_means]))
+             if common else None)
     return {"cases": len(cases), "cases_with_opponent": len(opp), "iqm_win_share": share,
             "won_per_seed": won.sum(axis=1).tolist(), "pairs_failing_gate": failed,
+            "iqm_energy_x_opponent": ratio, "energy_cases": len(common),
             "met": bool(cases) and bool(share[0] >= float(target.share or 0.0) and failed == 0)}
 
 
@@ -289,7 +294,10 @@ def target_lines(results: Sequence[dict[str, Any]]) -> list[str]:
                       f"{_yes(r['met'])} (IQM share won {_ci(r['iqm_win_share'])} of {r['cases']} cases, "
                       f"{r['cases_with_opponent']} with an opponent that passes; cases won per seed "
                       f"{', '.join(map(str, r['won_per_seed']))}; (seed, case) pairs failing the gate: "
-                      f"{r['pairs_failing_gate']}).")
+                      f"{r['pairs_failing_gate']}; IQM energy "
+                      + (f"{_ci(r['iqm_energy_x_opponent'])}x the opponent's over the {r['energy_cases']} cases "
+                         "every seed and an opponent pass" if r["iqm_energy_x_opponent"] else
+                         "against the opponent: no case that every seed and an opponent pass") + ").")
         elif r["kind"] == "passes_every_case":
             parts = "; ".join(f"{split}: {v['cases']} cases, passed per seed "
                               f"{', '.join(map(str, v['passed_per_seed']))}, failing (seed, case) pairs "
