@@ -46,10 +46,11 @@ def opponent_names(methods: Sequence[Method]) -> list[str]:
     return [m.name for m in methods if m.kind == "baseline"]
 
 
-def opponents(rows: Sequence[Row], methods: Sequence[Method]) -> dict[Case, tuple[str, float, float]]:
+def opponents(rows: Sequence[Row], methods: Sequence[Method],
+              among: Sequence[str] | None = None) -> dict[Case, tuple[str, float, float]]:
     """{case: (baseline name, energy, RMS)}: the least-energy baseline that passes the gate (cases where
-    none passes are absent)."""
-    baselines = opponent_names(methods)
+    none passes are absent); with `among`, the least-energy of those baselines only."""
+    baselines = [b for b in opponent_names(methods) if among is None or b in among]
     means = {b: case_means(rows, b) for b in baselines}
     passes = {b: case_passes(rows, b) for b in baselines}
     out = {}

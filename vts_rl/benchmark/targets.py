@@ -158,19 +158,12 @@ def _member_passes(rows: Sequence[Row], members: Sequence[str], cases: Sequence[
                                                                                                 len(cases))
 
 
-def _wins_share(target: Target, suite: Suite, rows: Sequence[Row], members: Sequence[str]) -> dict[str, Any]:
+def _wins_share(target: Target, suite: Suite, rows: Sequence[Row], methods: Sequence[Method],
+                members: Sequence[str]) -> dict[str, Any]:
     split = target.split
     labels = [r.label for r in suite.references if split == "all" or r.split == split]
     cases = [(target.scenario, label) for label in labels]
-    against = list(target.against or ())
-    means = {b: case_means(rows, b) for b in against}
-    passing = {b: case_passes(rows, b) for b in against}
-    opp: dict[Case, tuple[str, float, float]] = {}
-    for c in cases:
-        alive = [(means[b][c][0], means[b][c][1], b) for b in against if passing[b].get(c)]
-        if alive:
-            e, rms, b = min(alive)
-            opp[c] = (b, e, rms)
+    opp = {c: o for c, o in opponents(rows, methods, among=target.against).items() if c in set(cases)}
     passed = _member_passes(rows, members, cases)
     member_means = [case_means(rows, m) for m in members]
     gate = suite.gate
@@ -189,7 +182,8 @@ def _wins_share(target: Target, suite: Suite, rows: Sequence[Row], members: Sequ
             "met": bool(cases) and bool(share[0] >= float(target.share or 0.0) and failed == 0)}
 
 
-def _passes_every_case(target: Target, suite: Suite, rows: Sequence[Row], members: Sequence[str]) -> dict[str, Any]:
+def _passes_every_case(target: Target, suite: Suite, rows: Sequence[Row], methods: Sequence[Method],
+                       members: Sequence[str]) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for split in ("iid", "ood", ""):
         labels = [r.label for r in suite.references if r.split == split]
@@ -227,7 +221,7 @@ def evaluate_targets(suite: Suite, rows: Sequence[Row], methods: Sequence[Method
                 continue
             if target.kind in ("wins_share", "passes_every_case"):  # their own cases and opponents
                 measure = _wins_share if target.kind == "wins_share" else _passes_every_case
-                res.update(measure(target, suite, rows, groups[name]))
+                res.update(measure(target, suite, rows, methods, groups[name]))
                 out.append(res)
                 continue
             if target.kind == "rms_at_most":  # needs no opponent: every case of the scenario
