@@ -2,6 +2,8 @@
 # family: configs/ppo_stiffness_broad.yaml's algorithm, network, reward shape and budget on the v1 observation
 # (nothing retuned). The stiffness task's pure-RL entry with the agents-with-preview issue's observation and family:
 #   vts-rl train configs/ppo_stiffness_v1.yaml --seeds 0-4
+# Held out on the broad_band test set it passes what the shipped v0 agent passes (studies/distillation/README.md,
+# "Pure RL on the same observation and family"); not shipped: the wheel is at PyPI's 100 MB.
 env_id: vts_rl/VTSStiffness-v1
 env_kwargs: {scenario: broad_band, reward_shape: log}
 algo: ppo
