@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from vts_rl.benchmark.readme import compact_leaderboard, leaderboard_markers, markers, results_block, update_readme
+from vts_rl.benchmark.readme import compact_leaderboard, markers, results_block, update_readme
 from vts_rl.errors import UserError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -28,7 +28,7 @@ def test_readme_leaderboards_are_the_results_files(folder, name):
     import json
 
     readme = (ROOT / "README.md").read_text()
-    start, end = leaderboard_markers(name)
+    start, end = markers(name, "leaderboard")
     block = readme.split(start, 1)[1].split(end, 1)[0]
     results = json.loads((ROOT / "docs" / folder / "results.json").read_text())
     assert block == "\n" + compact_leaderboard(results), (

@@ -22,14 +22,26 @@ from ..atomic import write_text
 from ..errors import UserError
 from ..typing_aliases import PathLike
 
-START, END = "<!-- results:start -->", "<!-- results:end -->"
 TITLES = {"": "Results: where trained agents stand against the model-based side",
           "v2": "Benchmark v2: held-out test references, verdicts per case",
           "broad": "The broad_band test set: held out for agents trained on the broad family"}
 
 
-def markers(name: str = "") -> tuple[str, str]:
-    return (START, END) if not name else (f"<!-- results-{name}:start -->", f"<!-- results-{name}:end -->")
+def markers(name: str = "", block: str = "results") -> tuple[str, str]:
+    """A generated block's markers: `<!-- results:start -->` ... `<!-- results:end -->`, with a block name
+    N `<!-- results-N:start -->` ...; `block` "leaderboard" gives README's leaderboard blocks."""
+    tag = f"{block}-{name}" if name else block
+    return f"<!-- {tag}:start -->", f"<!-- {tag}:end -->"
+
+
+def _replace_block(path: PathLike, start: str, end: str, body: str) -> None:
+    """Write `body` between the markers `start` and `end` of the file at `path` (atomically)."""
+    text = Path(path).read_text()
+    if start not in text or end not in text:
+        raise UserError(f"{path}: no {start} ... {end} block")
+    head, rest = text.split(start, 1)
+    _, tail = rest.split(end, 1)
+    write_text(path, head + start + "\n" + body + end + tail)
 
 
 def results_block(report_text: str, report_link: str, name: str = "") -> str:
@@ -86,39 +98,20 @@ def compact_leaderboard(results: dict) -> str:
     return "\n".join(out) + "\n"
 
 
-def leaderboard_markers(name: str = "") -> tuple[str, str]:
-    """README's leaderboard block markers (block name N: `<!-- leaderboard-N:start -->` ...)."""
-    tag = f"leaderboard-{name}" if name else "leaderboard"
-    return f"<!-- {tag}:start -->", f"<!-- {tag}:end -->"
-
-
 def update_leaderboard(results_path: PathLike, readme_path: PathLike, name: str = "") -> None:
     """Replace README's `<!-- leaderboard:start -->` ... `<!-- leaderboard:end -->` (with a block name N:
     `<!-- leaderboard-N:start -->` ...) with the compact table of a results file."""
     import json
 
-    start, end = leaderboard_markers(name)
-    readme = Path(readme_path).read_text()
-    if start not in readme or end not in readme:
-        raise UserError(f"{readme_path}: no {start} ... {end} block")
-    head, rest = readme.split(start, 1)
-    _, tail = rest.split(end, 1)
     table = compact_leaderboard(json.loads(Path(results_path).read_text()))
-    write_text(readme_path, head + start + "\n" + table + end + tail)
+    _replace_block(readme_path, *markers(name, "leaderboard"), table)
 
 
 def update_readme(report_path: PathLike, readme_path: PathLike, name: str = "") -> None:
-    start, end = markers(name)
-    readme = Path(readme_path).read_text()
-    if start not in readme or end not in readme:
-        raise UserError(f"{readme_path}: no {start} ... {end} block")
-    head, rest = readme.split(start, 1)
-    _, tail = rest.split(end, 1)
     import os
 
     link = Path(os.path.relpath(report_path, Path(readme_path).parent)).as_posix()  # from where it is read
-    block = results_block(Path(report_path).read_text(), link, name)
-    write_text(readme_path, head + start + "\n" + block + end + tail)
+    _replace_block(readme_path, *markers(name), results_block(Path(report_path).read_text(), link, name))
 
 
 if __name__ == "__main__":
