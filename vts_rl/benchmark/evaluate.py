@@ -59,24 +59,19 @@ def not_held_out(methods: Sequence[Any]) -> list[str]:
 
 
 def suites_holding_out(methods: Sequence[Any], group: str) -> list[str]:
-    """The shipped suites (configs/benchmark*.yaml with a training family) inside whose family every member
-    of agent group `group` trained: where its rows are a held-out result."""
-    from ..agents import _run_config
+    """The shipped suites (configs/benchmark*.yaml) that hold every member of agent group `group` out (the
+    check a suite applies to its own agents, `suite._held_out`): where its rows are a held-out result."""
     from ..methods import _cached_agent
-    from ..references import ReferenceFamily
     from ..shipped import shipped_root
-    from ..yaml_files import read_yaml
     from .groups import seed_groups
-    from .split import SPLIT_KEY, trained_within
+    from .suite import _held_out, load_suite
 
-    members = [m for m in methods if m.name in set(seed_groups(methods)[group])]
-    configs = [_run_config(Path(str(_cached_agent(m.agent_path, m.agent_algo, m.env_id).path)))[0] for m in members]
+    names = set(seed_groups(methods)[group])
+    agents = [_cached_agent(m.agent_path, m.agent_algo, m.env_id) for m in methods if m.name in names]
     out = []
     for path in sorted((shipped_root() / "configs").glob("benchmark*.yaml")):
-        family = read_yaml(path, "suite").get(SPLIT_KEY)
-        if family is not None and configs and all(
-                cfg and trained_within(str(m.env_id), cfg.get("env_kwargs", {}), ReferenceFamily.from_mapping(family))
-                for m, cfg in zip(members, configs)):
+        suite = load_suite(path)
+        if all(_held_out(suite, a) is True for a in agents):
             out.append(path.stem)
     return out
 
