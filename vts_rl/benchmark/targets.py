@@ -159,13 +159,14 @@ def _member_passes(rows: Sequence[Row], members: Sequence[str], cases: Sequence[
 
 
 def _wins_share(target: Target, suite: Suite, rows: Sequence[Row], methods: Sequence[Method],
-                members: Sequence[str]) -> dict[str, Any]:
+                members: Sequence[str], member_means: Sequence[dict]) -> dict[str, Any]:
+    """`member_means`: each member's `case_means`, in `members`' order."""
     split = target.split
     labels = [r.label for r in suite.references if split == "all" or r.split == split]
     cases = [(target.scenario, label) for label in labels]
-    opp = {c: o for c, o in opponents(rows, methods, among=target.against).items() if c in set(cases)}
+    in_split = set(cases)
+    opp = {c: o for c, o in opponents(rows, methods, among=target.against).items() if c in in_split}
     passed = _member_passes(rows, members, cases)
-    member_means = [case_means(rows, m) for m in members]
     gate = suite.gate
     won = np.array([[bool(passed[i, j] and c in opp and mm[c][0] < (1.0 - gate.tie_energy) * opp[c][1]
                           and mm[c][1] <= opp[c][2] + gate.tie_rms_deg) for j, c in enumerate(cases)]
@@ -182,8 +183,7 @@ def _wins_share(target: Target, suite: Suite, rows: Sequence[Row], methods: Sequ
             "met": bool(cases) and bool(share[0] >= float(target.share or 0.0) and failed == 0)}
 
 
-def _passes_every_case(target: Target, suite: Suite, rows: Sequence[Row], methods: Sequence[Method],
-                       members: Sequence[str]) -> dict[str, Any]:
+def _passes_every_case(target: Target, suite: Suite, rows: Sequence[Row], members: Sequence[str]) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for split in ("iid", "ood", ""):
         labels = [r.label for r in suite.references if r.split == split]
@@ -220,8 +220,8 @@ def evaluate_targets(suite: Suite, rows: Sequence[Row], methods: Sequence[Method
                 out.append(res)
                 continue
             if target.kind in ("wins_share", "passes_every_case"):  # their own cases and opponents
-                measure = _wins_share if target.kind == "wins_share" else _passes_every_case
-                res.update(measure(target, suite, rows, methods, groups[name]))
+                res.update(_wins_share(target, suite, rows, methods, groups[name], means)
+                           if target.kind == "wins_share" else _passes_every_case(target, suite, rows, groups[name]))
                 out.append(res)
                 continue
             if target.kind == "rms_at_most":  # needs no opponent: every case of the scenario
