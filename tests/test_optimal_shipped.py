@@ -76,7 +76,12 @@ def test_every_shipped_solution_is_named_by_its_problem_and_belongs_to_a_shipped
 def test_every_shipped_solution_replays_in_its_env(path):
     solution = cache.load(path)
     _, metrics = replay(solution)
-    assert metrics["terminated"] == 0
+    if metrics["terminated"]:
+        # a problem the solver found no trajectory within the env's limits for (the 7 Hz sine of v2, where
+        # every method terminates): shipped so that no report solves it again, never a point of a front
+        # (`optimal_report.optimum_points` leaves terminated replays out)
+        assert not solution.converged and solution.solver_status not in CONVERGED
+        return
     if not solution.converged:
         # a solve that did not converge says so, and the reports use it only through its replay (the
         # trajectory the env really runs, an upper bound on the least energy at the error it reaches):
@@ -87,6 +92,21 @@ def test_every_shipped_solution_replays_in_its_env(path):
     assert metrics["total_energy_j"] == pytest.approx(solution.total_energy_j, rel=ENERGY_RTOL, abs=ENERGY_ATOL_J)
     bound_deg = solution.problem["tracking"]["rms_deg"]
     assert metrics["rms_error_deg"] <= bound_deg * (1 + RMS_RTOL)
+
+
+def test_a_shipped_file_holds_the_controls_and_start_and_loads_the_trajectory_the_env_runs(tmp_path):
+    """The file keeps what fixes a solution (torques, bearing targets, start: float64); loading restores
+    the states the env runs under them, the replay's link angle, and saving again gives the same bytes."""
+    path = SHIPPED_FILES[0]
+    with np.load(path, allow_pickle=False) as data:
+        assert set(data.files) == {"meta", *cache.STORED, "start_state", "start_bearing_position_m"}
+        assert all(data[name].dtype == np.float64 for name in data.files if name != "meta")
+    solution = cache.load(path)
+    episode, _ = replay(solution)
+    np.testing.assert_allclose(solution.state[1:, 0], episode.link_angle_rad, rtol=0, atol=1e-9)  # period ends 1..N
+    assert len(solution.state) == len(solution.input_torque_nm) + 1
+    again = cache.save(tmp_path, path.stem, solution)
+    assert again.read_bytes() == path.read_bytes()
 
 
 def test_a_finished_solve_is_one_log_line_naming_its_case():

@@ -3,8 +3,11 @@
 The key is the SHA-256 of the canonical JSON of the problem (reference, duration, control rate,
 tracking and its tolerance, start, env arguments with the scenario, seed, params, stiffness mode,
 starts), the package version and FORMULATION (bumped whenever the transcription changes). A
-solution is one `.npz` (float64 arrays, so that a replay reproduces it to rounding) plus its
-scalars and problem as JSON inside it, written atomically.
+solution is one `.npz` of what determines it, float64 so that a replay reproduces it to rounding: the
+commanded torques and bearing targets and the start (state and bearing position), plus its scalars and
+problem as JSON, written atomically. The trajectory (states, bearing positions, stiffness, reference) is
+the env's under those controls and is restored on loading (`replay.env_trajectory`): storing it took
+three quarters of each file (about 55 kB against 13 kB) for numbers the controls fix.
 
 Lookup order: the folders given, then the solutions shipped with the package
 (`vts_rl/data/optimal`, those of configs/benchmark_suite.yaml).
@@ -22,11 +25,13 @@ import numpy as np
 from ..atomic import atomic_path
 from ..content_key import content_key, jsonable, npz_path
 from ..typing_aliases import PathLike
+from .replay import env_trajectory
 from .solver import OptimalSolution
 
 FORMULATION = 2  # 2: the objective scaled for IPOPT (transcription.IPOPT_OPTIONS); solutions change
 SHIPPED = Path(__file__).resolve().parent.parent / "data" / "optimal"
 USER_CACHE_ENV = "VTS_RL_OPTIMAL_CACHE"
+STORED = ("input_torque_nm", "bearing_target_m")  # with the start, what fixes the rest of a solution
 
 
 def default_cache_dir() -> Path:
@@ -44,9 +49,9 @@ def save(folder: PathLike, key: str, solution: OptimalSolution) -> Path:
     path = npz_path(Path(folder), key)
     path.parent.mkdir(parents=True, exist_ok=True)
     meta = {"scalars": solution.scalars(), "attempts": solution.attempts, "problem": solution.problem}
-    arrays: dict[str, Any] = {
-        name: np.asarray(getattr(solution, name), dtype=np.float64) for name in OptimalSolution.ARRAYS
-        if name not in ("time_s", "link_angle_rad")}
+    arrays: dict[str, Any] = {name: np.asarray(getattr(solution, name), dtype=np.float64) for name in STORED}
+    arrays["start_state"] = np.asarray(solution.state[0], dtype=np.float64)
+    arrays["start_bearing_position_m"] = np.float64(solution.bearing_position_m[0])
     with atomic_path(path) as tmp:
         with open(tmp, "wb") as fh:
             np.savez_compressed(fh, meta=np.array(json.dumps(meta, default=jsonable)), **arrays)
@@ -57,6 +62,10 @@ def load(path: PathLike) -> OptimalSolution:
     with np.load(path, allow_pickle=False) as data:
         meta = json.loads(str(data["meta"]))
         arrays = {name: data[name] for name in data.files if name != "meta"}
+    if "state" not in arrays:  # the controls and start only: the trajectory is the env's under them
+        arrays.update(env_trajectory(meta["problem"], arrays.pop("start_state"),
+                                     float(arrays.pop("start_bearing_position_m")), arrays["input_torque_nm"],
+                                     arrays["bearing_target_m"]))
     steps = len(arrays["input_torque_nm"])
     period = 1.0 / meta["problem"]["control_hz"]
     return OptimalSolution(time_s=np.arange(steps) * period, link_angle_rad=arrays["state"][:, 0], **arrays,
