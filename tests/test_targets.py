@@ -179,6 +179,8 @@ BASE = {"version": 1, "references": REFS, "scenarios": ["nominal"], "baselines":
        "against": ["antiresonance"], "share": 1.5}], "targets[0].share"),
     ([{"kind": "wins_share", "agents": ["ppo_stiffness"], "scenario": "nominal", "split": "iid",
        "against": ["antiresonance"]}], "targets[0]: needs share"),
+    ([{"kind": "wins_share", "agents": ["ppo_stiffness"], "scenario": "nominal", "split": "iid",
+       "against": ["antiresonance"], "share": 0.8}], "targets[0].split: the suite has no iid references"),
 ])
 def test_bad_target_sections_are_one_line_errors_naming_file_and_key(targets, fragment):
     with pytest.raises(UserError, match="^s.yaml: ") as err:

@@ -133,9 +133,10 @@ def validate_suite(suite: Any, origin: str = "suite") -> Suite:
                         f"got {agents!r}")
     validate_split(suite.get(SPLIT_KEY), suite["references"], origin)
     ladders = validate_ladders(suite["ladders"], len(suite["references"]), origin) if "ladders" in suite else None
-    targets = (validate_targets(suite["targets"], suite["agents"], suite["scenarios"], origin, suite["baselines"])
-               if "targets" in suite else ())
     listed_split = "ood" if suite.get(SPLIT_KEY) is not None else ""
+    splits = [s for s in (listed_split, "iid" if iid_refs else "") if s]
+    targets = (validate_targets(suite["targets"], suite["agents"], suite["scenarios"], origin, suite["baselines"],
+                                splits) if "targets" in suite else ())
     references = tuple(ReferenceSpec.of(r, listed_split) for r in suite["references"])
     references += tuple(ReferenceSpec.of(r, "iid") for r in iid_refs)
     labels = [r.label for r in references]

@@ -54,7 +54,7 @@ COMMON_KEYS = ("kind", "agents", "scenario")
 TARGET_SPLITS = ("iid", "ood", "all")
 
 
-def _validate_wins_share(t: dict, baselines: Sequence[str], where: str) -> None:
+def _validate_wins_share(t: dict, baselines: Sequence[str], splits: Sequence[str], where: str) -> None:
     if t["split"] not in TARGET_SPLITS:
         raise UserError(f"{where}.split must be one of {', '.join(TARGET_SPLITS)}, got {t['split']!r}")
     against = t["against"]
@@ -65,11 +65,16 @@ def _validate_wins_share(t: dict, baselines: Sequence[str], where: str) -> None:
             raise UserError(f"{where}.against: {a!r} is no model-based method of the suite; its baselines: "
                             f"{', '.join(b for b in baselines if b != 'optimal')}")
     check_number(t["share"], f"{where}.share", low=0.0, high=1.0)
+    if t["split"] != "all" and t["split"] not in splits:
+        # measured anyway it would count 0 cases and read "not met", as if the agents had lost
+        raise UserError(f"{where}.split: the suite has no {t['split']} references (the OOD split needs "
+                        f"training_family, the IID split iid_references); got {t['split']!r}")
 
 
 def validate_targets(targets: Any, agents: Sequence[str], scenarios: Sequence[str], origin: str,
-                     baselines: Sequence[str] = ()) -> tuple[Target, ...]:
-    """The suite's `targets` list, checked against its scenarios, agent paths and baselines."""
+                     baselines: Sequence[str] = (), splits: Sequence[str] = ()) -> tuple[Target, ...]:
+    """The suite's `targets` list, checked against its scenarios, agent paths, baselines and the splits its
+    references fall in ("iid", "ood")."""
     if not isinstance(targets, list) or not targets:
         raise UserError(f"{origin}: targets must be a non-empty list of targets, got {targets!r}")
     groups = {group_name(a) for a in agents}
@@ -100,7 +105,7 @@ def validate_targets(targets: Any, agents: Sequence[str], scenarios: Sequence[st
         if t["kind"] == "rms_at_most":
             check_number(t["rms_deg"], f"{where}.rms_deg", low=0.0)
         if t["kind"] == "wins_share":
-            _validate_wins_share(t, baselines, where)
+            _validate_wins_share(t, baselines, splits, where)
         out.append(Target(t["kind"], tuple(named), t["scenario"],
                           float(t["single_sine_within"]) if "single_sine_within" in t else None,
                           float(t["rms_deg"]) if "rms_deg" in t else None, t.get("split"),
