@@ -303,3 +303,7 @@ def test_the_front_is_drawn_as_energy_over_rms_error():
     fronts = [{"reference": "r", "replay_energy_j": e, "replay_rms_error_deg": rms, "converged": True}
               for e, rms in ((2.0, 0.5), (0.5, 2.0), (1.0, 1.0))]
     assert front_points(fronts, "r") == [(0.5, 2.0), (1.0, 1.0), (2.0, 0.5)]
+    # a solve whose replay terminated (no trajectory within the env's limits) is no point of the front
+    fronts.append({"reference": "r", "replay_energy_j": 0.1, "replay_rms_error_deg": 30.0, "converged": False,
+                   "replay_terminated": 1})
+    assert front_points(fronts, "r") == [(0.5, 2.0), (1.0, 1.0), (2.0, 0.5)]

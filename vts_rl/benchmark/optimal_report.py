@@ -88,6 +88,8 @@ def front_records(fronts: Sequence[dict[str, Any]], episodes: Sequence[dict[str,
 def _front_cell(record: dict[str, Any]) -> str:
     energy, _, converged, tighter = reported_point(record)
     notes = [] if converged else ["not converged"]
+    if record.get("replay_terminated") and tighter is None:
+        notes.append("replay terminated: no point of the front")
     if tighter is not None:
         notes.append(f"the RMS <= {tighter:g} deg solve")
     return fmt(energy) + (f" ({'; '.join(notes)})" if notes else "")

@@ -244,8 +244,10 @@ def ladder_plots(out: Path, summary: dict[tuple[str, str], Any], methods: Sequen
 
 def front_points(fronts: Sequence[dict[str, Any]], reference: str) -> list[tuple[float, float]]:
     """The front of one reference as (RMS error [deg], energy [J]) points by increasing error (what the
-    report shows for each: `optimal_report.reported_point`, which returns the energy first)."""
-    return sorted((reported_point(f)[1], reported_point(f)[0]) for f in fronts if f["reference"] == reference)
+    report shows for each: `optimal_report.reported_point`, which returns the energy first); a solve whose
+    replay terminated is no point of it (`optimal_report.optimum_points` leaves it out too)."""
+    return sorted((reported_point(f)[1], reported_point(f)[0]) for f in fronts
+                  if f["reference"] == reference and not f.get("replay_terminated"))
 
 
 def front_plot(out: Path, rows: Sequence[Row], methods: Sequence[Method], fronts: Sequence[dict[str, Any]],
@@ -264,7 +266,11 @@ def front_plot(out: Path, rows: Sequence[Row], methods: Sequence[Method], fronts
     fig, axes = plt.subplots(nrow, ncol, figsize=(3.4 * ncol, 3.0 * nrow + 1.0), squeeze=False)
     for ax, ref in zip(axes.ravel(), refs):
         pts = front_points(fronts, ref)
-        ax.plot(*zip(*pts), "k-", lw=1.2, marker=".", label="optimal front")
+        if pts:
+            ax.plot(*zip(*pts), "k-", lw=1.2, marker=".", label="optimal front")
+        else:  # every solve's replay terminated: the solver found no trajectory within the env's limits
+            ax.text(0.5, 0.5, "no trajectory found\nwithin the env's limits", transform=ax.transAxes,
+                    ha="center", va="center", fontsize=8)
         for name, kind, members in groups:
             sel = [at[(m, ref)] for m in members if (m, ref) in at]
             if not sel or kind == "optimal":
