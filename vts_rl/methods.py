@@ -48,7 +48,8 @@ BASELINES = {
                                        "dominant frequency (v1's 'oracle')"),
     **{name: (None, _mpc_description(settings)) for name, settings in MPC_METHODS.items()},
     OPTIMAL: (None, "trajectory-optimal torque and stiffness for the episode's true plant and start "
-                    "(CasADi/IPOPT), replayed open loop; RMS error bounded by the tolerance baseline's"),
+                    "(CasADi; vts_rl.optimal), replayed open loop; least energy at the tolerance baseline's RMS error "
+                    "and at the suite's front bounds"),
 }
 
 

@@ -135,6 +135,30 @@ def _write_report(out, suite, result, command) -> None:
     write_text(out / REPORT_FILE, "\n".join(md) + "\n")
 
 
+def _score_line(suite: Suite) -> str:
+    """What the normalized score and x optimal are measured against, for this suite's optimum."""
+    line = ("Normalized energy score: (E_stiff - E) / (E_stiff - E*), the stiff actuator 0 and the optimal-control "
+            "optimum 1, per case over the episodes the optimum was solved for")
+    opt = suite.optimal
+    if opt is None:
+        return line + " (this suite names no optimum: no score). x opponent: over the cases where both pass."
+    scenarios, seeds = suite.optimal_cases()
+    refs = len(suite.optimal_references())
+    line += (f" ({refs} of {len(suite.references)} references; scenarios {', '.join(scenarios)}; seeds "
+             f"{', '.join(map(str, seeds))}), E* the least energy at the method's own RMS error on that episode, "
+             "through its replayed solves (log-log between them, the loosest one's energy beyond), never a "
+             "looser optimum: a method that tracks better than every solved bound gets no score there")
+    if opt.front_rms_deg:
+        line += (f". The solves: the episode's own at the {opt.tolerance} law's error and a front at "
+                 f"{', '.join(f'{b:g}' for b in opt.front_rms_deg)} deg"
+                 + (" on every solved episode" if opt.front_episodes == "all" else
+                    f" on the first solved scenario and seed ({scenarios[0]}, seed {seeds[0]})"))
+    else:
+        line += (f". The only solve per episode is at the {opt.tolerance} law's error (no front), so the score is "
+                 "an upper bound of the score at a method's own error")
+    return line + ". x opponent: over the cases where both pass. x optimal: E / E*, same cases as the score."
+
+
 def _episode_count_line(suite, rows, methods) -> str:
     """"N episodes: M methods x ...", the optimal method's episodes counted apart where it solves a subset."""
     n_sc, n_ref, n_seed = len(suite.scenarios), len(suite.references), len(suite.seeds)
@@ -189,12 +213,7 @@ def _md_head(suite, result, command, verdicts) -> list:
         body = leaderboard_rows(results, split)
         if body:
             md += ["", f"### Leaderboard, split `{split}`", "", table(LEADERBOARD_COLUMNS, body)]
-    md += ["", "Normalized energy score: (E_stiff - E) / (E_stiff - E*), the stiff actuator 0 and the optimal-control "
-           "optimum 1, per case over the episodes the optimum was solved for, E* the least energy its solves found "
-           "at an RMS error no larger than the method's own on each episode (a method that tracks better than "
-           "every solved bound gets no score there; until the energy-vs-error fronts cover every episode the "
-           "solved bounds are few, so the score is an upper bound of the score at the method's own error). "
-           "x opponent: over the cases where both pass. x optimal: E / E*, same cases as the score."]
+    md += ["", _score_line(suite)]
     md += ["", _episode_count_line(suite, rows, methods), "", "## Methods", ""]
     if suite.training_family is None:
         md.append(table(["method", "kind", "env", "what it is"],

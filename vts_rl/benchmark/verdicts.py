@@ -18,10 +18,11 @@ default). The report shows apart how many cases pass on some evaluation seeds on
 Scores per (training seed, case), aggregated by IQM with 95 % intervals:
 
 - the *normalized energy score*: (E_stiff - E) / (E_stiff - E*), the stiff actuator 0 and the optimal-control
-  optimum 1 (D4RL's normalization), over the episodes the optimum was solved for, only where the optimum
-  tracks no better than the method on each of them (until the energy-vs-error fronts exist, the solved
-  bound is the antiresonance law's error: the score there is an upper bound of the score at the method's
-  own error; a method that tracks better than the solved optimum gets no score, counted as such);
+  optimum 1 (D4RL's normalization), over the episodes the optimum was solved for, E* the least energy at the
+  method's own RMS error on that episode's front through the replayed solves (`optimal.front`: log-log
+  between them, the loosest one's energy beyond; a suite without a front has one solve, at the tolerance
+  law's error, and the score there is an upper bound of the score at the method's own error); a method that
+  tracks better than every solved point gets no score, counted as such;
 - `x optimal` (E / E*, same cases) and `x opponent` (over cases where both pass) as secondary columns, with
   no floor constant (an E* of 0 J gives no ratio);
 - the RMS error [deg] over every case.
