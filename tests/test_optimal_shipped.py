@@ -149,6 +149,10 @@ def test_status_lists_the_solved_and_the_missing_problems_and_writes_nothing(tmp
         unsolved["tracking"]["rms_deg"])
     assert lines[5] == "front   missing nominal | sine 2.2 Hz | seed 0 | RMS <= 1 deg" + waits.format(0.5)
     assert lines[6].startswith("3 of 6 solved; solve time min ")
+    # per solver (the targets: median and 99th percentile per problem, share converged)
+    solvers = [line for line in lines[7:] if " problems, solve time median " in line]
+    assert solvers and all("99th percentile" in line and "; converged " in line for line in solvers)
+    assert sum(int(line.split(": ")[1].split(" ")[0]) for line in solvers) == 3
     assert not out.exists()
 
 

@@ -50,6 +50,14 @@ def summary_lines(solved: list[OptimalSolution], n_problems: int) -> list[str]:
         line += (f"; solve time min {times.min():.0f} s, median {np.median(times):.0f} s, "
                  f"max {times.max():.0f} s, total {times.sum() / 3600:.1f} h")
     lines = [line]
+    by_solver: dict[str, list] = {}
+    for sol in solved:  # a problem's solver: its attempts' (IPOPT for the older shipped ones)
+        by_solver.setdefault("/".join(sorted({a.get("solver", "ipopt") for a in sol.attempts})), []).append(sol)
+    for solver, sols in sorted(by_solver.items()):
+        t = np.array([sol.solve_time_s for sol in sols])
+        lines.append(f"{solver}: {len(sols)} problems, solve time median {np.median(t):.1f} s, 99th percentile "
+                     f"{np.percentile(t, 99):.1f} s, max {t.max():.1f} s; converged {sum(s.converged for s in sols)}"
+                     f" of {len(sols)}")
     spreads = [x for x in (starts_spread(sol) for sol in solved) if x is not None]
     if spreads:
         apart = [(low, high) for low, high in spreads if high > 1.01 * low + NEGLIGIBLE_J]
