@@ -307,3 +307,18 @@ def test_the_front_is_drawn_as_energy_over_rms_error():
     fronts.append({"reference": "r", "replay_energy_j": 0.1, "replay_rms_error_deg": 30.0, "converged": False,
                    "replay_terminated": 1})
     assert front_points(fronts, "r") == [(0.5, 2.0), (1.0, 1.0), (2.0, 0.5)]
+
+
+def test_the_score_line_says_what_the_optimum_was_solved_at():
+    """The report states, per suite, which episodes have an optimum and at which bounds; without a front the
+    score is an upper bound of the score at a method's own error, and it says so."""
+    from vts_rl.benchmark.report import _score_line
+
+    with_front = load_suite(ROOT / "configs" / "benchmark_optimal.yaml")
+    line = _score_line(with_front)
+    assert "(10 of 10 references; scenarios nominal; seeds 0, 1)" in line
+    assert "a front at 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1, 2, 5 deg on every solved episode" in line
+    assert "upper bound" not in line
+    data = with_front.as_dict()
+    data["optimal"]["front_rms_deg"] = []
+    assert "so the score is an upper bound" in _score_line(validate_suite(data))
