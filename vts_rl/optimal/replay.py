@@ -124,8 +124,9 @@ def env_trajectory(problem: dict[str, Any], start_state: np.ndarray, start_beari
     xs = np.empty(steps + 1)
     states[0], xs[0] = np.asarray(start_state, dtype=float), float(start_bearing_m)
     for n in range(steps):
-        r = control_step_scalar(*states[n], xs[n], float(torques_nm[n]), float(bearing_targets_m[n]), plant, mech,
-                                config.dt_sub_s, config.n_substeps)
+        q_o, dq_o, q_i, dq_i = (float(v) for v in states[n])
+        r = control_step_scalar(q_o, dq_o, q_i, dq_i, xs[n], float(torques_nm[n]), float(bearing_targets_m[n]),
+                                plant, mech, config.dt_sub_s, config.n_substeps)
         states[n + 1], xs[n + 1] = r[:4], r[4]
     return {"state": states, "bearing_position_m": xs, "stiffness_nm_per_rad": stiffness_from_length(xs, mech),
             "reference_rad": reference}
