@@ -5,6 +5,7 @@ suite are in docs/optimal.md, produced by `vts-rl optimal`.
 """
 
 import contextlib
+import dataclasses
 import math
 import os
 import signal
@@ -240,6 +241,12 @@ def test_a_looser_bound_starts_from_the_tighter_solution_once_it_is_solved(tmp_p
     # a start from a solution of another episode (seed 1: another start state) is refused
     with pytest.raises(optimal.solver.UserError, match="another horizon or start state"):
         optimal.solve(**{**loose, "seed": 1}, start_solutions={cache.problem_key(tight): a})
+    # ... but one whose start is the episode's to rounding is taken (solutions written before the fixed start
+    # was returned to the bit carry the interior point's copy of it, one ulp off)
+    off = dataclasses.replace(a, state=a.state.copy())
+    off.state[0, 0] = np.nextafter(off.state[0, 0], np.inf)
+    again = optimal.solve(**loose, start_solutions={cache.problem_key(tight): off})
+    assert again.converged and np.array_equal(again.state[0], a.state[0])  # the episode's start, exactly
     with pytest.raises(ValueError, match="neither solved nor among the problems"):
         batch.solve_all([loose], tmp_path / "empty", jobs=1, progress=False)
 

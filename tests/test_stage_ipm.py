@@ -48,6 +48,8 @@ def test_same_answer_as_ipopt_on_a_short_horizon():
     assert new.attempts[0]["solver"] == "stage_ipm" and old.attempts[0]["solver"] == "ipopt"
     assert new.total_energy_j == pytest.approx(old.total_energy_j, rel=1e-3)
     assert new.rms_error_deg <= 0.3 * (1 + 1e-6)
+    # the fixed start is returned as the episode's, to the bit (a "solution:KEY" start is checked against it)
+    assert np.array_equal(new.state[0], old.state[0]) and new.bearing_position_m[0] == old.bearing_position_m[0]
     _, metrics = optimal.replay(new)
     assert metrics["total_energy_j"] == pytest.approx(new.total_energy_j, rel=1e-9)
     assert not metrics["terminated"]

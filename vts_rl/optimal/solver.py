@@ -68,6 +68,9 @@ CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level", "Converged")  # IP
 METHODS = ("auto", "stage_ipm", "ipopt")
 
 
+START_ATOL = 1e-12  # [rad, rad/s, m]: a "solution:KEY" start must begin where the problem begins, to this
+
+
 def solution_start(key: str) -> str:
     """The start that begins from the solution of problem `key` (`cache.problem_key`), e.g. the same
     episode at a tighter RMS bound: its trajectory is feasible for every looser one."""
@@ -314,6 +317,8 @@ def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, contr
         terms = nlp.signed_terms(w, model, pattern)
     energies = {key: float(np.abs(terms[sl]).sum()) for key, sl in term_groups(config.n_substeps).items()}
     err = q_d_all[1:] - states[1:, 0]
+    if s0 is not None:  # a fixed start is the episode's to the bit (the interior point returns it to ~1e-17)
+        states[0], xs[0] = s0, x0
     return OptimalSolution(
         time_s=np.arange(steps) * config.period_s, input_torque_nm=taus, bearing_target_m=xs[:-1] + dxs,
         state=states, link_angle_rad=states[:, 0], bearing_position_m=xs,
@@ -354,8 +359,11 @@ def _solution_trajectory(name, key, start_solutions, steps, s0, x0):
     sol = (start_solutions or {}).get(key)
     if sol is None:
         raise UserError(f"optimal: start {name!r} needs that problem's solution (start_solutions has none)")
+    # the same start to rounding: solutions written before the fixed start was returned exactly carry the
+    # interior point's copy of it (1.4e-17 rad off on a v2 episode)
     if len(sol.input_torque_nm) != steps or (s0 is not None and not (
-            np.array_equal(sol.state[0], s0) and sol.bearing_position_m[0] == x0)):
+            np.allclose(sol.state[0], s0, rtol=0.0, atol=START_ATOL)
+            and abs(sol.bearing_position_m[0] - x0) <= START_ATOL)):
         raise UserError(f"optimal: start {name!r}: that solution has another horizon or start state than this "
                         "problem's")
     xs = np.asarray(sol.bearing_position_m, dtype=float)
