@@ -322,3 +322,20 @@ def test_the_score_line_says_what_the_optimum_was_solved_at():
     data = with_front.as_dict()
     data["optimal"]["front_rms_deg"] = []
     assert "so the score is an upper bound" in _score_line(validate_suite(data))
+
+
+def test_the_optimum_of_an_iid_reference_is_reported_under_its_suite_label(tmp_path):
+    """A drawn reference's problem holds it without the suite's name ("iid 01: ..."): its optimal row and
+    record carry the suite's label, as every other method's rows do (the v2 fronts run stopped on a KeyError)."""
+    suite = validate_suite({"version": 1, "seeds": [0], "episode_steps": 50, "scenarios": ["nominal"],
+                            "training_family": {"kinds": ["sine"], "frequency_hz": [1.5, 2.5],
+                                                "amplitude_deg": [5.0, 10.0]},
+                            "references": [{"kind": "sine", "frequency_hz": 0.3, "amplitude_deg": 10.0}],
+                            "iid_references": {"count": 1, "seed": 1},
+                            "baselines": ["antiresonance", "optimal"], "agents": [],
+                            "optimal": {"front_rms_deg": []}})  # every reference, the drawn one included
+    label = suite.references[1].label
+    assert label.startswith("iid 01: ")
+    result = run_suite(suite, root=ROOT, optimal_cache=tmp_path / "cache", jobs=1, solve_progress=False)
+    assert [r["reference"] for r in result.rows if r["method"] == "optimal"] == ["sine 0.3 Hz", label]
+    assert [r["reference"] for r in result.optimal] == ["sine 0.3 Hz", label]

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
 from typing import Any, Callable, Sequence
 
 import numpy as np
 
 from ..methods import OPTIMAL
-from ..suite_spec import ReferenceSpec, Suite, reference_label
+from ..suite_spec import ReferenceSpec, Suite
 from ..typing_aliases import PathLike, Row
 from .gate import annotate
 from .ladders import ladder_batch, ladder_tasks
@@ -156,6 +157,11 @@ def optimal_problems(suite: Suite) -> list:
     return suite_problems(suite, rms_error_by_episode(rows, tolerance))
 
 
+def _problem_reference(reference: dict[str, Any]) -> str:
+    """A reference as the optimal problems hold it (without the suite's `name`), as canonical JSON."""
+    return json.dumps({k: v for k, v in reference.items() if k != "name"}, sort_keys=True)
+
+
 def _run_optimal(suite, method, result, optimal_cache, jobs, solve_progress, backend="local", address=None):
     """Replay the optimal solution of every episode (solving the missing ones) and of every front point."""
     from ..optimal import cache
@@ -168,14 +174,17 @@ def _run_optimal(suite, method, result, optimal_cache, jobs, solve_progress, bac
                           address=address)
     # a bound's least energy found: its own solve or that of a tighter bound on the same episode
     chosen = least_energy_found([p for _, p in problems], solutions)
-    refs = {ref.label: ref for ref in suite.references}
+    # a problem's reference is the suite's without its `name` (a label, no part of the problem): an IID draw's
+    # label ("iid 01: sine 3.1 Hz") is found through the reference itself
+    refs = {_problem_reference(ref.as_dict()): ref for ref in suite.references}
     keys = sorted({cache.problem_key(p) for _, p in problems} | set(chosen.values()))
     replays = dict(zip(keys, replay_many([solutions[k] for k in keys])))  # every replay as batches
     for purpose, prob in problems:
         key = cache.problem_key(prob)
         sol = solutions[key]
         ep, metrics = replays[key]
-        label = reference_label(prob["reference"])
+        spec = refs[_problem_reference(prob["reference"])]
+        label = spec.label
         scenario, seed = prob["env_kwargs"]["scenario"], prob["seed"]
         record = {"purpose": purpose, "scenario": scenario, "reference": label, "seed": seed,
                   "tolerance_rms_deg": prob["tracking"]["rms_deg"], "solver_status": sol.solver_status,
@@ -194,8 +203,8 @@ def _run_optimal(suite, method, result, optimal_cache, jobs, solve_progress, bac
             result.fronts.append(record)
             continue
         result.optimal.append(record)
-        result.rows.append(_row(method, scenario, refs[label], seed, ep, metrics))
-        if is_trace_case(scenario, refs[label], seed):
+        result.rows.append(_row(method, scenario, spec, seed, ep, metrics))
+        if is_trace_case(scenario, spec, seed):
             result.traces[method.name] = _trace(ep)
 
 
