@@ -272,6 +272,13 @@ def test_replay_agreement_of_a_zero_energy_optimum_is_stated_in_joules_not_perce
                {**base, "reference": "sine 3.5 Hz", "optimizer_energy_j": 1.5e-13, "replay_energy_j": 3.5e-10}]
     line = optimal_checks(records)[1]
     assert "within 0.01 % (largest relative difference); 1 optimum below 1 mJ within 3.5e-10 J" in line, line
+    # a stopped iterate (it may violate the dynamics) is no check of the optimizer: the agreement is the
+    # converged solves'; its replay is counted where it terminated
+    stopped = {**base, "reference": "sine 7 Hz", "converged": False, "solver_status": "Infeasible_Problem_Detected",
+               "optimizer_energy_j": 118.4, "replay_energy_j": 10.0, "replay_terminated": 1}
+    lines = optimal_checks(records + [stopped])
+    assert "within 0.01 % (largest relative difference)" in lines[1] and "1 replays terminated early" in lines[1]
+    assert lines[-1] == "not converged: episode nominal / sine 7 Hz / seed 0: Infeasible_Problem_Detected"
 
 
 def test_the_front_table_names_a_tighter_solve_that_found_less_energy_and_the_episodes_own_point():
@@ -290,6 +297,11 @@ def test_the_front_table_names_a_tighter_solve_that_found_less_energy_and_the_ep
     del own["reported"]
     text = "\n".join(md_fronts([loose, own], [episode], "nominal", 0))
     assert "| sine 2 Hz | 1.780 at RMS <= 0.17 deg | 1.780 (the RMS <= 0.17 deg solve) | 0.900 |" in text, text
+    # a stopped iterate that misses its bound says where its replay is
+    tight = {**own, "tolerance_rms_deg": 0.01, "converged": False, "replay_energy_j": 41.1,
+             "replay_rms_error_deg": 0.289}
+    table_lines = md_fronts([tight, loose, own], [episode], "nominal", 0)
+    assert "| 41.1 (not converged; at 0.289 deg) |" in "\n".join(table_lines)
     assert ("a tighter bound's solve found less energy: front nominal / sine 2 Hz / seed 0 at RMS <= 0.5 deg: "
             "own solve 2.500 J, the RMS <= 0.17 deg solve 1.780 J (reported)") in optimal_checks([episode, loose, own])
 

@@ -22,22 +22,27 @@ def optimal_checks(records: Sequence[dict[str, Any]]) -> list[str]:
     if not records:
         return []
     conv = [r for r in records if r["converged"]]
-    diff = [abs(r["replay_energy_j"] - r["optimizer_energy_j"]) for r in records]
+    # the agreement is the converged solves' (a stopped iterate may violate the dynamics: its replay is what the
+    # env runs and what the report uses, not a check of the optimizer)
+    diff = [abs(r["replay_energy_j"] - r["optimizer_energy_j"]) for r in conv]
     # a relative difference means nothing where the optimum is ~0 J (a free resonance): those get an absolute one
-    rel = [d / r["optimizer_energy_j"] for d, r in zip(diff, records) if r["optimizer_energy_j"] >= RELATIVE_FLOOR_J]
-    tiny = [d for d, r in zip(diff, records) if r["optimizer_energy_j"] < RELATIVE_FLOOR_J]
+    rel = [d / r["optimizer_energy_j"] for d, r in zip(diff, conv) if r["optimizer_energy_j"] >= RELATIVE_FLOOR_J]
+    tiny = [d for d, r in zip(diff, conv) if r["optimizer_energy_j"] < RELATIVE_FLOOR_J]
     parts = [f"within {100 * max(rel):.2g} % (largest relative difference)"] if rel else []
     if tiny:
         parts.append(f"{len(tiny)} optim{'um' if len(tiny) == 1 else 'a'} below {RELATIVE_FLOOR_J * 1e3:g} mJ "
                      f"within {max(tiny):.2g} J")
-    agreement = "; ".join(parts)
+    agreement = "; ".join(parts) or "(no converged solve)"
     times = [r["solve_time_s"] for r in records]
-    lines = [f"{len(conv)} of {len(records)} solves converged (IPOPT `Solve_Succeeded` or acceptable level from "
-             "at least one start); the rest are listed below and their rows are the last iterate's replay.",
-             f"Replayed open loop in the env, energy agrees with the optimizer's {agreement}, RMS error at most "
-             f"{fmt(max(r['replay_rms_error_deg'] for r in records))}"
-             f" deg; {sum(r['replay_terminated'] for r in records)} replays terminated early.",
-             f"Solve time per case (all starts): median {np.median(times):.0f} s, max {max(times):.0f} s."]
+    lines = [f"{len(conv)} of {len(records)} solves converged (the solver's `Solve_Succeeded` / `Converged` or "
+             "acceptable level from at least one start); the rest are listed below and their rows are the last "
+             "iterate's replay (a trajectory the env runs: an upper bound at the error it reaches, unless it "
+             "terminated).",
+             f"Replayed open loop in the env, the converged solves' energy agrees with the optimizer's {agreement}; "
+             f"RMS error at most {fmt(max(r['replay_rms_error_deg'] for r in records))} deg over all solves; "
+             f"{sum(bool(r['replay_terminated']) for r in records)} replays terminated early (no point of a front).",
+             f"Solve time per case (all starts): median {np.median(times):.0f} s, 99th percentile "
+             f"{np.percentile(times, 99):.0f} s, max {max(times):.0f} s."]
     for r in records:
         if not r["converged"]:
             lines.append(f"not converged: {r['purpose']} {r['scenario']} / {r['reference']} / seed {r['seed']}: "
@@ -86,8 +91,10 @@ def front_records(fronts: Sequence[dict[str, Any]], episodes: Sequence[dict[str,
 
 
 def _front_cell(record: dict[str, Any]) -> str:
-    energy, _, converged, tighter = reported_point(record)
+    energy, rms, converged, tighter = reported_point(record)
     notes = [] if converged else ["not converged"]
+    if rms > record["tolerance_rms_deg"] * (1 + 1e-4):  # a stopped iterate that misses its bound: where it is
+        notes.append(f"at {fmt(rms)} deg")
     if record.get("replay_terminated") and tighter is None:
         notes.append("replay terminated: no point of the front")
     if tighter is not None:
