@@ -351,3 +351,17 @@ def test_the_optimum_of_an_iid_reference_is_reported_under_its_suite_label(tmp_p
     result = run_suite(suite, root=ROOT, optimal_cache=tmp_path / "cache", jobs=1, solve_progress=False)
     assert [r["reference"] for r in result.rows if r["method"] == "optimal"] == ["sine 0.3 Hz", label]
     assert [r["reference"] for r in result.optimal] == ["sine 0.3 Hz", label]
+
+
+def test_a_front_point_whose_reported_trajectory_terminated_is_no_point():
+    """A bound may report a tighter solve's trajectory; where that one's replay terminated, neither the
+    verdicts nor the plot use it, whatever the bound's own replay did."""
+    from vts_rl.benchmark.optimal_report import optimum_points
+    from vts_rl.benchmark.plots import front_points
+
+    base = {"scenario": "nominal", "seed": 0, "reference": "sine 7 Hz", "converged": False, "replay_terminated": 0,
+            "replay_energy_j": 130.0, "replay_rms_error_deg": 31.0}
+    via_terminated = {**base, "reported": {"from_rms_deg": 0.01, "converged": False, "replay_energy_j": 116.0,
+                                           "replay_rms_error_deg": 0.221, "replay_terminated": 1}}
+    assert optimum_points([], [via_terminated]) == {} and front_points([via_terminated], "sine 7 Hz") == []
+    assert optimum_points([], [base]) == {("nominal", "sine 7 Hz", 0): [(31.0, 130.0)]}

@@ -205,15 +205,23 @@ def test_a_bound_reports_the_least_energy_found_at_it_or_any_tighter_bound_of_th
     energy = [1.0, 1.5, 0.8, 0.8, 5.0, 0.1, 7.0]
     converged = [True, True, True, True, True, False, True]
     keys = [cache.problem_key(p) for p in probs]
-    sols = {k: SimpleNamespace(total_energy_j=e, converged=c) for k, e, c in zip(keys, energy, converged)}
+    rms = [0.2, 0.5, 1.0, 2.0, 0.1, 0.05, 0.5]  # each at its bound
+    sols = {k: SimpleNamespace(total_energy_j=e, converged=c, rms_error_deg=r)
+            for k, e, c, r in zip(keys, energy, converged, rms)}
     chosen = least_energy_found(probs, sols)
     assert chosen[keys[0]] == keys[0]  # nothing tighter
     assert chosen[keys[1]] == keys[0]  # its own solve found a worse local optimum than the 0.2 deg one
     assert chosen[keys[2]] == keys[2] and chosen[keys[3]] == keys[3]  # 0.8 J at 1 deg; 2 deg ties: its own
     assert chosen[keys[4]] == keys[4]  # the tighter 0.1 J did not converge
     assert chosen[keys[6]] == keys[4]  # seed 1 takes seed 1's solutions, never seed 0's cheaper ones
+    # a tighter stopped iterate that misses this bound is no answer here, however little it spends (a 0.01 deg
+    # solve that ended at 0.22 deg, for the 0.05 deg bound)
+    stopped, loose = case(0.01, seed=2), case(0.05, seed=2)
+    sols[cache.problem_key(stopped)] = SimpleNamespace(total_energy_j=0.5, converged=False, rms_error_deg=0.22)
+    sols[cache.problem_key(loose)] = SimpleNamespace(total_energy_j=3.0, converged=False, rms_error_deg=0.05)
+    assert least_energy_found([stopped, loose], sols)[cache.problem_key(loose)] == cache.problem_key(loose)
     other_starts = problem(ref, "nominal", 0, {"rms_deg": 3.0}, 1000, starts=("mid_range",))
-    sols[cache.problem_key(other_starts)] = SimpleNamespace(total_energy_j=2.0, converged=True)
+    sols[cache.problem_key(other_starts)] = SimpleNamespace(total_energy_j=2.0, converged=True, rms_error_deg=3.0)
     # the same episode solved from other starts is the same episode
     assert least_energy_found(probs + [other_starts], sols)[cache.problem_key(other_starts)] == keys[2]
     exact = problem(ref, "nominal", 0, "exact", 1000)

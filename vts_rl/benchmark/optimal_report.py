@@ -66,6 +66,12 @@ def reported_point(record: dict[str, Any]) -> tuple[float, float, bool, float | 
     return better["replay_energy_j"], better["replay_rms_error_deg"], better["converged"], better["from_rms_deg"]
 
 
+def reported_terminated(record: dict[str, Any]) -> bool:
+    """Whether the replay of what the report shows for an optimal record (its own solve or the tighter one
+    `reported_point` names) terminated: such a trajectory is no point of a front."""
+    return bool(record.get("reported", record).get("replay_terminated", record.get("replay_terminated")))
+
+
 def optimum_points(rows: Sequence[Row], fronts: Sequence[dict[str, Any]] = ()) -> dict:
     """{(scenario, reference, seed): [(RMS [deg], energy [J])]}: the optimal method's episode rows and its
     front solves (as the report shows them: `reported_point`), replayed in the env without terminating;
@@ -77,7 +83,7 @@ def optimum_points(rows: Sequence[Row], fronts: Sequence[dict[str, Any]] = ()) -
                 (r["rms_error_deg"], r["total_energy_j"]))
     for f in fronts:
         energy, rms, _, _ = reported_point(f)
-        if not f["replay_terminated"]:
+        if not reported_terminated(f):
             out.setdefault((f["scenario"], f["reference"], f["seed"]), []).append((rms, energy))
     return out
 
@@ -95,7 +101,7 @@ def _front_cell(record: dict[str, Any]) -> str:
     notes = [] if converged else ["not converged"]
     if rms > record["tolerance_rms_deg"] * (1 + 1e-4):  # a stopped iterate that misses its bound: where it is
         notes.append(f"at {fmt(rms)} deg")
-    if record.get("replay_terminated") and tighter is None:
+    if reported_terminated(record):
         notes.append("replay terminated: no point of the front")
     if tighter is not None:
         notes.append(f"the RMS <= {tighter:g} deg solve")

@@ -20,7 +20,7 @@ from .. import analysis
 from ..atomic import save_figure
 from ..plotting import pyplot
 from ..typing_aliases import Row
-from .optimal_report import reported_point
+from .optimal_report import reported_point, reported_terminated
 
 if TYPE_CHECKING:
     from ..benchmark.suite import Method
@@ -247,7 +247,7 @@ def front_points(fronts: Sequence[dict[str, Any]], reference: str) -> list[tuple
     report shows for each: `optimal_report.reported_point`, which returns the energy first); a solve whose
     replay terminated is no point of it (`optimal_report.optimum_points` leaves it out too)."""
     return sorted((reported_point(f)[1], reported_point(f)[0]) for f in fronts
-                  if f["reference"] == reference and not f.get("replay_terminated"))
+                  if f["reference"] == reference and not reported_terminated(f))
 
 
 def front_plot(out: Path, rows: Sequence[Row], methods: Sequence[Method], fronts: Sequence[dict[str, Any]],

@@ -198,7 +198,8 @@ def _run_optimal(suite, method, result, optimal_cache, jobs, solve_progress, bac
             record["reported"] = {"from_rms_deg": better.problem["tracking"]["rms_deg"],
                                   "converged": better.converged, "optimizer_energy_j": better.total_energy_j,
                                   "replay_energy_j": metrics["total_energy_j"],
-                                  "replay_rms_error_deg": metrics["rms_error_deg"]}
+                                  "replay_rms_error_deg": metrics["rms_error_deg"],
+                                  "replay_terminated": metrics["terminated"]}
         if purpose == "front":
             result.fronts.append(record)
             continue

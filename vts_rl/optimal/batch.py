@@ -22,6 +22,7 @@ from ..suite_spec import Suite, reference_label
 from ..typing_aliases import PathLike
 from ..workers import one_thread_each, stop_workers
 from . import cache, checkpoint
+from .front import RMS_MATCH_REL
 from .solver import solution_key, solution_start, solve, start_solution_keys
 
 if TYPE_CHECKING:
@@ -146,7 +147,9 @@ def least_energy_found(problems: Sequence[dict[str, Any]], solutions: dict[str, 
     found at b is the least over all of them. The solver finds local optima; without this a front
     point at 1 deg could show more energy than the episode's own solution at 0.2 deg, a front that
     rises as the bound loosens. "Best" is the solver's own rule: converged before not, then the
-    least energy. A problem without an RMS bound keeps its own solution."""
+    least energy. A tighter solve counts only where its trajectory meets this bound (a stopped
+    iterate may miss its own by far: a 0.01 deg solve that ended at 0.22 deg is no answer at 0.05 deg).
+    A problem without an RMS bound keeps its own solution."""
     # (key, episode, bound): the episode is the problem but its bound and the solver's starts
     entries = [(cache.problem_key(prob), cache.problem_key({**prob, "tracking": None, "starts": None}),
                 _rms_bound_deg(prob)) for prob in problems]
@@ -159,7 +162,8 @@ def least_energy_found(problems: Sequence[dict[str, Any]], solutions: dict[str, 
         if bound is None:
             chosen[key] = key
             continue
-        feasible = [k for b, k in by_case[case] if b <= bound]
+        feasible = [k for b, k in by_case[case]
+                    if b <= bound and solutions[k].rms_error_deg <= bound * (1.0 + RMS_MATCH_REL)]
         # max over (converged, -energy); the own key first, so that a tie keeps it
         chosen[key] = max([key] + [k for k in feasible if k != key],
                           key=lambda k: (solutions[k].converged, -solutions[k].total_energy_j))
