@@ -33,11 +33,12 @@ references:
 # fixed before any method ran on them (no training run, study or other suite seeds a generator with it)
 iid_references: {count: 24, seed: 564738291}
 baselines: [antiresonance, second_mode, stiff, oracle, mpc_h0.25, mpc_h0.25_w1e4, optimal]
-# `optimal`: v2's shipped optima of the nominal plant's seed-0 episodes of the nine first references (the same
-# problems: v2's references 0-6, 9 and 10), least energy at the antiresonance law's RMS error (v2's rule; the
-# fronts issue replaces it)
-optimal: {tolerance: antiresonance, front_rms_deg: [], scenarios: [nominal], seeds: [0],
-          references: [0, 1, 2, 3, 4, 5, 6, 7, 8]}
+# `optimal`: v2's shipped optima of the nominal plant's seed-0 episodes of the twelve OOD references (the same
+# problems: v2's references 0-6 and 9-13), each at the antiresonance law's RMS error and on v2's front of RMS
+# bounds, so every method is placed against the least energy at its own error there; the 24 IID references
+# have none yet (264 more solves, about 75 CPU-min: `vts-rl optimal --suite` with them listed here)
+optimal: {tolerance: antiresonance, front_rms_deg: [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0],
+          scenarios: [nominal], seeds: [0], references: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]}
 # the broad_band imitation agent over five training seeds, and every agent of benchmark v2 (held out too)
 agents: [agents/bc_vts, agents/seeds/bc_vts/seed_1, agents/seeds/bc_vts/seed_2, agents/seeds/bc_vts/seed_3,
          agents/seeds/bc_vts/seed_4,

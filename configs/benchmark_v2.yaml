@@ -39,13 +39,15 @@ references:
 # seeds a generator with it), appended after the listed ones as "iid 01: ..." (vts_rl/benchmark/split.py)
 iid_references: {count: 24, seed: 918273645}
 baselines: [antiresonance, second_mode, stiff, oracle, mpc_h0.25, mpc_h0.25_w1e4, optimal]
-# `optimal`: the trajectory optimum (vts_rl.optimal) of the nominal plant's seed-0 episodes of the eleven
-# first references (the normalized score's 1); the other episodes (friction, mismatch, noise, seeds 1-9, the
-# added and IID references) are the fronts issue's coverage: days of IPOPT at today's solve times. Least energy from the episode's own start at an RMS error no larger than the
-# antiresonance baseline's. The 11 solutions ship (4.7 h of solves, resumable; --status lists them) from
-#   VTS_RL_OPTIMAL_COMPILE=1 vts-rl optimal --suite configs/benchmark_v2.yaml --out vts_rl/data/optimal --jobs 2
-optimal: {tolerance: antiresonance, front_rms_deg: [], scenarios: [nominal], seeds: [0],
-          references: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10]}
+# `optimal`: the trajectory optimum (vts_rl.optimal) of the nominal plant's seed-0 episode of every reference:
+# its least energy from the episode's own start at the antiresonance baseline's RMS error (one named point)
+# and at each RMS bound of the front (0.01-5 deg, each started from the next tighter solve), so that every
+# method is placed against the least energy at its own error (the normalized score's 1). The other episodes
+# (friction, mismatch, noise, seeds 1-9) have none yet: about 54 CPU-h at the measured solve times. The 380
+# solutions ship (--status lists them with their solve times; docs/optimal.md) from
+#   vts-rl optimal --suite configs/benchmark_v2.yaml --out vts_rl/data/optimal --jobs 2
+optimal: {tolerance: antiresonance, front_rms_deg: [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0],
+          scenarios: [nominal], seeds: [0]}
 # every PPO agent over five training seeds (seed 0 is the shipped agent, seeds 1-4 in agents/seeds;
 # agents/README.md), the robust agent (domain randomization, configs/ppo_robust.yaml; five seeds), and the
 # off-policy agents on the stiffness task (SAC, TD3, TQC; five seeds each)
