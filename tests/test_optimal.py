@@ -132,7 +132,12 @@ def test_cache_round_trip_and_keys(tmp_path, sine_free):
     cache.save(tmp_path, key, sine_free)
     back = cache.lookup(key, [tmp_path])
     np.testing.assert_array_equal(back.input_torque_nm, sine_free.input_torque_nm)
-    np.testing.assert_array_equal(back.state, sine_free.state)
+    np.testing.assert_array_equal(back.bearing_target_m, sine_free.bearing_target_m)
+    # the file keeps the controls and the start; the rest is the env's trajectory under them, the optimizer's
+    # to its dynamics residual (converged: ~1e-14 here)
+    np.testing.assert_array_equal(back.state[0], sine_free.state[0])
+    np.testing.assert_allclose(back.state, sine_free.state, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(back.stiffness_nm_per_rad, sine_free.stiffness_nm_per_rad, rtol=1e-9)
     assert back.total_energy_j == sine_free.total_energy_j and back.problem == sine_free.problem
     other = {**sine_free.problem, "seed": 1}
     assert cache.problem_key(other) != key

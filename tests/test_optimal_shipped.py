@@ -97,7 +97,7 @@ def test_every_shipped_solution_replays_in_its_env(path):
 def test_a_shipped_file_holds_the_controls_and_start_and_loads_the_trajectory_the_env_runs(tmp_path):
     """The file keeps what fixes a solution (torques, bearing targets, start: float64); loading restores
     the states the env runs under them, the replay's link angle, and saving again gives the same bytes."""
-    path = SHIPPED_FILES[0]
+    path = next(p for p in SHIPPED_FILES if cache.load(p).converged)  # its replay runs the whole episode
     with np.load(path, allow_pickle=False) as data:
         assert set(data.files) == {"meta", *cache.STORED, "start_state", "start_bearing_position_m"}
         assert all(data[name].dtype == np.float64 for name in data.files if name != "meta")
