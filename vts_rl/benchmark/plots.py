@@ -18,6 +18,7 @@ import numpy as np
 
 from .. import analysis
 from ..atomic import save_figure
+from ..optimal.front import Front
 from ..plotting import pyplot
 from ..typing_aliases import Row
 from .optimal_report import reported_point, reported_terminated
@@ -267,7 +268,12 @@ def front_plot(out: Path, rows: Sequence[Row], methods: Sequence[Method], fronts
     for ax, ref in zip(axes.ravel(), refs):
         pts = front_points(fronts, ref)
         if pts:
-            ax.plot(*zip(*pts), "k-", lw=1.2, marker=".", label="optimal front")
+            # the solves as dots, the front the verdicts use as the line: made monotone (the least energy at an
+            # error or tighter), straight between points on these log axes as the log-log interpolation is
+            errors, energies = zip(*pts)
+            front = Front.from_points(errors, energies, np.ones(len(pts), bool), errors)
+            ax.plot(front.bounds_deg, front.energies_j, "k-", lw=1.2, label="optimal front")
+            ax.scatter(errors, energies, s=9, c="k", zorder=2, label="optimizer's solves (replayed)")
         else:  # every solve's replay terminated: the solver found no trajectory within the env's limits
             ax.text(0.5, 0.5, "no trajectory found\nwithin the env's limits", transform=ax.transAxes,
                     ha="center", va="center", fontsize=8)
