@@ -99,35 +99,41 @@ def replay_many(solutions: Sequence[OptimalSolution]) -> list[tuple[Episode, dic
     return out
 
 
-def env_trajectory(problem: dict[str, Any], start_state: np.ndarray, start_bearing_m: float, torques_nm: np.ndarray,
-                   bearing_targets_m: np.ndarray) -> dict[str, np.ndarray]:
-    """The period-end trajectory the env runs under held torques [Nm] and bearing targets [m] from a start
-    (`sim.control_step_scalar`, the env's own period on the episode's true plant): `state` (N + 1, 4)
-    [rad, rad/s], `bearing_position_m` (N + 1,), `stiffness_nm_per_rad` (N + 1,) and `reference_rad` (N + 1,).
-    A stored solution keeps only its controls and start (`cache`); this restores the rest. It is the optimizer's
-    own trajectory up to the residual of its dynamics constraints: on the 293 solutions shipped before the
-    change, within 2.5e-5 rad (state) and 5e-3 Nm/rad where the solver converged, up to 0.018 rad where it
-    stopped at its iteration limit (an iterate that violates the dynamics; the env's trajectory is the one run)."""
+def _episode_plant(problem: dict[str, Any]) -> tuple[np.ndarray, np.ndarray, Any, Any]:
+    """(plant, mechanism, env config, reference) of a problem's episode: its env reset to the problem's seed,
+    so a mismatch draw is the episode's true plant."""
     from ..baselines import find_batch
-    from ..mechanism import stiffness_from_length
-    from ..sim import control_step_scalar
 
     env = make_env(problem["reference"], problem["duration_s"], problem["control_hz"], problem["env_kwargs"],
                    problem["params"])
     batch = find_batch(env)
     env.reset(seed=problem["seed"])
-    plant, mech, config = batch.plants[0].copy(), batch.mechs[0].copy(), batch.config
-    steps = len(torques_nm)
-    reference = batch.references[0].sample(np.arange(steps + 1) * config.period_s)[:, 0]
+    out = batch.plants[0].copy(), batch.mechs[0].copy(), batch.config, batch.references[0]
     env.close()
+    return out
+
+
+def env_trajectory(problem: dict[str, Any], start_state: np.ndarray, start_bearing_m: float, torques_nm: np.ndarray,
+                   bearing_targets_m: np.ndarray) -> dict[str, np.ndarray]:
+    """The period-end trajectory the env runs under held torques [Nm] and bearing targets [m] from a start
+    (`sim.control_step`, the env's own period on the episode's true plant): `state` (N + 1, 4)
+    [rad, rad/s], `bearing_position_m` (N + 1,), `stiffness_nm_per_rad` (N + 1,) and `reference_rad` (N + 1,).
+    A stored solution keeps only its controls and start (`cache`); this restores the rest. It is the optimizer's
+    own trajectory up to the residual of its dynamics constraints: on the 293 solutions shipped before the
+    change, within 2.5e-5 rad (state) and 5e-3 Nm/rad where the solver converged, up to 0.018 rad where it
+    stopped at its iteration limit (an iterate that violates the dynamics; the env's trajectory is the one run)."""
+    from ..mechanism import stiffness_from_length
+    from ..sim import control_step
+
+    plant, mech, config, ref = _episode_plant(problem)
+    steps = len(torques_nm)
+    reference = ref.sample(np.arange(steps + 1) * config.period_s)[:, 0]
     states = np.empty((steps + 1, 4))
     xs = np.empty(steps + 1)
     states[0], xs[0] = np.asarray(start_state, dtype=float), float(start_bearing_m)
     for n in range(steps):
-        q_o, dq_o, q_i, dq_i = (float(v) for v in states[n])
-        r = control_step_scalar(q_o, dq_o, q_i, dq_i, xs[n], float(torques_nm[n]), float(bearing_targets_m[n]),
-                                plant, mech, config.dt_sub_s, config.n_substeps)
-        states[n + 1], xs[n + 1] = r[:4], r[4]
+        states[n + 1], xs[n + 1], _ = control_step(states[n], xs[n], float(torques_nm[n]), float(bearing_targets_m[n]),
+                                                   plant, mech, config.dt_sub_s, config.n_substeps)
     return {"state": states, "bearing_position_m": xs, "stiffness_nm_per_rad": stiffness_from_length(xs, mech),
             "reference_rad": reference}
 
@@ -144,15 +150,10 @@ def integrate_independently(solution: OptimalSolution, rtol: float = 1e-10, atol
     """
     from scipy.integrate import solve_ivp
 
-    from ..baselines import find_batch
     from ..dynamics import accelerations
 
-    env = replay_env(solution)
-    batch = find_batch(env)
-    env.reset(seed=solution.problem["seed"])
-    plant, mech = batch.plants[0].copy(), batch.mechs[0].copy()
-    n_sub, h = batch.config.n_substeps, batch.config.dt_sub_s
-    env.close()
+    plant, mech, config, _ = _episode_plant(solution.problem)
+    n_sub, h = config.n_substeps, config.dt_sub_s
     reach = mech[4] * h
     state = solution.state[0].astype(float).copy()
     x = float(solution.bearing_position_m[0])
