@@ -158,8 +158,10 @@ def optimal_problems(suite: Suite) -> list:
 
 
 def _problem_reference(reference: dict[str, Any]) -> str:
-    """A reference as the optimal problems hold it (without the suite's `name`), as canonical JSON."""
-    return json.dumps({k: v for k, v in reference.items() if k != "name"}, sort_keys=True)
+    """A reference as the optimal problems hold it (`optimal.batch.problem_reference`), as canonical JSON."""
+    from ..optimal.batch import problem_reference
+
+    return json.dumps(problem_reference(reference), sort_keys=True)
 
 
 def _run_optimal(suite, method, result, optimal_cache, jobs, solve_progress, backend="local", address=None):

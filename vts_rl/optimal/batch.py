@@ -43,13 +43,18 @@ def tolerance_deg(measured_rms_deg: float) -> float:
     return math.ceil(measured_rms_deg * scale) / scale
 
 
+def problem_reference(reference: dict[str, Any]) -> dict[str, Any]:
+    """A suite's reference as a problem holds it: without its `name` (a label, no part of the problem)."""
+    return {k: v for k, v in reference.items() if k != "name"}
+
+
 def problem(reference: dict[str, Any] | Reference, scenario: str, seed: int, tracking: str | dict[str, float],
             episode_steps: int, control_hz: float = 100.0, initial_state: str = "episode",
             starts: Sequence[str] = SUITE_STARTS) -> dict[str, Any]:
     """The keyword arguments of `solve` for one suite case (also the cache key's content; a suite's
     `name` for the reference is a label, not part of the problem)."""
     if isinstance(reference, dict):
-        reference = {k: v for k, v in reference.items() if k != "name"}
+        reference = problem_reference(reference)
     return {"reference": reference, "duration_s": episode_steps / control_hz, "control_hz": control_hz,
             "tracking": tracking, "initial_state": initial_state, "env_kwargs": {"scenario": scenario},
             "seed": seed, "params": None, "stiffness": "free", "starts": list(starts)}
