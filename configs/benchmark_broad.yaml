@@ -37,7 +37,7 @@ baselines: [antiresonance, second_mode, stiff, oracle, mpc_h0.25, mpc_h0.25_w1e4
 # problems: v2's references 0-6 and 9-13), each at the antiresonance law's RMS error and on v2's front of RMS
 # bounds, so every method is placed against the least energy at its own error there; the 24 IID references
 # have none yet (264 more solves, about 75 CPU-min: `vts-rl optimal --suite` with them listed here)
-optimal: {tolerance: antiresonance, front_rms_deg: [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0],
+optimal: {tolerance: antiresonance, front_rms_deg: [0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0],
           scenarios: [nominal], seeds: [0], references: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]}
 # the broad_band imitation agent over five training seeds, and every agent of benchmark v2 (held out too)
 agents: [agents/bc_vts, agents/seeds/bc_vts/seed_1, agents/seeds/bc_vts/seed_2, agents/seeds/bc_vts/seed_3,

@@ -29,7 +29,8 @@ optimal:
   tolerance: antiresonance
   # the front of every episode on a log-spaced grid (vts_rl.optimal.front.FRONT_GRID_DEG): each method is
   # placed against its own episode's front at its own RMS error
-  # 0.01 and 0.02 deg: the MPC baselines track at 0.03-0.06 deg, tighter than the 0.05 deg point
-  front_rms_deg: [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0]
+  # 0.02 deg: the MPC baselines track at 0.03-0.06 deg, tighter than the 0.05 deg point; no 0.01 deg: below what
+  # the episode's start allows (its first 10 periods alone give RMS >= 0.016 deg at seed 0, docs/optimal.md)
+  front_rms_deg: [0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0]
   front_episodes: all
 agents: []

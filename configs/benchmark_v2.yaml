@@ -46,7 +46,7 @@ baselines: [antiresonance, second_mode, stiff, oracle, mpc_h0.25, mpc_h0.25_w1e4
 # (friction, mismatch, noise, seeds 1-9) have none yet: about 54 CPU-h at the measured solve times. The 380
 # solutions ship (--status lists them with their solve times; docs/optimal.md) from
 #   vts-rl optimal --suite configs/benchmark_v2.yaml --out vts_rl/data/optimal --jobs 2
-optimal: {tolerance: antiresonance, front_rms_deg: [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0],
+optimal: {tolerance: antiresonance, front_rms_deg: [0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0],
           scenarios: [nominal], seeds: [0]}
 # every PPO agent over five training seeds (seed 0 is the shipped agent, seeds 1-4 in agents/seeds;
 # agents/README.md), the robust agent (domain randomization, configs/ppo_robust.yaml; five seeds), and the

@@ -65,25 +65,29 @@ def test_a_suite_with_optimal_needs_its_tolerance_baseline():
         validate_suite({**TINY, "baselines": ["antiresonance", "optimal"], "optimal": {"front_episodes": "every"}})
 
 
-def test_fronts_on_every_episode_chain_each_bound_from_the_tighter_one():
+def test_fronts_on_every_episode_chain_outward_from_the_episode_bound():
     suite = validate_suite({**TINY, "baselines": ["antiresonance", "optimal"], "seeds": [0, 1],
-                            "optimal": {"front_rms_deg": [1.0, 0.5], "front_episodes": "all"}})
+                            "optimal": {"front_rms_deg": [1.0, 0.2, 2.0, 0.5], "front_episodes": "all"}})
     tolerances = {(sc, spec.label, seed): 0.7 for sc in suite.scenarios for spec in suite.references
                   for seed in suite.seeds}
     problems = suite_problems(suite, tolerances)
     fronts = [p for purpose, p in problems if purpose == "front"]
     episodes = [p for purpose, p in problems if purpose == "episode"]
-    assert len(fronts) == 2 * len(episodes)  # every episode, both bounds
+    assert len(fronts) == 4 * len(episodes)  # every episode, every bound
     def same(p, seed):
         return (p["seed"] == seed and p["reference"] == fronts[0]["reference"]
                 and p["env_kwargs"]["scenario"] == "friction")
     for seed in (0, 1):
-        own = [p for p in fronts if same(p, seed)]
-        assert [p["tracking"]["rms_deg"] for p in own] == [0.5, 1.0]
-        # 0.5 deg: tighter than the episode's own 0.7 deg bound, from the rollouts; 1 deg: from the 0.7 deg solve
-        assert own[0]["starts"] == list(SUITE_STARTS)
+        own = {p["tracking"]["rms_deg"]: p for p in fronts if same(p, seed)}
+        assert sorted(own) == [0.2, 0.5, 1.0, 2.0]
         episode, = [p for p in episodes if same(p, seed)]
-        assert own[1]["starts"] == [solution_start(cache.problem_key(episode))]
+        assert episode["starts"] == list(SUITE_STARTS)  # the chain's head: the episode's own 0.7 deg bound
+        def start_of(bound):
+            return own[bound]["starts"]
+        # looser bounds from the next tighter solve (feasible for them), tighter ones from the next looser
+        assert start_of(1.0) == start_of(0.5) == [solution_start(cache.problem_key(episode))]
+        assert start_of(2.0) == [solution_start(cache.problem_key(own[1.0]))]
+        assert start_of(0.2) == [solution_start(cache.problem_key(own[0.5]))]
 
 
 def test_the_optimal_method_may_solve_a_subset_of_the_scenarios_and_seeds():

@@ -264,7 +264,7 @@ def test_a_looser_bound_starts_from_the_tighter_solution_once_it_is_solved(tmp_p
         batch.solve_all([loose], tmp_path / "empty", jobs=1, progress=False)
 
 
-def test_each_front_point_starts_from_the_next_tighter_bound_of_its_episode():
+def test_each_front_point_starts_from_its_neighbour_towards_the_episode_bound():
     from vts_rl.benchmark.suite import reference_label, validate_suite
     from vts_rl.optimal.batch import SUITE_STARTS, suite_problems
     from vts_rl.optimal.solver import solution_start
@@ -287,7 +287,7 @@ def test_each_front_point_starts_from_the_next_tighter_bound_of_its_episode():
     assert fronts[(a, 0.5)]["starts"] == from_(episodes[a])
     assert fronts[(a, 1.0)]["starts"] == from_(fronts[(a, 0.5)])
     assert fronts[(a, 2.0)]["starts"] == from_(fronts[(a, 1.0)])
-    assert fronts[(b, 0.5)]["starts"] == list(SUITE_STARTS)  # tighter than the episode's own bound
+    assert fronts[(b, 0.5)]["starts"] == from_(episodes[b])  # tighter than the episode's own bound: from it
     assert fronts[(b, 1.0)]["starts"] == from_(episodes[b])
     assert fronts[(b, 2.0)]["starts"] == from_(fronts[(b, 1.0)])
 

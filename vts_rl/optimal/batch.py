@@ -5,8 +5,8 @@ For every (scenario, reference, seed) episode of the suite (or of the scenarios 
 start with the episode's true plant, at the suite's tracking tolerance (default: RMS error no larger
 than the antiresonance baseline's on that episode). For every reference, on the first of those scenarios
 and seeds (or on every one of those episodes, `front_episodes: all`): the energy-versus-RMS-error front at
-the suite's `front_rms_deg` tolerances, each point started from the solution of the next tighter bound of
-its episode (feasible for it).
+the suite's `front_rms_deg` tolerances, chained from the episode's own problem: each looser bound started
+from the solution of its tighter neighbour (feasible for it), each tighter bound from its looser one.
 """
 
 from __future__ import annotations
@@ -87,16 +87,25 @@ def suite_problems(suite: Suite, tolerance_rms_deg: dict) -> list:
 
 def _front_problems(ref: dict, scenario: str, seed: int, bounds_deg: Sequence[float], steps: int,
                     episode_tol: float) -> list:
-    """One episode's front: each bound started from the solution of the next tighter one solved (the
-    episode's own problem at `episode_tol` among them), the tightest from the baseline rollouts."""
+    """One episode's front, chained from the episode's own problem at `episode_tol` (solved from the
+    baseline rollouts): each looser bound starts from the solution of the next tighter one solved (feasible
+    for it), each tighter bound from that of the next looser one (a nearby trajectory).
+
+    Why the tighter bounds go down from the episode's bound: started from the rollouts (0.1-0.4 deg off at
+    the tightest bounds) or from a tighter bound's stopped iterate, 15 of benchmark v2's 48 solves at
+    0.02 deg stopped, some at 0.3-0.9 deg; from the 0.05 deg solution the two tried (0.3 Hz and 3.1 Hz
+    sines, stopped at 0.80 and 0.28 deg) converged. The least energy at a bound stays the least over it
+    and every tighter bound (`least_energy_found`), so the front is monotone either way."""
+    own = problem(ref, scenario, seed, {"rms_deg": episode_tol}, steps)
     out = []
-    tighter = {episode_tol: problem(ref, scenario, seed, {"rms_deg": episode_tol}, steps)}
-    for tol in sorted(float(t) for t in bounds_deg):
-        below = [b for b in tighter if b < tol]
-        starts = [solution_start(cache.problem_key(tighter[max(below)]))] if below else SUITE_STARTS
-        prob = problem(ref, scenario, seed, {"rms_deg": tol}, steps, starts=starts)
-        tighter[tol] = prob
-        out.append(("front", prob))
+    for side in (sorted(float(t) for t in bounds_deg if t >= episode_tol),
+                 sorted((float(t) for t in bounds_deg if t < episode_tol), reverse=True)):
+        previous = own
+        for tol in side:
+            prob = problem(ref, scenario, seed, {"rms_deg": tol}, steps,
+                           starts=[solution_start(cache.problem_key(previous))])
+            out.append(("front", prob))
+            previous = prob
     return out
 
 

@@ -25,10 +25,12 @@ import numpy as np
 
 from ..typing_aliases import ArrayLike
 
-# log-spaced over the errors the benchmark's methods reach (0.01-5 deg: the MPC baselines track at
-# 0.03-0.06 deg, the laws at 0.1-0.4); the tightest feasible bound of an episode is below the grid where
-# its start allows (not computed yet: the grid's first point is the tightest solved)
-FRONT_GRID_DEG = (0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0)
+# log-spaced over the errors the benchmark's methods reach (0.02-5 deg: the MPC baselines track at
+# 0.03-0.06 deg, the laws at 0.1-0.4). Not 0.01 deg: below what an episode's start allows (the link starts
+# 0.23 deg off the reference at seed 0, 0.44 deg at seed 1; in every solution the first 10 periods alone
+# give RMS >= 0.016 / 0.023 deg, and all 58 solves at 0.01 deg stopped at 0.0136 deg or more). The
+# tightest feasible bound itself is not computed (the grid's first point is the tightest solved).
+FRONT_GRID_DEG = (0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0)
 ENERGY_FLOOR_J = 1e-9  # log interpolation needs E > 0; a front at 0 J is at the floor
 INSIDE, TIGHTER, LOOSER = "on the front", "tighter than the front", "looser than the front"
 # An optimum solved at a method's own error meets it to IPOPT's feasibility tolerance (5e-5 of the bound,
