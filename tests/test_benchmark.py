@@ -15,7 +15,7 @@ from vts_rl.evaluation import run_episode
 from vts_rl.optimal import cache
 from vts_rl.optimal.batch import SUITE_STARTS, suite_problems, tolerance_deg
 from vts_rl.optimal.front import FRONT_GRID_DEG
-from vts_rl.optimal.solver import solution_start
+from vts_rl.optimal.solver import IF_NOT_CONVERGED, solution_start
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = {
@@ -85,9 +85,11 @@ def test_fronts_on_every_episode_chain_outward_from_the_episode_bound():
         def start_of(bound):
             return own[bound]["starts"]
         # looser bounds from the next tighter solve (feasible for them), tighter ones from the next looser
-        assert start_of(1.0) == start_of(0.5) == [solution_start(cache.problem_key(episode))]
+        assert start_of(1.0) == [solution_start(cache.problem_key(episode))]
         assert start_of(2.0) == [solution_start(cache.problem_key(own[1.0]))]
-        assert start_of(0.2) == [solution_start(cache.problem_key(own[0.5]))]
+        # tighter ones fall back on the rollouts where the looser neighbour's start does not converge
+        assert start_of(0.5) == [solution_start(cache.problem_key(episode)), IF_NOT_CONVERGED, *SUITE_STARTS]
+        assert start_of(0.2) == [solution_start(cache.problem_key(own[0.5])), IF_NOT_CONVERGED, *SUITE_STARTS]
 
 
 def test_the_optimal_method_may_solve_a_subset_of_the_scenarios_and_seeds():
@@ -333,7 +335,7 @@ def test_the_score_line_says_what_the_optimum_was_solved_at():
     with_front = load_suite(ROOT / "configs" / "benchmark_optimal.yaml")
     line = _score_line(with_front)
     assert "(10 of 10 references; scenarios nominal; seeds 0, 1)" in line
-    assert "a front at 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1, 2, 5 deg on every solved episode" in line
+    assert "a front at 0.02, 0.05, 0.1, 0.2, 0.5, 1, 2, 5 deg on every solved episode" in line
     assert "upper bound" not in line
     data = with_front.as_dict()
     data["optimal"]["front_rms_deg"] = []

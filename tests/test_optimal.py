@@ -267,7 +267,7 @@ def test_a_looser_bound_starts_from_the_tighter_solution_once_it_is_solved(tmp_p
 def test_each_front_point_starts_from_its_neighbour_towards_the_episode_bound():
     from vts_rl.benchmark.suite import reference_label, validate_suite
     from vts_rl.optimal.batch import SUITE_STARTS, suite_problems
-    from vts_rl.optimal.solver import solution_start
+    from vts_rl.optimal.solver import IF_NOT_CONVERGED, solution_start
 
     refs = [SINE, {"kind": "sine", "frequency_hz": 3.5, "amplitude_deg": 10.0}]
     suite = validate_suite({"version": 1, "scenarios": ["nominal"], "seeds": [0], "episode_steps": 1000,
@@ -287,7 +287,8 @@ def test_each_front_point_starts_from_its_neighbour_towards_the_episode_bound():
     assert fronts[(a, 0.5)]["starts"] == from_(episodes[a])
     assert fronts[(a, 1.0)]["starts"] == from_(fronts[(a, 0.5)])
     assert fronts[(a, 2.0)]["starts"] == from_(fronts[(a, 1.0)])
-    assert fronts[(b, 0.5)]["starts"] == from_(episodes[b])  # tighter than the episode's own bound: from it
+    # tighter than the episode's own bound: from it, then from the rollouts if that does not converge
+    assert fronts[(b, 0.5)]["starts"] == from_(episodes[b]) + [IF_NOT_CONVERGED, *SUITE_STARTS]
     assert fronts[(b, 1.0)]["starts"] == from_(episodes[b])
     assert fronts[(b, 2.0)]["starts"] == from_(fronts[(b, 1.0)])
 
@@ -343,3 +344,27 @@ def _terminate_and_check(proc):
     while alive(children) and time.time() < deadline:
         time.sleep(0.2)
     assert not alive(children), f"outlived its campaign: {alive(children)}"
+
+
+@pytest.mark.parametrize("first_converges", [True, False])
+def test_starts_after_if_not_converged_are_tried_only_where_none_before_converged(monkeypatch, first_converges):
+    from vts_rl.optimal import stage_solve
+    from vts_rl.optimal.solver import IF_NOT_CONVERGED
+
+    real = stage_solve.solve_from
+    tried: list = []
+
+    def solve_from(*args, **kwargs):
+        z, energy, status, iterations, rounds, pattern = real(*args, **kwargs)
+        tried.append(status)
+        if not tried[1:] and not first_converges:
+            status = "Maximum_Iterations_Exceeded"  # as if the first start had stopped
+        return z, energy, status, iterations, rounds, pattern
+
+    monkeypatch.setattr(stage_solve, "solve_from", solve_from)
+    sol = optimal.solve(SINE, duration_s=0.3, tracking={"rms_deg": 0.5}, initial_state="episode", seed=0,
+                        starts=["oracle", IF_NOT_CONVERGED, "mid_range"])
+    assert [a["start"] for a in sol.attempts] == (["oracle"] if first_converges else ["oracle", "mid_range"])
+    assert sol.converged and sol.problem["starts"] == ["oracle", IF_NOT_CONVERGED, "mid_range"]
+    if not first_converges:
+        assert sol.start == "mid_range"  # converged beats a stopped start

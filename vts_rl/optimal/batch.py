@@ -6,7 +6,8 @@ start with the episode's true plant, at the suite's tracking tolerance (default:
 than the antiresonance baseline's on that episode). For every reference, on the first of those scenarios
 and seeds (or on every one of those episodes, `front_episodes: all`): the energy-versus-RMS-error front at
 the suite's `front_rms_deg` tolerances, chained from the episode's own problem: each looser bound started
-from the solution of its tighter neighbour (feasible for it), each tighter bound from its looser one.
+from the solution of its tighter neighbour (feasible for it), each tighter bound from its looser one (and
+from the rollouts where that does not converge).
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from ..typing_aliases import PathLike
 from ..workers import one_thread_each, stop_workers
 from . import cache, checkpoint
 from .front import RMS_MATCH_REL
-from .solver import solution_key, solution_start, solve, start_solution_keys
+from .solver import IF_NOT_CONVERGED, solution_key, solution_start, solve, start_solution_keys
 
 if TYPE_CHECKING:
     from ..references import Reference
@@ -88,22 +89,26 @@ def suite_problems(suite: Suite, tolerance_rms_deg: dict) -> list:
 def _front_problems(ref: dict, scenario: str, seed: int, bounds_deg: Sequence[float], steps: int,
                     episode_tol: float) -> list:
     """One episode's front, chained from the episode's own problem at `episode_tol` (solved from the
-    baseline rollouts): each looser bound starts from the solution of the next tighter one solved (feasible
-    for it), each tighter bound from that of the next looser one (a nearby trajectory).
+    baseline rollouts): each looser bound starts from the solution of the next tighter one (feasible for
+    it); each tighter bound from that of the next looser one (a nearby trajectory) and, where that does
+    not converge, from the rollouts too (`solver.IF_NOT_CONVERGED`).
 
     Why the tighter bounds go down from the episode's bound: started from the rollouts (0.1-0.4 deg off at
     the tightest bounds) or from a tighter bound's stopped iterate, 15 of benchmark v2's 48 solves at
     0.02 deg stopped, some at 0.3-0.9 deg; from the 0.05 deg solution the two tried (0.3 Hz and 3.1 Hz
-    sines, stopped at 0.80 and 0.28 deg) converged. The least energy at a bound stays the least over it
-    and every tighter bound (`least_energy_found`), so the front is monotone either way."""
+    sines, stopped at 0.80 and 0.28 deg) converged. Why the fallback: where the episode's bound is one
+    the law does not track at (gait references, 2.9-23 deg), the first steps down stopped (gait hip
+    1.2 Hz at 2 deg, gait knee 1 Hz at 1 deg) where the upward chain had converged. The least energy at a
+    bound stays the least over it and every tighter bound (`least_energy_found`): the front is monotone."""
     own = problem(ref, scenario, seed, {"rms_deg": episode_tol}, steps)
     out = []
-    for side in (sorted(float(t) for t in bounds_deg if t >= episode_tol),
-                 sorted((float(t) for t in bounds_deg if t < episode_tol), reverse=True)):
+    for side, fallback in ((sorted(float(t) for t in bounds_deg if t >= episode_tol), ()),
+                           (sorted((float(t) for t in bounds_deg if t < episode_tol), reverse=True),
+                            (IF_NOT_CONVERGED, *SUITE_STARTS))):
         previous = own
         for tol in side:
             prob = problem(ref, scenario, seed, {"rms_deg": tol}, steps,
-                           starts=[solution_start(cache.problem_key(previous))])
+                           starts=[solution_start(cache.problem_key(previous)), *fallback])
             out.append(("front", prob))
             previous = prob
     return out

@@ -62,6 +62,8 @@ ENV_ID = "vts_rl/VTS-v0"
 MID_RANGE = "mid_range"
 STARTS = ("antiresonance", "oracle", MID_RANGE)  # rollouts the NLP is started from
 SOLUTION_START = "solution:"  # a start "solution:KEY": the trajectory of a solved problem with the same start
+# in a list of starts: the ones after it are tried only if none before it converged (a fallback)
+IF_NOT_CONVERGED = "if_not_converged"
 SAME_START_NM_PER_RAD = 1.0  # two starts whose stiffness stays this close are one start
 PATTERN_ROUNDS = 4  # re-solves that let moves fill one more (or one fewer) substep
 CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level", "Converged")  # IPOPT's, stage_ipm's
@@ -214,7 +216,9 @@ def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, contr
         motion: the best constant stiffness in the same discretization).
     :param starts: which baseline rollouts to start from (of STARTS), or "solution:KEY"
         (`solution_start`): the trajectory of that solved problem, which must have this problem's
-        start state, horizon and plant (e.g. the same episode at a tighter RMS bound).
+        start state, horizon and plant (e.g. the same episode at a tighter RMS bound). Every start is
+        solved and the best kept (converged first, then the least energy); the starts after an
+        IF_NOT_CONVERGED entry only where none before it converged.
     :param checkpoint_dir: folder for each finished start (`checkpoint`): a start found there is
         not solved again, so an interrupted solve resumes at its next start; same solution. One
         folder per problem (`checkpoint.partial_dir` names it by the problem's cache key): a
@@ -271,6 +275,10 @@ def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, contr
     resumed_s = 0.0  # solve time of the starts taken from checkpoints
     t_start = time.perf_counter()
     for name in starts:
+        if name == IF_NOT_CONVERGED:
+            if best is not None and best[0]:
+                break
+            continue
         key = solution_key(name)
         if key is not None:
             states, xs, taus, dxs = _solution_trajectory(name, key, start_solutions, steps, s0, x0)
