@@ -248,11 +248,7 @@ def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, contr
     q_d_all = ref.sample(np.arange(steps + 1) * config.period_s)[:, 0]
     s0 = batch.states[0].copy() if initial_state == "episode" else None
     x0 = float(batch.xs[0]) if initial_state == "episode" else None
-    if method not in METHODS:
-        raise UserError(f"optimal: method must be one of {', '.join(METHODS)}, got {method!r}")
-    if method == "stage_ipm" and kind == "exact":
-        raise UserError("optimal: method 'stage_ipm' needs an RMS or max tracking bound (exact tracking: 'ipopt')")
-    use_stage = method == "stage_ipm" or (method == "auto" and kind != "exact")
+    use_stage = _uses_stage_ipm(method, kind)
     reach = batch.mechs[0][M_VMAX] * config.dt_sub_s  # bearing travel of one substep [m]
     dx_max = 0.0 if stiffness == "constant" else max_bearing_move_m(
         config.n_substeps, config.dt_sub_s, batch.mechs[0][M_VMAX])
@@ -280,11 +276,10 @@ def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, contr
                 break
             continue
         key = solution_key(name)
-        if key is not None:
-            states, xs, taus, dxs = _solution_trajectory(name, key, start_solutions, steps, s0, x0)
-        else:
-            states, xs, taus, dxs = _baseline_start(name, reference, duration_s, control_hz, env_kwargs, params,
-                                                    initial_state, seed, steps, ref, config)
+        states, xs, taus, dxs = (
+            _solution_trajectory(name, key, start_solutions, steps, s0, x0) if key is not None else
+            _baseline_start(name, reference, duration_s, control_hz, env_kwargs, params, initial_state, seed, steps,
+                            ref, config))
         k_path = p.torsional_rigidity_nm2 / (xs + p.length_offset_m)
         if any(np.max(np.abs(k_path - other)) < SAME_START_NM_PER_RAD for other in seen):
             continue
@@ -340,6 +335,15 @@ def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, contr
                  "duration_s": duration_s, "control_hz": control_hz, "tracking": tracking,
                  "initial_state": initial_state, "env_kwargs": dict(env_kwargs or {}), "seed": seed,
                  "params": _params_dict(params), "stiffness": stiffness, "starts": list(starts)})
+
+
+def _uses_stage_ipm(method: str, kind: str) -> bool:
+    """Whether `method` solves tracking `kind` with stage_ipm (else IPOPT); a UserError for a bad pair."""
+    if method not in METHODS:
+        raise UserError(f"optimal: method must be one of {', '.join(METHODS)}, got {method!r}")
+    if method == "stage_ipm" and kind == "exact":
+        raise UserError("optimal: method 'stage_ipm' needs an RMS or max tracking bound (exact tracking: 'ipopt')")
+    return method == "stage_ipm" or (method == "auto" and kind != "exact")
 
 
 def _baseline_start(name, reference, duration_s, control_hz, env_kwargs, params, initial_state, seed, steps, ref,
