@@ -1,9 +1,10 @@
 """The optimum as a front: least energy E*(b) at RMS-error bounds b, and a method's distance to it.
 
-A front is solved per episode on a fixed grid of bounds (`FRONT_GRID_DEG`), tightest first, each
-bound started from the solution of its tighter neighbour (feasible for it), so that the least
-energy found at a bound is the least over that bound and every tighter one (`monotone`): a
-trajectory that meets RMS <= b' meets every b >= b'. What counts as found: a solution replayed in
+A front is solved per episode on a fixed grid of bounds (`FRONT_GRID_DEG`), chained outward from the
+episode's own bound (`optimal.batch`: each looser bound started from its tighter neighbour's solution,
+feasible for it; each tighter one from its looser neighbour's, and from the rollouts where that does not
+converge), and the least energy found at a bound is the least over that bound and every tighter one
+(`Front.from_points`): a trajectory that meets RMS <= b' meets every b >= b'. What counts as found: a solution replayed in
 the env within its bound (an upper bound on E*(b) whether or not the solver converged); convergence
 is reported beside each point.
 
