@@ -27,10 +27,13 @@ references:
 baselines: [antiresonance, second_mode, stiff, oracle, mpc_h0.25, mpc_h0.25_w1e4, mpc_h0.5, mpc_h1, optimal]
 optimal:
   tolerance: antiresonance
-  # the front of every episode on a log-spaced grid (vts_rl.optimal.front.FRONT_GRID_DEG): each method is
+  # the front of every episode on a log-spaced grid (vts_rl.optimal.front.FRONT_GRID_DEG and 0.01 deg): each method is
   # placed against its own episode's front at its own RMS error
-  # 0.02 deg: the MPC baselines track at 0.03-0.06 deg, tighter than the 0.05 deg point; no 0.01 deg: below what
-  # the episode's start allows (its first 10 periods alone give RMS >= 0.016 deg at seed 0, docs/optimal.md)
-  front_rms_deg: [0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0]
+  # 0.01 and 0.02 deg: the MPC baselines track at 0.03-0.06 deg, tighter than the 0.05 deg point (both are below
+  # what these episodes' starts allow but 0.02 deg at seed 0: docs/optimal.md). Solved tightest bound first (each
+  # from the next tighter solve, the tightest from the rollouts), as before the outward chain that v2 uses
+  # (re-solving these 200 outward, about 1 CPU-h here, is not done yet)
+  front_chain: tightest_first
+  front_rms_deg: [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0]
   front_episodes: all
 agents: []

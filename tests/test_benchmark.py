@@ -92,6 +92,27 @@ def test_fronts_on_every_episode_chain_outward_from_the_episode_bound():
         assert start_of(0.2) == [solution_start(cache.problem_key(own[0.5])), IF_NOT_CONVERGED, *SUITE_STARTS]
 
 
+def test_fronts_solved_tightest_first_keep_their_old_chain():
+    """`front_chain: tightest_first` (the fronts shipped before the outward chain): each bound from the next
+    tighter solve, the tightest from the rollouts; an unknown chain is refused."""
+    suite = validate_suite({**TINY, "baselines": ["antiresonance", "optimal"],
+                            "optimal": {"front_rms_deg": [1.0, 0.5], "front_chain": "tightest_first"}})
+    assert suite.optimal.front_chain == "tightest_first"
+    assert suite.optimal.as_dict()["front_chain"] == "tightest_first"
+    tolerances = {(sc, spec.label, seed): 0.7 for sc in suite.scenarios for spec in suite.references
+                  for seed in suite.seeds}
+    problems = suite_problems(suite, tolerances)
+    episode = [p for purpose, p in problems if purpose == "episode"][0]
+    own = {p["tracking"]["rms_deg"]: p for purpose, p in problems
+           if purpose == "front" and p["reference"] == episode["reference"]
+           and p["env_kwargs"] == episode["env_kwargs"] and p["seed"] == episode["seed"]}
+    assert own[0.5]["starts"] == list(SUITE_STARTS)  # tighter than the episode's 0.7 deg: from the rollouts
+    assert own[1.0]["starts"] == [solution_start(cache.problem_key(episode))]
+    assert "front_chain" not in validate_suite({**TINY, "baselines": ["antiresonance", "optimal"]}).optimal.as_dict()
+    with pytest.raises(ValueError, match="optimal.front_chain must be one of outward, tightest_first, got 'up'"):
+        validate_suite({**TINY, "baselines": ["antiresonance", "optimal"], "optimal": {"front_chain": "up"}})
+
+
 def test_the_optimal_method_may_solve_a_subset_of_the_scenarios_and_seeds():
     suite = {**TINY, "baselines": ["antiresonance", "optimal"], "scenarios": ["nominal", "friction"],
              "seeds": [0, 1, 2]}
@@ -335,7 +356,7 @@ def test_the_score_line_says_what_the_optimum_was_solved_at():
     with_front = load_suite(ROOT / "configs" / "benchmark_optimal.yaml")
     line = _score_line(with_front)
     assert "(10 of 10 references; scenarios nominal; seeds 0, 1)" in line
-    assert "a front at 0.02, 0.05, 0.1, 0.2, 0.5, 1, 2, 5 deg on every solved episode" in line
+    assert "a front at 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1, 2, 5 deg on every solved episode" in line
     assert "upper bound" not in line
     data = with_front.as_dict()
     data["optimal"]["front_rms_deg"] = []

@@ -118,6 +118,8 @@ class OptimalSection:
     :param references: indices of the references whose episodes are solved (None: all of the suite's)
     :param front_episodes: "first": the front on the first solved scenario and seed of each reference;
         "all": on every solved episode (each method is then placed against its own episode's front)
+    :param front_chain: how a front's solves start (`optimal.batch`): "outward" from the episode's own
+        bound, or "tightest_first" (the fronts solved before 2026-12-24: configs/benchmark_optimal.yaml)
     """
 
     tolerance: str
@@ -126,11 +128,14 @@ class OptimalSection:
     seeds: tuple[int, ...] | None = None
     references: tuple[int, ...] | None = None
     front_episodes: str = "first"
+    front_chain: str = "outward"
 
     def as_dict(self) -> dict[str, Any]:
         out: dict[str, Any] = {"tolerance": self.tolerance, "front_rms_deg": list(self.front_rms_deg)}
         if self.front_episodes != "first":
             out["front_episodes"] = self.front_episodes
+        if self.front_chain != "outward":
+            out["front_chain"] = self.front_chain
         if self.scenarios is not None:
             out["scenarios"] = list(self.scenarios)
         if self.seeds is not None:

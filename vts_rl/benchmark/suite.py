@@ -38,7 +38,8 @@ SUITE_KEYS = ("version", "seeds", "episode_steps", "scenarios", "references", "b
 GATE_KEYS = ("relative", "max_deg", "tie_energy", "tie_rms_deg")
 # scenarios / seeds: the episodes that get an optimum (default: all of the suite's; a subset keeps a
 # suite of many episodes within the hours its solves take, and the report says which cases it covers)
-OPTIMAL_KEYS = ("tolerance", "front_rms_deg", "scenarios", "seeds", "references", "front_episodes")
+OPTIMAL_KEYS = ("tolerance", "front_rms_deg", "scenarios", "seeds", "references", "front_episodes", "front_chain")
+FRONT_CHAINS = ("outward", "tightest_first")
 FRONT_EPISODES = ("first", "all")
 SUITE_VERSION = 1
 def load_suite(path: PathLike) -> Suite:
@@ -210,10 +211,13 @@ def _validate_optimal(opt, suite, origin) -> OptimalSection:
     which = opt.get("front_episodes", "first")
     if which not in FRONT_EPISODES:
         raise UserError(f"{origin}: optimal.front_episodes must be one of {', '.join(FRONT_EPISODES)}, got {which!r}")
+    chain = opt.get("front_chain", "outward")
+    if chain not in FRONT_CHAINS:
+        raise UserError(f"{origin}: optimal.front_chain must be one of {', '.join(FRONT_CHAINS)}, got {chain!r}")
     return OptimalSection(str(tol), tuple(float(v) for v in front),
                           tuple(opt["scenarios"]) if "scenarios" in opt else None,
                           tuple(int(v) for v in opt["seeds"]) if "seeds" in opt else None,
-                          tuple(sorted(int(j) for j in refs)) if refs is not None else None, str(which))
+                          tuple(sorted(int(j) for j in refs)) if refs is not None else None, str(which), str(chain))
 
 
 def _held_out(suite: Suite, agent) -> bool | None:

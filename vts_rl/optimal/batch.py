@@ -81,8 +81,9 @@ def suite_problems(suite: Suite, tolerance_rms_deg: dict) -> list:
                                                                                 for sd in seeds]
     for front_scenario, front_seed in fronts:
         for spec in refs:
-            out += _front_problems(spec.as_dict(), front_scenario, front_seed, opt.front_rms_deg, steps,
-                                   tolerance_deg(tolerance_rms_deg[(front_scenario, spec.label, front_seed)]))
+            chain = _front_problems if opt.front_chain == "outward" else _front_problems_tightest_first
+            out += chain(spec.as_dict(), front_scenario, front_seed, opt.front_rms_deg, steps,
+                         tolerance_deg(tolerance_rms_deg[(front_scenario, spec.label, front_seed)]))
     return out
 
 
@@ -111,6 +112,22 @@ def _front_problems(ref: dict, scenario: str, seed: int, bounds_deg: Sequence[fl
                            starts=[solution_start(cache.problem_key(previous)), *fallback])
             out.append(("front", prob))
             previous = prob
+    return out
+
+
+def _front_problems_tightest_first(ref: dict, scenario: str, seed: int, bounds_deg: Sequence[float], steps: int,
+                                   episode_tol: float) -> list:
+    """One episode's front as solved before 2026-12-24 (`front_chain: tightest_first`, kept so that the
+    fronts shipped that way stay valid): each bound started from the solution of the next tighter one
+    solved (the episode's own problem at `episode_tol` among them), the tightest from the rollouts."""
+    out = []
+    tighter = {episode_tol: problem(ref, scenario, seed, {"rms_deg": episode_tol}, steps)}
+    for tol in sorted(float(t) for t in bounds_deg):
+        below = [b for b in tighter if b < tol]
+        starts = [solution_start(cache.problem_key(tighter[max(below)]))] if below else SUITE_STARTS
+        prob = problem(ref, scenario, seed, {"rms_deg": tol}, steps, starts=starts)
+        tighter[tol] = prob
+        out.append(("front", prob))
     return out
 
 

@@ -4,9 +4,9 @@ A front is solved per episode on a fixed grid of bounds (`FRONT_GRID_DEG`), chai
 episode's own bound (`optimal.batch`: each looser bound started from its tighter neighbour's solution,
 feasible for it; each tighter one from its looser neighbour's, and from the rollouts where that does not
 converge), and the least energy found at a bound is the least over that bound and every tighter one
-(`Front.from_points`): a trajectory that meets RMS <= b' meets every b >= b'. What counts as found: a solution replayed in
-the env within its bound (an upper bound on E*(b) whether or not the solver converged); convergence
-is reported beside each point.
+(`Front.from_points`): a trajectory that meets RMS <= b' meets every b >= b'. What counts as found: a
+solution replayed in the env within its bound (an upper bound on E*(b) whether or not the solver
+converged); convergence is reported beside each point.
 
 A method's distance is taken at its own RMS error r: E*(r) by linear interpolation of log E over
 log b between the neighbouring grid points (monotone, since the front is), then
