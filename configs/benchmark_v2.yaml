@@ -41,9 +41,9 @@ iid_references: {count: 24, seed: 918273645}
 baselines: [antiresonance, second_mode, stiff, oracle, mpc_h0.25, mpc_h0.25_w1e4, optimal]
 # `optimal`: the trajectory optimum (vts_rl.optimal) of the nominal plant's seed-0 episode of every reference:
 # its least energy from the episode's own start at the antiresonance baseline's RMS error (one named point)
-# and at each RMS bound of the front (0.01-5 deg, each started from the next tighter solve), so that every
+# and at each RMS bound of the front (0.02-5 deg, chained outward from the episode's bound), so that every
 # method is placed against the least energy at its own error (the normalized score's 1). The other episodes
-# (friction, mismatch, noise, seeds 1-9) have none yet: about 54 CPU-h at the measured solve times. The 380
+# (friction, mismatch, noise, seeds 1-9) have none yet: about 54 CPU-h at the measured solve times. The 342
 # solutions ship (--status lists them with their solve times; docs/optimal.md) from
 #   vts-rl optimal --suite configs/benchmark_v2.yaml --out vts_rl/data/optimal --jobs 2
 optimal: {tolerance: antiresonance, front_rms_deg: [0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0],

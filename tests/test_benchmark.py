@@ -51,7 +51,9 @@ def test_shipped_suites_validate_and_hold_out_the_plant_not_the_references():
     assert "optimal" in suite.baselines and suite.optimal.tolerance == "antiresonance"
     assert suite.optimal.front_rms_deg  # the main report's fronts
     # the optimal suite: the main one's nominal episodes, each with its front on the grid
-    assert with_optimal.optimal.front_rms_deg == FRONT_GRID_DEG and with_optimal.optimal.front_episodes == "all"
+    # (and 0.01 deg, solved tightest first: its shipped fronts predate the outward chain, docs/optimal.md)
+    assert with_optimal.optimal.front_rms_deg == (0.01, *FRONT_GRID_DEG)
+    assert with_optimal.optimal.front_episodes == "all" and with_optimal.optimal.front_chain == "tightest_first"
 
 
 def test_a_suite_with_optimal_needs_its_tolerance_baseline():
