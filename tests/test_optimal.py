@@ -368,3 +368,68 @@ def test_starts_after_if_not_converged_are_tried_only_where_none_before_converge
     assert sol.converged and sol.problem["starts"] == ["oracle", IF_NOT_CONVERGED, "mid_range"]
     if not first_converges:
         assert sol.start == "mid_range"  # converged beats a stopped start
+
+
+def test_barrier_start_names_round_trip_and_name_bad_values():
+    from vts_rl.optimal.batch import start_label
+    from vts_rl.optimal.solver import solution_key, solution_start, split_barrier, with_barrier
+
+    assert with_barrier("oracle", 100) == "oracle@mu=100" and split_barrier("oracle@mu=100") == ("oracle", 100.0)
+    assert split_barrier("oracle") == ("oracle", None)
+    assert with_barrier("oracle@mu=100", 10.0) == "oracle@mu=10"  # a new barrier replaces the old
+    start = with_barrier(solution_start("0123456789abcdef"), 100)
+    assert solution_key(start) == "0123456789abcdef" and start_label(start) == "solution 0123456789@mu=100"
+    for bad in ("oracle@mu=x", "oracle@mu=-1", "oracle@mu=nan", "oracle@mu="):
+        with pytest.raises(optimal.solver.UserError, match="barrier mu after '@mu=' must be a positive number"):
+            split_barrier(bad)
+    with pytest.raises(optimal.solver.UserError, match="barrier mu must be a positive number, got 0"):
+        with_barrier("oracle", 0)
+
+
+def test_a_barrier_start_begins_every_interior_point_at_its_mu(monkeypatch):
+    from vts_rl.optimal import stage_ipm
+
+    real = stage_ipm.solve
+    used: list = []
+
+    def solve(*args, **kwargs):
+        used.append(kwargs["mu_init"])
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(stage_ipm, "solve", solve)
+    sol = optimal.solve(SINE, duration_s=0.3, tracking={"rms_deg": 0.5}, initial_state="episode", seed=0,
+                        starts=["oracle", "oracle@mu=100"])
+    # the same rollout at another barrier is a start of its own, not a duplicate
+    assert [a["start"] for a in sol.attempts] == ["oracle", "oracle@mu=100"] and sol.converged
+    first = sum(1 for mu in used if mu == stage_ipm.MU_INIT)
+    assert first >= 2 and used == [stage_ipm.MU_INIT] * first + [100.0] * (len(used) - first) and len(used) > first
+    with pytest.raises(optimal.solver.UserError, match="a barrier mu applies to stage_ipm"):
+        optimal.solve(SINE, duration_s=0.3, tracking={"rms_deg": 0.5}, initial_state="episode", seed=0,
+                      starts=["oracle@mu=100"], method="ipopt")
+
+
+def test_a_step_that_cannot_be_computed_ends_that_stage_not_the_solve(monkeypatch):
+    from vts_rl.optimal import stage_ipm, stage_qp
+
+    real_factor, real_solve = stage_qp._factor, stage_ipm.solve
+    calls = {"n": 0}
+    statuses: list = []
+
+    def factor(*args, **kwargs):
+        calls["n"] += 1
+        if calls["n"] == 3:  # inside the first start's smooth stage
+            raise np.linalg.LinAlgError("Array must not contain infs or NaNs.")
+        return real_factor(*args, **kwargs)
+
+    def solve(*args, **kwargs):
+        res = real_solve(*args, **kwargs)
+        statuses.append(res.status)
+        return res
+
+    monkeypatch.setattr(stage_qp, "_factor", factor)
+    monkeypatch.setattr(stage_ipm, "solve", solve)
+    sol = optimal.solve(SINE, duration_s=0.3, tracking={"rms_deg": 0.5}, initial_state="episode", seed=0,
+                        starts=["oracle", "mid_range"])
+    # the smooth stage stopped at its last iterate; its pattern rounds and the next start went on
+    assert statuses[0] == stage_ipm.STEP_FAILED == "Error_In_Step_Computation"
+    assert [a["start"] for a in sol.attempts] == ["oracle", "mid_range"] and sol.converged

@@ -107,6 +107,12 @@ class IIDSection:
         return {"count": self.count, "seed": self.seed}
 
 
+# how a front's solves start (`optimal.batch`): outward from the episode's own bound (the default), or
+# tightest bound first (the fronts solved before 2026-12-24, kept valid by configs/benchmark_optimal.yaml)
+FRONT_CHAIN_OUTWARD, FRONT_CHAIN_TIGHTEST_FIRST = "outward", "tightest_first"
+FRONT_CHAINS = (FRONT_CHAIN_OUTWARD, FRONT_CHAIN_TIGHTEST_FIRST)
+
+
 @dataclass(frozen=True)
 class OptimalSection:
     """The suite's optimal method.
@@ -128,13 +134,13 @@ class OptimalSection:
     seeds: tuple[int, ...] | None = None
     references: tuple[int, ...] | None = None
     front_episodes: str = "first"
-    front_chain: str = "outward"
+    front_chain: str = FRONT_CHAIN_OUTWARD
 
     def as_dict(self) -> dict[str, Any]:
         out: dict[str, Any] = {"tolerance": self.tolerance, "front_rms_deg": list(self.front_rms_deg)}
         if self.front_episodes != "first":
             out["front_episodes"] = self.front_episodes
-        if self.front_chain != "outward":
+        if self.front_chain != FRONT_CHAIN_OUTWARD:
             out["front_chain"] = self.front_chain
         if self.scenarios is not None:
             out["scenarios"] = list(self.scenarios)

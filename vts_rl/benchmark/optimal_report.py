@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
+from ..optimal.front import RMS_MATCH_REL
 from ..typing_aliases import Row
 from .markdown import fmt, table
 
@@ -99,7 +100,7 @@ def front_records(fronts: Sequence[dict[str, Any]], episodes: Sequence[dict[str,
 def _front_cell(record: dict[str, Any]) -> str:
     energy, rms, converged, tighter = reported_point(record)
     notes = [] if converged else ["not converged"]
-    if rms > record["tolerance_rms_deg"] * (1 + 1e-4):  # a stopped iterate that misses its bound: where it is
+    if rms > record["tolerance_rms_deg"] * (1 + RMS_MATCH_REL):  # a stopped iterate that misses its bound: where it is
         notes.append(f"at {fmt(rms)} deg")
     if reported_terminated(record):
         notes.append("replay terminated: no point of the front")

@@ -14,6 +14,8 @@ from ..references import ReferenceFamily, make_reference
 from ..suite_spec import (
     DEFAULT_FRONT_RMS_DEG,
     DEFINING_KEYS,
+    FRONT_CHAIN_OUTWARD,
+    FRONT_CHAINS,
     Gate,
     IIDSection,
     OptimalSection,
@@ -39,7 +41,6 @@ GATE_KEYS = ("relative", "max_deg", "tie_energy", "tie_rms_deg")
 # scenarios / seeds: the episodes that get an optimum (default: all of the suite's; a subset keeps a
 # suite of many episodes within the hours its solves take, and the report says which cases it covers)
 OPTIMAL_KEYS = ("tolerance", "front_rms_deg", "scenarios", "seeds", "references", "front_episodes", "front_chain")
-FRONT_CHAINS = ("outward", "tightest_first")
 FRONT_EPISODES = ("first", "all")
 SUITE_VERSION = 1
 def load_suite(path: PathLike) -> Suite:
@@ -211,7 +212,7 @@ def _validate_optimal(opt, suite, origin) -> OptimalSection:
     which = opt.get("front_episodes", "first")
     if which not in FRONT_EPISODES:
         raise UserError(f"{origin}: optimal.front_episodes must be one of {', '.join(FRONT_EPISODES)}, got {which!r}")
-    chain = opt.get("front_chain", "outward")
+    chain = opt.get("front_chain", FRONT_CHAIN_OUTWARD)
     if chain not in FRONT_CHAINS:
         raise UserError(f"{origin}: optimal.front_chain must be one of {', '.join(FRONT_CHAINS)}, got {chain!r}")
     return OptimalSection(str(tol), tuple(float(v) for v in front),

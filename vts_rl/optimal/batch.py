@@ -19,12 +19,20 @@ from typing import TYPE_CHECKING, Any, Iterator, Sequence
 
 from ..errors import UserError
 from ..interrupt import sigterm_as_interrupt
-from ..suite_spec import Suite, reference_label
+from ..suite_spec import FRONT_CHAIN_TIGHTEST_FIRST, Suite, reference_label
 from ..typing_aliases import PathLike
 from ..workers import one_thread_each, stop_workers
 from . import cache, checkpoint
 from .front import RMS_MATCH_REL
-from .solver import IF_NOT_CONVERGED, solution_key, solution_start, solve, start_solution_keys
+from .solver import (
+    BARRIER_SUFFIX,
+    IF_NOT_CONVERGED,
+    solution_key,
+    solution_start,
+    solve,
+    split_barrier,
+    start_solution_keys,
+)
 
 if TYPE_CHECKING:
     from ..references import Reference
@@ -77,11 +85,11 @@ def suite_problems(suite: Suite, tolerance_rms_deg: dict) -> list:
             for seed in seeds:
                 tol = tolerance_deg(tolerance_rms_deg[(scenario, spec.label, seed)])
                 out.append(("episode", problem(spec.as_dict(), scenario, seed, {"rms_deg": tol}, steps)))
+    chain = _front_problems_tightest_first if opt.front_chain == FRONT_CHAIN_TIGHTEST_FIRST else _front_problems
     fronts = [(scenarios[0], seeds[0])] if opt.front_episodes == "first" else [(sc, sd) for sc in scenarios
                                                                                 for sd in seeds]
     for front_scenario, front_seed in fronts:
         for spec in refs:
-            chain = _front_problems if opt.front_chain == "outward" else _front_problems_tightest_first
             out += chain(spec.as_dict(), front_scenario, front_seed, opt.front_rms_deg, steps,
                          tolerance_deg(tolerance_rms_deg[(front_scenario, spec.label, front_seed)]))
     return out
@@ -162,9 +170,13 @@ def finished_line(solution: OptimalSolution) -> str:
 
 
 def start_label(start: str) -> str:
-    """A start's name for a log line: a "solution:KEY" start by the key's first 10 digits."""
+    """A start's name for a log line: a "solution:KEY" start by the key's first 10 digits (and its
+    barrier suffix)."""
     key = solution_key(start)
-    return start if key is None else f"solution {key[:10]}"
+    if key is None:
+        return start
+    mu = split_barrier(start)[1]
+    return f"solution {key[:10]}" + ("" if mu is None else f"{BARRIER_SUFFIX}{mu:g}")
 
 
 def starts_spread(solution: OptimalSolution) -> tuple[float, float] | None:

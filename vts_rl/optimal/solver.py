@@ -64,6 +64,7 @@ STARTS = ("antiresonance", "oracle", MID_RANGE)  # rollouts the NLP is started f
 SOLUTION_START = "solution:"  # a start "solution:KEY": the trajectory of a solved problem with the same start
 # in a list of starts: the ones after it are tried only if none before it converged (a fallback)
 IF_NOT_CONVERGED = "if_not_converged"
+BARRIER_SUFFIX = "@mu="  # "START@mu=X": START with stage_ipm's barrier begun at X (`with_barrier`)
 SAME_START_NM_PER_RAD = 1.0  # two starts whose stiffness stays this close are one start
 PATTERN_ROUNDS = 4  # re-solves that let moves fill one more (or one fewer) substep
 CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level", "Converged")  # IPOPT's, stage_ipm's
@@ -80,8 +81,37 @@ def solution_start(key: str) -> str:
 
 
 def solution_key(start: str) -> str | None:
-    """The problem key a "solution:KEY" start begins from; None for a baseline rollout."""
+    """The problem key a "solution:KEY" start begins from (barrier suffix or not); None for a rollout."""
+    start = split_barrier(start)[0]
     return start[len(SOLUTION_START):] if start.startswith(SOLUTION_START) else None
+
+
+def with_barrier(start: str, mu_init: float) -> str:
+    """The start `start` with stage_ipm's barrier begun at `mu_init` (scaled units) instead of
+    `stage_ipm.MU_INIT`, e.g. "oracle@mu=100": a start of its own (its name is in the problem's key).
+
+    Why: the problem is not convex, and the barrier's first value decides which local optimum the
+    interior point ends in. A large one starts near the centre of the bounds and forgets more of the
+    rollout: on the mismatch 2.5 Hz sine (RMS <= 0.988 deg, the oracle's rollout) mu 0.1 ends at
+    0.758 J, 10 at 0.264 J and 100 at 0.150 J (IPOPT, adaptive barrier: 0.586 J; docs/optimal.md)."""
+    if not (isinstance(mu_init, (int, float)) and math.isfinite(mu_init) and mu_init > 0):
+        raise UserError(f"optimal: a start's barrier mu must be a positive number, got {mu_init!r}")
+    return f"{split_barrier(start)[0]}{BARRIER_SUFFIX}{mu_init:g}"
+
+
+def split_barrier(start: str) -> tuple[str, float | None]:
+    """(the start without its barrier suffix, that suffix's mu or None): `with_barrier` undone."""
+    base, sep, value = start.partition(BARRIER_SUFFIX)
+    if not sep:
+        return start, None
+    try:
+        mu = float(value)
+    except ValueError:
+        mu = math.nan
+    if not (math.isfinite(mu) and mu > 0):
+        raise UserError(f"optimal: start {start!r}: the barrier mu after {BARRIER_SUFFIX!r} must be a positive "
+                        "number")
+    return base, mu
 
 
 def start_solution_keys(starts: Sequence[str]) -> list[str]:
@@ -216,7 +246,8 @@ def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, contr
         motion: the best constant stiffness in the same discretization).
     :param starts: which baseline rollouts to start from (of STARTS), or "solution:KEY"
         (`solution_start`): the trajectory of that solved problem, which must have this problem's
-        start state, horizon and plant (e.g. the same episode at a tighter RMS bound). Every start is
+        start state, horizon and plant (e.g. the same episode at a tighter RMS bound). Either with
+        "@mu=X" (`with_barrier`, stage_ipm only): stage_ipm's barrier begun at X. Every start is
         solved and the best kept (converged first, then the least energy); the starts after an
         IF_NOT_CONVERGED entry only where none before it converged.
     :param checkpoint_dir: folder for each finished start (`checkpoint`): a start found there is
@@ -275,21 +306,25 @@ def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, contr
             if best is not None and best[0]:
                 break
             continue
-        key = solution_key(name)
+        base, mu_init = split_barrier(name)
+        if mu_init is not None and sprob is None:
+            raise UserError(f"optimal: start {name!r}: a barrier mu applies to stage_ipm (RMS or max tracking)")
+        key = solution_key(base)
         states, xs, taus, dxs = (
             _solution_trajectory(name, key, start_solutions, steps, s0, x0) if key is not None else
-            _baseline_start(name, reference, duration_s, control_hz, env_kwargs, params, initial_state, seed, steps,
+            _baseline_start(base, reference, duration_s, control_hz, env_kwargs, params, initial_state, seed, steps,
                             ref, config))
         k_path = p.torsional_rigidity_nm2 / (xs + p.length_offset_m)
-        if any(np.max(np.abs(k_path - other)) < SAME_START_NM_PER_RAD for other in seen):
+        if any(np.max(np.abs(k_path - other)) < SAME_START_NM_PER_RAD and mu_init == other_mu
+               for other, other_mu in seen):
             continue
-        seen.append(k_path)
+        seen.append((k_path, mu_init))
         done = None if checkpoint_dir is None else checkpoint.load_start(checkpoint_dir, name)
         if done is None:
             t0 = time.perf_counter()
             if sprob is not None:
                 w, f, status, iterations, rounds, pattern = stage_solve.solve_from(
-                    sprob, (states, xs, taus, dxs), reach, dx_max, PATTERN_ROUNDS)
+                    sprob, (states, xs, taus, dxs), reach, dx_max, PATTERN_ROUNDS, mu_init=mu_init)
             else:
                 w, f, status, iterations, rounds, pattern = _solve_from(nlp, model, q_d_all[1:], bounds,
                                                                         (states, xs, taus, dxs), reach, dx_max,

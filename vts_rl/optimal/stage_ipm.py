@@ -42,6 +42,10 @@ DELTA_FIRST = 1e-4
 KAPPA_SIGMA = 1e10  # bound duals are kept within [mu / (k s), k mu / s]
 CONVERGED = "Converged"
 INFEASIBLE = "Infeasible_Problem_Detected"  # IPOPT's wording for the same finding
+# the step could not be computed (IPOPT's wording): seen with the barrier begun at mu 10, where a slack
+# reached 0 and its bound dual became infinite (problem 065ff7d6..., the 0.5 Hz sine at RMS <= 0.01 deg);
+# the attempt stops there, not the solve
+STEP_FAILED = "Error_In_Step_Computation"
 # infeasibility detection (IPOPT finds it in its restoration phase, which this solver does not have):
 # the smallest infeasibility seen has not fallen by STALL_FRACTION over STALL_ITERATIONS iterations,
 # in which the median step was below STALL_ALPHA (the line search finds nothing). Without the step
@@ -251,7 +255,11 @@ def solve(prob: StageProblem, z0: np.ndarray, tol: float = 1e-8, max_iter: int =
             break
         while mu > tol / 10.0 and max(feas, dual, lin.errors(pt, bounds, mu)[2]) <= KAPPA_EPS * mu:
             mu = max(tol / 10.0, min(0.2 * mu, mu ** 1.5))
-        step, delta = _direction(lin, pt, bounds, mu, delta)
+        try:
+            step, delta = _direction(lin, pt, bounds, mu, delta)
+        except np.linalg.LinAlgError:  # a slack rounded to 0 made the KKT matrix non-finite: this start ends here
+            status = STEP_FAILED
+            break
         tau = max(0.99, 1.0 - mu)
         sl, su = bounds.slacks(pt.z)
         dd = step.z

@@ -98,12 +98,13 @@ def signed_terms(model: np.ndarray, pattern: np.ndarray, z: np.ndarray, n_sub: i
 Trajectory = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
 
-def solve_from(prob: StageProblem, start: Trajectory, reach: float, dx_max: float,
-               rounds_max: int) -> tuple[np.ndarray, float, str, int, int, np.ndarray]:
-    """Smooth stage from the trajectory `start`, then the pattern rounds.
-    Returns (z, energy [J], status, iterations, rounds, pattern)."""
+def solve_from(prob: StageProblem, start: Trajectory, reach: float, dx_max: float, rounds_max: int,
+               mu_init: float | None = None) -> tuple[np.ndarray, float, str, int, int, np.ndarray]:
+    """Smooth stage from the trajectory `start`, then the pattern rounds, each interior point begun at
+    barrier `mu_init` (None: `stage_ipm.MU_INIT`). Returns (z, energy [J], status, iterations, rounds, pattern)."""
+    mu = stage_ipm.MU_INIT if mu_init is None else mu_init
     z0 = start_z(*start, prob.q_d, prob.rms_bound_rad)
-    res = stage_ipm.solve(prob, z0)
+    res = stage_ipm.solve(prob, z0, mu_init=mu)
     iterations = res.iterations
     base_lo, base_hi = prob.lo[:-1, 7].copy(), prob.hi[:-1, 7].copy()
     pattern = front_loaded_pattern(res.z[:-1, 7], reach, prob.n_sub)
@@ -113,7 +114,7 @@ def solve_from(prob: StageProblem, start: Trajectory, reach: float, dx_max: floa
         patterned = with_pattern(prob, pattern, reach, dx_max, base_lo, base_hi)
         z = z.copy()
         z[:-1, 7] = np.clip(z[:-1, 7], patterned.lo[:-1, 7], patterned.hi[:-1, 7])
-        res = stage_ipm.solve(patterned, z)
+        res = stage_ipm.solve(patterned, z, mu_init=mu)
         iterations += res.iterations
         z = res.z
         # an interior point stops within about mu / dual of a bound: "pressing" is within 1e-6 of a substep
