@@ -94,6 +94,33 @@ def test_fronts_on_every_episode_chain_outward_from_the_episode_bound():
         assert start_of(0.2) == [solution_start(cache.problem_key(own[0.5])), IF_NOT_CONVERGED, *SUITE_STARTS]
 
 
+def test_barrier_mu_adds_each_start_again_at_each_barrier_and_leaves_the_default_keys_alone():
+    """`optimal.barrier_mu`: every start of every problem (rollouts, the chain's solution starts, the
+    fallback's) followed by itself at each barrier; without it the problems are those shipped."""
+    base = {**TINY, "baselines": ["antiresonance", "optimal"]}
+    plain = validate_suite({**base, "optimal": {"front_rms_deg": [1.0, 0.5]}})
+    suite = validate_suite({**base, "optimal": {"front_rms_deg": [1.0, 0.5], "barrier_mu": [100]}})
+    assert suite.optimal.barrier_mu == (100.0,) and suite.optimal.as_dict()["barrier_mu"] == [100.0]
+    assert "barrier_mu" not in plain.optimal.as_dict()
+    tolerances = {(sc, spec.label, seed): 0.7 for sc in suite.scenarios for spec in suite.references
+                  for seed in suite.seeds}
+    problems = suite_problems(suite, tolerances)
+    episode = [p for purpose, p in problems if purpose == "episode"][0]
+    assert episode["starts"] == ["oracle", "oracle@mu=100", "antiresonance", "antiresonance@mu=100"]
+    own = {p["tracking"]["rms_deg"]: p for purpose, p in problems
+           if purpose == "front" and p["reference"] == episode["reference"]
+           and p["env_kwargs"] == episode["env_kwargs"] and p["seed"] == episode["seed"]}
+    head = solution_start(cache.problem_key(episode))
+    assert own[1.0]["starts"] == [head, head + "@mu=100"]
+    assert own[0.5]["starts"] == [head, head + "@mu=100", IF_NOT_CONVERGED, "oracle", "oracle@mu=100",
+                                  "antiresonance", "antiresonance@mu=100"]
+    plain_keys = {cache.problem_key(p) for _, p in suite_problems(plain, tolerances)}
+    assert not plain_keys & {cache.problem_key(p) for _, p in problems}  # other problems, other keys
+    for bad in ([0], [-1.0], ["100"], [True], [100, 100.0], [float("nan")], 100):
+        with pytest.raises(ValueError, match="optimal.barrier_mu must be a list of distinct positive numbers"):
+            validate_suite({**base, "optimal": {"barrier_mu": bad}})
+
+
 def test_fronts_solved_tightest_first_keep_their_old_chain():
     """`front_chain: tightest_first` (the fronts shipped before the outward chain): each bound from the next
     tighter solve, the tightest from the rollouts; an unknown chain is refused."""

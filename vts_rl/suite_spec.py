@@ -126,6 +126,8 @@ class OptimalSection:
         "all": on every solved episode (each method is then placed against its own episode's front)
     :param front_chain: how a front's solves start (`optimal.batch`): "outward" from the episode's own
         bound, or "tightest_first" (the fronts solved before 2026-12-24: configs/benchmark_optimal.yaml)
+    :param barrier_mu: each start of every problem again with stage_ipm's barrier begun at each of these
+        (`optimal.solver.with_barriers`; scaled units, e.g. (100.0,)); () the default barrier only
     """
 
     tolerance: str
@@ -135,6 +137,7 @@ class OptimalSection:
     references: tuple[int, ...] | None = None
     front_episodes: str = "first"
     front_chain: str = FRONT_CHAIN_OUTWARD
+    barrier_mu: tuple[float, ...] = ()
 
     def as_dict(self) -> dict[str, Any]:
         out: dict[str, Any] = {"tolerance": self.tolerance, "front_rms_deg": list(self.front_rms_deg)}
@@ -142,6 +145,8 @@ class OptimalSection:
             out["front_episodes"] = self.front_episodes
         if self.front_chain != FRONT_CHAIN_OUTWARD:
             out["front_chain"] = self.front_chain
+        if self.barrier_mu:
+            out["barrier_mu"] = list(self.barrier_mu)
         if self.scenarios is not None:
             out["scenarios"] = list(self.scenarios)
         if self.seeds is not None:

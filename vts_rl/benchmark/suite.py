@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import json
+import math
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -40,7 +41,8 @@ SUITE_KEYS = ("version", "seeds", "episode_steps", "scenarios", "references", "b
 GATE_KEYS = ("relative", "max_deg", "tie_energy", "tie_rms_deg")
 # scenarios / seeds: the episodes that get an optimum (default: all of the suite's; a subset keeps a
 # suite of many episodes within the hours its solves take, and the report says which cases it covers)
-OPTIMAL_KEYS = ("tolerance", "front_rms_deg", "scenarios", "seeds", "references", "front_episodes", "front_chain")
+OPTIMAL_KEYS = ("tolerance", "front_rms_deg", "scenarios", "seeds", "references", "front_episodes", "front_chain",
+                "barrier_mu")
 FRONT_EPISODES = ("first", "all")
 SUITE_VERSION = 1
 def load_suite(path: PathLike) -> Suite:
@@ -215,10 +217,17 @@ def _validate_optimal(opt, suite, origin) -> OptimalSection:
     chain = opt.get("front_chain", FRONT_CHAIN_OUTWARD)
     if chain not in FRONT_CHAINS:
         raise UserError(f"{origin}: optimal.front_chain must be one of {', '.join(FRONT_CHAINS)}, got {chain!r}")
+    barriers = opt.get("barrier_mu", [])
+    if not isinstance(barriers, list) or not all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0 for v in barriers
+    ) or len({float(v) for v in barriers}) != len(barriers):
+        raise UserError(f"{origin}: optimal.barrier_mu must be a list of distinct positive numbers (stage_ipm's "
+                        f"first barrier values), got {barriers!r}")
     return OptimalSection(str(tol), tuple(float(v) for v in front),
                           tuple(opt["scenarios"]) if "scenarios" in opt else None,
                           tuple(int(v) for v in opt["seeds"]) if "seeds" in opt else None,
-                          tuple(sorted(int(j) for j in refs)) if refs is not None else None, str(which), str(chain))
+                          tuple(sorted(int(j) for j in refs)) if refs is not None else None, str(which), str(chain),
+                          tuple(float(v) for v in barriers))
 
 
 def _held_out(suite: Suite, agent) -> bool | None:

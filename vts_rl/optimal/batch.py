@@ -32,6 +32,7 @@ from .solver import (
     solve,
     split_barrier,
     start_solution_keys,
+    with_barriers,
 )
 
 if TYPE_CHECKING:
@@ -59,14 +60,15 @@ def problem_reference(reference: dict[str, Any]) -> dict[str, Any]:
 
 def problem(reference: dict[str, Any] | Reference, scenario: str, seed: int, tracking: str | dict[str, float],
             episode_steps: int, control_hz: float = 100.0, initial_state: str = "episode",
-            starts: Sequence[str] = SUITE_STARTS) -> dict[str, Any]:
+            starts: Sequence[str] = SUITE_STARTS, barrier_mu: Sequence[float] = ()) -> dict[str, Any]:
     """The keyword arguments of `solve` for one suite case (also the cache key's content; a suite's
-    `name` for the reference is a label, not part of the problem)."""
+    `name` for the reference is a label, not part of the problem); each start again at each barrier of
+    `barrier_mu` (`with_barriers`)."""
     if isinstance(reference, dict):
         reference = problem_reference(reference)
     return {"reference": reference, "duration_s": episode_steps / control_hz, "control_hz": control_hz,
             "tracking": tracking, "initial_state": initial_state, "env_kwargs": {"scenario": scenario},
-            "seed": seed, "params": None, "stiffness": "free", "starts": list(starts)}
+            "seed": seed, "params": None, "stiffness": "free", "starts": with_barriers(starts, barrier_mu)}
 
 
 def suite_problems(suite: Suite, tolerance_rms_deg: dict) -> list:
@@ -84,19 +86,20 @@ def suite_problems(suite: Suite, tolerance_rms_deg: dict) -> list:
         for spec in refs:
             for seed in seeds:
                 tol = tolerance_deg(tolerance_rms_deg[(scenario, spec.label, seed)])
-                out.append(("episode", problem(spec.as_dict(), scenario, seed, {"rms_deg": tol}, steps)))
+                out.append(("episode", problem(spec.as_dict(), scenario, seed, {"rms_deg": tol}, steps,
+                                               barrier_mu=opt.barrier_mu)))
     chain = _front_problems_tightest_first if opt.front_chain == FRONT_CHAIN_TIGHTEST_FIRST else _front_problems
     fronts = [(scenarios[0], seeds[0])] if opt.front_episodes == "first" else [(sc, sd) for sc in scenarios
                                                                                 for sd in seeds]
     for front_scenario, front_seed in fronts:
         for spec in refs:
             out += chain(spec.as_dict(), front_scenario, front_seed, opt.front_rms_deg, steps,
-                         tolerance_deg(tolerance_rms_deg[(front_scenario, spec.label, front_seed)]))
+                         tolerance_deg(tolerance_rms_deg[(front_scenario, spec.label, front_seed)]), opt.barrier_mu)
     return out
 
 
 def _front_problems(ref: dict, scenario: str, seed: int, bounds_deg: Sequence[float], steps: int,
-                    episode_tol: float) -> list:
+                    episode_tol: float, barrier_mu: Sequence[float] = ()) -> list:
     """One episode's front, chained from the episode's own problem at `episode_tol` (solved from the
     baseline rollouts): each looser bound starts from the solution of the next tighter one (feasible for
     it); each tighter bound from that of the next looser one (a nearby trajectory) and, where that does
@@ -109,7 +112,7 @@ def _front_problems(ref: dict, scenario: str, seed: int, bounds_deg: Sequence[fl
     the law does not track at (gait references, 2.9-23 deg), the first steps down stopped (gait hip
     1.2 Hz at 2 deg, gait knee 1 Hz at 1 deg) where the upward chain had converged. The least energy at a
     bound stays the least over it and every tighter bound (`least_energy_found`): the front is monotone."""
-    own = problem(ref, scenario, seed, {"rms_deg": episode_tol}, steps)
+    own = problem(ref, scenario, seed, {"rms_deg": episode_tol}, steps, barrier_mu=barrier_mu)
     out = []
     for side, fallback in ((sorted(float(t) for t in bounds_deg if t >= episode_tol), ()),
                            (sorted((float(t) for t in bounds_deg if t < episode_tol), reverse=True),
@@ -117,23 +120,23 @@ def _front_problems(ref: dict, scenario: str, seed: int, bounds_deg: Sequence[fl
         previous = own
         for tol in side:
             prob = problem(ref, scenario, seed, {"rms_deg": tol}, steps,
-                           starts=[solution_start(cache.problem_key(previous)), *fallback])
+                           starts=[solution_start(cache.problem_key(previous)), *fallback], barrier_mu=barrier_mu)
             out.append(("front", prob))
             previous = prob
     return out
 
 
 def _front_problems_tightest_first(ref: dict, scenario: str, seed: int, bounds_deg: Sequence[float], steps: int,
-                                   episode_tol: float) -> list:
+                                   episode_tol: float, barrier_mu: Sequence[float] = ()) -> list:
     """One episode's front as solved before 2026-12-24 (`front_chain: tightest_first`, kept so that the
     fronts shipped that way stay valid): each bound started from the solution of the next tighter one
     solved (the episode's own problem at `episode_tol` among them), the tightest from the rollouts."""
     out = []
-    tighter = {episode_tol: problem(ref, scenario, seed, {"rms_deg": episode_tol}, steps)}
+    tighter = {episode_tol: problem(ref, scenario, seed, {"rms_deg": episode_tol}, steps, barrier_mu=barrier_mu)}
     for tol in sorted(float(t) for t in bounds_deg):
         below = [b for b in tighter if b < tol]
         starts = [solution_start(cache.problem_key(tighter[max(below)]))] if below else SUITE_STARTS
-        prob = problem(ref, scenario, seed, {"rms_deg": tol}, steps, starts=starts)
+        prob = problem(ref, scenario, seed, {"rms_deg": tol}, steps, starts=starts, barrier_mu=barrier_mu)
         tighter[tol] = prob
         out.append(("front", prob))
     return out

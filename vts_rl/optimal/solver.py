@@ -99,6 +99,17 @@ def with_barrier(start: str, mu_init: float) -> str:
     return f"{split_barrier(start)[0]}{BARRIER_SUFFIX}{mu_init:g}"
 
 
+def with_barriers(starts: Sequence[str], mus: Sequence[float]) -> list[str]:
+    """`starts` with each start followed by itself at each barrier of `mus` (`with_barrier`; the
+    IF_NOT_CONVERGED marker kept in place): a suite's `optimal.barrier_mu`."""
+    out: list[str] = []
+    for start in starts:
+        out.append(start)
+        if start != IF_NOT_CONVERGED:
+            out += [with_barrier(start, mu) for mu in mus]
+    return out
+
+
 def split_barrier(start: str) -> tuple[str, float | None]:
     """(the start without its barrier suffix, that suffix's mu or None): `with_barrier` undone."""
     base, sep, value = start.partition(BARRIER_SUFFIX)
