@@ -27,7 +27,7 @@ import numpy as np
 
 from vts_rl import optimal
 from vts_rl.optimal import cache
-from vts_rl.optimal.solver import solution_key
+from vts_rl.optimal.starts import solution_key
 
 
 def shipped() -> dict[str, optimal.OptimalSolution]:

@@ -15,7 +15,7 @@ from vts_rl.evaluation import run_episode
 from vts_rl.optimal import cache
 from vts_rl.optimal.batch import SUITE_STARTS, suite_problems, tolerance_deg
 from vts_rl.optimal.front import FRONT_GRID_DEG
-from vts_rl.optimal.solver import IF_NOT_CONVERGED, solution_start
+from vts_rl.optimal.starts import IF_NOT_CONVERGED, solution_start
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = {

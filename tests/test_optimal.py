@@ -238,7 +238,7 @@ def test_a_looser_bound_starts_from_the_tighter_solution_once_it_is_solved(tmp_p
     """solve_all solves a problem that starts from another's solution after that one (listed first or
     not, two workers), from its trajectory: feasible at the looser bound, so never more energy."""
     from vts_rl.optimal import batch
-    from vts_rl.optimal.solver import solution_start
+    from vts_rl.optimal.starts import solution_start
 
     tight = batch.problem(SINE, "nominal", 0, {"rms_deg": 0.2}, 50, starts=("oracle",))
     loose = batch.problem(SINE, "nominal", 0, {"rms_deg": 1.0}, 50,
@@ -267,7 +267,7 @@ def test_a_looser_bound_starts_from_the_tighter_solution_once_it_is_solved(tmp_p
 def test_each_front_point_starts_from_its_neighbour_towards_the_episode_bound():
     from vts_rl.benchmark.suite import reference_label, validate_suite
     from vts_rl.optimal.batch import SUITE_STARTS, suite_problems
-    from vts_rl.optimal.solver import IF_NOT_CONVERGED, solution_start
+    from vts_rl.optimal.starts import IF_NOT_CONVERGED, solution_start
 
     refs = [SINE, {"kind": "sine", "frequency_hz": 3.5, "amplitude_deg": 10.0}]
     suite = validate_suite({"version": 1, "scenarios": ["nominal"], "seeds": [0], "episode_steps": 1000,
@@ -349,7 +349,7 @@ def _terminate_and_check(proc):
 @pytest.mark.parametrize("first_converges", [True, False])
 def test_starts_after_if_not_converged_are_tried_only_where_none_before_converged(monkeypatch, first_converges):
     from vts_rl.optimal import stage_solve
-    from vts_rl.optimal.solver import IF_NOT_CONVERGED
+    from vts_rl.optimal.starts import IF_NOT_CONVERGED
 
     real = stage_solve.solve_from
     tried: list = []
@@ -372,7 +372,7 @@ def test_starts_after_if_not_converged_are_tried_only_where_none_before_converge
 
 def test_barrier_start_names_round_trip_and_name_bad_values():
     from vts_rl.optimal.batch import start_label
-    from vts_rl.optimal.solver import solution_key, solution_start, split_barrier, with_barrier
+    from vts_rl.optimal.starts import solution_key, solution_start, split_barrier, with_barrier
 
     assert with_barrier("oracle", 100) == "oracle@mu=100" and split_barrier("oracle@mu=100") == ("oracle", 100.0)
     assert split_barrier("oracle") == ("oracle", None)

@@ -205,7 +205,7 @@ def test_ray_benchmark_writes_the_local_report(tmp_path, tiny_suite, local_ray):
 def test_ray_solves_what_the_local_solver_solves(tmp_path, local_ray):
     from vts_rl.optimal import cache
     from vts_rl.optimal.batch import problem, solve_all
-    from vts_rl.optimal.solver import solution_start
+    from vts_rl.optimal.starts import solution_start
 
     prob = problem({"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0}, "nominal", 0, "exact", 100)
     prob["initial_state"] = "free"

@@ -127,7 +127,7 @@ class OptimalSection:
     :param front_chain: how a front's solves start (`optimal.batch`): "outward" from the episode's own
         bound, or "tightest_first" (the fronts solved before 2026-12-24: configs/benchmark_optimal.yaml)
     :param barrier_mu: each start of every problem again with stage_ipm's barrier begun at each of these
-        (`optimal.solver.with_barriers`; scaled units, e.g. (100.0,)); () the default barrier only
+        (`optimal.starts.with_barriers`; scaled units, e.g. (100.0,)); () the default barrier only
     """
 
     tolerance: str

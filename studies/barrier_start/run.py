@@ -18,7 +18,7 @@ from pathlib import Path
 
 from vts_rl import optimal
 from vts_rl.optimal import cache
-from vts_rl.optimal.solver import IF_NOT_CONVERGED, solution_key, with_barrier
+from vts_rl.optimal.starts import IF_NOT_CONVERGED, solution_key, with_barrier
 
 
 def shipped(prefix: str) -> tuple[str, optimal.OptimalSolution]:

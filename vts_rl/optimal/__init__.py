@@ -7,6 +7,7 @@ solution without trusting the optimizer. See `solve` for the formulation and `do
 """
 
 from .replay import OpenLoopPolicy, integrate_independently, replay
-from .solver import STARTS, OptimalSolution, solve
+from .solver import OptimalSolution, solve
+from .starts import STARTS
 
 __all__ = ["solve", "replay", "integrate_independently", "OptimalSolution", "OpenLoopPolicy", "STARTS"]

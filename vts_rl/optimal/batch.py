@@ -24,12 +24,12 @@ from ..typing_aliases import PathLike
 from ..workers import one_thread_each, stop_workers
 from . import cache, checkpoint
 from .front import RMS_MATCH_REL
-from .solver import (
+from .solver import solve
+from .starts import (
     BARRIER_SUFFIX,
     IF_NOT_CONVERGED,
     solution_key,
     solution_start,
-    solve,
     split_barrier,
     start_solution_keys,
     with_barriers,
@@ -103,7 +103,7 @@ def _front_problems(ref: dict, scenario: str, seed: int, bounds_deg: Sequence[fl
     """One episode's front, chained from the episode's own problem at `episode_tol` (solved from the
     baseline rollouts): each looser bound starts from the solution of the next tighter one (feasible for
     it); each tighter bound from that of the next looser one (a nearby trajectory) and, where that does
-    not converge, from the rollouts too (`solver.IF_NOT_CONVERGED`).
+    not converge, from the rollouts too (`starts.IF_NOT_CONVERGED`).
 
     Why the tighter bounds go down from the episode's bound: started from the rollouts (0.1-0.4 deg off at
     the tightest bounds) or from a tighter bound's stopped iterate, 15 of benchmark v2's 48 solves at

@@ -11,7 +11,7 @@ import numpy as np
 from ..typing_aliases import PathLike
 from . import cache, checkpoint
 from .batch import case_label, finished_line, start_label, starts_spread
-from .solver import start_solution_keys
+from .starts import start_solution_keys
 
 if TYPE_CHECKING:
     from ..suite_spec import Suite
