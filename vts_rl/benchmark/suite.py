@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from ..envs.scenarios import SCENARIOS
-from ..errors import UserError, check_number
+from ..errors import UserError, check_number, is_number
 from ..methods import _AGENTS, BASELINES, OPTIMAL, Method, _cached_agent
 from ..references import ReferenceFamily, make_reference
 from ..suite_spec import (
@@ -218,9 +218,8 @@ def _validate_optimal(opt, suite, origin) -> OptimalSection:
     if chain not in FRONT_CHAINS:
         raise UserError(f"{origin}: optimal.front_chain must be one of {', '.join(FRONT_CHAINS)}, got {chain!r}")
     barriers = opt.get("barrier_mu", [])
-    if not isinstance(barriers, list) or not all(
-            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0 for v in barriers
-    ) or len({float(v) for v in barriers}) != len(barriers):
+    if not isinstance(barriers, list) or not all(is_number(v) and math.isfinite(v) and v > 0 for v in barriers) \
+            or len({float(v) for v in barriers}) != len(barriers):
         raise UserError(f"{origin}: optimal.barrier_mu must be a list of distinct positive numbers (stage_ipm's "
                         f"first barrier values), got {barriers!r}")
     return OptimalSection(str(tol), tuple(float(v) for v in front),

@@ -175,10 +175,10 @@ def finished_line(solution: OptimalSolution) -> str:
 def start_label(start: str) -> str:
     """A start's name for a log line: a "solution:KEY" start by the key's first 10 digits (and its
     barrier suffix)."""
-    key = solution_key(start)
+    base, mu = split_barrier(start)
+    key = solution_key(base)
     if key is None:
         return start
-    mu = split_barrier(start)[1]
     return f"solution {key[:10]}" + ("" if mu is None else f"{BARRIER_SUFFIX}{mu:g}")
 
 

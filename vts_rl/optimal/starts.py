@@ -8,7 +8,7 @@ from __future__ import annotations
 import math
 from typing import Sequence
 
-from ..errors import UserError
+from ..errors import UserError, is_number
 
 MID_RANGE = "mid_range"
 STARTS = ("antiresonance", "oracle", MID_RANGE)  # rollouts the NLP is started from
@@ -38,7 +38,7 @@ def with_barrier(start: str, mu_init: float) -> str:
     interior point ends in. A large one starts near the centre of the bounds and forgets more of the
     rollout: on the mismatch 2.5 Hz sine (RMS <= 0.988 deg, the oracle's rollout) mu 0.1 ends at
     0.758 J, 10 at 0.264 J and 100 at 0.150 J (IPOPT, adaptive barrier: 0.586 J; docs/optimal.md)."""
-    if not (isinstance(mu_init, (int, float)) and math.isfinite(mu_init) and mu_init > 0):
+    if not (is_number(mu_init) and math.isfinite(mu_init) and mu_init > 0):
         raise UserError(f"optimal: a start's barrier mu must be a positive number, got {mu_init!r}")
     return f"{split_barrier(start)[0]}{BARRIER_SUFFIX}{mu_init:g}"
 
