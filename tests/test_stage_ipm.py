@@ -40,6 +40,25 @@ def test_compiled_stage_functions_equal_the_interpreters(monkeypatch):
         np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12)
 
 
+def test_merged_subexpressions_give_the_same_values_to_the_bit():
+    import casadi as ca
+
+    from vts_rl.optimal.stage_problem import stage_expressions, stage_functions
+
+    n_sub = 10
+    inputs, _, outputs = stage_expressions(n_sub, 0.001)
+    plain = ca.Function("plain", inputs, outputs)
+    _, merged = stage_functions(n_sub, 0.001)
+    assert merged.n_instructions() < 0.8 * plain.n_instructions()
+    rng = np.random.default_rng(1)
+    model = [0.08, 0.01, 1.5, 0.5, 0.05, 0.01, 0.6, 0.01, 0.05, 0.1, 0.01]
+    for _ in range(3):
+        args = [rng.standard_normal(NZ), model, rng.choice([-1.0, 0.0, 1.0], size=n_sub), 0.0,
+                0.1 * rng.standard_normal(), 30.0, rng.standard_normal(NX), rng.uniform(-1, 1, 6 * n_sub)]
+        for a, b in zip(plain(*args), merged(*args)):
+            assert np.array_equal(np.array(a), np.array(b))
+
+
 def test_same_answer_as_ipopt_on_a_short_horizon():
     kwargs = dict(duration_s=0.5, tracking={"rms_deg": 0.3}, initial_state="episode", seed=0, starts=["oracle"])
     new = optimal.solve(SINE, **kwargs, method="stage_ipm")

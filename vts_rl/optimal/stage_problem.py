@@ -32,14 +32,9 @@ U_SCALE = np.array([10.0, 1e-3])
 Z_SCALE = np.concatenate([X_SCALE, U_SCALE])
 
 
-@functools.lru_cache(maxsize=None)
-def stage_functions(n_sub: int, dt_sub_s: float) -> tuple[ca.Function, ca.Function]:
-    """(values, derivatives) of one stage in scaled variables.
-
-    values(z[8], model, pattern, uniform, q_d_next, inv_nb2) -> (F~[6], T~[n_terms])
-    derivatives(..., lam[6], y[n_terms]) -> (F~, T~, dF~/dz [6x8], dT~/dz [n_terms x 8],
-                                             Hessian of lam'F~ + y'T~ [8x8])
-    """
+def stage_expressions(n_sub: int, dt_sub_s: float) -> tuple[list, list, list]:
+    """(inputs, values' outputs, derivatives' outputs) of one stage as SX expressions, as AD writes them
+    (`stage_functions` merges their common subexpressions)."""
     period = period_function(n_sub, dt_sub_s)
     n_terms = TERMS_PER_SUBSTEP * n_sub
     z = ca.SX.sym("z", NZ)
@@ -57,10 +52,24 @@ def stage_functions(n_sub: int, dt_sub_s: float) -> tuple[ca.Function, ca.Functi
     t = terms / TERM_SCALE_J
     lagrangian = ca.dot(lam, f) + ca.dot(y, t)
     hess = ca.hessian(lagrangian, z)[0]
-    inputs = [z, model, pattern, uniform, q_d, inv_nb2]
-    values = ca.Function("stage_values", inputs, [f, t])
-    derivs = ca.Function("stage_derivatives", inputs + [lam, y],
-                         [f, t, ca.jacobian(f, z), ca.jacobian(t, z), hess])
+    inputs = [z, model, pattern, uniform, q_d, inv_nb2, lam, y]
+    return inputs, [f, t], [f, t, ca.jacobian(f, z), ca.jacobian(t, z), hess]
+
+
+@functools.lru_cache(maxsize=None)
+def stage_functions(n_sub: int, dt_sub_s: float) -> tuple[ca.Function, ca.Function]:
+    """(values, derivatives) of one stage in scaled variables.
+
+    values(z[8], model, pattern, uniform, q_d_next, inv_nb2) -> (F~[6], T~[n_terms])
+    derivatives(..., lam[6], y[n_terms]) -> (F~, T~, dF~/dz [6x8], dT~/dz [n_terms x 8],
+                                             Hessian of lam'F~ + y'T~ [8x8])
+    """
+    inputs, value_outputs, derivative_outputs = stage_expressions(n_sub, dt_sub_s)
+    # ca.cse merges the repeated subexpressions that AD writes (38,112 -> 24,613 instructions for the
+    # derivatives at n_sub = 10; compiled, 2.5x faster). The same operations on the same operands, so
+    # the same values to the bit (tests/test_stage_ipm.py).
+    values = ca.Function("stage_values", inputs[:6], ca.cse(value_outputs))
+    derivs = ca.Function("stage_derivatives", inputs, ca.cse(derivative_outputs))
     return values, derivs
 
 
