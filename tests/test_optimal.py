@@ -409,9 +409,9 @@ def test_a_barrier_start_begins_every_interior_point_at_its_mu(monkeypatch):
 
 
 def test_a_step_that_cannot_be_computed_ends_that_stage_not_the_solve(monkeypatch):
-    from vts_rl.optimal import stage_ipm, stage_qp
+    from vts_rl.optimal import stage_ipm, stage_kernels
 
-    real_factor, real_solve = stage_qp._factor, stage_ipm.solve
+    real_factor, real_solve = stage_kernels.factor, stage_ipm.solve
     calls = {"n": 0}
     statuses: list = []
 
@@ -426,7 +426,7 @@ def test_a_step_that_cannot_be_computed_ends_that_stage_not_the_solve(monkeypatc
         statuses.append(res.status)
         return res
 
-    monkeypatch.setattr(stage_qp, "_factor", factor)
+    monkeypatch.setattr(stage_kernels, "factor", factor)
     monkeypatch.setattr(stage_ipm, "solve", solve)
     sol = optimal.solve(SINE, duration_s=0.3, tracking={"rms_deg": 0.5}, initial_state="episode", seed=0,
                         starts=["oracle", "mid_range"])

@@ -44,9 +44,12 @@ def enabled() -> bool:
     return os.environ.get(SWITCH_ENV, "1") != "0" and shutil.which(COMPILER) is not None
 
 
-def _dense(function: ca.Function) -> ca.Function:
+def _dense(function: ca.Function, transposed: tuple[int, ...] = ()) -> ca.Function:
+    """The function with dense outputs; those numbered in `transposed` transposed, so that CasADi's
+    column-major layout of a (rows, cols) output is numpy's row-major (rows, cols) (no copy later)."""
     inputs = function.sx_in()
-    return ca.Function(function.name() + "_dense", inputs, [ca.densify(o) for o in function.call(inputs)])
+    outputs = [ca.densify(o.T if i in transposed else o) for i, o in enumerate(function.call(inputs))]
+    return ca.Function(function.name() + "_dense", inputs, outputs)
 
 
 def build_library(source: str, name: str) -> Path:
@@ -102,7 +105,7 @@ class CompiledStages:
         self.n_terms = values.size1_out(1)
         vname, dname = f"vts_values_{n}", f"vts_derivatives_{n}"
         vmap = _dense(values).map(n, "serial")
-        dmap = _dense(derivs).map(n, "serial")
+        dmap = _dense(derivs, transposed=(2, 3, 4)).map(n, "serial")  # the Jacobians and the Hessian
         gen = ca.CodeGenerator("vts_stage", {"with_header": False})
         for name, function in ((vname, vmap), (dname, dmap)):
             inputs = function.mx_in()
@@ -130,13 +133,12 @@ class CompiledStages:
                     inv_nb2: float, lam: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, ...]:
         """(F~ (n, NX), T~ (n, nt), dF~/dz (n, NX, NZ), dT~/dz (n, nt, NZ), Hessian (n, NZ, NZ))."""
         n, nt = self.n, self.n_terms
-        outs = [np.empty((n, NX)), np.empty((n, nt)), np.empty((n, NZ, NX)), np.empty((n, NZ, nt)),
+        outs = [np.empty((n, NX)), np.empty((n, nt)), np.empty((n, NX, NZ)), np.empty((n, nt, NZ)),
                 np.empty((n, NZ, NZ))]
         ins = self._inputs(zs, model, pattern, uniform, q_d, inv_nb2)
         ins += [np.ascontiguousarray(lam, dtype=np.float64), np.ascontiguousarray(y, dtype=np.float64)]
         self._derivs(ins, outs)
-        f, t, jf, jt, hess = outs
-        return f, t, jf.transpose(0, 2, 1), jt.transpose(0, 2, 1), hess.transpose(0, 2, 1)
+        return tuple(outs)
 
 
 @functools.lru_cache(maxsize=None)

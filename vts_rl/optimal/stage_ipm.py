@@ -17,7 +17,7 @@ Hessian strongly indefinite from the first iteration: measured).
 
 What differs is the linear algebra: each split pair and its row are eliminated per period (they add
 G' W^-1 G to the period's 8x8 block) and the rest is solved by a Riccati recursion in O(N)
-(`stage_qp._factor` / `_solve`), about 25 ms per iteration for a 10 s episode (1000 periods) where
+(`stage_kernels.factor` / `solve`), about 25 ms per iteration for a 10 s episode (1000 periods) where
 MUMPS inside IPOPT takes 450-570 ms.
 """
 
@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import stage_qp
+from . import stage_kernels, stage_qp
 from .stage_eval import derivatives
 from .stage_eval import values as evaluate
 from .stage_problem import NX, NZ, Z_SCALE, StageProblem
@@ -39,6 +39,7 @@ MU_INIT = 0.1
 BOUND_PUSH = 1e-2
 DELTA_MIN = 1e-8  # inertia correction: first delta after a successful one, then x8 (IPOPT's rule)
 DELTA_FIRST = 1e-4
+DELTA_MAX = 1e40  # IPOPT's max_hessian_perturbation: beyond it the step cannot be computed
 KAPPA_SIGMA = 1e10  # bound duals are kept within [mu / (k s), k mu / s]
 CONVERGED = "Converged"
 INFEASIBLE = "Infeasible_Problem_Detected"  # IPOPT's wording for the same finding
@@ -147,9 +148,9 @@ class _Linearization:
         self.f, self.t, jf, self.G, self.hess = derivatives(prob, pt.z, pt.lam[1:], pt.y)
         self.A, self.B = np.ascontiguousarray(jf[:, :, :NX]), np.ascontiguousarray(jf[:, :, NX:])
         r_d = np.zeros((n + 1, NZ))
-        r_d[:-1] += np.einsum("kti,kt->ki", self.G, pt.y)
-        r_d[:-1, :NX] += np.einsum("kji,kj->ki", self.A, pt.lam[1:])
-        r_d[:-1, NX:] += np.einsum("kji,kj->ki", self.B, pt.lam[1:])
+        r_d[:-1] += stage_kernels.transposed_times(self.G, pt.y)
+        r_d[:-1, :NX] += stage_kernels.transposed_times(self.A, pt.lam[1:])
+        r_d[:-1, NX:] += stage_kernels.transposed_times(self.B, pt.lam[1:])
         r_d[1:, :NX] -= pt.lam[1:]
         r_d -= pt.zl - pt.zu
         r_d[~bounds.free] = 0.0
@@ -179,13 +180,18 @@ def _direction(lin: _Linearization, pt: _Point, bounds: _Bounds, mu: float, delt
     hess = np.zeros((n + 1, NZ, NZ))
     hess[:-1] = lin.hess
     base = kkt.hessian(hess, stage_qp.REGULARIZATION, np.where(bounds.pinned, PINNED_CURVATURE, 0.0))
+    if not (np.all(np.isfinite(base)) and np.all(np.isfinite(lin.A)) and np.all(np.isfinite(lin.B))):
+        # a slack rounded to 0 (or a derivative overflowed): no shift of the Hessian makes this factorable
+        raise np.linalg.LinAlgError("non-finite condensed Newton system")
     delta = 0.0 if delta_last == 0.0 else max(DELTA_MIN, delta_last / 3.0)
     while True:
         Ht = base + delta * np.eye(NZ)[None] if delta > 0.0 else base
-        P, K, Rinv, Rm, P0inv, convex = stage_qp._factor(Ht, lin.A, lin.B, NX, bounds.fixed0)
+        P, K, Rinv, Rm, P0inv, convex = stage_kernels.factor(Ht, lin.A, lin.B, NX, bounds.fixed0)
         if convex:
             break
         delta = DELTA_FIRST if delta == 0.0 else 8.0 * delta
+        if delta > DELTA_MAX:
+            raise np.linalg.LinAlgError(f"no Hessian shift up to {DELTA_MAX:g} made the Newton system convex")
     c_l = np.where(bounds.has_lo, mu - sl * pt.zl, 0.0)
     c_u = np.where(bounds.has_hi, mu - su * pt.zu, 0.0)
     dd, dlam, dy, dp, dm, dpi_p, dpi_m, dzl, dzu = kkt.step((P, K, Rinv, Rm, P0inv), bounds.fixed0,

@@ -27,8 +27,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numba
 import numpy as np
+
+from . import stage_kernels
 
 STEP_TO_BOUNDARY = 0.995
 REGULARIZATION = 1e-10  # added to every Hessian diagonal: the accumulator states have no bounds of their own
@@ -70,93 +71,6 @@ class QPResult:
     objective: float
 
 
-@numba.njit(cache=True)
-def _factor(Ht, A, B, nx, fixed0):
-    """Riccati matrices of the LQ problem with stage Hessians Ht: P (N+1, nx, nx), K (N, nu, nx),
-    R and its inverse (N, nu, nu), the inverse of the free block of P_0, and whether every R and that
-    block are positive definite (the LQ problem has a unique minimizer)."""
-    n = A.shape[0]
-    nu = B.shape[2]
-    P = np.zeros((n + 1, nx, nx))
-    K = np.zeros((n, nu, nx))
-    Rinv = np.zeros((n, nu, nu))
-    Rm = np.zeros((n, nu, nu))
-    P[n] = Ht[n, :nx, :nx]
-    ok = True
-    for k in range(n - 1, -1, -1):
-        Pk = P[k + 1]
-        PA = Pk @ A[k]
-        PB = Pk @ B[k]
-        Q = Ht[k, :nx, :nx] + A[k].T @ PA
-        S = Ht[k, nx:, :nx] + B[k].T @ PA
-        R = Ht[k, nx:, nx:] + B[k].T @ PB
-        if np.linalg.eigvalsh(0.5 * (R + R.T))[0] <= 0.0:
-            ok = False
-            break
-        Ri = np.linalg.inv(R)
-        Rinv[k] = Ri
-        Rm[k] = R
-        K[k] = -Ri @ S
-        Pn = Q + S.T @ K[k]
-        P[k] = 0.5 * (Pn + Pn.T)
-    free = np.where(~fixed0)[0]
-    P0 = np.zeros((free.size, free.size))
-    for a in range(free.size):
-        for c in range(free.size):
-            P0[a, c] = P[0, free[a], free[c]]
-    if not ok or (free.size > 0 and np.linalg.eigvalsh(0.5 * (P0 + P0.T))[0] <= 0.0):
-        return P, K, Rinv, Rm, P0, False
-    P0inv = np.linalg.inv(P0) if free.size > 0 else P0
-    return P, K, Rinv, Rm, P0inv, True
-
-
-@numba.njit(cache=True)
-def _solve(P, K, Rinv, Rm, P0inv, A, B, beta, g, nx, fixed0):
-    """The LQ step for the gradient g (N+1, nz) and dynamics offsets beta (N, nx):
-    (d (N+1, nz), costates (N+1, nx)): the multipliers of the dynamics for this gradient."""
-    n = A.shape[0]
-    nz = g.shape[1]
-    p = np.zeros((n + 1, nx))
-    kap = np.zeros((n, nz - nx))
-    p[n] = g[n, :nx]
-    for k in range(n - 1, -1, -1):
-        Pb = P[k + 1] @ beta[k] + p[k + 1]
-        r = g[k, nx:] + B[k].T @ Pb
-        q = g[k, :nx] + A[k].T @ Pb
-        kap[k] = -Rinv[k] @ r
-        # p_k = q + S' kappa with S' = -(K' R); written with K to avoid keeping S
-        p[k] = q - K[k].T @ (Rm[k] @ kap[k])
-    d = np.zeros((n + 1, nz))
-    free = np.where(~fixed0)[0]
-    if free.size > 0:
-        rhs = np.zeros(free.size)
-        for a in range(free.size):
-            rhs[a] = -p[0, free[a]]
-        x0 = P0inv @ rhs
-        for a in range(free.size):
-            d[0, free[a]] = x0[a]
-    lam = np.zeros((n + 1, nx))
-    for k in range(n):
-        x = d[k, :nx].copy()
-        u = K[k] @ x + kap[k]
-        d[k, nx:] = u
-        xn = A[k] @ x + B[k] @ u + beta[k]
-        d[k + 1, :nx] = xn
-        lam[k + 1] = P[k + 1] @ xn + p[k + 1]
-    return d, lam
-
-
-@numba.njit(cache=True)
-def _adjoint(grad, A, nx):
-    """Costates that zero the state rows of the dual residual: lam_N = grad_N, lam_k = grad_k + A_k' lam_k+1."""
-    n = A.shape[0]
-    lam = np.zeros((n + 1, nx))
-    lam[n] = grad[n, :nx]
-    for k in range(n - 1, 0, -1):
-        lam[k] = grad[k, :nx] + A[k].T @ lam[k + 1]
-    return lam
-
-
 @dataclass
 class Barrier:
     """One interior-point iterate's pieces of the condensed Newton system (shared with `stage_ipm`):
@@ -193,7 +107,7 @@ class Barrier:
         nx = self.A.shape[1]
         nz = H.shape[1]
         Ht = H.copy()
-        Ht[:-1] += np.einsum("kti,ktj->kij", self.Gw, self.G)
+        Ht[:-1] += stage_kernels.gram(self.Gw, self.G)
         diag = np.where(self.has_lo, self.zl / self.sl, 0.0) + np.where(self.has_hi, self.zu / self.su, 0.0)
         Ht[:, np.arange(nz), np.arange(nz)] += (diag + extra_diag) + pinned
         Ht[-1, nx:, :] = 0.0
@@ -204,19 +118,19 @@ class Barrier:
     def step(self, factors: tuple, fixed0: np.ndarray, c_p: np.ndarray, c_m: np.ndarray, c_l: np.ndarray,
              c_u: np.ndarray) -> tuple[np.ndarray, ...]:
         """The Newton step for the complementarity targets c (p pi_p + pi_p dp + p dpi_p = c_p + p pi_p, ...),
-        from the factored condensed system `factors` (`_factor`'s first five): (dd, dlam, dy, dp, dm,
+        from the factored condensed system `factors` (`stage_kernels.factor`'s first five): (dd, dlam, dy, dp, dm,
         dpi_p, dpi_m, dzl, dzu)."""
         has_lo, has_hi, sl, su = self.has_lo, self.has_hi, self.sl, self.su
         nx = self.A.shape[1]
         a = (c_p - self.p * self.r_p) / self.pi_p - (c_m - self.m * self.r_m) / self.pi_m
         g = self.r_d.copy()
-        g[:-1] += np.einsum("kti,kt->ki", self.Gw, self.r_row - a)
+        g[:-1] += stage_kernels.transposed_times(self.Gw, self.r_row - a)
         g -= np.where(has_lo, c_l / sl, 0.0) - np.where(has_hi, c_u / su, 0.0)
         g[~self.free] = 0.0
         P, K, Rinv, Rm, P0inv = factors
-        dd, dlam = _solve(P, K, Rinv, Rm, P0inv, self.A, self.B, self.r_dyn, g, nx, fixed0)
+        dd, dlam = stage_kernels.solve(P, K, Rinv, Rm, P0inv, self.A, self.B, self.r_dyn, g, nx, fixed0)
         dd[~self.free] = 0.0
-        dy = self.winv * (np.einsum("kti,ki->kt", self.G, dd[:-1]) + self.r_row - a)
+        dy = self.winv * (stage_kernels.times(self.G, dd[:-1]) + self.r_row - a)
         dpi_p, dpi_m = self.r_p - dy, self.r_m + dy
         dp = (c_p - self.p * dpi_p) / self.pi_p
         dm = (c_m - self.m * dpi_m) / self.pi_m
@@ -271,7 +185,7 @@ def solve(qp: StageQP, tol: float = 1e-8, max_iter: int = 80, mu0: float = 1e-2,
     # the first steps of length 1e-3 (the residual is of order |G' y| ~ 1e3 on a period problem)
     grad = np.einsum("kij,kj->ki", qp.H, d)
     grad[:-1] += np.einsum("kti,kt->ki", qp.G, y)
-    lam = _adjoint(grad, qp.A, nx)
+    lam = stage_kernels.adjoint(grad, qp.A, nx)
     rest = grad.copy()
     rest[:-1, :nx] += np.einsum("kji,kj->ki", qp.A, lam[1:])
     rest[:-1, nx:] += np.einsum("kji,kj->ki", qp.B, lam[1:])
@@ -317,7 +231,7 @@ def solve(qp: StageQP, tol: float = 1e-8, max_iter: int = 80, mu0: float = 1e-2,
         Ht = kkt.hessian(H)
         if not np.all(np.isfinite(Ht)):
             raise NotConvex(f"non-finite Hessian at iteration {it} (the iterates diverged)")
-        P, K, Rinv, Rm, P0inv, convex = _factor(Ht, qp.A, qp.B, nx, qp.fixed0)
+        P, K, Rinv, Rm, P0inv, convex = stage_kernels.factor(Ht, qp.A, qp.B, nx, qp.fixed0)
         if not convex:
             raise NotConvex(f"the reduced Hessian is not positive definite (iteration {it})")
 
