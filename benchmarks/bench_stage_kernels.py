@@ -128,7 +128,8 @@ def measure(reps: int) -> dict:
            rng.standard_normal((N, NX)), rng.uniform(-1, 1, (N, NT))]
 
     def outputs() -> list[np.ndarray]:
-        return [np.empty((N, NX)), np.empty((N, NT)), np.empty((N, NX, NZ)), np.empty((N, NT, NZ)), np.empty((N, NZ, NZ))]
+        shapes = [(N, NX), (N, NT), (N, NX, NZ), (N, NT, NZ), (N, NZ, NZ)]
+        return [np.empty(shape) for shape in shapes]
 
     inputs, _, plain_outputs = stage_expressions(N_SUB, 0.001)
     plain = compiled(ca.Function("plain", inputs, plain_outputs), "bench_plain_derivatives")

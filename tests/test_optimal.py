@@ -406,30 +406,3 @@ def test_a_barrier_start_begins_every_interior_point_at_its_mu(monkeypatch):
     with pytest.raises(optimal.solver.UserError, match="a barrier mu applies to stage_ipm"):
         optimal.solve(SINE, duration_s=0.3, tracking={"rms_deg": 0.5}, initial_state="episode", seed=0,
                       starts=["oracle@mu=100"], method="ipopt")
-
-
-def test_a_step_that_cannot_be_computed_ends_that_stage_not_the_solve(monkeypatch):
-    from vts_rl.optimal import stage_ipm, stage_kernels
-
-    real_factor, real_solve = stage_kernels.factor, stage_ipm.solve
-    calls = {"n": 0}
-    statuses: list = []
-
-    def factor(*args, **kwargs):
-        calls["n"] += 1
-        if calls["n"] == 3:  # inside the first start's smooth stage
-            raise np.linalg.LinAlgError("Array must not contain infs or NaNs.")
-        return real_factor(*args, **kwargs)
-
-    def solve(*args, **kwargs):
-        res = real_solve(*args, **kwargs)
-        statuses.append(res.status)
-        return res
-
-    monkeypatch.setattr(stage_kernels, "factor", factor)
-    monkeypatch.setattr(stage_ipm, "solve", solve)
-    sol = optimal.solve(SINE, duration_s=0.3, tracking={"rms_deg": 0.5}, initial_state="episode", seed=0,
-                        starts=["oracle", "mid_range"])
-    # the smooth stage stopped at its last iterate; its pattern rounds and the next start went on
-    assert statuses[0] == stage_ipm.STEP_FAILED == "Error_In_Step_Computation"
-    assert [a["start"] for a in sol.attempts] == ["oracle", "mid_range"] and sol.converged

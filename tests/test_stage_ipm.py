@@ -93,3 +93,90 @@ def test_exact_tracking_needs_ipopt():
         optimal.solve(SINE, duration_s=0.1, tracking="exact", method="stage_ipm")
     with pytest.raises(ValueError, match="method"):
         optimal.solve(SINE, duration_s=0.1, tracking={"rms_deg": 1.0}, method="fast")
+
+
+def test_a_step_that_cannot_be_computed_ends_that_stage_not_the_solve(monkeypatch):
+    from vts_rl.optimal import stage_ipm, stage_kernels
+
+    real_factor, real_solve = stage_kernels.factor, stage_ipm.solve
+    calls = {"n": 0}
+    statuses: list = []
+
+    def factor(*args, **kwargs):
+        calls["n"] += 1
+        if calls["n"] == 3:  # inside the first start's smooth stage
+            raise np.linalg.LinAlgError("Array must not contain infs or NaNs.")
+        return real_factor(*args, **kwargs)
+
+    def solve(*args, **kwargs):
+        res = real_solve(*args, **kwargs)
+        statuses.append(res.status)
+        return res
+
+    monkeypatch.setattr(stage_kernels, "factor", factor)
+    monkeypatch.setattr(stage_ipm, "solve", solve)
+    sol = optimal.solve(SINE, duration_s=0.3, tracking={"rms_deg": 0.5}, initial_state="episode", seed=0,
+                        starts=["oracle", "mid_range"])
+    # the smooth stage stopped at its last iterate; its pattern rounds and the next start went on
+    assert statuses[0] == stage_ipm.STEP_FAILED == "Error_In_Step_Computation"
+    assert [a["start"] for a in sol.attempts] == ["oracle", "mid_range"] and sol.converged
+
+
+def _stage_ipm_with(monkeypatch, **options):
+    """optimal.solve's interior points run with `options` (tol, max_iter, acceptable_tol); returns the
+    stage results as they come."""
+    from vts_rl.optimal import stage_ipm
+
+    real, results = stage_ipm.solve, []
+
+    def solve(*args, **kwargs):
+        results.append(real(*args, **{**kwargs, **options}))
+        return results[-1]
+
+    monkeypatch.setattr(stage_ipm, "solve", solve)
+    return results
+
+
+SHORT = dict(duration_s=0.3, tracking={"rms_deg": 0.5}, initial_state="episode", seed=0, starts=["oracle"])
+
+
+def test_a_run_that_misses_tol_returns_its_best_acceptable_iterate_as_acceptable(monkeypatch):
+    from vts_rl.optimal import stage_ipm
+
+    reference = optimal.solve(SINE, **SHORT)
+    # tol 1e-14 is out of reach: every interior point runs to its iteration limit
+    results = _stage_ipm_with(monkeypatch, tol=1e-14, max_iter=120)
+    sol = optimal.solve(SINE, **SHORT)
+    assert results and all(r.status == stage_ipm.ACCEPTABLE == "Solved_To_Acceptable_Level" for r in results)
+    assert all(r.iterations == 120 for r in results)
+    assert sol.converged and sol.solver_status == stage_ipm.ACCEPTABLE
+    assert sol.total_energy_j == pytest.approx(reference.total_energy_j, rel=1e-5)
+    _, metrics = optimal.replay(sol)
+    assert metrics["total_energy_j"] == pytest.approx(sol.total_energy_j, rel=1e-9)
+    # without an acceptable level the same runs are what they are: not converged
+    monkeypatch.undo()
+    results = _stage_ipm_with(monkeypatch, tol=1e-14, max_iter=120, acceptable_tol=0.0)
+    sol = optimal.solve(SINE, **SHORT)
+    assert all(r.status == "Maximum_Iterations_Exceeded" and not r.converged for r in results)
+    assert not sol.converged
+
+
+def test_line_searches_that_accept_nothing_end_the_run(monkeypatch):
+    from vts_rl.optimal import stage_ipm
+
+    real_search = stage_ipm._line_search
+    calls = {"n": 0}
+
+    def search(*args, **kwargs):
+        calls["n"] += 1
+        alpha, accepted = real_search(*args, **kwargs)
+        return (alpha, accepted) if calls["n"] <= 5 else (1e-12, False)  # from the sixth on: nothing accepted
+
+    monkeypatch.setattr(stage_ipm, "_line_search", search)
+    results = _stage_ipm_with(monkeypatch, acceptable_tol=0.0)
+    optimal.solve(SINE, **SHORT)
+    first = results[0]
+    assert first.status == stage_ipm.LINE_SEARCH_FAILED and not first.converged
+    # five accepted steps, then LINE_SEARCH_FAILURES rejected ones, and the run stops at the next iterate
+    assert first.iterations == 5 + stage_ipm.LINE_SEARCH_FAILURES + 1
+    assert [h["accepted"] for h in first.history] == [True] * 5 + [False] * stage_ipm.LINE_SEARCH_FAILURES

@@ -42,6 +42,16 @@ DELTA_FIRST = 1e-4
 DELTA_MAX = 1e40  # IPOPT's max_hessian_perturbation: beyond it the step cannot be computed
 KAPPA_SIGMA = 1e10  # bound duals are kept within [mu / (k s), k mu / s]
 CONVERGED = "Converged"
+# IPOPT's default acceptable_tol, 100 x stage_ipm's tol as the IPOPT path's 1e-7 is 100 x its tol 1e-9.
+# IPOPT stops at an acceptable point when its line search would need the restoration phase; stage_ipm has
+# no restoration phase and stops after LINE_SEARCH_FAILURES line searches in a row that accept nothing
+# (IPOPT's watchdog trigger count), keeping the best acceptable iterate of the run. Seen on the 3.245 Hz
+# sine at RMS <= 1 deg (problem 778e7abe...): KKT error 1.5e-7 at iteration 31 of its last round, then 566
+# rejected line searches (alpha 9e-13) until the iteration limit with the iterate unchanged.
+ACCEPTABLE = "Solved_To_Acceptable_Level"
+ACCEPTABLE_TOL = 1e-6
+LINE_SEARCH_FAILED = "Line_Search_Failed"
+LINE_SEARCH_FAILURES = 10
 INFEASIBLE = "Infeasible_Problem_Detected"  # IPOPT's wording for the same finding
 # the step could not be computed (IPOPT's wording): seen with the barrier begun at mu 10, where a slack
 # reached 0 and its bound dual became infinite (problem 065ff7d6..., the 0.5 Hz sine at RMS <= 0.01 deg);
@@ -206,8 +216,9 @@ def _barrier(pt_z: np.ndarray, p: np.ndarray, m: np.ndarray, bounds: _Bounds, mu
 
 
 def _line_search(prob: StageProblem, bounds: _Bounds, pt: _Point, step: _Point, lin: _Linearization,
-                 mu: float, alpha_max: float) -> float:
-    """The step length along `step`: IPOPT's acceptance tests against the current point."""
+                 mu: float, alpha_max: float) -> tuple[float, bool]:
+    """The step length along `step` and whether it passed IPOPT's acceptance tests against the current
+    point (False: the last of 40 halvings, which passed none)."""
     has_lo, has_hi = bounds.has_lo, bounds.has_hi
     sl, su = bounds.slacks(pt.z)
     dd = step.z
@@ -224,17 +235,20 @@ def _line_search(prob: StageProblem, bounds: _Bounds, pt: _Point, step: _Point, 
         theta = float(np.abs(t - p + m).sum() + np.abs(f - z[1:, :NX]).sum())
         if switching:
             if phi <= phi0 + 1e-4 * alpha * slope:
-                return alpha
+                return alpha, True
         elif theta <= (1.0 - 1e-5) * theta0 or phi <= phi0 - 1e-5 * theta0:
-            return alpha
+            return alpha, True
         alpha *= 0.5
-    return alpha
+    return alpha, False
 
 
 def solve(prob: StageProblem, z0: np.ndarray, tol: float = 1e-8, max_iter: int = 600, mu_init: float = MU_INIT,
-          verbose: bool = False) -> IPMResult:
+          verbose: bool = False, acceptable_tol: float = ACCEPTABLE_TOL) -> IPMResult:
     """Interior point from the trajectory z0 (N+1, NZ) [physical units; the states need not match the
-    dynamics]. `tol` on the scaled KKT residuals and the complementarity (IPOPT's tol, unscaled)."""
+    dynamics]. `tol` on the scaled KKT residuals and the complementarity (IPOPT's tol, unscaled). A run
+    that ends without reaching `tol` (iteration limit, failed line searches, a step that cannot be
+    computed) returns its iterate of least KKT error if that error is at most `acceptable_tol`, as
+    "Solved_To_Acceptable_Level"; otherwise its last iterate, not converged."""
     t_start = time.perf_counter()
     bounds = _Bounds(prob)
     pt = _start(prob, bounds, z0)
@@ -243,6 +257,8 @@ def solve(prob: StageProblem, z0: np.ndarray, tol: float = 1e-8, max_iter: int =
     history: list = []
     best_feas: list = []
     status, converged = "Maximum_Iterations_Exceeded", False
+    best_error, best_point = acceptable_tol, None  # the least KKT error at or below acceptable_tol, and its iterate
+    failed_searches = 0
     it = 0
     for it in range(1, max_iter + 1):
         lin = _Linearization(prob, bounds, pt)
@@ -250,8 +266,14 @@ def solve(prob: StageProblem, z0: np.ndarray, tol: float = 1e-8, max_iter: int =
         if verbose:
             print(f"ipm {it:4d} energy {np.abs(lin.t).sum() * TERM_SCALE_J:.9f} J feas {feas:.1e} dual {dual:.1e} "
                   f"mu {mu:.1e} delta {delta:.1e}")
-        if max(feas, dual, comp) <= tol:
+        error = max(feas, dual, comp)
+        if error <= tol:
             status, converged = CONVERGED, True
+            break
+        if error <= best_error:
+            best_error, best_point = error, pt
+        if failed_searches >= LINE_SEARCH_FAILURES:
+            status = LINE_SEARCH_FAILED
             break
         best_feas.append(min(feas, best_feas[-1]) if best_feas else feas)
         if (len(best_feas) > STALL_ITERATIONS and feas > 1e3 * tol
@@ -275,10 +297,13 @@ def solve(prob: StageProblem, z0: np.ndarray, tol: float = 1e-8, max_iter: int =
         alpha_dual = min(_to_boundary(pt.pi_p, step.pi_p, tau), _to_boundary(pt.pi_m, step.pi_m, tau),
                          _to_boundary(pt.zl[bounds.has_lo], step.zl[bounds.has_lo], tau),
                          _to_boundary(pt.zu[bounds.has_hi], step.zu[bounds.has_hi], tau))
-        alpha = _line_search(prob, bounds, pt, step, lin, mu, alpha_max)
-        history.append({"alpha": alpha, "alpha_dual": alpha_dual, "mu": mu, "feas": feas, "dual": dual,
-                        "delta": delta})
+        alpha, accepted = _line_search(prob, bounds, pt, step, lin, mu, alpha_max)
+        failed_searches = 0 if accepted else failed_searches + 1
+        history.append({"alpha": alpha, "accepted": accepted, "alpha_dual": alpha_dual, "mu": mu, "feas": feas,
+                        "dual": dual, "delta": delta})
         pt = _advance(pt, step, alpha, alpha_dual, bounds, mu)
+    if not converged and best_point is not None:  # IPOPT's "acceptable level": the best such iterate
+        pt, status, converged = best_point, ACCEPTABLE, True
     f, t = evaluate(prob, pt.z)
     z = pt.z * Z_SCALE
     z[-1, NX:] = 0.0

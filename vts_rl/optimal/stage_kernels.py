@@ -52,6 +52,55 @@ def _cholesky_inverse(R, Ri):
 
 
 @numba.njit(cache=True)
+def _mul(a, b, out):
+    """out = a b."""
+    for i in range(a.shape[0]):
+        for j in range(b.shape[1]):
+            s = 0.0
+            for c in range(a.shape[1]):
+                s += a[i, c] * b[c, j]
+            out[i, j] = s
+
+
+@numba.njit(cache=True)
+def _add_tmul(base, a, b, out, sign):
+    """out = base + sign a' b (sign +-1), summed in the order written."""
+    for i in range(a.shape[1]):
+        for j in range(b.shape[1]):
+            s = base[i, j]
+            for c in range(a.shape[0]):
+                s += sign * (a[c, i] * b[c, j])
+            out[i, j] = s
+
+
+@numba.njit(cache=True)
+def _add_mv(base, a, v, out):
+    """out = base + a v."""
+    for i in range(a.shape[0]):
+        s = base[i]
+        for c in range(a.shape[1]):
+            s += a[i, c] * v[c]
+        out[i] = s
+
+
+@numba.njit(cache=True)
+def _add_tmv(base, a, v, out, sign):
+    """out = base + sign a' v (sign +-1)."""
+    for i in range(a.shape[1]):
+        s = base[i]
+        for c in range(a.shape[0]):
+            s += sign * (a[c, i] * v[c])
+        out[i] = s
+
+
+@numba.njit(cache=True)
+def _symmetrize(a):
+    for i in range(a.shape[0]):
+        for j in range(i + 1, a.shape[0]):
+            a[i, j] = a[j, i] = 0.5 * (a[i, j] + a[j, i])
+
+
+@numba.njit(cache=True)
 def factor(Ht, A, B, nx, fixed0):
     """Riccati matrices of the LQ problem with stage Hessians Ht (N+1, nz, nz): P (N+1, nx, nx),
     K (N, nu, nx), R and its inverse (N, nu, nu), the inverse of the free block of P_0, and whether
@@ -62,60 +111,23 @@ def factor(Ht, A, B, nx, fixed0):
     K = np.zeros((n, nu, nx))
     Rinv = np.zeros((n, nu, nu))
     Rm = np.zeros((n, nu, nu))
-    PA = np.empty((nx, nx))
-    PB = np.empty((nx, nu))
-    R = np.empty((nu, nu))
-    S = np.empty((nu, nx))
-    for i in range(nx):
-        for j in range(nx):
-            P[n, i, j] = Ht[n, i, j]
+    PA, PB, Q = np.empty((nx, nx)), np.empty((nx, nu)), np.empty((nx, nx))
+    R, S = np.empty((nu, nu)), np.empty((nu, nx))
+    zero = np.zeros((nu, nx))
+    P[n] = Ht[n, :nx, :nx]
     for k in range(n - 1, -1, -1):
-        for i in range(nx):
-            for j in range(nx):
-                s = 0.0
-                for c in range(nx):
-                    s += P[k + 1, i, c] * A[k, c, j]
-                PA[i, j] = s
-            for j in range(nu):
-                s = 0.0
-                for c in range(nx):
-                    s += P[k + 1, i, c] * B[k, c, j]
-                PB[i, j] = s
-        for i in range(nu):
-            for j in range(nx):
-                s = Ht[k, nx + i, j]
-                for c in range(nx):
-                    s += B[k, c, i] * PA[c, j]
-                S[i, j] = s
-            for j in range(nu):
-                s = Ht[k, nx + i, nx + j]
-                for c in range(nx):
-                    s += B[k, c, i] * PB[c, j]
-                R[i, j] = s
-        for i in range(nu):
-            for j in range(i + 1, nu):
-                R[i, j] = R[j, i] = 0.5 * (R[i, j] + R[j, i])
+        _mul(P[k + 1], A[k], PA)
+        _mul(P[k + 1], B[k], PB)
+        _add_tmul(Ht[k, nx:, :nx], B[k], PA, S, 1.0)  # S = Ht_ux + B' P A
+        _add_tmul(Ht[k, nx:, nx:], B[k], PB, R, 1.0)  # R = Ht_uu + B' P B
+        _symmetrize(R)
         if not _cholesky_inverse(R, Rinv[k]):
             return P, K, Rinv, Rm, np.zeros((0, 0)), False
         Rm[k] = R
-        for i in range(nu):
-            for j in range(nx):
-                s = 0.0
-                for c in range(nu):
-                    s -= Rinv[k, i, c] * S[c, j]
-                K[k, i, j] = s
-        # P_k = Q + S' K with Q = Ht_xx + A' P A, symmetrized
-        for i in range(nx):
-            for j in range(nx):
-                s = Ht[k, i, j]
-                for c in range(nx):
-                    s += A[k, c, i] * PA[c, j]
-                for c in range(nu):
-                    s += S[c, i] * K[k, c, j]
-                P[k, i, j] = s
-        for i in range(nx):
-            for j in range(i + 1, nx):
-                P[k, i, j] = P[k, j, i] = 0.5 * (P[k, i, j] + P[k, j, i])
+        _add_tmul(zero, Rinv[k], S, K[k], -1.0)  # K = -R^-1 S (R^-1 is symmetric)
+        _add_tmul(Ht[k, :nx, :nx], A[k], PA, Q, 1.0)  # Q = Ht_xx + A' P A
+        _add_tmul(Q, S, K[k], P[k], 1.0)  # P_k = Q + S' K, symmetrized
+        _symmetrize(P[k])
     free = np.where(~fixed0)[0]
     P0 = np.zeros((free.size, free.size))
     for a in range(free.size):
@@ -136,40 +148,17 @@ def solve(P, K, Rinv, Rm, P0inv, A, B, beta, g, nx, fixed0):
     nu = nz - nx
     p = np.zeros((n + 1, nx))
     kap = np.zeros((n, nu))
-    Pb = np.empty(nx)
-    r = np.empty(nu)
-    Rk = np.empty(nu)
-    for i in range(nx):
-        p[n, i] = g[n, i]
+    Pb, q, xn = np.empty(nx), np.empty(nx), np.empty(nx)
+    r, Rk, zero = np.empty(nu), np.empty(nu), np.zeros(nu)
+    p[n] = g[n, :nx]
     for k in range(n - 1, -1, -1):
-        for i in range(nx):
-            s = p[k + 1, i]
-            for c in range(nx):
-                s += P[k + 1, i, c] * beta[k, c]
-            Pb[i] = s
-        for i in range(nu):
-            s = g[k, nx + i]
-            for c in range(nx):
-                s += B[k, c, i] * Pb[c]
-            r[i] = s
-        for i in range(nu):
-            s = 0.0
-            for c in range(nu):
-                s -= Rinv[k, i, c] * r[c]
-            kap[k, i] = s
+        _add_mv(p[k + 1], P[k + 1], beta[k], Pb)  # P_k+1 beta_k + p_k+1
+        _add_tmv(g[k, nx:], B[k], Pb, r, 1.0)
+        _add_tmv(zero, Rinv[k], r, kap[k], -1.0)  # kappa = -R^-1 r (R^-1 is symmetric)
         # p_k = q + S' kappa with S' = -(K' R); written with K to avoid keeping S
-        for i in range(nu):
-            s = 0.0
-            for c in range(nu):
-                s += Rm[k, i, c] * kap[k, c]
-            Rk[i] = s
-        for i in range(nx):
-            s = g[k, i]
-            for c in range(nx):
-                s += A[k, c, i] * Pb[c]
-            for c in range(nu):
-                s -= K[k, c, i] * Rk[c]
-            p[k, i] = s
+        _add_tmv(zero, Rm[k], kap[k], Rk, 1.0)
+        _add_tmv(g[k, :nx], A[k], Pb, q, 1.0)
+        _add_tmv(q, K[k], Rk, p[k], -1.0)
     d = np.zeros((n + 1, nz))
     free = np.where(~fixed0)[0]
     for a in range(free.size):
@@ -179,23 +168,10 @@ def solve(P, K, Rinv, Rm, P0inv, A, B, beta, g, nx, fixed0):
         d[0, free[a]] = s
     lam = np.zeros((n + 1, nx))
     for k in range(n):
-        for i in range(nu):
-            s = kap[k, i]
-            for c in range(nx):
-                s += K[k, i, c] * d[k, c]
-            d[k, nx + i] = s
-        for i in range(nx):
-            s = beta[k, i]
-            for c in range(nx):
-                s += A[k, i, c] * d[k, c]
-            for c in range(nu):
-                s += B[k, i, c] * d[k, nx + c]
-            d[k + 1, i] = s
-        for i in range(nx):
-            s = p[k + 1, i]
-            for c in range(nx):
-                s += P[k + 1, i, c] * d[k + 1, c]
-            lam[k + 1, i] = s
+        _add_mv(kap[k], K[k], d[k, :nx], d[k, nx:])  # u = K x + kappa
+        _add_mv(beta[k], A[k], d[k, :nx], xn)
+        _add_mv(xn, B[k], d[k, nx:], d[k + 1, :nx])  # x_k+1 = A x + B u + beta
+        _add_mv(p[k + 1], P[k + 1], d[k + 1, :nx], lam[k + 1])
     return d, lam
 
 
