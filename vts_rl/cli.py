@@ -210,6 +210,9 @@ def _optimal(args) -> None:
 
         print("\n".join(status_lines(suite, Path(args.out))))
         return
+    if args.retry_unconverged:
+        _retry_unconverged(suite, Path(args.out), args)
+        return
     result = run_suite(suite, optimal_cache=Path(args.out), jobs=args.jobs, solve_progress=True,
                        backend=args.backend, address=args.address)
     print(f"{'purpose':8} {'scenario':10} {'reference':28} {'seed':>4} {'RMS bound':>10} {'energy [J]':>11} "
@@ -219,6 +222,23 @@ def _optimal(args) -> None:
               f"{r['optimizer_energy_j']:>11.4f} {r['replay_energy_j']:>11.4f} {r['solve_time_s']:>8.1f}  "
               f"{r['solver_status']}")
     print(args.out)
+
+
+def _retry_unconverged(suite, out, args) -> None:
+    """Solve the suite's unconverged cached problems again; keep the converged ones in `out`."""
+    import os
+
+    from .benchmark.run import optimal_problems
+    from .optimal.retry import retry, retry_line
+
+    if args.backend != "local":
+        raise UserError("optimal: --retry-unconverged runs in local processes (leave --backend out)")
+    problems = [prob for _, prob in optimal_problems(suite)]
+    tried = kept = 0
+    for prob, old, new, ok in retry(problems, out, jobs=args.jobs or os.cpu_count() or 1):
+        print(retry_line(prob, old, new, ok), flush=True)
+        tried, kept = tried + 1, kept + ok
+    print(f"{tried} unconverged problems solved again, {kept} now converged (saved in {out})")
 
 
 def _mpc(args) -> None:
@@ -344,6 +364,9 @@ def build_parser() -> argparse.ArgumentParser:
     op.add_argument("--jobs", type=int, default=None, help="worker processes (default: cores)")
     op.add_argument("--status", action="store_true",
                     help="list the suite's problems the caches hold and those missing; solve nothing")
+    op.add_argument("--retry-unconverged", action="store_true",
+                    help="solve again the problems whose cached solution did not converge; keep each new "
+                         "solution that converged (in --out)")
     _backend_arguments(op, "solves")
     op.set_defaults(run=_optimal)
     mp = sub.add_parser("mpc", help="compute and cache the MPC baselines' episodes of a suite")
