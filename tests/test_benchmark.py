@@ -335,6 +335,9 @@ def test_replay_agreement_of_a_zero_energy_optimum_is_stated_in_joules_not_perce
     lines = optimal_checks(records + [stopped])
     assert "within 0.01 % (largest relative difference)" in lines[1] and "1 replays terminated early" in lines[1]
     assert lines[-1] == "not converged: episode nominal / sine 7 Hz / seed 0: Infeasible_Problem_Detected"
+    # the convergence rate is also given over the solves whose replay runs to the end (a terminated one has no point)
+    assert lines[0].startswith("2 of 3 solves converged") and "of the 2 whose replay runs its episode to the end, 2 " \
+        "(100.0 %)" in lines[0], lines[0]
 
 
 def test_the_front_table_names_a_tighter_solve_that_found_less_energy_and_the_episodes_own_point():

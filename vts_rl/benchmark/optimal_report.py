@@ -35,10 +35,16 @@ def optimal_checks(records: Sequence[dict[str, Any]]) -> list[str]:
                      f"within {max(tiny):.2g} J")
     agreement = "; ".join(parts) or "(no converged solve)"
     times = [r["solve_time_s"] for r in records]
+    # a problem whose replay terminates (the plant cannot follow the reference at all) has no point to converge
+    # to; the convergence rate of the points that can be on a front is counted without them, and said so
+    running = [r for r in records if not r["replay_terminated"]]
+    running_conv = sum(bool(r["converged"]) for r in running)
     lines = [f"{len(conv)} of {len(records)} solves converged (the solver's `Solve_Succeeded` / `Converged` or "
-             "acceptable level from at least one start); the rest are listed below and their rows are the last "
-             "iterate's replay (a trajectory the env runs: an upper bound at the error it reaches, unless it "
-             "terminated).",
+             "acceptable level from at least one start); of the "
+             f"{len(running)} whose replay runs its episode to the end, {running_conv} "
+             f"({100 * running_conv / max(1, len(running)):.1f} %). The rest are listed below and their rows are "
+             "the last iterate's replay (a trajectory the env runs: an upper bound at the error it reaches, unless "
+             "it terminated).",
              f"Replayed open loop in the env, the converged solves' energy agrees with the optimizer's {agreement}; "
              f"RMS error at most {fmt(max(r['replay_rms_error_deg'] for r in records))} deg over all solves; "
              f"{sum(bool(r['replay_terminated']) for r in records)} replays terminated early (no point of a front).",
