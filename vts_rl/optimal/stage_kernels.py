@@ -2,12 +2,12 @@
 of the LQ problem, its solve, the adjoint recursion and the per-stage products.
 
 Why loops instead of `@` and `np.einsum`: the matrices are 6x6, 6x2 and 60x8 per stage. numba's `@`
-calls BLAS once per product (7 calls per stage, each a few hundred nanoseconds of overhead for a
-few dozen multiplications) and `einsum` runs a general strided loop; written out, the Riccati
-factorization of a 10 s episode (1000 stages) took 1.2 ms instead of 7.6 ms, and the whole
-interior-point iteration about 25 % less (benchmarks/bench_stage_kernels.py). The loops also sum in a
-fixed order, so the result does not depend on which BLAS kernel a machine picks (no fastmath: no
-reassociation, no fused multiply-add contraction).
+calls BLAS once per product (7 calls per stage, each with more overhead than its few dozen
+multiplications) and `einsum` runs a general strided loop. Written out, on a 10 s episode's shapes
+(1000 stages) the factorization ran 4.6x faster than the `@` form, its solve 6.0x and the Gram products
+G' W G 8.1x faster than `einsum` (`python benchmarks/bench_stage_kernels.py --busy`, quiet, one thread;
+`benchmarks/results/bench_stage_kernels.json`). The loops also sum in a fixed order, so the result does
+not depend on which BLAS kernel a machine picks (no fastmath: no reassociation, no fused multiply-add).
 """
 
 from __future__ import annotations

@@ -66,8 +66,8 @@ def stage_functions(n_sub: int, dt_sub_s: float) -> tuple[ca.Function, ca.Functi
     """
     inputs, value_outputs, derivative_outputs = stage_expressions(n_sub, dt_sub_s)
     # ca.cse merges the repeated subexpressions that AD writes (38,112 -> 24,613 instructions for the
-    # derivatives at n_sub = 10; compiled, 2.5x faster). The same operations on the same operands, so
-    # the same values to the bit (tests/test_stage_ipm.py).
+    # derivatives at n_sub = 10; compiled, 1.4x faster: benchmarks/bench_stage_kernels.py). The same
+    # operations on the same operands, so the same values to the bit (tests/test_stage_ipm.py).
     values = ca.Function("stage_values", inputs[:6], ca.cse(value_outputs))
     derivs = ca.Function("stage_derivatives", inputs, ca.cse(derivative_outputs))
     return values, derivs
