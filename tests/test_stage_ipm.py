@@ -161,22 +161,23 @@ def test_a_run_that_misses_tol_returns_its_best_acceptable_iterate_as_acceptable
     assert not sol.converged
 
 
-def test_line_searches_that_accept_nothing_end_the_run(monkeypatch):
+def test_line_searches_that_accept_nothing_end_the_run_at_a_feasible_iterate(monkeypatch):
     from vts_rl.optimal import stage_ipm
 
     real_search = stage_ipm._line_search
-    calls = {"n": 0}
 
-    def search(*args, **kwargs):
-        calls["n"] += 1
-        alpha, accepted = real_search(*args, **kwargs)
-        return (alpha, accepted) if calls["n"] <= 5 else (1e-12, False)  # from the sixth on: nothing accepted
+    def search(prob, bounds, pt, step, lin, mu, alpha_max):
+        feasible = max(np.abs(lin.r_row).max(), np.abs(lin.r_dyn).max()) <= 1e3 * 1e-8
+        # once the iterate is feasible nothing is accepted (the stall seen on the 3.245 Hz sine at 1 deg)
+        return (1e-12, False) if feasible else real_search(prob, bounds, pt, step, lin, mu, alpha_max)
 
     monkeypatch.setattr(stage_ipm, "_line_search", search)
     results = _stage_ipm_with(monkeypatch, acceptable_tol=0.0)
     optimal.solve(SINE, **SHORT)
     first = results[0]
     assert first.status == stage_ipm.LINE_SEARCH_FAILED and not first.converged
-    # five accepted steps, then LINE_SEARCH_FAILURES rejected ones, and the run stops at the next iterate
-    assert first.iterations == 5 + stage_ipm.LINE_SEARCH_FAILURES + 1
-    assert [h["accepted"] for h in first.history] == [True] * 5 + [False] * stage_ipm.LINE_SEARCH_FAILURES
+    accepted = [h["accepted"] for h in first.history]
+    n = stage_ipm.LINE_SEARCH_FAILURES
+    # accepted steps until the iterate is feasible, then LINE_SEARCH_FAILURES rejected ones and the stop
+    assert accepted[-n:] == [False] * n and all(accepted[:-n]) and len(accepted) > n
+    assert first.iterations == len(accepted) + 1

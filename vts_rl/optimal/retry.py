@@ -14,8 +14,9 @@ import multiprocessing
 from concurrent.futures import ProcessPoolExecutor
 from typing import TYPE_CHECKING, Any, Iterator, Sequence
 
+from ..interrupt import sigterm_as_interrupt
 from ..typing_aliases import PathLike
-from ..workers import one_thread_each
+from ..workers import one_thread_each, stop_workers
 from . import cache
 from .batch import case_label
 from .solver import solve
@@ -60,8 +61,13 @@ def retry(problems: Sequence[dict[str, Any]], folder: PathLike, jobs: int = 1
         return
     with one_thread_each(), ProcessPoolExecutor(min(jobs, len(todo)),
                                                 mp_context=multiprocessing.get_context("spawn")) as pool:
-        futures = [(prob, old, pool.submit(_solve, prob, needs)) for prob, old, needs in todo]
-        yield from _kept(((prob, old, fut.result()) for prob, old, fut in futures), folder)
+        try:
+            with sigterm_as_interrupt():  # `kill PID` stops the workers too, as a campaign's do
+                futures = [(prob, old, pool.submit(_solve, prob, needs)) for prob, old, needs in todo]
+                yield from _kept(((prob, old, fut.result()) for prob, old, fut in futures), folder)
+        except BaseException:
+            stop_workers(pool)  # else leaving the pool would wait for every queued solve
+            raise
 
 
 def _kept(results: Iterator, folder: PathLike) -> Iterator[tuple[dict[str, Any], OptimalSolution,

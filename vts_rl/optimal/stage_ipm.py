@@ -45,7 +45,8 @@ CONVERGED = "Converged"
 # IPOPT's default acceptable_tol, 100 x stage_ipm's tol as the IPOPT path's 1e-7 is 100 x its tol 1e-9.
 # IPOPT stops at an acceptable point when its line search would need the restoration phase; stage_ipm has
 # no restoration phase and stops after LINE_SEARCH_FAILURES line searches in a row that accept nothing
-# (IPOPT's watchdog trigger count), keeping the best acceptable iterate of the run. Seen on the 3.245 Hz
+# (IPOPT's watchdog trigger count) at a feasible iterate (an infeasible one is left to the stall test
+# below, which reports infeasibility), keeping the best acceptable iterate of the run. Seen on the 3.245 Hz
 # sine at RMS <= 1 deg (problem 778e7abe...): KKT error 1.5e-7 at iteration 31 of its last round, then 566
 # rejected line searches (alpha 9e-13) until the iteration limit with the iterate unchanged.
 ACCEPTABLE = "Solved_To_Acceptable_Level"
@@ -272,7 +273,7 @@ def solve(prob: StageProblem, z0: np.ndarray, tol: float = 1e-8, max_iter: int =
             break
         if error <= best_error:
             best_error, best_point = error, pt
-        if failed_searches >= LINE_SEARCH_FAILURES:
+        if failed_searches >= LINE_SEARCH_FAILURES and feas <= 1e3 * tol:  # infeasible: the stall test decides
             status = LINE_SEARCH_FAILED
             break
         best_feas.append(min(feas, best_feas[-1]) if best_feas else feas)

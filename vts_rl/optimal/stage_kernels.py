@@ -101,7 +101,7 @@ def _symmetrize(a):
 
 
 @numba.njit(cache=True)
-def factor(Ht, A, B, nx, fixed0):
+def factor(Ht: np.ndarray, A: np.ndarray, B: np.ndarray, nx: int, fixed0: np.ndarray) -> tuple:
     """Riccati matrices of the LQ problem with stage Hessians Ht (N+1, nz, nz): P (N+1, nx, nx),
     K (N, nu, nx), R and its inverse (N, nu, nu), the inverse of the free block of P_0, and whether
     every R and that block are positive definite (the LQ problem has a unique minimizer)."""
@@ -140,7 +140,8 @@ def factor(Ht, A, B, nx, fixed0):
 
 
 @numba.njit(cache=True)
-def solve(P, K, Rinv, Rm, P0inv, A, B, beta, g, nx, fixed0):
+def solve(P: np.ndarray, K: np.ndarray, Rinv: np.ndarray, Rm: np.ndarray, P0inv: np.ndarray, A: np.ndarray,
+          B: np.ndarray, beta: np.ndarray, g: np.ndarray, nx: int, fixed0: np.ndarray) -> tuple:
     """The LQ step for the gradient g (N+1, nz) and dynamics offsets beta (N, nx):
     (d (N+1, nz), costates (N+1, nx)): the multipliers of the dynamics for this gradient."""
     n = A.shape[0]
@@ -176,7 +177,7 @@ def solve(P, K, Rinv, Rm, P0inv, A, B, beta, g, nx, fixed0):
 
 
 @numba.njit(cache=True)
-def adjoint(grad, A, nx):
+def adjoint(grad: np.ndarray, A: np.ndarray, nx: int) -> np.ndarray:
     """Costates that zero the state rows of the dual residual: lam_N = grad_N, lam_k = grad_k + A_k' lam_k+1."""
     n = A.shape[0]
     lam = np.zeros((n + 1, nx))
@@ -192,7 +193,7 @@ def adjoint(grad, A, nx):
 
 
 @numba.njit(cache=True)
-def gram(W, G):
+def gram(W: np.ndarray, G: np.ndarray) -> np.ndarray:
     """(N, nz, nz): W_k' G_k per stage, for W and G of shape (N, nt, nz) (einsum "kti,ktj->kij")."""
     n, nt, nz = G.shape
     out = np.zeros((n, nz, nz))
@@ -206,7 +207,7 @@ def gram(W, G):
 
 
 @numba.njit(cache=True)
-def times(M, v):
+def times(M: np.ndarray, v: np.ndarray) -> np.ndarray:
     """(N, rows): M_k v_k per stage, for M (N, rows, cols) and v (N, cols) (einsum "kij,kj->ki")."""
     n, rows, cols = M.shape
     out = np.empty((n, rows))
@@ -220,7 +221,7 @@ def times(M, v):
 
 
 @numba.njit(cache=True)
-def transposed_times(M, v):
+def transposed_times(M: np.ndarray, v: np.ndarray) -> np.ndarray:
     """(N, cols): M_k' v_k per stage, for M (N, rows, cols) and v (N, rows) (einsum "kji,kj->ki")."""
     n, rows, cols = M.shape
     out = np.zeros((n, cols))
