@@ -17,7 +17,6 @@ training or a second solve).
 from __future__ import annotations
 
 import argparse
-import ctypes
 import json
 import os
 import platform
@@ -102,12 +101,7 @@ def median_ms(call, reps: int) -> float:
 
 
 def compiled(function: ca.Function, name: str):
-    dmap = stage_compiled._dense(function, transposed=(2, 3, 4)).map(N, "serial")
-    gen = ca.CodeGenerator("bench", {"with_header": False})
-    inputs = dmap.mx_in()
-    gen.add(ca.Function(name, inputs, dmap.call(inputs)))
-    lib = ctypes.CDLL(str(stage_compiled.build_library(gen.dump(), name)))
-    return stage_compiled._CFunction(lib, name, 8, 5)
+    return stage_compiled.compile_mapped({name: (function, (2, 3, 4))}, N, name)[name]
 
 
 def stage_data(rng: np.random.Generator) -> dict:

@@ -8,7 +8,7 @@ from typing import Sequence
 
 from .algos import ALGOS
 from .errors import UserError
-from .shipped import DEFAULT_SUITE, resolve_project_file
+from .shipped import DEFAULT_SUITE, PACKAGE_DIR, other_checkout, resolve_project_file
 
 
 def _figures(args) -> None:
@@ -151,6 +151,11 @@ def _benchmark(args) -> None:
     suite_path = resolve_project_file(args.suite, "suite")
     suite = load_suite(suite_path)
     check_report_folder(args.out)  # before any episode runs
+    elsewhere = other_checkout(suite_path)
+    if elsewhere is not None:
+        print(f"vts-rl benchmark: warning: {suite_path} is in the checkout {elsewhere}, but vts_rl is imported from "
+              f"{PACKAGE_DIR}: the report carries that code's key (pip install -e {elsewhere} to use this one)",
+              file=sys.stderr)
     if (args.algo is None) != (args.env_id is None):
         raise UserError("--algo and --env-id go together (a bare SB3 zip needs both)")
     if args.no_shipped_agents:
@@ -228,17 +233,12 @@ def _retry_unconverged(suite, out, args) -> None:
     """Solve the suite's unconverged cached problems again; keep the converged ones in `out`."""
     import os
 
-    from .benchmark.run import optimal_problems
-    from .optimal.retry import retry, retry_line
+    from .optimal.retry import retry_suite
 
     if args.backend != "local":
         raise UserError("optimal: --retry-unconverged runs in local processes (leave --backend out)")
-    problems = [prob for _, prob in optimal_problems(suite)]
-    tried = kept = 0
-    for prob, old, new, ok in retry(problems, out, jobs=args.jobs or os.cpu_count() or 1):
-        print(retry_line(prob, old, new, ok), flush=True)
-        tried, kept = tried + 1, kept + ok
-    print(f"{tried} unconverged problems solved again, {kept} now converged (saved in {out})")
+    for line in retry_suite(suite, out, jobs=args.jobs or os.cpu_count() or 1):
+        print(line, flush=True)
 
 
 def _mpc(args) -> None:

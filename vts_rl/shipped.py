@@ -40,3 +40,14 @@ def resolve_project_file(name: str, what: str) -> Path:
     suites = what == "suite"
     known = sorted(p.stem for p in (root / "configs").glob("*.yaml") if p.stem.startswith("benchmark") == suites)
     raise UserError(f"{name}: no such {what} file here or among the shipped ones ({', '.join(known)})")
+
+
+def other_checkout(suite_path: Path) -> Path | None:
+    """The checkout `suite_path` lies in where that is not the one this vts_rl is imported from, else None.
+
+    Why: a report carries the imported code's key, so a report written from checkout A with a
+    vts_rl installed from checkout B (an editable install re-pointed by a CI clone) is keyed by B's code."""
+    for folder in suite_path.resolve().parents:
+        if (folder / "pyproject.toml").is_file() and (folder / "vts_rl" / "__init__.py").is_file():
+            return None if folder == PACKAGE_DIR.parent else folder
+    return None

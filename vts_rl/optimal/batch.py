@@ -13,16 +13,12 @@ from the rollouts where that does not converge).
 from __future__ import annotations
 
 import math
-import os
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import TYPE_CHECKING, Any, Iterator, Sequence
 
 from ..errors import UserError
-from ..interrupt import sigterm_as_interrupt
 from ..suite_spec import FRONT_CHAIN_TIGHTEST_FIRST, Suite, reference_label
 from ..typing_aliases import PathLike
-from ..workers import one_thread_each, stop_workers
-from . import cache, checkpoint
+from . import cache, checkpoint, waves
 from .front import RMS_MATCH_REL
 from .solver import solve
 from .starts import (
@@ -233,10 +229,6 @@ def _solve_and_save(prob: dict, folder: str, start_solutions: dict[str, OptimalS
     return key, solution
 
 
-def _solve(prob: dict, start_solutions: dict[str, OptimalSolution]):
-    return cache.problem_key(prob), solve(**prob, start_solutions=start_solutions)
-
-
 def solve_all(problems: Sequence[dict[str, Any]], folder: PathLike, jobs: int | None = None, progress: bool = True,
               backend: str = "local", address: str | None = None) -> dict[str, OptimalSolution]:
     """{key: solution} for every problem: cached ones loaded, the rest solved in `jobs` worker
@@ -273,17 +265,6 @@ def solve_all(problems: Sequence[dict[str, Any]], folder: PathLike, jobs: int | 
     return found
 
 
-def _ready(missing: dict[str, dict[str, Any]], found: dict[str, OptimalSolution]
-           ) -> list[tuple[dict[str, Any], dict[str, OptimalSolution]]]:
-    """Remove and return the missing problems whose start solutions are all found, each with them."""
-    out = []
-    for key in list(missing):
-        needs = start_solution_keys(missing[key].get("starts", ()))
-        if all(k in found for k in needs):
-            out.append((missing.pop(key), {k: found[k] for k in needs}))
-    return out
-
-
 def _solved_by_ray(missing: dict[str, dict[str, Any]], found: dict[str, OptimalSolution], folder: PathLike,
                    jobs: int | None, address: str | None) -> Iterator[tuple[str, OptimalSolution]]:
     """(key, solution) as each Ray task finishes; the driver saves it (workers may be elsewhere). In
@@ -291,8 +272,8 @@ def _solved_by_ray(missing: dict[str, dict[str, Any]], found: dict[str, OptimalS
     from ..distributed import ray_as_completed
 
     while missing:
-        wave = _ready(missing, found)
-        for _, (key, sol) in ray_as_completed(_solve, wave, address=address):
+        wave = waves.ready(missing, found)
+        for _, (key, sol) in ray_as_completed(waves.solve_problem, wave, address=address):
             cache.save(folder, key, sol)
             found[key] = sol
             yield key, sol
@@ -300,35 +281,6 @@ def _solved_by_ray(missing: dict[str, dict[str, Any]], found: dict[str, OptimalS
 
 def _solved_locally(missing: dict[str, dict[str, Any]], found: dict[str, OptimalSolution], folder: PathLike,
                     jobs: int | None, address: str | None) -> Iterator[tuple[str, OptimalSolution]]:
-    """(key, solution) as each solve finishes in `jobs` worker processes, each saved by its worker; a
-    problem is submitted once the solutions it starts from are found."""
-    jobs = max(1, min(jobs or os.cpu_count() or 1, len(missing)))
-    if jobs == 1:
-        while missing:
-            for prob, starts in _ready(missing, found):
-                key, sol = _solve_and_save(prob, str(folder), starts)
-                found[key] = sol
-                yield key, sol
-        return
-    # One thread per worker: the workers share the cores (numba, BLAS).
-    with one_thread_each():
-        import multiprocessing
-
-        with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
-            def submit_ready():
-                return {pool.submit(_solve_and_save, prob, str(folder), starts)
-                        for prob, starts in _ready(missing, found)}
-
-            try:
-                with sigterm_as_interrupt():  # `kill PID` stops the workers too (vts_rl.interrupt)
-                    running = submit_ready()
-                    while running:
-                        done, running = wait(running, return_when=FIRST_COMPLETED)
-                        for fut in done:
-                            key, sol = fut.result()
-                            found[key] = sol
-                            yield key, sol
-                        running |= submit_ready()
-            except BaseException:
-                stop_workers(pool)  # finished starts are checkpointed: the next run resumes there
-                raise
+    """(key, solution) as each solve finishes in `jobs` worker processes, each saved by its worker
+    (`_solve_and_save`: an interrupted solve resumes at its next start)."""
+    yield from waves.solve_in_waves(missing, found, _solve_and_save, folder, jobs=jobs)

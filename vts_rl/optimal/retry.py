@@ -10,73 +10,78 @@ the given folder, which the lookup reads before the shipped ones.
 
 from __future__ import annotations
 
-import multiprocessing
-from concurrent.futures import ProcessPoolExecutor
 from typing import TYPE_CHECKING, Any, Iterator, Sequence
 
-from ..interrupt import sigterm_as_interrupt
 from ..typing_aliases import PathLike
-from ..workers import one_thread_each, stop_workers
-from . import cache
+from . import cache, waves
 from .batch import case_label
-from .solver import solve
 from .starts import start_solution_keys
 
 if TYPE_CHECKING:
+    from ..suite_spec import Suite
     from .solver import OptimalSolution
 
 
-def _solve(prob: dict[str, Any], needs: dict[str, OptimalSolution]) -> tuple[str, OptimalSolution]:
-    return cache.problem_key(prob), solve(**prob, start_solutions=needs)
-
-
-def unconverged(problems: Sequence[dict[str, Any]], folder: PathLike
-                ) -> list[tuple[dict[str, Any], OptimalSolution, dict[str, OptimalSolution]]]:
-    """(problem, its cached unconverged solution, the solutions its starts need) for each such problem."""
-    out = []
-    seen: set[str] = set()
+def unconverged(problems: Sequence[dict[str, Any]], folder: PathLike) -> dict[str, dict[str, Any]]:
+    """{key: problem} of the problems whose cached solution did not converge, once per key."""
+    out: dict[str, dict[str, Any]] = {}
     for prob in problems:
         key = cache.problem_key(prob)
-        old = cache.lookup(key, [folder])
-        if key in seen or old is None or old.converged:
-            continue
-        seen.add(key)
-        needs = {k: cache.lookup(k, [folder]) for k in start_solution_keys(prob.get("starts", ()))}
-        found = {k: sol for k, sol in needs.items() if sol is not None}
-        if len(found) == len(needs):  # a start's solution missing: the campaign itself solves it first
-            out.append((prob, old, found))
+        if key not in out:
+            old = cache.lookup(key, [folder])
+            if old is not None and not old.converged:
+                out[key] = prob
     return out
+
+
+def _solve_and_keep(prob: dict[str, Any], folder: str, start_solutions: dict[str, OptimalSolution]
+                    ) -> tuple[str, OptimalSolution]:
+    """A worker of `waves.solve_in_waves`: solve, and save the solution only where it converged."""
+    key, new = waves.solve_problem(prob, start_solutions)
+    if new.converged:
+        cache.save(folder, key, new)
+    return key, new
 
 
 def retry(problems: Sequence[dict[str, Any]], folder: PathLike, jobs: int = 1
           ) -> Iterator[tuple[dict[str, Any], OptimalSolution, OptimalSolution, bool]]:
     """(problem, old solution, new solution, kept) for each unconverged problem as its solve finishes;
-    a kept (converged) solution is saved into `folder` before it is yielded."""
-    todo = unconverged(problems, folder)
-    if not todo:
-        return
-    if jobs <= 1:
-        results: Iterator = ((prob, old, _solve(prob, needs)) for prob, old, needs in todo)
-        yield from _kept(results, folder)
-        return
-    with one_thread_each(), ProcessPoolExecutor(min(jobs, len(todo)),
-                                                mp_context=multiprocessing.get_context("spawn")) as pool:
-        try:
-            with sigterm_as_interrupt():  # `kill PID` stops the workers too, as a campaign's do
-                futures = [(prob, old, pool.submit(_solve, prob, needs)) for prob, old, needs in todo]
-                yield from _kept(((prob, old, fut.result()) for prob, old, fut in futures), folder)
-        except BaseException:
-            stop_workers(pool)  # else leaving the pool would wait for every queued solve
-            raise
+    a kept (converged) solution is saved into `folder` before it is yielded.
+
+    In chain order: a problem that starts from another retried one ("solution:KEY", a front's chain)
+    is solved after it, from the solution that stays for it (the new one where kept, else the old), as
+    a fresh solve of the chain would start. A problem with a start solution that is not cached at all
+    is left out: the campaign itself solves it first."""
+    pending = unconverged(problems, folder)
+    old = {key: cache.lookup(key, [folder]) for key in pending}
+    found: dict[str, OptimalSolution] = {}
+    for key, prob in list(pending.items()):
+        for need in start_solution_keys(prob.get("starts", ())):
+            if need not in old:
+                sol = cache.lookup(need, [folder])
+                if sol is None:
+                    del pending[key]
+                    found[key] = old[key]  # its dependents start from its old solution
+                    break
+                found[need] = sol
+    problem_of = dict(pending)
+
+    def stays(key: str, new: OptimalSolution) -> OptimalSolution:
+        return new if new.converged else old[key]
+
+    for key, new in waves.solve_in_waves(pending, found, _solve_and_keep, folder, jobs=jobs, record=stays):
+        yield problem_of[key], old[key], new, bool(new.converged)
 
 
-def _kept(results: Iterator, folder: PathLike) -> Iterator[tuple[dict[str, Any], OptimalSolution,
-                                                                  OptimalSolution, bool]]:
-    for prob, old, (key, new) in results:
-        kept = bool(new.converged)
-        if kept:
-            cache.save(folder, key, new)
-        yield prob, old, new, kept
+def retry_suite(suite: Suite, folder: PathLike, jobs: int) -> Iterator[str]:
+    """`vts-rl optimal --retry-unconverged`: a line per retried problem, then the count."""
+    from ..benchmark.run import optimal_problems
+
+    tried = kept = 0
+    for prob, was, new, ok in retry([prob for _, prob in optimal_problems(suite)], folder, jobs=jobs):
+        yield retry_line(prob, was, new, ok)
+        tried, kept = tried + 1, kept + ok
+    yield f"{tried} unconverged problems solved again, {kept} now converged (saved in {folder})"
 
 
 def retry_line(prob: dict[str, Any], old: OptimalSolution, new: OptimalSolution, kept: bool) -> str:

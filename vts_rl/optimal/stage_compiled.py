@@ -95,6 +95,20 @@ class _CFunction:
             raise RuntimeError(f"stage_compiled: the generated function returned {status}")
 
 
+def compile_mapped(functions: dict[str, tuple[ca.Function, tuple[int, ...]]], n: int, library: str
+                   ) -> dict[str, _CFunction]:
+    """{name: callable}: each function dense (its outputs numbered in the tuple transposed, `_dense`),
+    mapped serially over n periods, generated into one C library `library` and loaded."""
+    gen = ca.CodeGenerator(library, {"with_header": False})
+    mapped = {}
+    for name, (function, transposed) in functions.items():
+        mapped[name] = _dense(function, transposed=transposed).map(n, "serial")
+        inputs = mapped[name].mx_in()
+        gen.add(ca.Function(name, inputs, mapped[name].call(inputs)))
+    lib = ctypes.CDLL(str(build_library(gen.dump(), library)))
+    return {name: _CFunction(lib, name, f.n_in(), f.n_out()) for name, f in mapped.items()}
+
+
 class CompiledStages:
     """values(z, ...) and derivatives(z, ..., lam, y) over n periods, inputs and outputs in numpy layout:
     per-period rows (n, ...), i.e. CasADi's column-major (..., n) without a copy."""
@@ -104,15 +118,9 @@ class CompiledStages:
         self.n, self.n_sub = n, n_sub
         self.n_terms = values.size1_out(1)
         vname, dname = f"vts_values_{n}", f"vts_derivatives_{n}"
-        vmap = _dense(values).map(n, "serial")
-        dmap = _dense(derivs, transposed=(2, 3, 4)).map(n, "serial")  # the Jacobians and the Hessian
-        gen = ca.CodeGenerator("vts_stage", {"with_header": False})
-        for name, function in ((vname, vmap), (dname, dmap)):
-            inputs = function.mx_in()
-            gen.add(ca.Function(name, inputs, function.call(inputs)))
-        lib = ctypes.CDLL(str(build_library(gen.dump(), f"vts_stage_{n_sub}_{n}")))
-        self._values = _CFunction(lib, vname, 6, 2)
-        self._derivs = _CFunction(lib, dname, 8, 5)
+        built = compile_mapped({vname: (values, ()), dname: (derivs, (2, 3, 4))},  # the Jacobians and the Hessian
+                               n, f"vts_stage_{n_sub}_{n}")
+        self._values, self._derivs = built[vname], built[dname]
 
     def _inputs(self, zs: np.ndarray, model: np.ndarray, pattern: np.ndarray, uniform: float, q_d: np.ndarray,
                 inv_nb2: float) -> list[np.ndarray]:
