@@ -34,13 +34,6 @@ def shipped() -> dict[str, optimal.OptimalSolution]:
     return {path.stem: cache.load(path) for path in sorted(cache.SHIPPED.glob("*/*.npz"))}
 
 
-def problem_of(sol: optimal.OptimalSolution) -> dict:
-    """The keyword arguments that solve the shipped problem again (starts: the ones its attempts used)."""
-    prob = dict(sol.problem)
-    prob["starts"] = prob.get("starts") or [a["start"] for a in sol.attempts]
-    return prob
-
-
 def sample(solutions: dict[str, optimal.OptimalSolution], n: int) -> list[str]:
     """n keys spread over scenarios and bound kinds (episode bound vs front point), fixed order."""
     groups: dict[tuple, list[str]] = {}
@@ -69,7 +62,7 @@ def main() -> None:
     rows = []
     for key in keys:
         old = solutions[key]
-        prob = problem_of(old)
+        prob = cache.solve_arguments(old)
         needed = {k: solutions[k] for k in (solution_key(s) for s in prob["starts"]) if k}
         t0 = time.perf_counter()
         new = optimal.solve(**prob, start_solutions=needed, method="stage_ipm")

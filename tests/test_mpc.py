@@ -37,7 +37,8 @@ def _short(method="mpc_h0.25", seed=0, steps=STEPS):
 
 @pytest.mark.parametrize("key, value", [("horizon_s", 0.0), ("substeps", 0), ("solver", "qrqp"),
                                         ("tracking_weight_w_per_rad2", float("nan")), ("max_iter", 1.5),
-                                        ("torque_rate_weight_j_per_nm2", -1e-4)])
+                                        ("torque_rate_weight_j_per_nm2", -1e-4), ("hold_cost_s", -1.0),
+                                        ("hold_cost_s", float("inf"))])
 def test_settings_refuse_bad_values(key, value):
     with pytest.raises(ValueError, match=key):
         MPCSettings(**{key: value})
@@ -74,6 +75,36 @@ def test_torque_rate_term_is_absent_by_default_and_smooths_the_torque():
 
     # a weight that costs 0.1 J per 10 Nm of change halves (at least) how much the torque moves per step
     assert torque_change_rms(on) < 0.5 * torque_change_rms(off)
+
+
+def test_hold_term_prices_the_terminal_stiffness_as_exact_tracking_would_cost_it():
+    """The hold term is `analysis.reference_motion_energy`'s integrand at the horizon's terminal stiffness,
+    averaged over the previewed instants (one source for the formula: compared with it, not restated)."""
+    import casadi as ca
+
+    from vts_rl import analysis
+    from vts_rl.layout import M_GIT, M_X0
+    from vts_rl.mpc.ocp import HOLD_ROWS, _hold_power, _nlp, hold_terms
+    from vts_rl.optimal.model import N_MODEL, model_vector
+    from vts_rl.params import VTSParams
+    from vts_rl.references import make_reference
+
+    off, on = MPCSettings(horizon_s=0.1), MPCSettings(horizon_s=0.1, hold_cost_s=2.0)
+    assert "hold_cost_s" not in off.as_dict() and on.as_dict()["hold_cost_s"] == 2.0  # old episode keys stay
+    assert _nlp(on, 0.01, 10)["p"].numel() == 5 + 10 + N_MODEL + HOLD_ROWS * 10
+    p = VTSParams()
+    mech = p.mechanism_vector()
+    model = model_vector(p.plant_vector(friction=False), mech)
+    ref = make_reference(SINE)
+    dt, n = 1e-3, 250  # 0.25 s of preview at the midpoints `reference_motion_energy` integrates at
+    t = (np.arange(n) + 0.5) * dt
+    window = hold_terms(ref.sample(t), p.I_rp, p.mgla)
+    x, w, m = ca.SX.sym("x"), ca.SX.sym("w", HOLD_ROWS, n), ca.SX.sym("m", N_MODEL)
+    power = ca.Function("power", [x, w, m], [_hold_power(x, w, m, 1e-12)])
+    for k in (80.0, 160.0, 300.0):
+        x_m = mech[M_GIT] / k - mech[M_X0]
+        expected = analysis.reference_motion_energy(ref, k, duration_s=n * dt, params=p, dt_s=dt) / (n * dt)
+        assert float(power(x_m, window, model)) == pytest.approx(float(expected), rel=1e-6)
 
 
 def test_short_episode_tracks_is_deterministic_and_replays_exactly():

@@ -36,8 +36,8 @@ def main() -> None:
     args = parser.parse_args()
     problems = [shipped(prefix) for prefix in args.keys.split(",")]
     for key, old in problems:
-        prob = dict(old.problem)
-        starts = prob.get("starts") or [a["start"] for a in old.attempts]
+        prob = cache.solve_arguments(old)
+        starts = prob["starts"]
         prob["starts"] = [s if s == IF_NOT_CONVERGED else with_barrier(s, args.mu) for s in starts]
         needed = {k: shipped(k)[1] for k in (solution_key(s) for s in starts) if k}
         t0 = time.perf_counter()

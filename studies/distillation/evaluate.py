@@ -37,15 +37,19 @@ def validation_set(n: int) -> tuple[list, list[float]]:
     return refs, [gate_deg(Gate(), reference_rms_deg(r.as_dict(), 1000)) for r in refs]
 
 
-def rate_overrides(torque_rate: float) -> dict:
-    """The `MPCSettings` overrides of a study's `--torque-rate W` [J/Nm^2] (none at 0: the baseline's own)."""
-    return {"torque_rate_weight_j_per_nm2": torque_rate} if torque_rate else {}
+def rate_overrides(torque_rate: float, hold_cost: float = 0.0, hold_window: float = 0.0) -> dict:
+    """The `MPCSettings` overrides of a study's `--torque-rate W` [J/Nm^2], `--hold-cost S` [s] and
+    `--hold-window S` [s] (none at 0: the baseline's own)."""
+    return {**({"torque_rate_weight_j_per_nm2": torque_rate} if torque_rate else {}),
+            **({"hold_cost_s": hold_cost} if hold_cost else {}),
+            **({"hold_window_s": hold_window} if hold_window else {})}
 
 
-def rated_teacher(name: str, torque_rate: float) -> tuple[str, dict]:
+def rated_teacher(name: str, torque_rate: float, hold_cost: float = 0.0, hold_window: float = 0.0) -> tuple[str, dict]:
     """An MPC teacher's label and its `rate_overrides`."""
-    label = f"{name} + torque rate {torque_rate:g} J/Nm^2" if torque_rate else name
-    return label, rate_overrides(torque_rate)
+    label = name + (f" + torque rate {torque_rate:g} J/Nm^2" if torque_rate else "") + (
+        f" + hold cost {hold_cost:g} s" if hold_cost else "") + (f" over {hold_window:g} s" if hold_window else "")
+    return label, rate_overrides(torque_rate, hold_cost, hold_window)
 
 
 def episode_record(result: list, gates: list[float]) -> dict:

@@ -9,7 +9,8 @@ with ranges that cover the actuator (+-40 Nm, +-300 Nm/rad).
     cd studies/distillation && python teacher_in_task.py --teacher mpc_h0.25_w1e4 --out results_teacher_in_task.json
 
 `--torque-rate W` adds the MPC's torque-rate term (W [J/Nm^2] per squared change of torque between periods)
-to the teacher: a smoother torque for a student to learn (`mpc_label_fit.py`).
+to the teacher: a smoother torque for a student to learn (`mpc_label_fit.py`); `--hold-cost S` its terminal
+cost on the stiffness it ends the horizon with (`mpc.MPCSettings.hold_cost_s`).
 """
 
 from __future__ import annotations
@@ -33,6 +34,11 @@ def main(argv=None) -> int:
     ap.add_argument("--teacher", default="mpc_h0.25_w1e4")
     ap.add_argument("--torque-rate", type=float, default=0.0,
                     help="the teacher's torque_rate_weight_j_per_nm2 (`mpc.MPCSettings`; default: the baseline's, off)")
+    ap.add_argument("--hold-cost", type=float, default=0.0,
+                    help="the teacher's hold_cost_s (`mpc.MPCSettings`: the terminal stiffness priced over that many "
+                         "seconds; default: off)")
+    ap.add_argument("--hold-window", type=float, default=0.0,
+                    help="the teacher's hold_window_s (how far the hold term previews; default: the horizon)")
     ap.add_argument("--tasks", nargs="+", default=[t[0] for t in TASKS], choices=[t[0] for t in TASKS])
     ap.add_argument("--references", type=int, default=12)
     ap.add_argument("--out", default=None, help="results JSON")
@@ -47,7 +53,7 @@ def main(argv=None) -> int:
     rows = {name: method_metrics(Method(name, "baseline", "vts_rl/VTSStiffness-v0", BASELINES[name][1]), refs, [0],
                                  1000, {}) for name in ("antiresonance", "oracle")}
     seconds = {}
-    teacher, overrides = rated_teacher(args.teacher, args.torque_rate)
+    teacher, overrides = rated_teacher(args.teacher, args.torque_rate, args.hold_cost, args.hold_window)
     for task, env_id, kwargs in (t for t in TASKS if t[0] in args.tasks):
         started = time.perf_counter()
         rows[f"{teacher} in the {task} task"] = batch_metrics(

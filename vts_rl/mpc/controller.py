@@ -26,7 +26,7 @@ from ..baselines import Controller, ControllerPolicy, find_batch
 from ..envs.batch import ControllerInputs
 from ..mechanism import stiffness_from_length
 from ..params import VTSParams
-from .ocp import NS, NU, HorizonProblem, MPCSettings
+from .ocp import NS, NU, HorizonProblem, MPCSettings, hold_terms
 
 CONVERGED, NOT_CONVERGED, FALLBACK = 0, 1, 2  # per-step outcome codes of `records`
 
@@ -73,7 +73,8 @@ class MPCController(Controller):
         """The warm start and records of copy `copy`."""
         return self._plans.setdefault(copy, _Plan())
 
-    def _solve(self, plan: _Plan, state: np.ndarray, q_d: np.ndarray) -> tuple[float, float]:
+    def _solve(self, plan: _Plan, state: np.ndarray, q_d: np.ndarray, window: np.ndarray | None = None
+               ) -> tuple[float, float]:
         prob = self.problem
         cold = plan.warm is None
         if plan.warm is None:
@@ -81,7 +82,7 @@ class MPCController(Controller):
         else:
             w0, lx0, lg0 = prob.shifted(*plan.warm)
         t0 = time.perf_counter()
-        w, lam_x, lam_g, stats = prob.solve(state, q_d, w0, lx0, lg0, torque_prev_nm=plan.command[0])
+        w, lam_x, lam_g, stats = prob.solve(state, q_d, w0, lx0, lg0, torque_prev_nm=plan.command[0], window=window)
         plan.solve_time_s.append(time.perf_counter() - t0)
         plan.iterations.append(int(stats.get("iter_count", 0)))
         if stats.get("success", False) or np.all(np.isfinite(w)):
@@ -97,6 +98,7 @@ class MPCController(Controller):
     def stiffness_command(self, inputs: ControllerInputs) -> np.ndarray:
         n = len(inputs.time_s)
         horizon = self.period_s * np.arange(1, self.problem.n + 1)
+        hold_times = self.settings.hold_times_s(self.period_s)
         torque, target = np.zeros(n), np.zeros(n)
         for i in range(n):
             plan = self.plan(i)
@@ -106,7 +108,11 @@ class MPCController(Controller):
             if t != plan.last_time_s:  # a copy whose episode ended does not advance: keep its command
                 state = np.r_[inputs.measured_state[i], inputs.bearing_position_m[i]]
                 q_d = inputs.references[i].sample(t + horizon)[:, 0]
-                plan.command = self._solve(plan, state, q_d)
+                window = None
+                if self.settings.hold_term:  # q_d and its 1st-4th derivatives over the hold term's instants
+                    window = hold_terms(inputs.references[i].sample(t + hold_times), self.params.I_rp,
+                                        self.params.mgla)
+                plan.command = self._solve(plan, state, q_d, window)
                 plan.last_time_s = t
             torque[i], target[i] = plan.command
         self._torque = torque

@@ -21,6 +21,18 @@ cost, not a constraint as in the offline optimum: an RMS bound over a short wind
 after any disturbance (a noisy measurement, a wrong model), and a solve that fails every time the
 plant surprises it is no controller. The weight sets the trade-off (docs/baselines.md, MPC).
 
+Where `hold_cost_s` > 0, a terminal cost gives the stiffness the horizon ends with its price beyond the
+horizon: `hold_cost_s` seconds of the motion power [W] that tracking the previewed reference exactly
+would take at that stiffness held constant (`analysis.reference_motion_energy`'s integrand, at the ends
+of the horizon's periods, averaged; nominal model, + Table I friction where the plant has it). Why: the
+energy of a held stiffness is spent over periods, not within a 0.25 s horizon, so without it the MPC
+keeps whatever stiffness it has (on a validation reference: 170-290 Nm/rad held cost 1.9-6.8 J against
+1.86 J free; studies/distillation), and a student that drifts is never pulled back. It uses nothing
+beyond the preview (or `hold_window_s` of it). Measured as a teacher, it does not pay: exact tracking's
+power is a poor price for what the MPC itself spends at a stiffness (on the 12 validation references
+0.97-1.16x the oracle's energy against 0.57x without it; studies/distillation/README.md, "A restoring
+stiffness cost"). Off by default; no baseline uses it.
+
 Bounds: |tau| <= the torque limit, |dx| <= v_max * period (what the bearing can move in a period),
 x between the nominal lengths of k_max and k_min.
 """
@@ -42,6 +54,8 @@ from ..optimal.model import N_MODEL, model_vector, period_function
 from ..params import VTSParams
 
 NS, NU = 5, 2  # stage state (q_o, dq_o, q_i, dq_i, x) and control (tau, dx)
+HOLD_ROWS = 5  # per instant of the hold term: dq_d [rad/s], ddq_d [rad/s^2], tau_o [Nm], its 1st and 2nd derivative
+HOLD_SAMPLES = 50  # the most instants the hold term averages over
 SOLVERS = ("fatrop", "ipopt")
 COMPILE_ENV = "VTS_RL_MPC_COMPILE"  # "0": CasADi's interpreter instead of the generated C
 
@@ -62,6 +76,10 @@ class MPCSettings:
     :param warm_duals: also warm-start the multipliers from the shifted solution (else primal only)
     :param torque_rate_weight_j_per_nm2: weight of the squared torque change from one period to the next
         [J/Nm^2]; 0 (the default) leaves the term, and its parameter, out of the problem
+    :param hold_cost_s: seconds of holding the horizon's last stiffness priced by the terminal cost [s]
+        (see the module docstring); 0 (the default) leaves the term, and its parameters, out
+    :param hold_window_s: the stretch of the reference the hold term averages over, from now [s]; 0 (the
+        default): the horizon's (no preview beyond it); longer: a preview of the reference that far
     """
 
     horizon_s: float = 0.5
@@ -74,6 +92,8 @@ class MPCSettings:
     mu_init: float = 1e-4
     warm_duals: bool = False
     torque_rate_weight_j_per_nm2: float = 0.0
+    hold_cost_s: float = 0.0
+    hold_window_s: float = 0.0
 
     def __post_init__(self) -> None:
         if self.solver not in SOLVERS:
@@ -86,14 +106,20 @@ class MPCSettings:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ValueError(f"MPCSettings: {name} must be a positive integer, got {value!r}")
-        rate = self.torque_rate_weight_j_per_nm2
-        if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not np.isfinite(rate) or rate < 0:
-            raise ValueError(f"MPCSettings: torque_rate_weight_j_per_nm2 must be a number >= 0, got {rate!r}")
+        for name in ("torque_rate_weight_j_per_nm2", "hold_cost_s", "hold_window_s"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value) or value < 0:
+                raise ValueError(f"MPCSettings: {name} must be a number >= 0, got {value!r}")
 
     @property
     def rate_term(self) -> bool:
         """Whether the cost has the torque-rate term (and p the last applied torque)."""
         return self.torque_rate_weight_j_per_nm2 > 0
+
+    @property
+    def hold_term(self) -> bool:
+        """Whether the cost has the terminal hold term (and p the previewed reference's terms)."""
+        return self.hold_cost_s > 0
 
     def periods(self, period_s: float) -> int:
         """Control periods N in the horizon (at least 1)."""
@@ -105,7 +131,20 @@ class MPCSettings:
         out = asdict(self)
         if not self.rate_term:
             del out["torque_rate_weight_j_per_nm2"]
+        if not self.hold_term:
+            del out["hold_cost_s"]
+        if not self.hold_window_s:
+            del out["hold_window_s"]
         return out
+
+    def hold_times_s(self, period_s: float) -> np.ndarray:
+        """The instants after now [s] the hold term averages over: the ends of the horizon's periods, or
+        over `hold_window_s` at most HOLD_SAMPLES of them, evenly spaced in whole periods."""
+        n = self.periods(period_s)
+        if self.hold_window_s:
+            n = max(1, int(round(self.hold_window_s / period_s)))
+        stride = max(1, -(-n // HOLD_SAMPLES))
+        return period_s * np.arange(stride, n + 1, stride)
 
 
 def _smooth_abs(value: ca.SX, eps: float) -> ca.SX:
@@ -113,8 +152,9 @@ def _smooth_abs(value: ca.SX, eps: float) -> ca.SX:
 
 
 def _nlp(settings: MPCSettings, period_s: float, n: int) -> dict:
-    """The NLP dict (x, p, f, g) of an n-period horizon; p = (s_0 (5), q_d (n) [rad], model (N_MODEL)) and,
-    with the torque-rate term, the last applied torque [Nm]."""
+    """The NLP dict (x, p, f, g) of an n-period horizon; p = (s_0 (5), q_d (n) [rad], model (N_MODEL)), with
+    the torque-rate term the last applied torque [Nm], with the hold term the previewed reference's
+    exact-tracking terms (HOLD_ROWS x n, `hold_terms`)."""
     step = period_function(settings.substeps, period_s / settings.substeps)
     s0 = ca.SX.sym("s0", NS)
     q_d = ca.SX.sym("q_d", n)
@@ -135,8 +175,36 @@ def _nlp(settings: MPCSettings, period_s: float, n: int) -> dict:
             previous = u[0]
         stages += [u, ca.SX.sym(f"s_{j + 1}", NS)]
         rows.append(stages[-1] - ca.vertcat(s_next, x_next))
-    p = ca.vertcat(s0, q_d, model, tau_prev) if settings.rate_term else ca.vertcat(s0, q_d, model)
-    return {"x": ca.vertcat(*stages), "p": p, "f": cost, "g": ca.vertcat(*rows)}
+    p = [s0, q_d, model] + ([tau_prev] if settings.rate_term else [])
+    if settings.hold_term:
+        window = ca.SX.sym("window", HOLD_ROWS, len(settings.hold_times_s(period_s)))
+        cost += settings.hold_cost_s * _hold_power(stages[-1][4], window, model, settings.energy_smoothing_j)
+        p.append(ca.vec(window))
+    return {"x": ca.vertcat(*stages), "p": ca.vertcat(*p), "f": cost, "g": ca.vertcat(*rows)}
+
+
+
+
+def hold_terms(reference_derivatives: np.ndarray, inertia_kg_m2: float, mgla_nm: float) -> np.ndarray:
+    """(HOLD_ROWS, n) of the hold term from the reference's (n, 5) q_d and 1st-4th derivatives at the
+    horizon's period ends: what exact tracking needs of the link, whatever the stiffness."""
+    from ..analysis import link_torque_derivatives
+
+    r = np.asarray(reference_derivatives, dtype=float)
+    tau_o, d_tau_o, dd_tau_o = link_torque_derivatives(r[:, 0], r[:, 1], r[:, 2], r[:, 3], r[:, 4],
+                                                       inertia_kg_m2, mgla_nm)
+    return np.vstack([r[:, 1], r[:, 2], tau_o, d_tau_o, dd_tau_o])
+
+
+def _hold_power(x_m: ca.SX, window: ca.SX, m: ca.SX, eps: float) -> ca.SX:
+    """Mean smooth |tau_i dq_i| [W] over the window of exact tracking at the stiffness of bearing length
+    x_m held: `analysis._motion_energy`'s integrand (compliance (x + x_0) / GIt, drive friction of the
+    model), the smooth |.| of the energy terms on power."""
+    c = (x_m + m[7]) / m[6]
+    dq, ddq, tau_o, d_tau_o, dd_tau_o = (window[j, :] for j in range(HOLD_ROWS))
+    dq_i = dq + c * d_tau_o
+    tau_i = m[1] * (ddq + c * dd_tau_o) + tau_o + m[4] * dq_i + m[3] * ca.tanh(dq_i / m[5])
+    return ca.sum2(_smooth_abs(tau_i * dq_i, eps)) / window.size2()
 
 
 def _solver_options(settings: MPCSettings, n: int) -> dict[str, Any]:
@@ -223,12 +291,17 @@ class HorizonProblem:
         return np.r_[w[k:], w[-k:]], np.r_[lam_x[k:], lam_x[-k:]], np.r_[lam_g[NS:], lam_g[-NS:]]
 
     def solve(self, state: np.ndarray, q_d: np.ndarray, w0: np.ndarray, lam_x0: np.ndarray,
-              lam_g0: np.ndarray, torque_prev_nm: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
+              lam_g0: np.ndarray, torque_prev_nm: float = 0.0, window: np.ndarray | None = None
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
         """(w, lam_x, lam_g, IPOPT's stats) from the measured stage state (5,) and q_d (N,) [rad] at the
         ends of the horizon's periods; `torque_prev_nm` [Nm], the torque sent in the last period, enters
-        only the torque-rate term."""
+        only the torque-rate term, `window` (HOLD_ROWS, N) (`hold_terms`) only the hold term."""
         duals = {"lam_x0": lam_x0, "lam_g0": lam_g0} if self.settings.warm_duals else {}
         p = [state, q_d, self.model] + ([np.array([torque_prev_nm])] if self.settings.rate_term else [])
+        if self.settings.hold_term:
+            if window is None:
+                raise ValueError("HorizonProblem.solve: the hold term needs the previewed reference's window")
+            p.append(np.asarray(window, dtype=float).ravel(order="F"))  # ca.vec is column-major
         sol = self.solver(x0=w0, p=np.concatenate(p), lbx=self.lbx, ubx=self.ubx,
                           lbg=0.0, ubg=0.0, **duals)
         return (np.asarray(sol["x"]).ravel(), np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel(),

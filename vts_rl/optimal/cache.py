@@ -79,3 +79,11 @@ def lookup(key: str, folders: Iterable[PathLike] = ()) -> OptimalSolution | None
         if path.is_file():
             return load(path)
     return None
+
+
+def solve_arguments(solution: OptimalSolution) -> dict:
+    """The keyword arguments of `solve` that solve a cached solution's problem again (its starts: the
+    ones its attempts used, where the record predates starts in the problem)."""
+    prob = dict(solution.problem)
+    prob["starts"] = prob.get("starts") or [a["start"] for a in solution.attempts]
+    return prob
