@@ -20,7 +20,7 @@ from vts_rl import analysis, optimal
 from vts_rl.baselines import find_batch
 from vts_rl.optimal import cache
 from vts_rl.optimal.batch import tolerance_deg
-from vts_rl.optimal.solver import make_env
+from vts_rl.optimal.episode_env import make_env
 from vts_rl.params import DEFAULT_PARAMS as P
 from vts_rl.references import make_reference
 
@@ -160,11 +160,11 @@ def test_a_worker_loads_a_solution_saved_meanwhile_instead_of_solving_it_again(t
 
 
 def test_an_interrupted_solve_resumes_at_its_next_start_with_the_same_solution(tmp_path, monkeypatch):
-    from vts_rl.optimal import solver
+    from vts_rl.optimal import ipopt_solve
 
     kw = dict(duration_s=0.5, tracking="exact", initial_state="free", starts=STARTS)
     whole = optimal.solve(SINE, **kw)
-    real = solver._solve_from
+    real = ipopt_solve.solve_from
     solved: list = []
 
     def interrupted_after_one_start(*args, **kwargs):
@@ -173,7 +173,7 @@ def test_an_interrupted_solve_resumes_at_its_next_start_with_the_same_solution(t
         solved.append(1)
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(solver, "_solve_from", interrupted_after_one_start)
+    monkeypatch.setattr(ipopt_solve, "solve_from", interrupted_after_one_start)
     with pytest.raises(KeyboardInterrupt):
         optimal.solve(SINE, **kw, checkpoint_dir=tmp_path)
     assert sorted(p.name for p in tmp_path.iterdir()) == [f"{STARTS[0]}.npz"]
@@ -182,7 +182,7 @@ def test_an_interrupted_solve_resumes_at_its_next_start_with_the_same_solution(t
         solved.append(1)
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(solver, "_solve_from", count)
+    monkeypatch.setattr(ipopt_solve, "solve_from", count)
     resumed = optimal.solve(SINE, **kw, checkpoint_dir=tmp_path)
     assert len(solved) == 2  # only the second start was solved again
     for name in optimal.OptimalSolution.ARRAYS:

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from vts_rl.optimal import compiled
+from vts_rl.optimal.episode_env import make_env
 from vts_rl.optimal.model import N_MODEL, model_vector, period_function
-from vts_rl.optimal.solver import make_env
 
 needs_gcc = pytest.mark.skipif(not compiled.available(), reason="no gcc on the PATH")
 # The env has 10 substeps; the builder is the same for any number, and 3 compile in 13 s instead of 52 s.

@@ -16,7 +16,8 @@ from typing import TYPE_CHECKING, Any, Sequence
 import numpy as np
 
 from ..evaluation import run_episode
-from .solver import ENV_ID, OptimalSolution, make_env
+from .episode_env import ENV_ID, make_env
+from .solver import OptimalSolution
 
 if TYPE_CHECKING:
     import gymnasium as gym

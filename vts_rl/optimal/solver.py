@@ -43,30 +43,26 @@ from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
 import numpy as np
 
-from ..envs.registry import registered_spec
 from ..errors import UserError
 from ..layout import M_VMAX
 from ..params import VTSParams
 from ..typing_aliases import PathLike
-from . import checkpoint, stage_solve
+from . import checkpoint, ipopt_solve, stage_solve
+from .episode_env import make_env
 from .model import model_vector, term_groups
-from .starts import IF_NOT_CONVERGED, MID_RANGE, STARTS, solution_key, split_barrier
+from .start_trajectories import baseline_start, solution_trajectory
+from .starts import IF_NOT_CONVERGED, STARTS, solution_key, split_barrier
 from .transcription import max_bearing_move_m, period_nlp
 
 if TYPE_CHECKING:
-    import gymnasium as gym
 
     from ..references import Reference
 
 
-ENV_ID = "vts_rl/VTS-v0"
 SAME_START_NM_PER_RAD = 1.0  # two starts whose stiffness stays this close are one start
 PATTERN_ROUNDS = 4  # re-solves that let moves fill one more (or one fewer) substep
 CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level", "Converged")  # IPOPT's, stage_ipm's
 METHODS = ("auto", "stage_ipm", "ipopt")
-
-
-START_ATOL = 1e-12  # [rad, rad/s, m]: a "solution:KEY" start must begin where the problem begins, to this
 
 
 @dataclass
@@ -133,47 +129,6 @@ def tracking_spec(tracking: str | dict[str, float]) -> tuple[str, float]:
                      f"got {tracking!r}")
 
 
-def make_env(reference: dict[str, Any] | Reference, duration_s: float, control_hz: float,
-             env_kwargs: dict[str, Any] | None, params: VTSParams | dict[str, Any] | None, **extra: Any) -> gym.Env:
-    """The `vts_rl/VTS-v0` env of this problem (the plant the solution is replayed in)."""
-    import gymnasium as gym
-
-    import vts_rl  # noqa: F401  (registers the ids)
-
-    kwargs = dict(env_kwargs or {})
-    if params is not None:
-        kwargs["params"] = params
-    kwargs.update(extra)
-    steps = int(round(duration_s * control_hz))
-    return gym.make(registered_spec(ENV_ID), reference=reference, control_hz=control_hz, max_episode_steps=steps,
-                    **kwargs)
-
-
-def _rollout(env, stiffness, seed, steps):
-    """The baseline in `env` from its seeded start: (states, xs, taus, dxs) of the true plant."""
-    from ..baselines import FeedbackLinearizationPolicy, find_batch
-
-    policy = FeedbackLinearizationPolicy(env, stiffness=stiffness)
-    batch = find_batch(env)
-    obs, _ = env.reset(seed=seed)
-    states, xs, taus = [batch.states[0].copy()], [batch.xs[0]], []
-    for _ in range(steps):
-        action, _ = policy.predict(obs)
-        obs, _, terminated, _, info = env.step(action)
-        taus.append(info["input_torque_nm"])
-        states.append(batch.states[0].copy())
-        xs.append(batch.xs[0])
-        if terminated:
-            break
-    n = len(taus)
-    states, xs, taus = np.array(states), np.array(xs), np.array(taus)
-    if n < steps:  # a start must span the horizon: hold the last state (the solver repairs it)
-        states = np.vstack([states, np.repeat(states[-1:], steps - n, axis=0)])
-        xs = np.concatenate([xs, np.repeat(xs[-1], steps - n)])
-        taus = np.concatenate([taus, np.zeros(steps - n)])
-    return states, xs, taus, np.diff(xs)
-
-
 def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, control_hz: float = 100.0,
           tracking: str | dict[str, float] = "exact", initial_state: str = "free",
           env_kwargs: dict[str, Any] | None = None, seed: int | None = None,
@@ -211,6 +166,74 @@ def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, contr
         or "auto" (stage_ipm where it applies, IPOPT for exact tracking). The same problem either way,
         so not part of its cache key; each attempt records its solver.
     """
+    problem = {"reference": reference if isinstance(reference, dict) else repr(reference),
+               "duration_s": duration_s, "control_hz": control_hz, "tracking": tracking,
+               "initial_state": initial_state, "env_kwargs": dict(env_kwargs or {}), "seed": seed,
+               "params": _params_dict(params), "stiffness": stiffness, "starts": list(starts)}
+    ep = _episode_problem(reference, duration_s, control_hz, tracking, initial_state, env_kwargs, seed, params,
+                          stiffness, method)
+    attempts: list = []
+    best = None
+    seen: list = []
+    resumed_s = 0.0  # solve time of the starts taken from checkpoints
+    t_start = time.perf_counter()
+    for name in starts:
+        if name == IF_NOT_CONVERGED:
+            if best is not None and best[0]:
+                break
+            continue
+        base, mu_init = split_barrier(name)
+        if mu_init is not None and ep.sprob is None:
+            raise UserError(f"optimal: start {name!r}: a barrier mu applies to stage_ipm (RMS or max tracking)")
+        key = solution_key(base)
+        start = (solution_trajectory(name, key, start_solutions, ep.steps, ep.s0, ep.x0) if key is not None else
+                 baseline_start(base, reference, duration_s, control_hz, env_kwargs, params, initial_state, seed,
+                                ep.steps, ep.ref, ep.config))
+        k_path = ep.p.torsional_rigidity_nm2 / (start[1] + ep.p.length_offset_m)
+        if any(np.max(np.abs(k_path - other)) < SAME_START_NM_PER_RAD and mu_init == other_mu
+               for other, other_mu in seen):
+            continue
+        seen.append((k_path, mu_init))
+        done = None if checkpoint_dir is None else checkpoint.load_start(checkpoint_dir, name)
+        if done is None:
+            w, pattern, attempt = _attempt(ep, name, start, mu_init)
+            if checkpoint_dir is not None:
+                checkpoint.save_start(checkpoint_dir, name, w, pattern, attempt)
+        else:
+            w, pattern, attempt = done
+            resumed_s += attempt["solve_time_s"]
+        attempts.append(attempt)
+        ok, f = attempt["converged"], attempt["total_energy_j"]
+        if best is None or (ok, -f) > (best[0], -best[1]):
+            best = (ok, f, w, name, attempt["solver_status"], pattern, attempt.get("solver", ipopt_solve.SOLVER))
+    assert best is not None  # the first start is never a duplicate
+    return _solution(ep, best, attempts, time.perf_counter() - t_start + resumed_s, problem)
+
+
+@dataclass
+class _EpisodeProblem:
+    """One solve's problem as the env poses it: plant, reference, limits, and the stage_ipm problem (RMS
+    or max tracking) or the IPOPT NLP with its bounds."""
+
+    kind: str
+    tol: float
+    config: Any
+    p: VTSParams
+    steps: int
+    model: np.ndarray
+    ref: Any
+    q_d_all: np.ndarray  # (steps + 1,) the reference at the period ends [rad]
+    s0: np.ndarray | None  # the fixed start (initial_state "episode"), else None
+    x0: float | None
+    reach: float  # bearing travel of one substep [m]
+    dx_max: float
+    sprob: Any  # stage_solve's problem, or None
+    nlp: Any  # IPOPT's PeriodNLP, or None
+    bounds: Any
+
+
+def _episode_problem(reference, duration_s, control_hz, tracking, initial_state, env_kwargs, seed, params,
+                     stiffness, method) -> _EpisodeProblem:
     from ..baselines import find_batch
 
     kind, tol = tracking_spec(tracking)
@@ -230,7 +253,7 @@ def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, contr
     s0 = batch.states[0].copy() if initial_state == "episode" else None
     x0 = float(batch.xs[0]) if initial_state == "episode" else None
     use_stage = _uses_stage_ipm(method, kind)
-    reach = batch.mechs[0][M_VMAX] * config.dt_sub_s  # bearing travel of one substep [m]
+    reach = batch.mechs[0][M_VMAX] * config.dt_sub_s
     dx_max = 0.0 if stiffness == "constant" else max_bearing_move_m(
         config.n_substeps, config.dt_sub_s, batch.mechs[0][M_VMAX])
     limits = stage_solve.Limits(tau_max=p.torque_limit_nm, x_range=(p.active_length_min_m, p.active_length_max_m),
@@ -246,80 +269,53 @@ def solve(reference: dict[str, Any] | Reference, duration_s: float = 10.0, contr
                             tracking=kind, tolerance_rad=tol, s0=s0, x0=x0, max_link_angle=limits.max_link_angle,
                             max_velocity=limits.max_velocity)
     env.close()
-    attempts: list = []
-    best = None
-    seen: list = []
-    resumed_s = 0.0  # solve time of the starts taken from checkpoints
-    t_start = time.perf_counter()
-    for name in starts:
-        if name == IF_NOT_CONVERGED:
-            if best is not None and best[0]:
-                break
-            continue
-        base, mu_init = split_barrier(name)
-        if mu_init is not None and sprob is None:
-            raise UserError(f"optimal: start {name!r}: a barrier mu applies to stage_ipm (RMS or max tracking)")
-        key = solution_key(base)
-        states, xs, taus, dxs = (
-            _solution_trajectory(name, key, start_solutions, steps, s0, x0) if key is not None else
-            _baseline_start(base, reference, duration_s, control_hz, env_kwargs, params, initial_state, seed, steps,
-                            ref, config))
-        k_path = p.torsional_rigidity_nm2 / (xs + p.length_offset_m)
-        if any(np.max(np.abs(k_path - other)) < SAME_START_NM_PER_RAD and mu_init == other_mu
-               for other, other_mu in seen):
-            continue
-        seen.append((k_path, mu_init))
-        done = None if checkpoint_dir is None else checkpoint.load_start(checkpoint_dir, name)
-        if done is None:
-            t0 = time.perf_counter()
-            if sprob is not None:
-                w, f, status, iterations, rounds, pattern = stage_solve.solve_from(
-                    sprob, (states, xs, taus, dxs), reach, dx_max, PATTERN_ROUNDS, mu_init=mu_init)
-            else:
-                w, f, status, iterations, rounds, pattern = _solve_from(nlp, model, q_d_all[1:], bounds,
-                                                                        (states, xs, taus, dxs), reach, dx_max,
-                                                                        tol if kind == "rms" else 1.0)
-            attempt: dict[str, Any] = {"start": name, "solver_status": status, "converged": status in CONVERGED,
-                                       "total_energy_j": f, "iterations": iterations, "pattern_rounds": rounds,
-                                       "solve_time_s": time.perf_counter() - t0,
-                                       "solver": stage_solve.SOLVER if sprob is not None else "ipopt"}
-            if checkpoint_dir is not None:
-                checkpoint.save_start(checkpoint_dir, name, w, pattern, attempt)
-        else:
-            w, pattern, attempt = done
-            f, status = attempt["total_energy_j"], attempt["solver_status"]
-            resumed_s += attempt["solve_time_s"]
-        attempts.append(attempt)
-        ok = attempt["converged"]
-        if best is None or (ok, -f) > (best[0], -best[1]):
-            best = (ok, f, w, name, status, pattern, attempt.get("solver", "ipopt"))
-    assert best is not None  # the first start is never a duplicate
+    return _EpisodeProblem(kind=kind, tol=tol, config=config, p=p, steps=steps, model=model, ref=ref, q_d_all=q_d_all,
+                           s0=s0, x0=x0, reach=reach, dx_max=dx_max, sprob=sprob, nlp=nlp, bounds=bounds)
+
+
+def _attempt(ep: _EpisodeProblem, name: str, start: tuple, mu_init: float | None) -> tuple[Any, Any, dict[str, Any]]:
+    """(solution vector, bearing pattern, attempt record) of one start, by stage_ipm or IPOPT."""
+    t0 = time.perf_counter()
+    if ep.sprob is not None:
+        w, f, status, iterations, rounds, pattern = stage_solve.solve_from(
+            ep.sprob, start, ep.reach, ep.dx_max, PATTERN_ROUNDS, mu_init=mu_init)
+    else:
+        w, f, status, iterations, rounds, pattern = ipopt_solve.solve_from(
+            ep.nlp, ep.model, ep.q_d_all[1:], ep.bounds, start, ep.reach, ep.dx_max,
+            ep.tol if ep.kind == "rms" else 1.0, PATTERN_ROUNDS)
+    attempt: dict[str, Any] = {"start": name, "solver_status": status, "converged": status in CONVERGED,
+                               "total_energy_j": f, "iterations": iterations, "pattern_rounds": rounds,
+                               "solve_time_s": time.perf_counter() - t0,
+                               "solver": stage_solve.SOLVER if ep.sprob is not None else ipopt_solve.SOLVER}
+    return w, pattern, attempt
+
+
+def _solution(ep: _EpisodeProblem, best: tuple, attempts: list, solve_time_s: float,
+              problem: dict[str, Any]) -> OptimalSolution:
+    """The best start's trajectory, energies and errors as the solution of `problem`."""
     ok, f, w, name, status, pattern, used = best
+    config, model, steps = ep.config, ep.model, ep.steps
     if used == stage_solve.SOLVER:
         w = np.asarray(w).reshape(steps + 1, -1)
         states, xs, taus, dxs = stage_solve.trajectory(w)
         terms = stage_solve.signed_terms(model, pattern, w, config.n_substeps, config.dt_sub_s)
     else:
-        nlp = nlp or period_nlp(steps, config.n_substeps, config.dt_sub_s, kind == "rms")
+        nlp = ep.nlp or period_nlp(steps, config.n_substeps, config.dt_sub_s, ep.kind == "rms")
         states, xs, taus, dxs = nlp.unpack(w)
         terms = nlp.signed_terms(w, model, pattern)
     energies = {key: float(np.abs(terms[sl]).sum()) for key, sl in term_groups(config.n_substeps).items()}
-    err = q_d_all[1:] - states[1:, 0]
-    if s0 is not None:  # a fixed start is the episode's to the bit (the interior point returns it to ~1e-17)
-        states[0], xs[0] = s0, x0
+    err = ep.q_d_all[1:] - states[1:, 0]
+    if ep.s0 is not None:  # a fixed start is the episode's to the bit (the interior point returns it to ~1e-17)
+        states[0], xs[0] = ep.s0, ep.x0
     return OptimalSolution(
         time_s=np.arange(steps) * config.period_s, input_torque_nm=taus, bearing_target_m=xs[:-1] + dxs,
         state=states, link_angle_rad=states[:, 0], bearing_position_m=xs,
-        stiffness_nm_per_rad=model[6] / (xs + model[7]), reference_rad=q_d_all,
+        stiffness_nm_per_rad=model[6] / (xs + model[7]), reference_rad=ep.q_d_all,
         total_energy_j=sum(energies.values()), **energies,
         rms_error_deg=math.degrees(float(np.sqrt(np.mean(err ** 2)))),
         max_error_deg=math.degrees(float(np.max(np.abs(err)))),
-        solver_status=status, converged=ok, solve_time_s=time.perf_counter() - t_start + resumed_s, start=name,
-        attempts=attempts,
-        problem={"reference": reference if isinstance(reference, dict) else repr(reference),
-                 "duration_s": duration_s, "control_hz": control_hz, "tracking": tracking,
-                 "initial_state": initial_state, "env_kwargs": dict(env_kwargs or {}), "seed": seed,
-                 "params": _params_dict(params), "stiffness": stiffness, "starts": list(starts)})
+        solver_status=status, converged=ok, solve_time_s=solve_time_s, start=name, attempts=attempts,
+        problem=problem)
 
 
 def _uses_stage_ipm(method: str, kind: str) -> bool:
@@ -329,72 +325,6 @@ def _uses_stage_ipm(method: str, kind: str) -> bool:
     if method == "stage_ipm" and kind == "exact":
         raise UserError("optimal: method 'stage_ipm' needs an RMS or max tracking bound (exact tracking: 'ipopt')")
     return method == "stage_ipm" or (method == "auto" and kind != "exact")
-
-
-def _baseline_start(name, reference, duration_s, control_hz, env_kwargs, params, initial_state, seed, steps, ref,
-                    config):
-    """(states, xs, taus, dxs) of the baseline rollout a start names, in the problem's env."""
-    p = config.params
-    stiff = 0.5 * (p.stiffness_min_nm_per_rad + p.stiffness_max_nm_per_rad) if name == MID_RANGE else name
-    extra = {}
-    if initial_state == "free":  # start the rollout on the reference at its own stiffness
-        from ..baselines import command_stiffness, make_stiffness_policy
-
-        t_zero = np.zeros(1)
-        k_first = float(command_stiffness(make_stiffness_policy(stiff), t_zero, ref.sample(t_zero)[:, 5], p, [ref],
-                                          duration_s, config.friction)[0])
-        extra = {"initial_stiffness_nm_per_rad": k_first, "initial_perturbation_rad": 0.0}
-    roll_env = make_env(reference, duration_s, control_hz, env_kwargs, params, **extra)
-    try:
-        return _rollout(roll_env, stiff, seed, steps)
-    finally:
-        roll_env.close()
-
-
-def _solution_trajectory(name, key, start_solutions, steps, s0, x0):
-    """(states, xs, taus, dxs) of the solved problem a "solution:KEY" start names."""
-    sol = (start_solutions or {}).get(key)
-    if sol is None:
-        raise UserError(f"optimal: start {name!r} needs that problem's solution (start_solutions has none)")
-    # the same start to rounding: solutions written before the fixed start was returned exactly carry the
-    # interior point's copy of it (1.4e-17 rad off on a v2 episode)
-    if len(sol.input_torque_nm) != steps or (s0 is not None and not (
-            np.allclose(sol.state[0], s0, rtol=0.0, atol=START_ATOL)
-            and abs(sol.bearing_position_m[0] - x0) <= START_ATOL)):
-        raise UserError(f"optimal: start {name!r}: that solution has another horizon or start state than this "
-                        "problem's")
-    xs = np.asarray(sol.bearing_position_m, dtype=float)
-    return (np.asarray(sol.state, dtype=float), xs, np.asarray(sol.input_torque_nm, dtype=float),
-            np.asarray(sol.bearing_target_m, dtype=float) - xs[:-1])
-
-
-def _solve_from(nlp, model, q_d, bounds, start, reach, dx_max, rms_bound):
-    """Solve from a rollout: first with the bearing's move spread evenly over each period (smooth),
-    then with the env's exact front-loaded motion, whose pattern (how many substeps each move
-    fills) is taken from the previous solution and widened where a move presses on its pattern's
-    bounds. Returns (w, energy, status, iterations, rounds, pattern)."""
-    from .model import front_loaded_pattern, widened_pattern
-
-    w = nlp.pack(*start, model, uniform=True)
-    w, f, stats = nlp.solve(w, model, q_d, bounds, uniform=True, rms_bound_rad=rms_bound)
-    iterations = int(stats["iter_count"])
-    idx = nlp.dx_indices()
-    pattern = front_loaded_pattern(w[idx], reach, nlp.n_sub)
-    rounds = 0
-    for rounds in range(1, PATTERN_ROUNDS + 1):
-        patterned = nlp.with_pattern(bounds, pattern, reach, dx_max)
-        states, xs, taus, dxs = nlp.unpack(w)
-        dxs = np.clip(dxs, patterned[0][idx], patterned[1][idx])
-        w = nlp.pack(states, xs, taus, dxs, model, pattern, uniform=False)
-        # a cold start: IPOPT warm-started from the smooth stage's multipliers took 3x longer (measured)
-        w, f, stats = nlp.solve(w, model, q_d, patterned, pattern=pattern, rms_bound_rad=rms_bound)
-        iterations += int(stats["iter_count"])
-        widened = widened_pattern(w[idx], patterned[0][idx], patterned[1][idx], bounds[0][idx], bounds[1][idx],
-                                  reach, nlp.n_sub, 1e-9 * reach)
-        if widened is None:
-            break
-        pattern = widened
-    return w, f, str(stats["return_status"]), iterations, rounds, pattern
 
 
 def _params_dict(params):
