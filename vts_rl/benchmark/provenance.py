@@ -18,7 +18,7 @@ if TYPE_CHECKING:
 # the package's folders and files whose code decides no episode row (the report's wording); optimal_report
 # is not among them: its optimum_points decide each row's energy_x_optimal
 _EPISODE_CODE_EXCLUDED = ("benchmark/report.py", "benchmark/plots.py", "benchmark/readme.py", "benchmark/markdown.py",
-                          "benchmark/verdicts.py", "benchmark/targets.py",
+                          "benchmark/verdicts.py", "benchmark/bootstrap.py", "benchmark/targets.py",
                           "benchmark/evaluate.py", "benchmark/provenance.py", "benchmark/cases_report.py",
                           "benchmark/cases.py", "benchmark/groups.py", "benchmark/rliable_stats.py",
                           "benchmark/results_file.py", "benchmark/mpc_report.py", "benchmark/distill_report.py",

@@ -35,7 +35,7 @@ resample only the evaluation seeds the optimum covers (one seed covered: interva
 
 `results_file.py` gathers the verdicts in a fixed schema with the protocol version and writes leaderboard.md
 from that file alone; no sentence is written by hand. The per-case means are `cases.py`'s, the agent groups
-`groups.py`'s, rliable's interval estimates `rliable_stats.py`'s.
+`groups.py`'s, the crossed bootstrap's draws `bootstrap.py`'s, rliable's interval estimates `rliable_stats.py`'s.
 """
 
 from __future__ import annotations
@@ -44,13 +44,12 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
-from scipy import stats
 
 from ..optimal.front import RMS_MATCH_REL, TIGHTER, least_energy_through
 from ..typing_aliases import Row
+from .bootstrap import Bootstrap, interval, iqm_resamples, select
 from .cases import case_passes, opponent_names, opponents
 from .groups import seed_groups
-from .rliable_stats import BOOTSTRAP_REPS, percentile_interval
 
 if TYPE_CHECKING:
     from ..methods import Method
@@ -223,59 +222,6 @@ def optimum_scores(ep: EpisodeArrays, name: str, stiff: str | None, weights_cov:
     return OptimumScores(score, x_opt, tighter & ~term)
 
 
-def _iqm_resamples(values: np.ndarray) -> np.ndarray:
-    """IQM of each resample's finite values: values (R, ...) -> (R,) (NaN where none is finite)."""
-    flat = values.reshape(len(values), -1)
-    out = np.full(len(flat), np.nan)
-    for r, v in enumerate(flat):
-        v = v[np.isfinite(v)]
-        if len(v):
-            out[r] = stats.trim_mean(v, 0.25)
-    return out
-
-
-def _interval(point: float, resamples: np.ndarray) -> list:
-    finite = resamples[np.isfinite(resamples)]
-    lo, hi = percentile_interval(finite) if len(finite) else (float("nan"), float("nan"))
-    return [float(point), lo, hi]
-
-
-class Bootstrap:
-    """The crossed bootstrap's draws, shared by every method of a run (so comparisons stay paired)."""
-
-    def __init__(self, ep: EpisodeArrays, seed: int = 0, reps: int = BOOTSTRAP_REPS) -> None:
-        rng = np.random.default_rng(seed)
-        n_e = len(ep.seeds)
-        self.reps = reps
-        self.point = np.ones((1, n_e))
-        self.weights = _counts(rng.integers(0, n_e, (reps, n_e)), n_e)
-        covered = np.flatnonzero(ep.covered.any(axis=0))
-        self.point_cov = np.zeros((1, n_e))
-        self.point_cov[0, covered] = 1.0
-        self.weights_cov = np.zeros((reps, n_e))
-        if len(covered):
-            draws = covered[rng.integers(0, len(covered), (reps, len(covered)))]
-            self.weights_cov = _counts(draws, n_e)
-        self.rng = rng
-
-    def members(self, n_members: int, n_cases: int) -> np.ndarray:
-        """(R, members, cases) training-seed draws, within each case (stratified)."""
-        return self.rng.integers(0, n_members, (self.reps, n_members, n_cases))
-
-
-def _counts(draws: np.ndarray, n: int) -> np.ndarray:
-    out = np.zeros((len(draws), n))
-    for j in range(n):
-        out[:, j] = (draws == j).sum(axis=1)
-    return out
-
-
-def _select(x: np.ndarray, idx: np.ndarray, cases: np.ndarray) -> np.ndarray:
-    """x (members, C, R) at the stratified draws idx (R, members, C') of the cases `cases` -> (R, members, C')."""
-    r = np.arange(idx.shape[0])[:, None, None]
-    return x[idx, cases[None, None, :], r]
-
-
 @dataclass
 class _GroupArrays:
     """One group's per-member numbers on every case, at the point estimate ((members, C)) and in each
@@ -323,12 +269,12 @@ def _group_numbers(g: _GroupArrays, n_members: int, boot: Bootstrap, case_mask: 
     idx = boot.members(n_members, len(cases))
 
     def iqm(point, resampled):
-        return _interval(_iqm_resamples(point[:, cases][None])[0], _iqm_resamples(_select(resampled, idx, cases)))
+        return interval(iqm_resamples(point[:, cases][None])[0], iqm_resamples(select(resampled, idx, cases)))
 
     for key in OUTCOMES:
         per_seed = [int(v) for v in g.outcomes_point[key][:, cases].sum(axis=1)]
-        counts = _select(g.outcomes_boot[key], idx, cases).mean(axis=1).sum(axis=1)
-        res[key] = _interval(float(np.mean(per_seed)), counts)
+        counts = select(g.outcomes_boot[key], idx, cases).mean(axis=1).sum(axis=1)
+        res[key] = interval(float(np.mean(per_seed)), counts)
         res[f"{key}_per_seed"] = per_seed
     # RMS over every case; x opponent over the cases where the opponent and the member pass
     res["iqm_rms_error_deg"] = iqm(*g.rms)
