@@ -148,7 +148,9 @@ def _to_boundary(v: np.ndarray, dv: np.ndarray, tau: float) -> float:
 
 
 def _log_sum(v: np.ndarray) -> float:
-    return float(np.log(v).sum())
+    # a slack that underflowed to 0 at a trial point gives -inf here, so +inf merit: the point is rejected
+    with np.errstate(divide="ignore"):
+        return float(np.log(v).sum())
 
 
 class _Linearization:
