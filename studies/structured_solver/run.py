@@ -12,11 +12,10 @@ import sys
 import time
 
 import numpy as np
-
 import sqp
-from vts_rl.optimal import stage_ipm
 from problem import setup
-from vts_rl.optimal import stage_qp
+
+from vts_rl.optimal import stage_ipm, stage_qp
 from vts_rl.optimal.transcription import period_nlp
 
 REF = {"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0}
