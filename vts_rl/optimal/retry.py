@@ -53,7 +53,11 @@ def retry(problems: Sequence[dict[str, Any]], folder: PathLike, jobs: int = 1
     a fresh solve of the chain would start. A problem with a start solution that is not cached at all
     is left out: the campaign itself solves it first."""
     pending = unconverged(problems, folder)
-    old = {key: cache.lookup(key, [folder]) for key in pending}
+    old: dict[str, OptimalSolution] = {}
+    for key in pending:
+        cached = cache.lookup(key, [folder])
+        assert cached is not None  # `unconverged` found it
+        old[key] = cached
     found: dict[str, OptimalSolution] = {}
     for key, prob in list(pending.items()):
         for need in start_solution_keys(prob.get("starts", ())):

@@ -20,10 +20,7 @@ Every file is written to a temporary name and renamed into place.
 from __future__ import annotations
 
 import json
-import os
 import pickle
-import random
-import shutil
 import signal
 import subprocess
 import sys
@@ -31,17 +28,14 @@ import time
 from pathlib import Path
 from typing import Any, Sequence
 
-import numpy as np
 import yaml
 
 from ..atomic import atomic_path, write_text
 from ..errors import UserError
 from ..typing_aliases import PathLike
-from ..unwrap import find_layer
+from .checkpoints import base_env, is_normalized, monitor_layer, save_checkpoint, set_rng_state, write_json
 from .config import algo_class, build_model_kwargs
 from .metrics import EpisodeMetricsCallback
-
-KEEP_CHECKPOINTS = int(os.environ.get("VTS_RL_KEEP_CHECKPOINTS", "2"))
 
 
 class Interrupted(Exception):
@@ -55,10 +49,6 @@ def _git_commit() -> str:
         return out.stdout.strip() if out.returncode == 0 else "unknown"
     except (OSError, subprocess.SubprocessError):
         return "unknown"
-
-
-def _write_json(path, data) -> None:
-    write_text(path, json.dumps(data, indent=2, sort_keys=True) + "\n")
 
 
 def make_envs(config: dict[str, Any], seed: int) -> tuple[Any, Any]:
@@ -141,76 +131,6 @@ def _eval_callback(eval_env, config, run_dir: Path):
                         deterministic=True, callback_on_new_best=SaveBest(), verbose=0)
 
 
-def _rng_state(model):
-    import torch
-
-    space_rng = getattr(model.action_space, "_np_random", None)
-    return {"python": random.getstate(), "numpy": np.random.get_state(), "torch": torch.get_rng_state(),
-            "action_space": None if space_rng is None else space_rng.bit_generator.state}
-
-
-def _set_rng_state(model, rng) -> None:
-    import torch
-
-    random.setstate(rng["python"])
-    np.random.set_state(rng["numpy"])
-    torch.set_rng_state(rng["torch"])
-    if rng["action_space"] is not None:
-        model.action_space.seed(0)  # creates the generator, then its exact state is restored
-        model.action_space._np_random.bit_generator.state = rng["action_space"]
-
-
-def _base_env(env):
-    """The VTSSB3VecEnv under the VecMonitor / VecNormalize wrappers."""
-    return find_layer(env, lambda e: not hasattr(e, "venv"))
-
-
-def _monitor(env):
-    from stable_baselines3.common.vec_env import VecMonitor
-
-    return find_layer(env, lambda e: isinstance(e, VecMonitor))
-
-
-def _is_normalized(env) -> bool:
-    from stable_baselines3.common.vec_env import VecNormalize
-
-    return isinstance(env, VecNormalize)
-
-
-def save_checkpoint(run_dir: Path, model: Any, env: Any, callbacks: Sequence[Any]) -> Path:
-    """Write the full training state into checkpoints/step_N and point latest.json at it."""
-    ckpt_root = run_dir / "checkpoints"
-    ckpt_root.mkdir(parents=True, exist_ok=True)
-    steps = int(model.num_timesteps)
-    final = ckpt_root / f"step_{steps:09d}"
-    tmp = ckpt_root / f".tmp_step_{steps:09d}"
-    shutil.rmtree(tmp, ignore_errors=True)
-    tmp.mkdir()
-    model.save(tmp / "model.zip")
-    if hasattr(model, "replay_buffer") and model.replay_buffer is not None:
-        model.save_replay_buffer(tmp / "replay_buffer.pkl")
-    if _is_normalized(env):
-        env.save(str(tmp / "vecnormalize.pkl"))
-    metrics, evaluation = callbacks
-    monitor = _monitor(env)
-    state = {"env_batch": _base_env(env).batch, "env_has_reset": _base_env(env)._has_reset,
-             "monitor": {"returns": monitor.episode_returns.copy(), "lengths": monitor.episode_lengths.copy(),
-                         "count": monitor.episode_count},
-             # VecNormalize does not pickle its running discounted returns; they shape future rewards
-             "vecnormalize_returns": env.returns.copy() if _is_normalized(env) else None,
-             "rng": _rng_state(model), "metrics": metrics.get_state(),
-             "eval": {"n_calls": evaluation.n_calls, "best_mean_reward": evaluation.best_mean_reward,
-                      "last_mean_reward": evaluation.last_mean_reward}}
-    with open(tmp / "state.pkl", "wb") as fh:
-        pickle.dump(state, fh)
-    shutil.rmtree(final, ignore_errors=True)
-    os.replace(tmp, final)
-    _write_json(ckpt_root / "latest.json", {"checkpoint": final.name, "timesteps": steps})
-    for old in sorted(ckpt_root.glob("step_*"))[:-KEEP_CHECKPOINTS]:
-        shutil.rmtree(old, ignore_errors=True)
-    return final
-
-
 def _load_checkpoint(run_dir: Path, config: dict):
     from stable_baselines3.common.vec_env import VecNormalize
 
@@ -221,10 +141,10 @@ def _load_checkpoint(run_dir: Path, config: dict):
     with open(ckpt / "state.pkl", "rb") as fh:
         state = pickle.load(fh)
     env, eval_env = make_envs(config, config["seed"])
-    base = _base_env(env)
+    base = base_env(env)
     base.batch = state["env_batch"]
     base._has_reset = state["env_has_reset"]
-    monitor = _monitor(env)
+    monitor = monitor_layer(env)
     monitor.episode_returns = state["monitor"]["returns"]
     monitor.episode_lengths = state["monitor"]["lengths"]
     monitor.episode_count = state["monitor"]["count"]
@@ -235,7 +155,7 @@ def _load_checkpoint(run_dir: Path, config: dict):
     model = algo_class(config["algo"]).load(ckpt / "model.zip", env=env, device="cpu", force_reset=False)
     if (ckpt / "replay_buffer.pkl").exists():
         model.load_replay_buffer(ckpt / "replay_buffer.pkl")
-    _set_rng_state(model, state["rng"])
+    set_rng_state(model, state["rng"])
     return model, env, eval_env, state
 
 
@@ -274,7 +194,7 @@ def train(config: dict[str, Any], run_dir: PathLike, command: Sequence[str] | No
         run_dir.mkdir(parents=True, exist_ok=True)
         write_text(run_dir / "config.yaml", yaml.safe_dump(config, sort_keys=False))
         write_text(run_dir / "command.txt", portable_command(command or ["vts-rl", *sys.argv[1:]]) + "\n")
-        _write_json(run_dir / "meta.json", run_meta(config["seed"]))
+        write_json(run_dir / "meta.json", run_meta(config["seed"]))
         model.set_logger(_logger(run_dir))
         saved = None
     metrics = EpisodeMetricsCallback(config["n_envs"])
@@ -291,7 +211,7 @@ def train(config: dict[str, Any], run_dir: PathLike, command: Sequence[str] | No
 
     boundary = _boundary_callback(state, save)
     previous = state.install_signals()
-    _write_json(run_dir / "status.json", {"state": "running", "timesteps": int(model.num_timesteps)})
+    write_json(run_dir / "status.json", {"state": "running", "timesteps": int(model.num_timesteps)})
     remaining = config["total_timesteps"] - int(model.num_timesteps)
     try:
         if remaining > 0:
@@ -300,18 +220,18 @@ def train(config: dict[str, Any], run_dir: PathLike, command: Sequence[str] | No
                         reset_num_timesteps=not resume, progress_bar=progress_bar)
     except Interrupted:
         save()
-        _write_json(run_dir / "status.json", {"state": "interrupted", "timesteps": int(model.num_timesteps)})
+        write_json(run_dir / "status.json", {"state": "interrupted", "timesteps": int(model.num_timesteps)})
         raise
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
     with atomic_path(run_dir / "final_model.zip") as tmp:
         model.save(tmp)
-    if _is_normalized(env):
+    if is_normalized(env):
         with atomic_path(run_dir / "vecnormalize.pkl") as tmp:
             env.save(str(tmp))
     save()
-    _write_json(run_dir / "status.json", {"state": "done", "timesteps": int(model.num_timesteps)})
+    write_json(run_dir / "status.json", {"state": "done", "timesteps": int(model.num_timesteps)})
     return run_dir
 
 
@@ -397,7 +317,7 @@ def start_from(model: Any, env: Any, agent: PathLike) -> None:
         theirs = {**theirs, "log_std": ours["log_std"]}
     model.policy.load_state_dict(theirs)
     if source.obs_rms is not None:
-        if not _is_normalized(env):
+        if not is_normalized(env):
             raise UserError(f"init_from {agent}: it normalizes observations; this config has normalize: false")
         env.obs_rms = held_statistics(source.obs_rms)
 
