@@ -4,15 +4,12 @@ each case, and the IQM and percentile interval over the resamples."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import Any
 
 import numpy as np
 from scipy import stats
 
 from .rliable_stats import BOOTSTRAP_REPS, percentile_interval
-
-if TYPE_CHECKING:
-    from .verdicts import EpisodeArrays
 
 
 def iqm_resamples(values: np.ndarray) -> np.ndarray:
@@ -35,7 +32,7 @@ def interval(point: float, resamples: np.ndarray) -> list:
 class Bootstrap:
     """The crossed bootstrap's draws, shared by every method of a run (so comparisons stay paired)."""
 
-    def __init__(self, ep: EpisodeArrays, seed: int = 0, reps: int = BOOTSTRAP_REPS) -> None:
+    def __init__(self, ep: Any, seed: int = 0, reps: int = BOOTSTRAP_REPS) -> None:
         rng = np.random.default_rng(seed)
         n_e = len(ep.seeds)
         self.reps = reps

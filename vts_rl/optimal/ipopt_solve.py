@@ -3,12 +3,15 @@ bearing-pattern rounds (the IPOPT counterpart of `stage_solve.solve_from`; `solv
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 SOLVER = "ipopt"
 
 
-def solve_from(nlp, model, q_d, bounds, start, reach, dx_max, rms_bound, rounds_max):
+def solve_from(nlp: Any, model: np.ndarray, q_d: np.ndarray, bounds: Any, start: tuple, reach: float, dx_max: float,
+               rms_bound: float, rounds_max: int) -> tuple[np.ndarray, float, str, int, int, np.ndarray]:
     """Solve from a rollout: first with the bearing's move spread evenly over each period (smooth),
     then with the env's exact front-loaded motion, whose pattern (how many substeps each move
     fills) is taken from the previous solution and widened where a move presses on its pattern's

@@ -4,33 +4,36 @@ antiresonance law, the best constant stiffness, a mid-range constant) or a solve
 
 from __future__ import annotations
 
+from typing import Any, Mapping
+
 import numpy as np
 
 from ..errors import UserError
 from .episode_env import make_env
 from .starts import MID_RANGE
 
+Trajectory = tuple  # (states (N+1, 4), bearing positions (N+1,), torques (N,), bearing moves (N,))
 START_ATOL = 1e-12  # [rad, rad/s, m]: a "solution:KEY" start must begin where the problem begins, to this
 
 
-def rollout(env, stiffness, seed, steps):
+def rollout(env: Any, stiffness: Any, seed: int | None, steps: int) -> Trajectory:
     """The baseline in `env` from its seeded start: (states, xs, taus, dxs) of the true plant."""
     from ..baselines import FeedbackLinearizationPolicy, find_batch
 
     policy = FeedbackLinearizationPolicy(env, stiffness=stiffness)
     batch = find_batch(env)
     obs, _ = env.reset(seed=seed)
-    states, xs, taus = [batch.states[0].copy()], [batch.xs[0]], []
+    state_rows, x_rows, tau_rows = [batch.states[0].copy()], [batch.xs[0]], []
     for _ in range(steps):
         action, _ = policy.predict(obs)
         obs, _, terminated, _, info = env.step(action)
-        taus.append(info["input_torque_nm"])
-        states.append(batch.states[0].copy())
-        xs.append(batch.xs[0])
+        tau_rows.append(info["input_torque_nm"])
+        state_rows.append(batch.states[0].copy())
+        x_rows.append(batch.xs[0])
         if terminated:
             break
-    n = len(taus)
-    states, xs, taus = np.array(states), np.array(xs), np.array(taus)
+    n = len(tau_rows)
+    states, xs, taus = np.array(state_rows), np.array(x_rows), np.array(tau_rows)
     if n < steps:  # a start must span the horizon: hold the last state (the solver repairs it)
         states = np.vstack([states, np.repeat(states[-1:], steps - n, axis=0)])
         xs = np.concatenate([xs, np.repeat(xs[-1], steps - n)])
@@ -38,8 +41,8 @@ def rollout(env, stiffness, seed, steps):
     return states, xs, taus, np.diff(xs)
 
 
-def baseline_start(name, reference, duration_s, control_hz, env_kwargs, params, initial_state, seed, steps, ref,
-                    config):
+def baseline_start(name: str, reference: Any, duration_s: float, control_hz: float, env_kwargs: dict[str, Any] | None,
+                   params: Any, initial_state: str, seed: int | None, steps: int, ref: Any, config: Any) -> Trajectory:
     """(states, xs, taus, dxs) of the baseline rollout a start names, in the problem's env."""
     p = config.params
     stiff = 0.5 * (p.stiffness_min_nm_per_rad + p.stiffness_max_nm_per_rad) if name == MID_RANGE else name
@@ -58,7 +61,8 @@ def baseline_start(name, reference, duration_s, control_hz, env_kwargs, params, 
         roll_env.close()
 
 
-def solution_trajectory(name, key, start_solutions, steps, s0, x0):
+def solution_trajectory(name: str, key: str, start_solutions: Mapping[str, Any] | None, steps: int,
+                        s0: np.ndarray | None, x0: float | None) -> Trajectory:
     """(states, xs, taus, dxs) of the solved problem a "solution:KEY" start names."""
     sol = (start_solutions or {}).get(key)
     if sol is None:

@@ -21,12 +21,12 @@ from ..unwrap import find_layer
 KEEP_CHECKPOINTS = int(os.environ.get("VTS_RL_KEEP_CHECKPOINTS", "2"))
 
 
-def write_json(path, data) -> None:
+def write_json(path: Path, data: Any) -> None:
     """`data` as sorted, indented JSON, written atomically."""
     write_text(path, json.dumps(data, indent=2, sort_keys=True) + "\n")
 
 
-def rng_state(model):
+def rng_state(model: Any) -> dict[str, Any]:
     """The global Python, numpy and torch random states and the action space's generator state."""
     import torch
 
@@ -35,7 +35,7 @@ def rng_state(model):
             "action_space": None if space_rng is None else space_rng.bit_generator.state}
 
 
-def set_rng_state(model, rng) -> None:
+def set_rng_state(model: Any, rng: dict[str, Any]) -> None:
     """`rng_state` restored."""
     import torch
 
@@ -47,18 +47,18 @@ def set_rng_state(model, rng) -> None:
         model.action_space._np_random.bit_generator.state = rng["action_space"]
 
 
-def base_env(env):
+def base_env(env: Any) -> Any:
     """The VTSSB3VecEnv under the VecMonitor / VecNormalize wrappers."""
     return find_layer(env, lambda e: not hasattr(e, "venv"))
 
 
-def monitor_layer(env):
+def monitor_layer(env: Any) -> Any:
     from stable_baselines3.common.vec_env import VecMonitor
 
     return find_layer(env, lambda e: isinstance(e, VecMonitor))
 
 
-def is_normalized(env) -> bool:
+def is_normalized(env: Any) -> bool:
     from stable_baselines3.common.vec_env import VecNormalize
 
     return isinstance(env, VecNormalize)
