@@ -174,3 +174,17 @@ def test_the_oracle_grid_no_longer_misses_the_antiresonance_valley():
     k_sine, _ = analysis.best_constant_stiffness(make_reference({"kind": "sine", "frequency_hz": 2.0,
                                                                  "amplitude_deg": 10.0}))
     assert abs(k_sine - k) < 0.05
+
+
+def test_reference_motion_power_is_the_integrand_of_the_motion_energy():
+    ref = make_reference({"kind": "multisine", "amplitudes_deg": [7.0, 3.0], "frequencies_hz": [1.5, 2.7],
+                          "phases_rad": [0.0, 0.3]})
+    ks = np.array([120.0, 215.0, 340.0])
+    for friction in (False, True):
+        power = analysis.reference_motion_power(ref, ks, duration_s=4.0, friction=friction, dt_s=2e-3)
+        assert power.shape == (3, 2000) and np.all(power >= 0.0)
+        energy = analysis.reference_motion_energy(ref, ks, duration_s=4.0, friction=friction, dt_s=2e-3)
+        np.testing.assert_allclose(power.sum(axis=-1) * 2e-3, energy, rtol=1e-12)
+        # a window's energy: the first second alone is less than the whole and more than nothing
+        first = power[:, :500].sum(axis=-1) * 2e-3
+        assert np.all((0.0 < first) & (first < energy))

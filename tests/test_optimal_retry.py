@@ -31,7 +31,8 @@ def test_an_unconverged_solution_is_replaced_where_the_new_solve_converges(tmp_p
     key = cache.problem_key(prob)
     old = unconverged_solution(monkeypatch, prob)
     cache.save(tmp_path, key, old)
-    assert list(retry.unconverged([prob, prob], tmp_path).values()) == [prob]  # once per key
+    ((found, cached),) = retry.unconverged([prob, prob], tmp_path).values()  # once per key
+    assert found == prob and cached.solver_status == old.solver_status
     (result,) = list(retry.retry([prob], tmp_path))
     _, was, new, kept = result
     assert kept and new.converged and was.solver_status == old.solver_status

@@ -182,15 +182,28 @@ def _exact_tracking_terms(reference: Reference, duration_s: float, p: VTSParams,
     return dq, ddq, tau_o, d_tau_o, dd_tau_o, duration_s / n
 
 
-def _motion_energy(terms: tuple, stiffness: ArrayLike, p: VTSParams, friction: bool) -> np.ndarray:
-    dq, ddq, tau_o, d_tau_o, dd_tau_o, step_s = terms
+def reference_motion_power(reference: Reference, stiffness: ArrayLike, duration_s: float = 10.0,
+                           params: VTSParams | None = None, friction: bool = False, dt_s: float = 1e-3) -> np.ndarray:
+    """Drive power |tau_i dq_i| [W] of following `reference` exactly at a constant stiffness [Nm/rad]
+    (broadcasts; a trailing axis of the midpoints of the steps of dt_s [s] over duration_s [s]): the
+    integrand of `reference_motion_energy`, for energies over windows of the episode."""
+    p = resolve(params)
+    return _motion_power(_exact_tracking_terms(reference, duration_s, p, dt_s), stiffness, p, friction)
+
+
+def _motion_power(terms: tuple, stiffness: ArrayLike, p: VTSParams, friction: bool) -> np.ndarray:
+    dq, ddq, tau_o, d_tau_o, dd_tau_o, _ = terms
     c = 1.0 / np.asarray(stiffness, dtype=float)[..., None]
     dq_i = dq + c * d_tau_o
     tau_i = p.I_rm * (ddq + c * dd_tau_o) + tau_o
     if friction:
         tau_i = (tau_i + p.viscous_friction_nm_s_per_rad * dq_i
                  + p.coulomb_friction_nm * np.tanh(dq_i / p.friction_velocity_scale_rad_per_s))
-    return np.sum(np.abs(tau_i * dq_i), axis=-1) * step_s
+    return np.abs(tau_i * dq_i)
+
+
+def _motion_energy(terms: tuple, stiffness: ArrayLike, p: VTSParams, friction: bool) -> np.ndarray:
+    return np.sum(_motion_power(terms, stiffness, p, friction), axis=-1) * terms[-1]
 
 
 def best_constant_stiffness(reference: Reference, duration_s: float = 10.0, params: VTSParams | None = None,

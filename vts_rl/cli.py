@@ -80,65 +80,15 @@ def _train(args) -> None:
 
 def _train_seeds(args, seeds) -> None:
     """Train several seeds as parallel processes (or Ray tasks), one core's worth of threads each."""
-    import os
-    import subprocess
     from pathlib import Path
 
-    from .training import load_config
+    from .training.seeds import train_seeds
 
     config_path = resolve_project_file(args.config, "config")
     base = Path(args.out) if args.out else Path("runs") / config_path.stem
-    overrides = list(args.overrides) + ([f"total_timesteps={args.timesteps}"] if args.timesteps else [])
-    configs = [load_config(config_path, overrides + [f"seed={seed}"]) for seed in seeds]  # all checked first
-    if args.backend == "ray":
-        from .training.distributed import train_seeds_ray
-
-        train_seeds_ray(configs, base, command=["vts-rl", *args.argv], address=args.address)
-        print(_seeds_table(base, seeds))
-        print(base)
-        return
-    import signal
-
-    from .interrupt import sigterm_as_interrupt
-
-    env = {**os.environ, "NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
-    procs = []
-    for seed in seeds:
-        cmd = [sys.executable, "-m", "vts_rl.cli", "train", str(config_path), *args.overrides, "--seed", str(seed),
-               "--out", str(base / f"seed_{seed}"), "--no-progress"]
-        if args.timesteps is not None:
-            cmd += ["--timesteps", str(args.timesteps)]
-        # a process group of its own: Ctrl-C reaches this process only, which forwards one SIGTERM to each seed
-        # (a second signal would make a seed abort without its checkpoint). Not a session of its own: Linux
-        # schedules each session as one autogroup, between which `nice` does not act, so seeds started in
-        # new sessions took the CPU from everything beside them however nice they were started
-        procs.append((seed, subprocess.Popen(cmd, env=env, process_group=0)))
-    try:
-        with sigterm_as_interrupt():  # `kill PID` reaches the seeds (vts_rl.interrupt)
-            failed = [seed for seed, p in procs if p.wait() != 0]
-    except BaseException:  # interrupted: each seed checkpoints and stops (its own handler), then this ends
-        for _, p in procs:
-            if p.poll() is None:
-                p.send_signal(signal.SIGTERM)
-        for _, p in procs:
-            p.wait()
-        raise
-    print(_seeds_table(base, seeds))
-    if failed:
-        raise UserError(f"seeds {failed} failed; see their output above")
+    train_seeds(config_path, base, args.overrides, args.timesteps, seeds, ["vts-rl", *args.argv], args.backend,
+                args.address)
     print(base)
-
-
-def _seeds_table(base, seeds) -> str:
-    """One line per seed: state and timesteps (status.json) and the run directory."""
-    import json
-
-    lines = [f"{'seed':>5} {'state':12} {'timesteps':>11}  run"]
-    for seed in seeds:
-        run = base / f"seed_{seed}"
-        status = json.loads((run / "status.json").read_text()) if (run / "status.json").is_file() else {}
-        lines.append(f"{seed:>5} {status.get('state', 'missing'):12} {status.get('timesteps', 0):>11,d}  {run}")
-    return "\n".join(lines)
 
 
 def _benchmark(args) -> None:

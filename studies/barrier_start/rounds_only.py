@@ -8,10 +8,8 @@ pattern: is the smooth stage only a cost for such a start? The sample: bench_opt
 import json
 import time
 
-import numpy as np
-
 from vts_rl.optimal import cache, solver, stage_ipm, stage_solve
-from vts_rl.optimal.model import front_loaded_pattern, widened_pattern
+from vts_rl.optimal.model import front_loaded_pattern
 from vts_rl.optimal.start_trajectories import solution_trajectory
 from vts_rl.optimal.starts import solution_key
 
@@ -19,21 +17,10 @@ from vts_rl.optimal.starts import solution_key
 def rounds_only(prob, start, reach, dx_max, rounds_max):
     z0 = stage_solve.start_z(*start, prob.q_d, prob.rms_bound_rad)
     pattern = front_loaded_pattern(z0[:-1, 7], reach, prob.n_sub)
-    base_lo, base_hi = prob.lo[:-1, 7].copy(), prob.hi[:-1, 7].copy()
-    z, iterations, rounds = z0, 0, 0
-    for rounds in range(1, rounds_max + 1):
-        patterned = stage_solve.with_pattern(prob, pattern, reach, dx_max, base_lo, base_hi)
-        z = z.copy()
-        z[:-1, 7] = np.clip(z[:-1, 7], patterned.lo[:-1, 7], patterned.hi[:-1, 7])
-        res = stage_ipm.solve(patterned, z)
-        iterations, z = iterations + res.iterations, res.z
-        widened = widened_pattern(z[:-1, 7], patterned.lo[:-1, 7], patterned.hi[:-1, 7], base_lo, base_hi, reach,
-                                  prob.n_sub, 1e-6 * reach)
-        if widened is None:
-            break
-        pattern = widened
-    energy = float(np.abs(stage_solve.signed_terms(prob.model, pattern, z, prob.n_sub, prob.dt_sub_s)).sum())
-    return energy, res.status, iterations, rounds
+    _, energy, status, iterations, rounds, _ = stage_solve.pattern_rounds(prob, z0, pattern, reach, dx_max, rounds_max,
+                                                                          stage_ipm.MU_INIT)
+    return energy, status, iterations, rounds
+
 
 RESULTS = "benchmarks/results/bench_optimal_shipped_sample24_acceptable.json"
 rows = [r for r in json.load(open(RESULTS))["rows"]]

@@ -34,13 +34,11 @@ def schedule(reference, ahead_s: float, past_s: float, params, grid: np.ndarray)
     energy over the window (cumulative energies per grid value, so each window is one subtraction)."""
     from vts_rl import analysis
 
-    dq, ddq, tau_o, d_tau_o, dd_tau_o, step_s = analysis._exact_tracking_terms(reference, DURATION_S + ahead_s,
-                                                                                params, DT_S)
-    cum = np.zeros((len(grid), len(dq) + 1))
+    n = int(round((DURATION_S + ahead_s) / DT_S))
+    cum = np.zeros((len(grid), n + 1))
     for i in range(0, len(grid), 100):
-        c = 1.0 / grid[i:i + 100, None]
-        power = np.abs((params.I_rm * (ddq + c * dd_tau_o) + tau_o) * (dq + c * d_tau_o))
-        cum[i:i + 100, 1:] = np.cumsum(power, axis=1) * step_s
+        power = analysis.reference_motion_power(reference, grid[i:i + 100], DURATION_S + ahead_s, params, dt_s=DT_S)
+        cum[i:i + 100, 1:] = np.cumsum(power, axis=1) * ((DURATION_S + ahead_s) / n)
     steps = int(round(DURATION_S / PERIOD_S))
     out = np.empty(steps + 1)
     for j in range(steps + 1):

@@ -58,6 +58,8 @@ class MPCController(Controller):
         self.period_s = float(period_s)
         self.settings = settings or MPCSettings()
         self.problem = HorizonProblem(self.settings, self.period_s, params, plant_friction)
+        self._horizon_s = self.period_s * np.arange(1, self.problem.n + 1)  # the preview's instants after now [s]
+        self._hold_times_s = self.settings.hold_times_s(self.period_s)  # the hold term's, after now [s]
         self._mech = params.mechanism_vector()
         self._plans: dict[int, _Plan] = {}
         self._torque = np.zeros(0)
@@ -97,8 +99,6 @@ class MPCController(Controller):
 
     def stiffness_command(self, inputs: ControllerInputs) -> np.ndarray:
         n = len(inputs.time_s)
-        horizon = self.period_s * np.arange(1, self.problem.n + 1)
-        hold_times = self.settings.hold_times_s(self.period_s)
         torque, target = np.zeros(n), np.zeros(n)
         for i in range(n):
             plan = self.plan(i)
@@ -107,10 +107,10 @@ class MPCController(Controller):
                 self._plans[i] = plan = _Plan()
             if t != plan.last_time_s:  # a copy whose episode ended does not advance: keep its command
                 state = np.r_[inputs.measured_state[i], inputs.bearing_position_m[i]]
-                q_d = inputs.references[i].sample(t + horizon)[:, 0]
+                q_d = inputs.references[i].sample(t + self._horizon_s)[:, 0]
                 window = None
                 if self.settings.hold_term:  # q_d and its 1st-4th derivatives over the hold term's instants
-                    window = hold_terms(inputs.references[i].sample(t + hold_times), self.params.I_rp,
+                    window = hold_terms(inputs.references[i].sample(t + self._hold_times_s), self.params.I_rp,
                                         self.params.mgla)
                 plan.command = self._solve(plan, state, q_d, window)
                 plan.last_time_s = t

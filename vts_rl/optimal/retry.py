@@ -22,15 +22,17 @@ if TYPE_CHECKING:
     from .solver import OptimalSolution
 
 
-def unconverged(problems: Sequence[dict[str, Any]], folder: PathLike) -> dict[str, dict[str, Any]]:
-    """{key: problem} of the problems whose cached solution did not converge, once per key."""
-    out: dict[str, dict[str, Any]] = {}
+def unconverged(problems: Sequence[dict[str, Any]], folder: PathLike
+                ) -> dict[str, tuple[dict[str, Any], OptimalSolution]]:
+    """{key: (problem, its cached solution)} of the problems whose cached solution did not converge,
+    once per key."""
+    out: dict[str, tuple[dict[str, Any], OptimalSolution]] = {}
     for prob in problems:
         key = cache.problem_key(prob)
         if key not in out:
             old = cache.lookup(key, [folder])
             if old is not None and not old.converged:
-                out[key] = prob
+                out[key] = (prob, old)
     return out
 
 
@@ -52,12 +54,9 @@ def retry(problems: Sequence[dict[str, Any]], folder: PathLike, jobs: int = 1
     is solved after it, from the solution that stays for it (the new one where kept, else the old), as
     a fresh solve of the chain would start. A problem with a start solution that is not cached at all
     is left out: the campaign itself solves it first."""
-    pending = unconverged(problems, folder)
-    old: dict[str, OptimalSolution] = {}
-    for key in pending:
-        cached = cache.lookup(key, [folder])
-        assert cached is not None  # `unconverged` found it
-        old[key] = cached
+    found_old = unconverged(problems, folder)
+    pending = {key: prob for key, (prob, _) in found_old.items()}
+    old = {key: sol for key, (_, sol) in found_old.items()}
     found: dict[str, OptimalSolution] = {}
     for key, prob in list(pending.items()):
         for need in start_solution_keys(prob.get("starts", ())):

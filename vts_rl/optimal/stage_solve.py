@@ -105,18 +105,27 @@ def solve_from(prob: StageProblem, start: Trajectory, reach: float, dx_max: floa
     mu = stage_ipm.MU_INIT if mu_init is None else mu_init
     z0 = start_z(*start, prob.q_d, prob.rms_bound_rad)
     res = stage_ipm.solve(prob, z0, mu_init=mu)
-    iterations = res.iterations
-    base_lo, base_hi = prob.lo[:-1, 7].copy(), prob.hi[:-1, 7].copy()
     pattern = front_loaded_pattern(res.z[:-1, 7], reach, prob.n_sub)
-    z = res.z
-    rounds = 0
+    z, energy, status, iterations, rounds, pattern = pattern_rounds(prob, res.z, pattern, reach, dx_max, rounds_max,
+                                                                    mu)
+    return z, energy, status if rounds else res.status, res.iterations + iterations, rounds, pattern
+
+
+def pattern_rounds(prob: StageProblem, z: np.ndarray, pattern: np.ndarray, reach: float, dx_max: float,
+                   rounds_max: int, mu_init: float) -> tuple[np.ndarray, float, str, int, int, np.ndarray]:
+    """The pattern rounds from iterate `z` and bearing pattern `pattern`: each round solves with the bearing
+    moves split by the pattern, then widens the pattern where a move presses on its bound, until none
+    does or `rounds_max` rounds. Returns (z, energy [J], status, iterations, rounds, pattern)."""
+    base_lo, base_hi = prob.lo[:-1, 7].copy(), prob.hi[:-1, 7].copy()
+    iterations = rounds = 0
+    status = ""
     for rounds in range(1, rounds_max + 1):
         patterned = with_pattern(prob, pattern, reach, dx_max, base_lo, base_hi)
         z = z.copy()
         z[:-1, 7] = np.clip(z[:-1, 7], patterned.lo[:-1, 7], patterned.hi[:-1, 7])
-        res = stage_ipm.solve(patterned, z, mu_init=mu)
+        res = stage_ipm.solve(patterned, z, mu_init=mu_init)
         iterations += res.iterations
-        z = res.z
+        z, status = res.z, res.status
         # an interior point stops within about mu / dual of a bound: "pressing" is within 1e-6 of a substep
         widened = widened_pattern(z[:-1, 7], patterned.lo[:-1, 7], patterned.hi[:-1, 7], base_lo, base_hi, reach,
                                   prob.n_sub, 1e-6 * reach)
@@ -124,4 +133,4 @@ def solve_from(prob: StageProblem, start: Trajectory, reach: float, dx_max: floa
             break
         pattern = widened
     energy = float(np.abs(signed_terms(prob.model, pattern, z, prob.n_sub, prob.dt_sub_s)).sum())
-    return z, energy, res.status, iterations, rounds, pattern
+    return z, energy, status, iterations, rounds, pattern
