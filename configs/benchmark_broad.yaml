@@ -38,7 +38,7 @@ baselines: [antiresonance, second_mode, stiff, oracle, mpc_h0.25, mpc_h0.25_w1e4
 # bounds, so every method is placed against the least energy at its own error there; the 24 IID references
 # have none yet (264 more solves, about 75 CPU-min: `vts-rl optimal --suite` with them listed here)
 optimal: {tolerance: antiresonance, front_rms_deg: [0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0],
-          scenarios: [nominal], seeds: [0], references: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]}
+          scenarios: [nominal], seeds: [0]}
 # the broad_band imitation agent over five training seeds, and every agent of benchmark v2 (held out too)
 agents: [agents/bc_vts, agents/seeds/bc_vts/seed_1, agents/seeds/bc_vts/seed_2, agents/seeds/bc_vts/seed_3,
          agents/seeds/bc_vts/seed_4,
@@ -76,3 +76,9 @@ targets:
   - {kind: wins_share, agents: [ppo_stiffness, sac_stiffness, td3_stiffness, tqc_stiffness, bc_vts],
      scenario: nominal, split: ood, against: [antiresonance, second_mode, stiff, oracle], share: 0.5}
   - {kind: passes_every_case, agents: [bc_vts, ppo_vts], scenario: nominal}
+  # under the most drive friction the model-based side still tracks (the friction ladder's trackable level),
+  # a learned agent beats the antiresonance law, on every training seed of its group
+  # (vts_rl/benchmark/ladder_levels.py)
+  - {kind: beats_at_trackable_level, agents: [ppo_stiffness, sac_stiffness, td3_stiffness, tqc_stiffness, bc_vts,
+                                              ppo_vts, ppo_residual, ppo_robust],
+     scenario: nominal, perturbation: friction, against: [antiresonance]}

@@ -74,6 +74,12 @@ targets:
      scenario: nominal, single_sine_within: 0.2}
   - {kind: rms_at_most, agents: [ppo_vts], scenario: nominal, rms_deg: 0.5}
   - {kind: beats_opponent, agents: [ppo_robust], scenario: friction}
+  # the agents-with-preview issue's friction target: under the most drive friction the model-based side still
+  # tracks (the friction ladder's trackable level), a learned agent beats the antiresonance law, on every training
+  # seed of its group (vts_rl/benchmark/ladder_levels.py)
+  - {kind: beats_at_trackable_level, agents: [ppo_vts, ppo_stiffness, ppo_residual, ppo_robust, sac_stiffness,
+                                              td3_stiffness, tqc_stiffness],
+     scenario: nominal, perturbation: friction, against: [antiresonance]}
 # robustness ladders: each perturbation alone on the nominal plant (vts_rl/benchmark/ladders.py), on the
 # 0.8 Hz gait and the 20 deg sine at 1.7 Hz; score = fraction of levels at which every episode passes the gate
 # (protocol v3; v2 used a fixed 1 deg bound).

@@ -1,6 +1,7 @@
 """Robustness ladders: what each level sets in the env, the suite section's checks, the score, and a
 tiny suite end to end."""
 
+import dataclasses
 import json
 import math
 
@@ -85,3 +86,41 @@ def test_a_suite_with_ladders_reports_them(tmp_path):
     text = (tmp_path / "r" / "report.md").read_text()
     assert "## Robustness ladders" in text and "| antiresonance |" in text
     assert (tmp_path / "r" / "ladder_delay.png").is_file() and (tmp_path / "r" / "ladder_torque_limit_nm.png").is_file()
+
+
+def test_the_trackable_level_and_the_target_measured_there():
+    """The trackable level is the largest up to which the best model-based method passes every level; the
+    target needs every training seed to pass there and to beat each named law (which fails it, or spends
+    more at no better error)."""
+    from vts_rl.benchmark.ladder_levels import beats_at_trackable_level, beats_line, trackable_level
+    from vts_rl.benchmark.suite import Method
+    from vts_rl.suite_spec import Target
+
+    def row(method, level, rms, energy=5.0):
+        return {"method": method, "perturbation": "friction", "level": level, "reference": "r", "seed": 0,
+                "rms_error_deg": rms, "total_energy_j": energy, "terminated": 0, "gate_deg": 1.0}
+
+    levels = (0, 0.25, 0.5)
+    rows = ([row("law", v, e) for v, e in zip(levels, (0.5, 2.0, 3.0))]          # passes 0 only
+            + [row("oracle", v, e) for v, e in zip(levels, (0.4, 0.8, 2.0))]     # passes up to 0.25
+            + [row("a/seed_0", v, e, 4.0) for v, e in zip(levels, (0.3, 0.9, 5.0))]
+            + [row("a/seed_1", v, e, 4.0) for v, e in zip(levels, (0.3, 1.2, 5.0))])  # fails 0.25
+    methods = [Method("law", "baseline", "e", ""), Method("oracle", "baseline", "e", ""),
+               Method("a/seed_0", "agent", "e", ""), Method("a/seed_1", "agent", "e", "")]
+    lsum = ladder_summary(rows)
+    assert trackable_level(lsum, methods, "friction") == ("oracle", 0.25, {"law": 0, "oracle": 0.25})
+    assert trackable_level(lsum, methods, "delay") is None
+    target = Target("beats_at_trackable_level", ("a",), "nominal", against=("law",), perturbation="friction")
+    res = beats_at_trackable_level(target, lsum, methods, ["a/seed_0", "a/seed_1"])
+    assert res["level"] == 0.25 and res["trackable_by"] == "oracle"
+    assert [m["beats"] for m in res["members"]] == [True, False] and not res["met"]  # seed 1 fails the gate
+    assert res["against_at_level"]["law"] == {"passed": False, "rms_deg": 2.0, "energy_j": 5.0}
+    res1 = beats_at_trackable_level(target, lsum, methods, ["a/seed_0"])
+    assert res1["met"] and res1["seeds_beating"] == 1
+    # against a method that passes the level, the agent must spend less at no worse error
+    against_oracle = beats_at_trackable_level(dataclasses.replace(target, against=("oracle",)), lsum, methods,
+                                              ["a/seed_0"])
+    assert not against_oracle["met"]  # 0.9 deg against the oracle's 0.8 deg
+    line = beats_line("**a** (1 seed)", {**res, "perturbation": "friction", "against": ["law"]}, "not met")
+    assert "(0.25: the largest up to which oracle passes every ladder episode)" in line
+    assert "beats on 1 of 2 seeds" in line and "law fails at 2 deg, 5 J" in line

@@ -181,6 +181,11 @@ BASE = {"version": 1, "references": REFS, "scenarios": ["nominal"], "baselines":
        "against": ["antiresonance"]}], "targets[0]: needs share"),
     ([{"kind": "wins_share", "agents": ["ppo_stiffness"], "scenario": "nominal", "split": "iid",
        "against": ["antiresonance"], "share": 0.8}], "targets[0].split: the suite has no iid references"),
+    ([{"kind": "beats_at_trackable_level", "agents": ["ppo_stiffness"], "scenario": "nominal",
+       "perturbation": "friction", "against": ["antiresonance"]}],
+     "targets[0].perturbation: the suite's ladders sweep nothing, got 'friction'"),
+    ([{"kind": "beats_at_trackable_level", "agents": ["ppo_stiffness"], "scenario": "nominal",
+       "perturbation": "friction"}], "targets[0]: needs against"),
 ])
 def test_bad_target_sections_are_one_line_errors_naming_file_and_key(targets, fragment):
     with pytest.raises(UserError, match="^s.yaml: ") as err:

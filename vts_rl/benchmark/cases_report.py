@@ -13,6 +13,7 @@ from ..envs.registry import registered_spec
 from ..suite_spec import Suite
 from ..typing_aliases import Row
 from .groups import seed_groups
+from .ladder_levels import trackable_level
 from .markdown import fmt, table
 
 if TYPE_CHECKING:
@@ -42,16 +43,6 @@ def md_cases(cases: Sequence[dict[str, Any]], methods: Sequence[Method], suite: 
                    "pass", "opponent", "optimum", "agents that pass"], body)]
 
 
-def _passing_level(summary: dict[str, Any]) -> float | None:
-    """The largest ladder level up to which every level passed (None: not even the first)."""
-    best = None
-    for level, ok in zip(summary["levels"], summary["passed"]):
-        if not ok:
-            break
-        best = level
-    return best
-
-
 def md_friction(cases: Sequence[dict[str, Any]], methods: Sequence[Method], suite: Suite,
                 ladder_summary: dict[tuple[str, str], Any]) -> list[str]:
     """Under Table I friction: does anything track, per reference; and the friction level up to which the
@@ -70,11 +61,9 @@ def md_friction(cases: Sequence[dict[str, Any]], methods: Sequence[Method], suit
              f"of them" if unsolved else "")
           + " ('optimum': whether its replayed solution, at the antiresonance law's error, passes).", "",
           table(["reference", "model-based methods that pass", "agents that pass", "optimum"], body)]
-    levels = {m.name: _passing_level(ladder_summary[(m.name, FRICTION)]) for m in methods
-              if m.kind == "baseline" and (m.name, FRICTION) in ladder_summary}
-    if levels:
-        best = max(levels, key=lambda n: -1.0 if levels[n] is None else float(levels[n] or 0.0))
-        lv = levels[best]
+    found = trackable_level(ladder_summary, methods, FRICTION)
+    if found:
+        best, lv, levels = found
         assert suite.ladders is not None  # a friction ladder summary exists
         labels = ", ".join(suite.references[j].label for j in suite.ladders.references)
         md += ["", f"From the friction ladder ({labels}; every evaluation seed): the best model-based method, "

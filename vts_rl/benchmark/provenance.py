@@ -20,8 +20,9 @@ if TYPE_CHECKING:
 _EPISODE_CODE_EXCLUDED = ("benchmark/report.py", "benchmark/plots.py", "benchmark/readme.py", "benchmark/markdown.py",
                           "benchmark/verdicts.py", "benchmark/bootstrap.py", "benchmark/targets.py",
                           "benchmark/evaluate.py", "benchmark/provenance.py", "benchmark/cases_report.py",
-                          "benchmark/cases.py", "benchmark/groups.py", "benchmark/rliable_stats.py",
-                          "benchmark/results_file.py", "benchmark/mpc_report.py", "benchmark/distill_report.py",
+                          "benchmark/cases.py", "benchmark/groups.py", "benchmark/ladder_levels.py",
+                          "benchmark/rliable_stats.py", "benchmark/results_file.py", "benchmark/mpc_report.py",
+                          "benchmark/distill_report.py",
                           "cli.py", "figures.py", "plotting.py", "training/", "distill/")
 
 

@@ -97,7 +97,8 @@ def _write_report(out, suite, result, command) -> None:
     _write_data(out, rows, summary, result)
     verdicts = compute_verdicts(rows, methods, suite, result.optimum_points)
     groups = {v["group"]: v["members"] for v in verdicts if v["kind"] == "agent"}  # the verdicts' seed groups
-    targets = evaluate_targets(suite, rows, methods, groups)
+    lsum = ladder_summary(result.ladders) if result.ladders else {}
+    targets = evaluate_targets(suite, rows, methods, groups, lsum)
     cases = case_table(rows, methods)
     distilled = distilled_checks(rows, methods, groups, scenarios)
     write_results(out, suite, rows, methods, verdicts, targets, cases, distilled)
@@ -108,7 +109,6 @@ def _write_report(out, suite, result, command) -> None:
     if shown:
         plots.append(front_plot(out, rows, methods, front_records(shown, result.optimal, front_scenario,
                                                                   front_seed), front_scenario, front_seed))
-    lsum = ladder_summary(result.ladders) if result.ladders else {}
     md = _md_head(suite, result, command, verdicts) + target_lines(targets)
     md += md_cases(cases, methods, suite) + md_friction(cases, methods, suite, lsum) + md_spread(rows, methods)
     md += md_plants(suite)

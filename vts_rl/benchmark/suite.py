@@ -140,7 +140,7 @@ def validate_suite(suite: Any, origin: str = "suite") -> Suite:
     listed_split = "ood" if suite.get(SPLIT_KEY) is not None else ""
     splits = [s for s in (listed_split, "iid" if iid_refs else "") if s]
     targets = (validate_targets(suite["targets"], suite["agents"], suite["scenarios"], origin, suite["baselines"],
-                                splits) if "targets" in suite else ())
+                                splits, ladders.perturbations if ladders else ()) if "targets" in suite else ())
     references = tuple(ReferenceSpec.of(r, listed_split) for r in suite["references"])
     references += tuple(ReferenceSpec.of(r, "iid") for r in iid_refs)
     labels = [r.label for r in references]

@@ -27,6 +27,9 @@ its IID draws (the kinds with a `split` name theirs). Five kinds:
   of them passes, the case cannot be won), IQM over training seeds at least `share`, and every (seed,
   case) of the split passing the gate.
 - `passes_every_case`: every (seed, case) of the scenario, every split, passes the gate.
+- `beats_at_trackable_level`: on the `perturbation` ladder, at the largest level up to which some
+  model-based method passes every ladder episode, every training seed passes and beats each of `against`
+  (which fails it or spends more mean energy at no better mean RMS error; `ladder_levels.py`).
 
 A target is met or not from these numbers alone; nothing here is written by hand.
 """
@@ -42,6 +45,7 @@ from ..suite_spec import Suite, Target
 from ..typing_aliases import Row
 from .cases import Case, case_means, case_passes, opponents, score_matrix
 from .groups import group_name
+from .ladder_levels import beats_at_trackable_level, beats_line
 from .markdown import table
 from .rliable_stats import iqm_interval
 
@@ -49,7 +53,8 @@ if TYPE_CHECKING:
     from ..methods import Method
 
 TARGET_KEYS = {"energy_per_reference": ("single_sine_within",), "rms_at_most": ("rms_deg",), "beats_opponent": (),
-               "wins_share": ("split", "against", "share"), "passes_every_case": ()}
+               "wins_share": ("split", "against", "share"), "passes_every_case": (),
+               "beats_at_trackable_level": ("perturbation", "against")}
 COMMON_KEYS = ("kind", "agents", "scenario")
 TARGET_SPLITS = ("iid", "ood", "all")
 
@@ -57,13 +62,7 @@ TARGET_SPLITS = ("iid", "ood", "all")
 def _validate_wins_share(t: dict, baselines: Sequence[str], splits: Sequence[str], where: str) -> None:
     if t["split"] not in TARGET_SPLITS:
         raise UserError(f"{where}.split must be one of {', '.join(TARGET_SPLITS)}, got {t['split']!r}")
-    against = t["against"]
-    if not isinstance(against, list) or not against or not all(isinstance(a, str) for a in against):
-        raise UserError(f"{where}.against must be a non-empty list of the suite's baselines, got {against!r}")
-    for a in against:
-        if a not in baselines or a == "optimal":
-            raise UserError(f"{where}.against: {a!r} is no model-based method of the suite; its baselines: "
-                            f"{', '.join(b for b in baselines if b != 'optimal')}")
+    _validate_against(t["against"], baselines, where)
     check_number(t["share"], f"{where}.share", low=0.0, high=1.0)
     if t["split"] != "all" and t["split"] not in splits:
         # measured anyway it would count 0 cases and read "not met", as if the agents had lost
@@ -71,10 +70,36 @@ def _validate_wins_share(t: dict, baselines: Sequence[str], splits: Sequence[str
                         f"training_family, the IID split iid_references); got {t['split']!r}")
 
 
+def _validate_against(against: Any, baselines: Sequence[str], where: str) -> None:
+    if not isinstance(against, list) or not against or not all(isinstance(a, str) for a in against):
+        raise UserError(f"{where}.against must be a non-empty list of the suite's baselines, got {against!r}")
+    for a in against:
+        if a not in baselines or a == "optimal":
+            raise UserError(f"{where}.against: {a!r} is no model-based method of the suite; its baselines: "
+                            f"{', '.join(b for b in baselines if b != 'optimal')}")
+
+
+def _validate_kind_keys(t: dict, baselines: Sequence[str], splits: Sequence[str], ladders: Sequence[str],
+                        where: str) -> None:
+    """The values of a target's own keys (those of TARGET_KEYS[kind])."""
+    if t["kind"] == "energy_per_reference":
+        check_number(t["single_sine_within"], f"{where}.single_sine_within", low=0.0)
+    if t["kind"] == "rms_at_most":
+        check_number(t["rms_deg"], f"{where}.rms_deg", low=0.0)
+    if t["kind"] == "wins_share":
+        _validate_wins_share(t, baselines, splits, where)
+    if t["kind"] == "beats_at_trackable_level":
+        if t["perturbation"] not in ladders:
+            raise UserError(f"{where}.perturbation: the suite's ladders sweep {', '.join(ladders) or 'nothing'}, "
+                            f"got {t['perturbation']!r}")
+        _validate_against(t["against"], baselines, where)
+
+
 def validate_targets(targets: Any, agents: Sequence[str], scenarios: Sequence[str], origin: str,
-                     baselines: Sequence[str] = (), splits: Sequence[str] = ()) -> tuple[Target, ...]:
-    """The suite's `targets` list, checked against its scenarios, agent paths, baselines and the splits its
-    references fall in ("iid", "ood")."""
+                     baselines: Sequence[str] = (), splits: Sequence[str] = (),
+                     ladders: Sequence[str] = ()) -> tuple[Target, ...]:
+    """The suite's `targets` list, checked against its scenarios, agent paths, baselines, the splits its
+    references fall in ("iid", "ood") and the perturbations its ladders sweep."""
     if not isinstance(targets, list) or not targets:
         raise UserError(f"{origin}: targets must be a non-empty list of targets, got {targets!r}")
     groups = {group_name(a) for a in agents}
@@ -100,17 +125,12 @@ def validate_targets(targets: Any, agents: Sequence[str], scenarios: Sequence[st
         if t["scenario"] not in scenarios:
             raise UserError(f"{where}.scenario: {t['scenario']!r} is not one of the suite's scenarios "
                             f"{list(scenarios)}")
-        if t["kind"] == "energy_per_reference":
-            check_number(t["single_sine_within"], f"{where}.single_sine_within", low=0.0)
-        if t["kind"] == "rms_at_most":
-            check_number(t["rms_deg"], f"{where}.rms_deg", low=0.0)
-        if t["kind"] == "wins_share":
-            _validate_wins_share(t, baselines, splits, where)
+        _validate_kind_keys(t, baselines, splits, ladders, where)
         out.append(Target(t["kind"], tuple(named), t["scenario"],
                           float(t["single_sine_within"]) if "single_sine_within" in t else None,
                           float(t["rms_deg"]) if "rms_deg" in t else None, t.get("split"),
                           tuple(t["against"]) if "against" in t else None,
-                          float(t["share"]) if "share" in t else None))
+                          float(t["share"]) if "share" in t else None, t.get("perturbation")))
     return tuple(out)
 
 
@@ -201,11 +221,13 @@ def _passes_every_case(target: Target, suite: Suite, rows: Sequence[Row], member
 
 
 def evaluate_targets(suite: Suite, rows: Sequence[Row], methods: Sequence[Method],
-                     groups: dict[str, list[str]]) -> list[dict[str, Any]]:
+                     groups: dict[str, list[str]], ladders: dict[tuple[str, str], Any] | None = None
+                     ) -> list[dict[str, Any]]:
     """One result per (target, agent group) of the suite's `targets` (module docstring).
 
     :param groups: {group name: member method names}, as `groups.seed_groups` forms them; groups absent
         from this run (say with --no-shipped-agents) are left out
+    :param ladders: the ladders' `ladders.ladder_summary` (the beats_at_trackable_level targets)
     """
     # a suite with a train/test split states its targets on its listed test references (the OOD split),
     # as they were defined; the IID draws are not part of them
@@ -222,6 +244,10 @@ def evaluate_targets(suite: Suite, rows: Sequence[Row], methods: Sequence[Method
                                    "seeds": len(groups[name])}
             if target.kind == "energy_per_reference":
                 res.update(_energy_per_reference(target, labels, kinds, opp, means))
+                out.append(res)
+                continue
+            if target.kind == "beats_at_trackable_level":
+                res.update(beats_at_trackable_level(target, ladders or {}, methods, groups[name]))
                 out.append(res)
                 continue
             if target.kind in ("wins_share", "passes_every_case"):  # their own cases and opponents
@@ -302,6 +328,8 @@ def target_lines(results: Sequence[dict[str, Any]]) -> list[str]:
                               f"{', '.join(map(str, v['passed_per_seed']))}, failing (seed, case) pairs "
                               f"{v['pairs_failing_gate']}" for split, v in r["splits"].items())
             md.append(f"- {who}: passes the tracking gate on every case: {_yes(r['met'])} ({parts}).")
+        elif r["kind"] == "beats_at_trackable_level":
+            md.append(beats_line(who, r, _yes(r["met"])))
         elif "not_evaluable" in r:
             md.append(f"- {who}, {r['kind']}: not met: {r['not_evaluable']} ({r['cases']} cases).")
         elif r["kind"] == "rms_at_most":
