@@ -68,8 +68,11 @@ ladders:
 # the agents-with-preview issue's targets (nominal plant, 5 training seeds, IQM with intervals), measured
 # here (vts_rl/benchmark/targets.py; report section "Targets"): a stiffness-task group beats the least-energy
 # of the laws and the oracle on >= 80 % of the IID cases and >= 50 % of the OOD ones, passing the gate on every
-# case; the full-task agents pass the gate on every nominal case of both splits. (The issue's other targets,
-# the normalized score against the oracle's and the MPC's, are the leaderboard's per-split score columns.)
+# case; the full-task agents pass the gate on every nominal case of both splits; on the OOD split a stiffness-task
+# group's normalized energy score is above the oracle's; the best learned agent's score is at least 0.9x the MPC's
+# (mpc_h0.25: a 0.25 s preview, half the v1 agents' 0.5 s; the suite has no 0.5 s MPC episodes: about 0.8 CPU-h
+# and 5.5 MB more. The issue's "< 1 ms per control step" is timed by benchmarks/bench_policy_step.py, not here:
+# a report's bytes do not depend on the machine).
 targets:
   - {kind: wins_share, agents: [ppo_stiffness, sac_stiffness, td3_stiffness, tqc_stiffness, bc_vts],
      scenario: nominal, split: iid, against: [antiresonance, second_mode, stiff, oracle], share: 0.8}
@@ -82,3 +85,8 @@ targets:
   - {kind: beats_at_trackable_level, agents: [ppo_stiffness, sac_stiffness, td3_stiffness, tqc_stiffness, bc_vts,
                                               ppo_vts, ppo_residual, ppo_robust],
      scenario: nominal, perturbation: friction, against: [antiresonance]}
+  - {kind: score_at_least, agents: [ppo_stiffness, sac_stiffness, td3_stiffness, tqc_stiffness, bc_vts],
+     scenario: nominal, split: ood, against: [oracle], ratio: 1.0}
+  - {kind: score_at_least, agents: [bc_vts, ppo_vts, ppo_stiffness, ppo_residual, ppo_robust, sac_stiffness,
+                                    td3_stiffness, tqc_stiffness],
+     scenario: nominal, split: all, against: [mpc_h0.25], ratio: 0.9}

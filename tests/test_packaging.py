@@ -31,6 +31,9 @@ def test_wheel_installs_in_a_fresh_venv_and_runs_the_quick_suite_anywhere(tmp_pa
     wheels = tmp_path / "wheels"
     _run([sys.executable, "-m", "pip", "wheel", "--quiet", "--no-deps", "--no-build-isolation", "-w", wheels, src])
     wheel = next(wheels.glob("vts_rl-*.whl"))
+    # PyPI refuses a file over warehouse.constants.MAX_FILESIZE (100 * 1024 * 1024 bytes) without a granted
+    # exception: whatever ships (agents, solutions, MPC episodes) has to fit under it
+    assert wheel.stat().st_size <= 100 * 1024 * 1024, f"the wheel is {wheel.stat().st_size:,} bytes, over PyPI's limit"
     names = zipfile.ZipFile(wheel).namelist()
     for needed in ("vts_rl/data/shipped/configs/benchmark_suite.yaml", "vts_rl/data/shipped/configs/ppo_vts.yaml",
                    "vts_rl/data/shipped/agents/ppo_stiffness/final_model.zip",

@@ -191,3 +191,37 @@ def test_bad_target_sections_are_one_line_errors_naming_file_and_key(targets, fr
     with pytest.raises(UserError, match="^s.yaml: ") as err:
         validate_suite({**BASE, "targets": targets}, "s.yaml")
     assert fragment in str(err.value) and "\n" not in str(err.value)
+
+
+def test_score_at_least_compares_the_verdicts_scores_on_the_split():
+    suite = Suite(version=1, seeds=(0,), episode_steps=1000, scenarios=("nominal",),
+                  references=tuple(ReferenceSpec.of(r) for r in REFS), baselines=("oracle", "mpc_h0.25"))
+    target = Target("score_at_least", ("grp",), "nominal", split="all", against=("mpc_h0.25",), ratio=0.9)
+    verdicts = [{"group": "mpc_h0.25", "all": {"iqm_normalized_score": [0.6, 0.6, 0.6], "score_cases": 10}},
+                {"group": "grp", "all": {"iqm_normalized_score": [0.55, 0.5, 0.6], "score_cases": 9}},
+                {"group": "low", "all": {"iqm_normalized_score": [0.53, 0.5, 0.6], "score_cases": 9}},
+                {"group": "none", "all": {"score_cases": 0}}]
+    groups = {"grp": ["grp"], "low": ["low"], "none": ["none"]}
+    res = {}
+    for name in groups:
+        t = dataclasses.replace(target, agents=(name,))
+        (res[name],) = evaluate_targets(suite.replace(targets=[t]), [], [], groups, verdicts=verdicts)
+    assert res["grp"]["met"] and not res["low"]["met"]  # 0.55 >= 0.9 x 0.6 = 0.54 > 0.53
+    assert not res["none"]["met"] and "no normalized score" in res["none"]["not_evaluable"]
+    line = target_lines([res["grp"]])[-1]
+    assert "normalized energy score at least 0.9x mpc_h0.25's: **met** (IQM 0.55 [0.5, 0.6] over 9 cases" in line
+    assert "against mpc_h0.25's 0.6 over 10" in line
+
+
+def test_a_score_target_names_one_method_and_a_split_the_suite_has():
+    base = {**BASE, "baselines": ["antiresonance", "oracle"]}
+    t = {"kind": "score_at_least", "agents": ["ppo_stiffness"], "scenario": "nominal", "split": "all",
+         "against": ["antiresonance", "oracle"], "ratio": 1.0}
+    with pytest.raises(UserError, match="compares with one method"):
+        validate_suite({**base, "targets": [t]}, "s.yaml")
+    with pytest.raises(UserError, match="the suite has no ood references"):
+        validate_suite({**base, "targets": [{**t, "against": ["oracle"], "split": "ood"}]}, "s.yaml")
+    with pytest.raises(UserError, match=r"targets\[0\].ratio"):
+        validate_suite({**base, "targets": [{**t, "against": ["oracle"], "ratio": -1}]}, "s.yaml")
+    (ok,) = validate_suite({**base, "targets": [{**t, "against": ["oracle"]}]}, "s.yaml").targets
+    assert ok.ratio == 1.0 and ok.against == ("oracle",) and ok.as_dict()["ratio"] == 1.0

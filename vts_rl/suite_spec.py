@@ -184,16 +184,17 @@ class Target:
     """One measured target of the suite (`benchmark.targets`).
 
     :param kind: "energy_per_reference", "rms_at_most", "beats_opponent", "wins_share", "passes_every_case"
-        or "beats_at_trackable_level"
+        or "beats_at_trackable_level" or "score_at_least"
     :param agents: agent group names it is measured for
     :param scenario: the scenario it is measured in
     :param single_sine_within: energy_per_reference: allowed excess on single sines [fraction]
     :param rms_deg: rms_at_most: the RMS error bound [deg]
-    :param split: wins_share: the cases it is measured on ("iid", "ood" or "all")
+    :param split: wins_share, score_at_least: the cases it is measured on ("iid", "ood" or "all")
     :param against: wins_share: the model-based methods whose least-energy passing one is each case's opponent;
         beats_at_trackable_level: the model-based methods to beat
     :param share: wins_share: the share of the split's cases to win, at least [fraction]
     :param perturbation: beats_at_trackable_level: the ladder (`ladders.PERTURBATIONS`) it is measured on
+    :param ratio: score_at_least: the share of the other method's normalized score to reach, at least
     """
 
     kind: str
@@ -205,10 +206,11 @@ class Target:
     against: tuple[str, ...] | None = None
     share: float | None = None
     perturbation: str | None = None
+    ratio: float | None = None
 
     def as_dict(self) -> dict[str, Any]:
         out: dict[str, Any] = {"kind": self.kind, "agents": list(self.agents), "scenario": self.scenario}
-        for key in ("single_sine_within", "rms_deg", "split", "share", "perturbation"):
+        for key in ("single_sine_within", "rms_deg", "split", "share", "perturbation", "ratio"):
             if getattr(self, key) is not None:
                 out[key] = getattr(self, key)
         if self.against is not None:

@@ -98,7 +98,7 @@ def _write_report(out, suite, result, command) -> None:
     verdicts = compute_verdicts(rows, methods, suite, result.optimum_points)
     groups = {v["group"]: v["members"] for v in verdicts if v["kind"] == "agent"}  # the verdicts' seed groups
     lsum = ladder_summary(result.ladders) if result.ladders else {}
-    targets = evaluate_targets(suite, rows, methods, groups, lsum)
+    targets = evaluate_targets(suite, rows, methods, groups, lsum, verdicts)
     cases = case_table(rows, methods)
     distilled = distilled_checks(rows, methods, groups, scenarios)
     write_results(out, suite, rows, methods, verdicts, targets, cases, distilled)

@@ -30,6 +30,10 @@ its IID draws (the kinds with a `split` name theirs). Five kinds:
 - `beats_at_trackable_level`: on the `perturbation` ladder, at the largest level up to which some
   model-based method passes every ladder episode, every training seed passes and beats each of `against`
   (which fails it or spends more mean energy at no better mean RMS error; `ladder_levels.py`).
+- `score_at_least`: on `split`, the group's IQM normalized energy score (the verdicts': stiff 0, optimum
+  1, over the cases where it is defined) at least `ratio` x that of the one method of `against`
+  (e.g. 0.9 x an MPC's; 1 x the oracle's for "above it"). Each side's score is over its own scored cases,
+  whose counts the sentence gives.
 
 A target is met or not from these numbers alone; nothing here is written by hand.
 """
@@ -54,20 +58,26 @@ if TYPE_CHECKING:
 
 TARGET_KEYS = {"energy_per_reference": ("single_sine_within",), "rms_at_most": ("rms_deg",), "beats_opponent": (),
                "wins_share": ("split", "against", "share"), "passes_every_case": (),
-               "beats_at_trackable_level": ("perturbation", "against")}
+               "beats_at_trackable_level": ("perturbation", "against"), "score_at_least": ("split", "against", "ratio")}
 COMMON_KEYS = ("kind", "agents", "scenario")
 TARGET_SPLITS = ("iid", "ood", "all")
 
 
+def _validate_split(split: Any, splits: Sequence[str], where: str) -> None:
+    if split not in TARGET_SPLITS:
+        raise UserError(f"{where}.split must be one of {', '.join(TARGET_SPLITS)}, got {split!r}")
+    if split != "all" and split not in splits:
+        # measured anyway it would count 0 cases and read "not met", as if the agents had lost
+        raise UserError(f"{where}.split: the suite has no {split} references (the OOD split needs "
+                        f"training_family, the IID split iid_references); got {split!r}")
+
+
 def _validate_wins_share(t: dict, baselines: Sequence[str], splits: Sequence[str], where: str) -> None:
-    if t["split"] not in TARGET_SPLITS:
+    if t["split"] not in TARGET_SPLITS:  # the name first; whether the suite has that split last
         raise UserError(f"{where}.split must be one of {', '.join(TARGET_SPLITS)}, got {t['split']!r}")
     _validate_against(t["against"], baselines, where)
     check_number(t["share"], f"{where}.share", low=0.0, high=1.0)
-    if t["split"] != "all" and t["split"] not in splits:
-        # measured anyway it would count 0 cases and read "not met", as if the agents had lost
-        raise UserError(f"{where}.split: the suite has no {t['split']} references (the OOD split needs "
-                        f"training_family, the IID split iid_references); got {t['split']!r}")
+    _validate_split(t["split"], splits, where)
 
 
 def _validate_against(against: Any, baselines: Sequence[str], where: str) -> None:
@@ -93,6 +103,12 @@ def _validate_kind_keys(t: dict, baselines: Sequence[str], splits: Sequence[str]
             raise UserError(f"{where}.perturbation: the suite's ladders sweep {', '.join(ladders) or 'nothing'}, "
                             f"got {t['perturbation']!r}")
         _validate_against(t["against"], baselines, where)
+    if t["kind"] == "score_at_least":
+        _validate_against(t["against"], baselines, where)
+        if len(t["against"]) != 1:
+            raise UserError(f"{where}.against: score_at_least compares with one method, got {t['against']!r}")
+        _validate_split(t["split"], splits, where)
+        check_number(t["ratio"], f"{where}.ratio", low=0.0)
 
 
 def validate_targets(targets: Any, agents: Sequence[str], scenarios: Sequence[str], origin: str,
@@ -130,7 +146,8 @@ def validate_targets(targets: Any, agents: Sequence[str], scenarios: Sequence[st
                           float(t["single_sine_within"]) if "single_sine_within" in t else None,
                           float(t["rms_deg"]) if "rms_deg" in t else None, t.get("split"),
                           tuple(t["against"]) if "against" in t else None,
-                          float(t["share"]) if "share" in t else None, t.get("perturbation")))
+                          float(t["share"]) if "share" in t else None, t.get("perturbation"),
+                          float(t["ratio"]) if "ratio" in t else None))
     return tuple(out)
 
 
@@ -220,14 +237,27 @@ def _passes_every_case(target: Target, suite: Suite, rows: Sequence[Row], member
     return {"splits": out, "met": all(v["pairs_failing_gate"] == 0 for v in out.values())}
 
 
+def _score_at_least(target: Target, name: str, verdicts: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """The `score_at_least` target for group `name`, from the verdicts' per-split scores."""
+    assert target.split is not None and target.against is not None and target.ratio is not None
+    by_group = {v["group"]: v.get(target.split, {}) for v in verdicts}
+    mine, theirs = by_group.get(name, {}), by_group.get(target.against[0], {})
+    out = {"score": mine.get("iqm_normalized_score"), "score_cases": mine.get("score_cases", 0),
+           "against_score": theirs.get("iqm_normalized_score"), "against_score_cases": theirs.get("score_cases", 0)}
+    if not out["score"] or not out["against_score"]:
+        return {**out, "met": False, "not_evaluable": "no normalized score on this split (no optimum solved there)"}
+    return {**out, "met": bool(out["score"][0] >= target.ratio * out["against_score"][0])}
+
+
 def evaluate_targets(suite: Suite, rows: Sequence[Row], methods: Sequence[Method],
-                     groups: dict[str, list[str]], ladders: dict[tuple[str, str], Any] | None = None
-                     ) -> list[dict[str, Any]]:
+                     groups: dict[str, list[str]], ladders: dict[tuple[str, str], Any] | None = None,
+                     verdicts: Sequence[dict[str, Any]] = ()) -> list[dict[str, Any]]:
     """One result per (target, agent group) of the suite's `targets` (module docstring).
 
     :param groups: {group name: member method names}, as `groups.seed_groups` forms them; groups absent
         from this run (say with --no-shipped-agents) are left out
     :param ladders: the ladders' `ladders.ladder_summary` (the beats_at_trackable_level targets)
+    :param verdicts: the report's verdicts (`verdicts.verdicts`; the score_at_least targets)
     """
     # a suite with a train/test split states its targets on its listed test references (the OOD split),
     # as they were defined; the IID draws are not part of them
@@ -244,6 +274,10 @@ def evaluate_targets(suite: Suite, rows: Sequence[Row], methods: Sequence[Method
                                    "seeds": len(groups[name])}
             if target.kind == "energy_per_reference":
                 res.update(_energy_per_reference(target, labels, kinds, opp, means))
+                out.append(res)
+                continue
+            if target.kind == "score_at_least":
+                res.update(_score_at_least(target, name, verdicts))
                 out.append(res)
                 continue
             if target.kind == "beats_at_trackable_level":
@@ -328,6 +362,12 @@ def target_lines(results: Sequence[dict[str, Any]]) -> list[str]:
                               f"{', '.join(map(str, v['passed_per_seed']))}, failing (seed, case) pairs "
                               f"{v['pairs_failing_gate']}" for split, v in r["splits"].items())
             md.append(f"- {who}: passes the tracking gate on every case: {_yes(r['met'])} ({parts}).")
+        elif r["kind"] == "score_at_least":
+            md.append(f"- {who}, split `{r['split']}`: normalized energy score at least {r['ratio']:g}x "
+                      f"{r['against'][0]}'s: {_yes(r['met'])} ("
+                      + (r["not_evaluable"] if "not_evaluable" in r else
+                         f"IQM {_ci(r['score'])} over {r['score_cases']} cases, against {r['against'][0]}'s "
+                         f"{r['against_score'][0]:.3g} over {r['against_score_cases']}") + ").")
         elif r["kind"] == "beats_at_trackable_level":
             md.append(beats_line(who, r, _yes(r["met"])))
         elif "not_evaluable" in r:
