@@ -11,8 +11,8 @@ training_family: {kinds: [sine, multisine, chirp, steps, fourier], frequency_hz:
 seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
 episode_steps: 1000
 # the nominal plant only: the agents-with-preview issue's targets are set on it, and each further scenario
-# needs 480 MPC episodes of the IID references (about 0.8 CPU-hour and 5.5 MB: the wheel's 100 MB holds
-# this suite's nominal ones and no more). v2 measures the perturbed plants of the wide_band agents.
+# needs 480 MPC episodes of the IID references (about 0.8 CPU-hour and 5.5 MB, of the wheel's 10 MB left under
+# PyPI's limit: docs/getting-started.md). v2 measures the perturbed plants of the wide_band agents.
 scenarios: [nominal]
 # the out-of-distribution split: benchmark v2's references that lie outside broad_band (all but its 20 deg
 # and 3 deg sines, which broad_band's 3-20 deg draws), in v2's order; their model-based episodes are v2's
@@ -33,10 +33,12 @@ references:
 # fixed before any method ran on them (no training run, study or other suite seeds a generator with it)
 iid_references: {count: 24, seed: 564738291}
 baselines: [antiresonance, second_mode, stiff, oracle, mpc_h0.25, mpc_h0.25_w1e4, optimal]
-# `optimal`: v2's shipped optima of the nominal plant's seed-0 episodes of the twelve OOD references (the same
-# problems: v2's references 0-6 and 9-13), each at the antiresonance law's RMS error and on v2's front of RMS
-# bounds, so every method is placed against the least energy at its own error there; the 24 IID references
-# have none yet (264 more solves, about 75 CPU-min: `vts-rl optimal --suite` with them listed here)
+# `optimal`: the optimum of the nominal plant's seed-0 episode of every reference, at the antiresonance law's RMS
+# error and on v2's front of RMS bounds, so every method is placed against the least energy at its own error
+# there. The twelve OOD references' are v2's shipped optima (the same problems: v2's references 0-6 and 9-13);
+# the 24 IID references' 216 were solved for this suite (2026-12-25: 215 converged, median 15.7 s, 99th
+# percentile 118 s per problem, 1.46 CPU-h) with
+#   vts-rl optimal --suite configs/benchmark_broad.yaml --out vts_rl/data/optimal --jobs 2
 optimal: {tolerance: antiresonance, front_rms_deg: [0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0],
           scenarios: [nominal], seeds: [0]}
 # the broad_band imitation agent over five training seeds, and every agent of benchmark v2 (held out too)

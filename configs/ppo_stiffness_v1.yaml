@@ -3,7 +3,8 @@
 # (nothing retuned). The stiffness task's pure-RL entry with the agents-with-preview issue's observation and family:
 #   vts-rl train configs/ppo_stiffness_v1.yaml --seeds 0-4
 # Held out on the broad_band test set it passes what the shipped v0 agent passes (studies/distillation/README.md,
-# "Pure RL on the same observation and family"); not shipped: the wheel is at PyPI's 100 MB.
+# "Pure RL on the same observation and family"); not shipped: it adds nothing measurable to the shipped v0 agent,
+# and the wheel's room under PyPI's limit (docs/getting-started.md) is kept for data.
 env_id: vts_rl/VTSStiffness-v1
 env_kwargs: {scenario: broad_band, reward_shape: log}
 algo: ppo

@@ -9,7 +9,7 @@ opponent is the verdicts' one (protocol v3): the least-energy model-based method
 that passes the tracking gate; a case without one cannot count for a target
 measured against an opponent. With a train/test split the targets are measured
 on the suite's listed (OOD) references, the set they were stated for, not on
-its IID draws (the kinds with a `split` name theirs). Five kinds:
+its IID draws (the kinds with a `split` name theirs). Seven kinds:
 
 - `energy_per_reference`: on every reference of the scenario, IQM energy at most
   (1 + `single_sine_within`) x the opponent's on a single sine and below the
