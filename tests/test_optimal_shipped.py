@@ -24,7 +24,7 @@ from vts_rl.optimal.solver import CONVERGED
 
 ROOT = Path(__file__).resolve().parents[1]
 # the suites whose solutions the package may ship
-SOLVED_SUITES = ("benchmark_suite.yaml", "benchmark_optimal.yaml", "benchmark_v2.yaml")
+SOLVED_SUITES = ("benchmark_suite.yaml", "benchmark_optimal.yaml", "benchmark_v2.yaml", "benchmark_broad.yaml")
 SHIPPED_FILES = sorted(cache.SHIPPED.rglob("*.npz"))
 ENERGY_RTOL = 0.01  # the replay bound
 # optima of ~0 J (a free resonance, 1.5e-13 J) are compared absolutely; 1e-3 J was 4 % of the 0.0236 J
