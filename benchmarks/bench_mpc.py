@@ -45,6 +45,22 @@ def _spin(stop) -> None:
             x = x * 1.0000001 + 1.0
 
 
+def under_loads(no_busy: bool):
+    """Yield "quiet", then (unless `no_busy`) "one busy core" with a spinning process on the other core,
+    stopped before the next yield returns (also on an error in the caller's measurement)."""
+    yield "quiet"
+    if no_busy:
+        return
+    stop = multiprocessing.Event()
+    spinner = multiprocessing.Process(target=_spin, args=(stop,), daemon=True)
+    spinner.start()
+    try:
+        yield "one busy core"
+    finally:
+        stop.set()
+        spinner.join()
+
+
 class _TimedPolicy:
     def __init__(self, policy) -> None:
         self.policy, self.times = policy, []
@@ -79,25 +95,14 @@ def main() -> None:
     parser.add_argument("--json", default="benchmarks/results/bench_mpc.json")
     args = parser.parse_args()
     rows = []
-    loads = ["quiet"] + ([] if args.no_busy else ["one busy core"])
-    for load in loads:
-        stop = multiprocessing.Event()
-        spinner = None
-        if load != "quiet":
-            spinner = multiprocessing.Process(target=_spin, args=(stop,), daemon=True)
-            spinner.start()
-        try:
-            for method in args.methods.split(","):
-                row = {"load": load, **measure(method, args.steps)}
-                rows.append(row)
-                print(f"{load:14} {method:10} median {row['median_ms']:6.2f} ms  p99 {row['p99_ms']:6.1f} ms  "
-                      f"max {row['max_ms']:6.1f} ms  iterations {row['iterations_median']:.0f}  "
-                      f"not converged {row['not_converged_steps']}/{row['steps']}  "
-                      f"(law step {row['law_step_median_ms']:.3f} ms: {row['ratio_to_law']:.0f}x)", flush=True)
-        finally:
-            stop.set()
-            if spinner is not None:
-                spinner.join()
+    for load in under_loads(args.no_busy):
+        for method in args.methods.split(","):
+            row = {"load": load, **measure(method, args.steps)}
+            rows.append(row)
+            print(f"{load:14} {method:10} median {row['median_ms']:6.2f} ms  p99 {row['p99_ms']:6.1f} ms  "
+                  f"max {row['max_ms']:6.1f} ms  iterations {row['iterations_median']:.0f}  "
+                  f"not converged {row['not_converged_steps']}/{row['steps']}  "
+                  f"(law step {row['law_step_median_ms']:.3f} ms: {row['ratio_to_law']:.0f}x)", flush=True)
     with open(args.json, "w") as fh:
         json.dump(rows, fh, indent=1)
 

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import multiprocessing
 import os
 import sys
 from pathlib import Path
@@ -29,7 +28,7 @@ import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_mpc import REFERENCE, _spin, _TimedPolicy, measure  # noqa: E402
+from bench_mpc import REFERENCE, _TimedPolicy, measure, under_loads  # noqa: E402
 
 from vts_rl.agents import load_agent  # noqa: E402
 from vts_rl.evaluation import run_episode  # noqa: E402
@@ -57,26 +56,16 @@ def main() -> None:
     args = parser.parse_args()
     torch.set_num_threads(1)
     rows = []
-    for load in ["quiet"] + ([] if args.no_busy else ["one busy core"]):
-        stop = multiprocessing.Event()
-        spinner = None
-        if load != "quiet":
-            spinner = multiprocessing.Process(target=_spin, args=(stop,), daemon=True)
-            spinner.start()
-        try:
-            mpc = measure(args.mpc, args.steps)
-            for path in args.agents.split(","):
-                row = {"load": load, **agent_step(path, args.steps), "mpc": args.mpc, "mpc_median_ms": mpc["median_ms"],
-                       "law_step_median_ms": mpc["law_step_median_ms"]}
-                row["ratio_to_mpc"] = row["median_ms"] / mpc["median_ms"]
-                rows.append(row)
-                print(f"{load:14} {path:24} median {row['median_ms']:.3f} ms  p99 {row['p99_ms']:.3f} ms  "
-                      f"max {row['max_ms']:.3f} ms  ({args.mpc} {mpc['median_ms']:.2f} ms: {row['ratio_to_mpc']:.3f}x; "
-                      f"law step {mpc['law_step_median_ms']:.3f} ms)", flush=True)
-        finally:
-            stop.set()
-            if spinner is not None:
-                spinner.join()
+    for load in under_loads(args.no_busy):
+        mpc = measure(args.mpc, args.steps)
+        for path in args.agents.split(","):
+            row = {"load": load, **agent_step(path, args.steps), "mpc": args.mpc, "mpc_median_ms": mpc["median_ms"],
+                   "law_step_median_ms": mpc["law_step_median_ms"]}
+            row["ratio_to_mpc"] = row["median_ms"] / mpc["median_ms"]
+            rows.append(row)
+            print(f"{load:14} {path:24} median {row['median_ms']:.3f} ms  p99 {row['p99_ms']:.3f} ms  "
+                  f"max {row['max_ms']:.3f} ms  ({args.mpc} {mpc['median_ms']:.2f} ms: {row['ratio_to_mpc']:.3f}x; "
+                  f"law step {mpc['law_step_median_ms']:.3f} ms)", flush=True)
     with open(args.json, "w") as fh:
         json.dump(rows, fh, indent=1)
 
