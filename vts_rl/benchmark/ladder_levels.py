@@ -12,6 +12,8 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any, Sequence
 
+from .ladders import beats_level
+
 if TYPE_CHECKING:
     from ..methods import Method
     from ..suite_spec import Target
@@ -52,25 +54,23 @@ def beats_at_trackable_level(target: Target, lsum: dict[tuple[str, str], Any], m
         return {"met": False, "level": None, "not_evaluable": f"no model-based method passes any {p} level"
                 if found else f"the suite's ladders have no {p} ladder"}
     best, level, _ = found
-    against: dict[str, dict[str, Any] | None] = {}
-    for name in target.against:
-        s = lsum.get((name, p))
-        if s is None:  # that method ran no such ladder: it cannot be shown beaten
-            against[name] = None
-            continue
+
+    def at_level(s: dict[str, Any]) -> dict[str, Any]:
         j = s["levels"].index(level)
-        against[name] = {"passed": s["passed"][j], "rms_deg": s["rms"][j], "energy_j": s["energy"][j]}
+        return {"passed": s["passed"][j], "rms_deg": s["rms"][j], "energy_j": s["energy"][j]}
+
+    theirs = [lsum.get((name, p)) for name in target.against]
+    # a method of `against` that ran no such ladder cannot be shown beaten
+    against = {name: None if s is None else at_level(s) for name, s in zip(target.against, theirs)}
+    ran = [s for s in theirs if s is not None]
     per_member = []
     for m in members:
         s = lsum.get((m, p))
         if s is None:
             per_member.append({"member": m, "evaluated": False, "beats": False})
             continue
-        j = s["levels"].index(level)
-        mine = {"passed": s["passed"][j], "rms_deg": s["rms"][j], "energy_j": s["energy"][j]}
-        beats = mine["passed"] and all(a is not None and (not a["passed"] or (
-            mine["energy_j"] < a["energy_j"] and mine["rms_deg"] <= a["rms_deg"])) for a in against.values())
-        per_member.append({"member": m, "evaluated": True, **mine, "beats": bool(beats)})
+        beats = len(ran) == len(theirs) and beats_level(s, ran, s["levels"].index(level))
+        per_member.append({"member": m, "evaluated": True, **at_level(s), "beats": beats})
     return {"level": level, "trackable_by": best, "against_at_level": against, "members": per_member,
             "seeds_beating": sum(r["beats"] for r in per_member),
             "met": bool(per_member) and all(r["beats"] for r in per_member)}

@@ -155,6 +155,13 @@ def _by_reference(rows: Sequence[Row]) -> dict[str, list[Row]]:
     return out
 
 
+def beats_level(mine: dict[str, Any], theirs: Sequence[dict[str, Any]], j: int) -> bool:
+    """Whether the ladder summary `mine` (`ladder_summary`'s) wins its level j against each of `theirs`: it
+    passes the level, and each of them fails it or spends more mean energy at no better mean RMS error."""
+    return bool(mine["passed"][j]) and all(not d["passed"][j] or (mine["energy"][j] < d["energy"][j]
+                                                                 and mine["rms"][j] <= d["rms"][j]) for d in theirs)
+
+
 def ladder_wins(lsum: dict[tuple[str, str], Any], methods: Sequence[Method]) -> dict[tuple[str, str], list[float]]:
     """{(agent, perturbation): the levels at which the agent beats every model-based method}: it passes the
     gate at that level, and each baseline (kind "baseline") either fails it or spends more mean energy at
@@ -170,8 +177,5 @@ def ladder_wins(lsum: dict[tuple[str, str], Any], methods: Sequence[Method]) -> 
             theirs = [lsum[(b, p)] for b in baselines if (b, p) in lsum]
             if mine is None or not theirs:
                 continue
-            out[(m.name, p)] = [
-                level for j, level in enumerate(mine["levels"])
-                if mine["passed"][j] and all(not d["passed"][j] or (mine["energy"][j] < d["energy"][j]
-                                                                    and mine["rms"][j] <= d["rms"][j]) for d in theirs)]
+            out[(m.name, p)] = [level for j, level in enumerate(mine["levels"]) if beats_level(mine, theirs, j)]
     return out

@@ -63,9 +63,12 @@ COMMON_KEYS = ("kind", "agents", "scenario")
 TARGET_SPLITS = ("iid", "ood", "all")
 
 
-def _validate_split(split: Any, splits: Sequence[str], where: str) -> None:
+def _validate_split_name(split: Any, where: str) -> None:
     if split not in TARGET_SPLITS:
         raise UserError(f"{where}.split must be one of {', '.join(TARGET_SPLITS)}, got {split!r}")
+
+
+def _validate_split_present(split: str, splits: Sequence[str], where: str) -> None:
     if split != "all" and split not in splits:
         # measured anyway it would count 0 cases and read "not met", as if the agents had lost
         raise UserError(f"{where}.split: the suite has no {split} references (the OOD split needs "
@@ -73,11 +76,10 @@ def _validate_split(split: Any, splits: Sequence[str], where: str) -> None:
 
 
 def _validate_wins_share(t: dict, baselines: Sequence[str], splits: Sequence[str], where: str) -> None:
-    if t["split"] not in TARGET_SPLITS:  # the name first; whether the suite has that split last
-        raise UserError(f"{where}.split must be one of {', '.join(TARGET_SPLITS)}, got {t['split']!r}")
+    _validate_split_name(t["split"], where)  # the name first; whether the suite has that split last
     _validate_against(t["against"], baselines, where)
     check_number(t["share"], f"{where}.share", low=0.0, high=1.0)
-    _validate_split(t["split"], splits, where)
+    _validate_split_present(t["split"], splits, where)
 
 
 def _validate_against(against: Any, baselines: Sequence[str], where: str) -> None:
@@ -107,7 +109,8 @@ def _validate_kind_keys(t: dict, baselines: Sequence[str], splits: Sequence[str]
         _validate_against(t["against"], baselines, where)
         if len(t["against"]) != 1:
             raise UserError(f"{where}.against: score_at_least compares with one method, got {t['against']!r}")
-        _validate_split(t["split"], splits, where)
+        _validate_split_name(t["split"], where)
+        _validate_split_present(t["split"], splits, where)
         check_number(t["ratio"], f"{where}.ratio", low=0.0)
 
 
@@ -272,21 +275,15 @@ def evaluate_targets(suite: Suite, rows: Sequence[Row], methods: Sequence[Method
             means = [case_means(rows, m) for m in groups[name]]
             res: dict[str, Any] = {**{k: v for k, v in target.as_dict().items() if k != "agents"}, "agent": name,
                                    "seeds": len(groups[name])}
-            if target.kind == "energy_per_reference":
-                res.update(_energy_per_reference(target, labels, kinds, opp, means))
-                out.append(res)
-                continue
-            if target.kind == "score_at_least":
-                res.update(_score_at_least(target, name, verdicts))
-                out.append(res)
-                continue
-            if target.kind == "beats_at_trackable_level":
-                res.update(beats_at_trackable_level(target, ladders or {}, methods, groups[name]))
-                out.append(res)
-                continue
-            if target.kind in ("wins_share", "passes_every_case"):  # their own cases and opponents
-                res.update(_wins_share(target, suite, rows, methods, groups[name], means)
-                           if target.kind == "wins_share" else _passes_every_case(target, suite, rows, groups[name]))
+            # the kinds measured on their own cases, opponents, ladders or verdicts
+            apart = {"energy_per_reference": lambda: _energy_per_reference(target, labels, kinds, opp, means),
+                     "score_at_least": lambda: _score_at_least(target, name, verdicts),
+                     "beats_at_trackable_level": lambda: beats_at_trackable_level(target, ladders or {}, methods,
+                                                                                  groups[name]),
+                     "wins_share": lambda: _wins_share(target, suite, rows, methods, groups[name], means),
+                     "passes_every_case": lambda: _passes_every_case(target, suite, rows, groups[name])}
+            if target.kind in apart:
+                res.update(apart[target.kind]())
                 out.append(res)
                 continue
             if target.kind == "rms_at_most":  # needs no opponent: every case of the scenario
@@ -318,6 +315,15 @@ def _ci(v) -> str:
 
 def _yes(met: bool) -> str:
     return "**met**" if met else "not met"
+
+
+def _score_line(who: str, r: dict[str, Any]) -> str:
+    """The report's sentence for one `score_at_least` result."""
+    return (f"- {who}, split `{r['split']}`: normalized energy score at least {r['ratio']:g}x {r['against'][0]}'s: "
+            f"{_yes(r['met'])} ("
+            + (r["not_evaluable"] if "not_evaluable" in r else
+               f"IQM {_ci(r['score'])} over {r['score_cases']} cases, against {r['against'][0]}'s "
+               f"{r['against_score'][0]:.3g} over {r['against_score_cases']}") + ").")
 
 
 def target_lines(results: Sequence[dict[str, Any]]) -> list[str]:
@@ -363,11 +369,7 @@ def target_lines(results: Sequence[dict[str, Any]]) -> list[str]:
                               f"{v['pairs_failing_gate']}" for split, v in r["splits"].items())
             md.append(f"- {who}: passes the tracking gate on every case: {_yes(r['met'])} ({parts}).")
         elif r["kind"] == "score_at_least":
-            md.append(f"- {who}, split `{r['split']}`: normalized energy score at least {r['ratio']:g}x "
-                      f"{r['against'][0]}'s: {_yes(r['met'])} ("
-                      + (r["not_evaluable"] if "not_evaluable" in r else
-                         f"IQM {_ci(r['score'])} over {r['score_cases']} cases, against {r['against'][0]}'s "
-                         f"{r['against_score'][0]:.3g} over {r['against_score_cases']}") + ").")
+            md.append(_score_line(who, r))
         elif r["kind"] == "beats_at_trackable_level":
             md.append(beats_line(who, r, _yes(r["met"])))
         elif "not_evaluable" in r:
