@@ -71,7 +71,8 @@ ladders:
 # here (vts_rl/benchmark/targets.py; report section "Targets"): a stiffness-task group beats the least-energy
 # of the laws and the oracle on >= 80 % of the IID cases and >= 50 % of the OOD ones, passing the gate on every
 # case; the full-task agents pass the gate on every nominal case of both splits; on the OOD split a stiffness-task
-# group's normalized energy score is above the oracle's; the best learned agent's score is at least 0.9x the MPC's
+# group's normalized energy score is above the oracle's (both over the cases where both have a score, as in
+# every score_at_least target); the best learned agent's score is at least 0.9x the MPC's
 # (mpc_h0.25: a 0.25 s preview, half the v1 agents' 0.5 s; the suite has no 0.5 s MPC episodes: about 0.8 CPU-h
 # and 5.5 MB more. The issue's "< 1 ms per control step" is timed by benchmarks/bench_policy_step.py, not here:
 # a report's bytes do not depend on the machine).

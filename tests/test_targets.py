@@ -9,7 +9,7 @@ from synthetic_runs import agent_seed_runs, row
 
 from vts_rl.benchmark.groups import seed_groups
 from vts_rl.benchmark.suite import Method, validate_suite
-from vts_rl.benchmark.targets import evaluate_targets, target_lines
+from vts_rl.benchmark.targets import evaluate_targets, score_pairs, target_lines
 from vts_rl.errors import UserError
 from vts_rl.suite_spec import ReferenceSpec, Suite, Target
 
@@ -193,24 +193,27 @@ def test_bad_target_sections_are_one_line_errors_naming_file_and_key(targets, fr
     assert fragment in str(err.value) and "\n" not in str(err.value)
 
 
-def test_score_at_least_compares_the_verdicts_scores_on_the_split():
+def test_score_at_least_compares_the_paired_scores_on_the_split():
     suite = Suite(version=1, seeds=(0,), episode_steps=1000, scenarios=("nominal",),
                   references=tuple(ReferenceSpec.of(r) for r in REFS), baselines=("oracle", "mpc_h0.25"))
     target = Target("score_at_least", ("grp",), "nominal", split="all", against=("mpc_h0.25",), ratio=0.9)
-    verdicts = [{"group": "mpc_h0.25", "all": {"iqm_normalized_score": [0.6, 0.6, 0.6], "score_cases": 10}},
-                {"group": "grp", "all": {"iqm_normalized_score": [0.55, 0.5, 0.6], "score_cases": 9}},
-                {"group": "low", "all": {"iqm_normalized_score": [0.53, 0.5, 0.6], "score_cases": 9}},
-                {"group": "none", "all": {"score_cases": 0}}]
-    groups = {"grp": ["grp"], "low": ["low"], "none": ["none"]}
+    # (group, method, split) -> both sides' scores over the cases both have one on (verdicts.paired_scores)
+    paired = {("grp", "mpc_h0.25", "all"): {"cases": 9, "score": [0.55, 0.5, 0.6], "other_score": [0.6, 0.58, 0.62]},
+              ("low", "mpc_h0.25", "all"): {"cases": 9, "score": [0.53, 0.5, 0.6], "other_score": [0.6, 0.58, 0.62]},
+              ("none", "mpc_h0.25", "all"): {"cases": 0, "score": None, "other_score": None}}
+    groups = {"grp": ["grp"], "low": ["low"], "none": ["none"], "absent": ["absent"]}
     res = {}
     for name in groups:
         t = dataclasses.replace(target, agents=(name,))
-        (res[name],) = evaluate_targets(suite.replace(targets=[t]), [], [], groups, verdicts=verdicts)
+        assert score_pairs(suite.replace(targets=[t]), groups) == [(name, "mpc_h0.25", "all")]
+        (res[name],) = evaluate_targets(suite.replace(targets=[t]), [], [], groups, paired=paired)
     assert res["grp"]["met"] and not res["low"]["met"]  # 0.55 >= 0.9 x 0.6 = 0.54 > 0.53
-    assert not res["none"]["met"] and "no normalized score" in res["none"]["not_evaluable"]
+    for name in ("none", "absent"):  # no common scored case; no pair computed
+        assert not res[name]["met"] and "where both have a normalized score" in res[name]["not_evaluable"]
     line = target_lines([res["grp"]])[-1]
-    assert "normalized energy score at least 0.9x mpc_h0.25's: **met** (IQM 0.55 [0.5, 0.6] over 9 cases" in line
-    assert "against mpc_h0.25's 0.6 over 10" in line
+    assert ("normalized energy score at least 0.9x mpc_h0.25's: **met** (IQM 0.55 [0.5, 0.6] against "
+            "mpc_h0.25's 0.6 [0.58, 0.62], over the 9 cases where both have one)") in line
+    assert score_pairs(suite.replace(targets=[target]), {"other": ["other"]}) == []  # its group not in the run
 
 
 def test_a_score_target_names_one_method_and_a_split_the_suite_has():

@@ -147,7 +147,7 @@ def test_interrupted_run_resumes_to_the_same_result(algo, tmp_path):
     import random
 
     cfg = str(ROOT / "configs" / f"{algo}_stiffness.yaml")
-    total = 6000 if algo == "ppo" else 3000
+    total = 6000 if algo == "ppo" else 2000
     args = small(algo) + [f"total_timesteps={total}", "checkpoint_freq=500"]
     cli = [sys.executable, "-m", "vts_rl.cli", "train", cfg, *args, "--no-progress"]
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}

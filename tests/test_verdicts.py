@@ -16,7 +16,7 @@ from vts_rl.benchmark.optimal_report import optimum_points
 from vts_rl.benchmark.results_file import RESULTS_SCHEMA, leaderboard_md, results_json, verdict_lines
 from vts_rl.benchmark.rliable_stats import probability_of_improvement
 from vts_rl.benchmark.suite import Method
-from vts_rl.benchmark.verdicts import EpisodeArrays, group_verdict, least_energy_at, verdicts
+from vts_rl.benchmark.verdicts import EpisodeArrays, group_verdict, least_energy_at, paired_scores, verdicts
 from vts_rl.suite_spec import Gate, Suite
 
 CASES = [("nominal", "sine 1 Hz"), ("nominal", "sine 2 Hz"), ("friction", "sine 1 Hz"), ("friction", "sine 2 Hz")]
@@ -124,29 +124,40 @@ def test_the_interval_covers_the_evaluation_episodes(tmp_path):
     assert lo < d["iqm_energy_x_opponent"][0] < hi and hi / lo > 1.1
 
 
-def test_the_normalized_score_is_stiff_0_optimum_1_at_the_methods_own_error(tmp_path):
+def _with_optimum(tmp_path):
+    """`_synthetic` with a stiff baseline (40 J, 0.3 deg) and the optimum solved on evaluation seed 0 only:
+    2.5 J at RMS 0.2 deg on every case, and 1 J at 0.95 deg on case 0's front."""
     rows, methods = _synthetic(tmp_path)
     methods = methods + [Method("stiff", "baseline", "vts_rl/VTS-v0", "stiff"),
                          Method("optimal", "optimal", "vts_rl/VTS-v0", "trajectory optimum")]
     for c in CASES:
         for seed in (0, 1):
             rows.append(_row("stiff", c, 40.0, 0.3, seed=seed))
-    # the optimum solved on seed 0 only: 2.5 J at RMS 0.2 deg (and 1 J at 0.95 deg on case 0's front)
     rows += [_row("optimal", c, 2.5, 0.2, seed=0) for c in CASES]
     fronts = [{"scenario": CASES[0][0], "reference": CASES[0][1], "seed": 0, "replay_energy_j": 1.0,
                "replay_rms_error_deg": 0.95, "converged": True, "replay_terminated": 0}]
-    ep = EpisodeArrays.of(rows, {}, optimum_points(rows, fronts))
-    v = group_verdict(ep, methods, "runs", seed_groups(methods)["runs"], Gate())
-    d = v["all"]
+    return rows, methods, optimum_points(rows, fronts)
+
+
+def _agents_scores():
+    """The agents' scores on cases 0-2 under `_with_optimum` (case 3: they track better than every point)."""
     # case 0: the agents track at 0.9 deg, between the 0.2 deg (2.5 J) and 0.95 deg (1 J) points: E* on the
     # log-log line between them, never the looser point's 1 J
-    # case 3: they track at 0.1 deg, better than every solved bound: no score, flagged
     t = (np.log(0.9 * (1 + 1e-4)) - np.log(0.2)) / (np.log(0.95) - np.log(0.2))
     e0 = float(np.exp(np.log(2.5) + t * (np.log(1.0) - np.log(2.5))))
     assert 1.0 < e0 < 2.5
     e_star = np.array([e0, 2.5, 2.5])
     e_me = np.array([[5, 5, 15], [5, 5, 25], [5, 5, 15]], dtype=float)
-    score = (40.0 - e_me) / (40.0 - e_star)
+    return e_me, e_star, (40.0 - e_me) / (40.0 - e_star)
+
+
+def test_the_normalized_score_is_stiff_0_optimum_1_at_the_methods_own_error(tmp_path):
+    rows, methods, points = _with_optimum(tmp_path)
+    ep = EpisodeArrays.of(rows, {}, points)
+    v = group_verdict(ep, methods, "runs", seed_groups(methods)["runs"], Gate())
+    d = v["all"]
+    # case 3: the agents track at 0.1 deg, better than every solved bound: no score, flagged
+    e_me, e_star, score = _agents_scores()
     assert d["score_cases"] == 3 and d["iqm_normalized_score"][0] == pytest.approx(metrics.aggregate_iqm(score))
     assert d["tracks_better_than_optimum"] == ["sine 2 Hz [friction]"]
     assert d["iqm_x_optimal"][0] == pytest.approx(metrics.aggregate_iqm(e_me / e_star))
@@ -159,6 +170,31 @@ def test_the_normalized_score_is_stiff_0_optimum_1_at_the_methods_own_error(tmp_
     ep = EpisodeArrays.of(rows, {}, optimum_points(rows))
     assert least_energy_at(ep, "runs/seed_0")[0][0, 0] == 2.5  # the agent at 0.9 deg, the optimum at 0.900045
     assert np.isnan(least_energy_at(ep, "runs/seed_0")[0][2, 0])  # at 0.4 deg it tracks better
+
+
+def test_paired_scores_compare_two_methods_over_the_cases_both_have_a_score_on(tmp_path):
+    rows, methods, points = _with_optimum(tmp_path)
+    groups = seed_groups(methods)
+    pairs = [("runs", "b1", "all"), ("runs", "stiff", "all"), ("b1", "runs", "all")]
+    paired = paired_scores(rows, methods, _suite(), points, groups, pairs)
+    # the agents have a score on cases 0-2 (3: tighter than the optimum), b1 on 0, 1 and 3 (2: terminated)
+    _, _, agents = _agents_scores()
+    b1 = np.array([(40.0 - 10.0) / (40.0 - 1.0), (40.0 - 10.0) / (40.0 - 2.5)])  # seed 0's 10 J; E* 1 J, 2.5 J
+    r = paired[("runs", "b1", "all")]
+    assert r["cases"] == 2
+    assert r["score"][0] == pytest.approx(metrics.aggregate_iqm(agents[:, :2]))
+    assert r["other_score"][0] == pytest.approx(metrics.aggregate_iqm(b1[None]))
+    assert r["score"][1] <= r["score"][0] <= r["score"][2]
+    assert paired[("b1", "runs", "all")] == {**r, "score": r["other_score"], "other_score": r["score"]}
+    # the verdicts' own-case scores differ: b1's over 3 cases, the agents' over 3 others
+    v = {d["group"]: d["all"] for d in verdicts(rows, methods, _suite(), points)}
+    assert v["b1"]["score_cases"] == v["runs"]["score_cases"] == 3
+    assert v["b1"]["iqm_normalized_score"][0] != pytest.approx(r["other_score"][0])
+    # the stiff spring has a score everywhere the optimum is solved: over the agents' own three cases the
+    # paired numbers are the verdicts', intervals included (the same bootstrap draws)
+    s = paired[("runs", "stiff", "all")]
+    assert s["cases"] == 3 and s["other_score"][0] == 0.0
+    assert s["score"] == v["runs"]["iqm_normalized_score"]
 
 
 def test_results_file_has_the_protocol_and_the_leaderboard_comes_from_it(tmp_path):

@@ -25,8 +25,8 @@ from .optimal_report import front_records, md_fronts, optimal_checks
 from .plots import front_plot, ladder_plots, suite_plots
 from .results_file import LEADERBOARD_COLUMNS, leaderboard_rows, verdict_lines, write_results
 from .run import column
-from .targets import evaluate_targets, target_lines
-from .verdicts import SPLITS, case_table
+from .targets import evaluate_targets, score_pairs, target_lines
+from .verdicts import SPLITS, case_table, paired_scores
 from .verdicts import verdicts as compute_verdicts
 
 if TYPE_CHECKING:
@@ -98,7 +98,8 @@ def _write_report(out, suite, result, command) -> None:
     verdicts = compute_verdicts(rows, methods, suite, result.optimum_points)
     groups = {v["group"]: v["members"] for v in verdicts if v["kind"] == "agent"}  # the verdicts' seed groups
     lsum = ladder_summary(result.ladders) if result.ladders else {}
-    targets = evaluate_targets(suite, rows, methods, groups, lsum, verdicts)
+    paired = paired_scores(rows, methods, suite, result.optimum_points, groups, score_pairs(suite, groups))
+    targets = evaluate_targets(suite, rows, methods, groups, lsum, paired)
     cases = case_table(rows, methods)
     distilled = distilled_checks(rows, methods, groups, scenarios)
     write_results(out, suite, rows, methods, verdicts, targets, cases, distilled)

@@ -31,9 +31,9 @@ its IID draws (the kinds with a `split` name theirs). Seven kinds:
   model-based method passes every ladder episode, every training seed passes and beats each of `against`
   (which fails it or spends more mean energy at no better mean RMS error; `ladder_levels.py`).
 - `score_at_least`: on `split`, the group's IQM normalized energy score (the verdicts': stiff 0, optimum
-  1, over the cases where it is defined) at least `ratio` x that of the one method of `against`
-  (e.g. 0.9 x an MPC's; 1 x the oracle's for "above it"). Each side's score is over its own scored cases,
-  whose counts the sentence gives.
+  1) at least `ratio` x that of the one method of `against` (e.g. 0.9 x an MPC's; 1 x the oracle's for
+  "above it"), both over the same cases: those of the split where each side has a score
+  (`verdicts.paired_scores`), whose count the sentence gives.
 
 A target is met or not from these numbers alone; nothing here is written by hand.
 """
@@ -240,27 +240,33 @@ def _passes_every_case(target: Target, suite: Suite, rows: Sequence[Row], member
     return {"splits": out, "met": all(v["pairs_failing_gate"] == 0 for v in out.values())}
 
 
-def _score_at_least(target: Target, name: str, verdicts: Sequence[dict[str, Any]]) -> dict[str, Any]:
-    """The `score_at_least` target for group `name`, from the verdicts' per-split scores."""
+def score_pairs(suite: Suite, groups: dict[str, list[str]]) -> list[tuple[str, str, str]]:
+    """The (group, method, split) comparisons the suite's `score_at_least` targets need
+    (`verdicts.paired_scores`), for the groups present in the run."""
+    return [(name, t.against[0], t.split) for t in suite.targets if t.kind == "score_at_least"
+            and t.against and t.split for name in t.agents if name in groups]
+
+
+def _score_at_least(target: Target, name: str, paired: dict[tuple, dict]) -> dict[str, Any]:
+    """The `score_at_least` target for group `name`, from the paired scores (`verdicts.paired_scores`)."""
     assert target.split is not None and target.against is not None and target.ratio is not None
-    by_group = {v["group"]: v.get(target.split, {}) for v in verdicts}
-    mine, theirs = by_group.get(name, {}), by_group.get(target.against[0], {})
-    out = {"score": mine.get("iqm_normalized_score"), "score_cases": mine.get("score_cases", 0),
-           "against_score": theirs.get("iqm_normalized_score"), "against_score_cases": theirs.get("score_cases", 0)}
+    both = paired.get((name, target.against[0], target.split), {})
+    out = {"cases": both.get("cases", 0), "score": both.get("score"), "against_score": both.get("other_score")}
     if not out["score"] or not out["against_score"]:
-        return {**out, "met": False, "not_evaluable": "no normalized score on this split (no optimum solved there)"}
+        return {**out, "met": False, "not_evaluable": "no case of the split where both have a normalized score "
+                                                      "(no optimum solved there)"}
     return {**out, "met": bool(out["score"][0] >= target.ratio * out["against_score"][0])}
 
 
 def evaluate_targets(suite: Suite, rows: Sequence[Row], methods: Sequence[Method],
                      groups: dict[str, list[str]], ladders: dict[tuple[str, str], Any] | None = None,
-                     verdicts: Sequence[dict[str, Any]] = ()) -> list[dict[str, Any]]:
+                     paired: dict[tuple, dict] | None = None) -> list[dict[str, Any]]:
     """One result per (target, agent group) of the suite's `targets` (module docstring).
 
     :param groups: {group name: member method names}, as `groups.seed_groups` forms them; groups absent
         from this run (say with --no-shipped-agents) are left out
     :param ladders: the ladders' `ladders.ladder_summary` (the beats_at_trackable_level targets)
-    :param verdicts: the report's verdicts (`verdicts.verdicts`; the score_at_least targets)
+    :param paired: `verdicts.paired_scores` of `score_pairs(suite, groups)` (the score_at_least targets)
     """
     # a suite with a train/test split states its targets on its listed test references (the OOD split),
     # as they were defined; the IID draws are not part of them
@@ -277,7 +283,7 @@ def evaluate_targets(suite: Suite, rows: Sequence[Row], methods: Sequence[Method
                                    "seeds": len(groups[name])}
             # the kinds measured on their own cases, opponents, ladders or verdicts
             apart = {"energy_per_reference": lambda: _energy_per_reference(target, labels, kinds, opp, means),
-                     "score_at_least": lambda: _score_at_least(target, name, verdicts),
+                     "score_at_least": lambda: _score_at_least(target, name, paired or {}),
                      "beats_at_trackable_level": lambda: beats_at_trackable_level(target, ladders or {}, methods,
                                                                                   groups[name]),
                      "wins_share": lambda: _wins_share(target, suite, rows, methods, groups[name], means),
@@ -322,8 +328,8 @@ def _score_line(who: str, r: dict[str, Any]) -> str:
     return (f"- {who}, split `{r['split']}`: normalized energy score at least {r['ratio']:g}x {r['against'][0]}'s: "
             f"{_yes(r['met'])} ("
             + (r["not_evaluable"] if "not_evaluable" in r else
-               f"IQM {_ci(r['score'])} over {r['score_cases']} cases, against {r['against'][0]}'s "
-               f"{r['against_score'][0]:.3g} over {r['against_score_cases']}") + ").")
+               f"IQM {_ci(r['score'])} against {r['against'][0]}'s {_ci(r['against_score'])}, over the "
+               f"{r['cases']} cases where both have one") + ").")
 
 
 def target_lines(results: Sequence[dict[str, Any]]) -> list[str]:

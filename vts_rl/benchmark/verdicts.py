@@ -260,13 +260,32 @@ class _GroupArrays:
                    better)
 
 
-def _group_numbers(g: _GroupArrays, n_members: int, boot: Bootstrap, case_mask: np.ndarray, labels: list) -> dict:
-    """The outcome counts and scores of one group over the cases in case_mask."""
+def _split_masks(ep: EpisodeArrays) -> dict[str, np.ndarray]:
+    """The verdicts' splits present in a run, in their order: "all", and "iid" / "ood" where the run has both."""
+    splits = np.array(ep.splits)
+    out = {"all": np.ones(len(ep.cases), bool)}
+    for split in SPLITS[1:]:
+        mask = splits == split
+        if mask.any() and not mask.all():
+            out[split] = mask
+    return out
+
+
+def _split_draws(boot: Bootstrap, n_members: int, masks: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """A group's training-seed draws (R, members, cases of the split) for each split, in the verdicts' order
+    (from a fresh `Bootstrap`, as every group's verdict starts one), so that a subset of a split's cases is
+    resampled as the verdict resamples them."""
+    return {split: boot.members(n_members, int(mask.sum())) for split, mask in masks.items() if mask.any()}
+
+
+def _group_numbers(g: _GroupArrays, case_mask: np.ndarray, labels: list, idx: np.ndarray | None) -> dict:
+    """The outcome counts and scores of one group over the cases in case_mask, its training seeds resampled
+    by idx (R, members, those cases; None where there is no case)."""
     cases = np.flatnonzero(case_mask)
     res: dict[str, Any] = {"cases": int(len(cases))}
     if not len(cases):
         return res
-    idx = boot.members(n_members, len(cases))
+    assert idx is not None and idx.shape[2] == len(cases)
 
     def iqm(point, resampled):
         return interval(iqm_resamples(point[:, cases][None])[0], iqm_resamples(select(resampled, idx, cases)))
@@ -308,12 +327,10 @@ def group_verdict(ep: EpisodeArrays, methods: Sequence[Method], name: str, membe
     out: dict[str, Any] = {"group": name, "kind": first.kind, "members": list(members), "seeds": len(members)}
     if first.category:  # an agent group: how it learned (the leaderboard's kind column)
         out["category"], out["teacher"] = first.category, first.teacher
-    splits = np.array(ep.splits)
-    for split in SPLITS:
-        mask = np.ones(len(ep.cases), bool) if split == "all" else splits == split
-        if split != "all" and (not mask.any() or mask.all()):
-            continue
-        out[split] = _group_numbers(g, len(members), boot, mask, labels)
+    masks = _split_masks(ep)
+    draws = _split_draws(boot, len(members), masks)
+    for split, mask in masks.items():
+        out[split] = _group_numbers(g, mask, labels, draws.get(split))
     for key in ("won", "lost", "alone"):
         share = g.outcomes_point[key].mean(axis=0)
         out[f"{key}_cases"] = [_case_name(ep, c) for c in np.flatnonzero(share > 0.5)]
@@ -337,6 +354,46 @@ def verdicts(rows: Sequence[Row], methods: Sequence[Method], suite: Suite,
     groups += list(seed_groups(methods).items())
     opp = _opponents_both(ep, methods, Bootstrap(ep))  # every group's Bootstrap(ep) draws the same weights
     return [group_verdict(ep, methods, name, members, suite.gate, opponents_stats=opp) for name, members in groups]
+
+
+def paired_scores(rows: Sequence[Row], methods: Sequence[Method], suite: Suite, optimum: dict | None,
+                  groups: dict[str, list[str]], pairs: Sequence[tuple[str, str, str]]) -> dict[tuple, dict]:
+    """Two methods' IQM normalized energy scores over the same cases: for each (group, other, split) of
+    `pairs`, the cases of the split where both have a score (some training seed of a group), each side's
+    IQM with its interval over those cases only, drawn by the verdicts' crossed bootstrap (one draw for both
+    sides). A paired comparison: a side's score over its own scored cases (the verdicts') may cover cases
+    the other has none on.
+
+    :param optimum: as `verdicts`'s
+    :param groups: {agent group name: member method names}; any other name is one method (a baseline)
+    :param pairs: (group or method, other group or method, split: "all", "iid" or "ood")
+    :returns: {(group, other, split): {"cases": n, "score": [point, lo, hi] or None, "other_score": ...}}
+    """
+    if not pairs:
+        return {}
+    ep = EpisodeArrays.of(rows, {r.label: r.split for r in suite.references}, optimum)
+    stiff = "stiff" if "stiff" in ep.present else None
+    opp_point, opp_boot = _opponents_both(ep, methods, Bootstrap(ep))
+    labels = [f"{c[1]} [{c[0]}]" for c in ep.cases]
+    masks = _split_masks(ep)
+    sides: dict[str, tuple[_GroupArrays, dict[str, np.ndarray]]] = {}
+    for name in {n for pair in pairs for n in pair[:2]}:
+        members = groups.get(name, [name])
+        boot = Bootstrap(ep)  # each side's draws as its verdict's
+        sides[name] = (_GroupArrays.of(ep, members, boot, opp_point, opp_boot, suite.gate, stiff),
+                       _split_draws(boot, len(members), masks))
+    out: dict[tuple, dict] = {}
+    for mine, other, split in pairs:
+        common = masks[split].copy()
+        for g, _ in (sides[mine], sides[other]):
+            common &= np.isfinite(g.optimum["score"][0]).any(axis=0) if g.optimum else False
+        # the split's draws at the common cases' columns
+        columns = np.flatnonzero(common[masks[split]])
+        numbers = [_group_numbers(g, common, labels, draws[split][:, :, columns])
+                   for g, draws in (sides[mine], sides[other])]
+        out[(mine, other, split)] = {"cases": int(common.sum()), "score": numbers[0].get("iqm_normalized_score"),
+                                     "other_score": numbers[1].get("iqm_normalized_score")}
+    return out
 
 
 def case_table(rows: Sequence[Row], methods: Sequence[Method]) -> list[dict[str, Any]]:
