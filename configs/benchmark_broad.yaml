@@ -11,8 +11,8 @@ training_family: {kinds: [sine, multisine, chirp, steps, fourier], frequency_hz:
 seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
 episode_steps: 1000
 # the nominal plant only: the agents-with-preview issue's targets are set on it, and each further scenario
-# needs 480 MPC episodes of the IID references (about 0.8 CPU-hour and 5.5 MB, of the wheel's 10 MB left under
-# PyPI's limit: docs/getting-started.md). v2 measures the perturbed plants of the wide_band agents.
+# needs 720 MPC episodes of the IID references (the three MPC baselines' nominal ones: 2.3 CPU-hours of solves and
+# 8.7 MB, more than the wheel has left under PyPI's limit: docs/getting-started.md). v2 measures the perturbed plants of the wide_band agents.
 scenarios: [nominal]
 # the out-of-distribution split: benchmark v2's references that lie outside broad_band (all but its 20 deg
 # and 3 deg sines, which broad_band's 3-20 deg draws), in v2's order; their model-based episodes are v2's
@@ -32,7 +32,7 @@ references:
 # the IID split: 24 references drawn from training_family (broad_band) by numpy's Generator with this seed,
 # fixed before any method ran on them (no training run, study or other suite seeds a generator with it)
 iid_references: {count: 24, seed: 564738291}
-baselines: [antiresonance, second_mode, stiff, oracle, mpc_h0.25, mpc_h0.25_w1e4, optimal]
+baselines: [antiresonance, second_mode, stiff, oracle, mpc_h0.25, mpc_h0.25_w1e4, mpc_h0.5, optimal]
 # `optimal`: the optimum of the nominal plant's seed-0 episode of every reference, at the antiresonance law's RMS
 # error and on v2's front of RMS bounds, so every method is placed against the least energy at its own error
 # there. The twelve OOD references' are v2's shipped optima (the same problems: v2's references 0-6 and 9-13);
@@ -72,10 +72,10 @@ ladders:
 # of the laws and the oracle on >= 80 % of the IID cases and >= 50 % of the OOD ones, passing the gate on every
 # case; the full-task agents pass the gate on every nominal case of both splits; on the OOD split a stiffness-task
 # group's normalized energy score is above the oracle's (both over the cases where both have a score, as in
-# every score_at_least target); the best learned agent's score is at least 0.9x the MPC's
-# (mpc_h0.25: a 0.25 s preview, half the v1 agents' 0.5 s; the suite has no 0.5 s MPC episodes: about 0.8 CPU-h
-# and 5.5 MB more. The issue's "< 1 ms per control step" is timed by benchmarks/bench_policy_step.py, not here:
-# a report's bytes do not depend on the machine).
+# every score_at_least target); the best learned agent's score is at least 0.9x the MPC's: mpc_h0.25's for
+# every group, and mpc_h0.5's, the MPC with the same preview, for bc_vts (0.5 s). The issue's "< 1 ms per
+# control step" is timed by benchmarks/bench_policy_step.py, not here: a report's bytes do not depend on the
+# machine.
 targets:
   - {kind: wins_share, agents: [ppo_stiffness, sac_stiffness, td3_stiffness, tqc_stiffness, bc_vts],
      scenario: nominal, split: iid, against: [antiresonance, second_mode, stiff, oracle], share: 0.8}
@@ -93,3 +93,6 @@ targets:
   - {kind: score_at_least, agents: [bc_vts, ppo_vts, ppo_stiffness, ppo_residual, ppo_robust, sac_stiffness,
                                     td3_stiffness, tqc_stiffness],
      scenario: nominal, split: all, against: [mpc_h0.25], ratio: 0.9}
+  # the MPC with the same preview: bc_vts observes 0.5 s of the reference (vts_rl/VTS-v1), mpc_h0.5 plans over
+  # 0.5 s (the v0 agents observe 0.1 s: for them mpc_h0.25 above already sees further)
+  - {kind: score_at_least, agents: [bc_vts], scenario: nominal, split: all, against: [mpc_h0.5], ratio: 0.9}

@@ -227,7 +227,7 @@ def test_campaign_lists_every_episode_and_ladder_level(tmp_path):
 MPC_SUITES = ("benchmark_suite.yaml", "benchmark_optimal.yaml", "benchmark_v2.yaml", "benchmark_broad.yaml")
 # suite: the MPC baseline whose episodes of it are being computed and ship in part (a resumable campaign; the
 # suite lists the baseline once all ship, so that no command computes hours of them on a fresh clone)
-MPC_IN_PROGRESS: dict[str, str] = {"benchmark_broad.yaml": "mpc_h0.5"}
+MPC_IN_PROGRESS: dict[str, str] = {}
 
 
 def test_every_mpc_episode_of_a_shipped_suite_ships_and_none_is_an_orphan():

@@ -136,3 +136,23 @@ def test_the_broad_band_suite_holds_broad_band_agents_out_and_reuses_v2s_outside
     agents = [m for m in methods_for(suite, root=ROOT) if m.kind == "agent"]
     assert len(agents) == 40 and all(m.held_out is True for m in agents)
     assert {m.name for m in agents if m.category == "imitation"} >= {"bc_vts"}
+
+
+def test_the_broad_suites_same_preview_score_target_names_agents_that_preview_the_mpcs_horizon():
+    """The agents-with-preview issue's "MPC baseline with the same preview": the broad suite's score target
+    against mpc_h0.5 names agents whose observation previews the reference as far as that MPC plans."""
+    import gymnasium
+
+    from vts_rl.methods import MPC_METHODS
+
+    suite = load_suite(ROOT / "configs" / "benchmark_broad.yaml")
+    agents = {m.name: m for m in methods_for(suite, root=ROOT) if m.kind == "agent"}
+    same = [t for t in suite.targets if t.kind == "score_at_least" and t.against == ("mpc_h0.5",)]
+    assert same and "mpc_h0.5" in suite.baselines
+    for target in same:
+        for name in target.agents:
+            m = agents[name]
+            kwargs = yaml.safe_load((ROOT / str(m.agent_path) / "config.yaml").read_text())["env_kwargs"]
+            env = gymnasium.make(m.env_id, **kwargs)
+            assert env.unwrapped.config.preview_span_s == pytest.approx(MPC_METHODS["mpc_h0.5"]["horizon_s"]), name
+            env.close()
