@@ -360,9 +360,9 @@ def paired_scores(rows: Sequence[Row], methods: Sequence[Method], suite: Suite, 
                   groups: dict[str, list[str]], pairs: Sequence[tuple[str, str, str]]) -> dict[tuple, dict]:
     """Two methods' IQM normalized energy scores over the same cases: for each (group, other, split) of
     `pairs`, the cases of the split where both have a score (some training seed of a group), each side's
-    IQM with its interval over those cases only, drawn by the verdicts' crossed bootstrap (one draw for both
-    sides). A paired comparison: a side's score over its own scored cases (the verdicts') may cover cases
-    the other has none on.
+    IQM with its interval over those cases only, by the verdicts' crossed bootstrap (the evaluation-seed
+    draws shared by both sides, each side's training seeds drawn as in its own verdict). A paired comparison:
+    a side's score over its own scored cases (the verdicts') may cover cases the other has none on.
 
     :param optimum: as `verdicts`'s
     :param groups: {agent group name: member method names}; any other name is one method (a baseline)
