@@ -281,7 +281,7 @@ def evaluate_targets(suite: Suite, rows: Sequence[Row], methods: Sequence[Method
             means = [case_means(rows, m) for m in groups[name]]
             res: dict[str, Any] = {**{k: v for k, v in target.as_dict().items() if k != "agents"}, "agent": name,
                                    "seeds": len(groups[name])}
-            # the kinds measured on their own cases, opponents, ladders or verdicts
+            # the kinds measured on their own cases, opponents, ladders or paired scores
             apart = {"energy_per_reference": lambda: _energy_per_reference(target, labels, kinds, opp, means),
                      "score_at_least": lambda: _score_at_least(target, name, paired or {}),
                      "beats_at_trackable_level": lambda: beats_at_trackable_level(target, ladders or {}, methods,
