@@ -1,6 +1,6 @@
 """The optimal-control oracle, checked without trusting the optimizer.
 
-Horizons are 2 s (200 control periods) so that the suite stays fast; the 10 s numbers of the shipped
+Horizons are 1-1.5 s (100-150 control periods) so that the suite stays fast; the 10 s numbers of the shipped
 suite are in docs/optimal.md, produced by `vts-rl optimal`.
 """
 
@@ -26,7 +26,7 @@ from vts_rl.references import make_reference
 
 SINE = {"kind": "sine", "frequency_hz": 2.0, "amplitude_deg": 10.0}
 MULTISINE = {"kind": "multisine", "amplitudes_deg": [7.0, 3.0], "frequencies_hz": [1.5, 2.7], "phases_rad": [0.0, 0.0]}
-HORIZON_S = 2.0
+HORIZON_S = 1.5  # three periods of the 2 Hz sine
 
 
 STARTS = ("oracle", "mid_range")  # at 2 Hz the antiresonance start is the oracle's (deduplicated anyway)
@@ -76,7 +76,7 @@ def test_every_constraint_holds_and_energies_are_non_negative(sine_free):
 
 
 def test_time_varying_optimum_is_never_worse_than_the_best_constant_on_a_multisine():
-    kwargs = {"duration_s": 1.5, "tracking": "exact", "starts": ("oracle",)}
+    kwargs = {"duration_s": 1.0, "tracking": "exact", "starts": ("oracle",)}
     free = optimal.solve(MULTISINE, **kwargs)
     constant = optimal.solve(MULTISINE, stiffness="constant", **kwargs)
     assert free.converged and constant.converged

@@ -43,13 +43,13 @@ def test_wheel_installs_in_a_fresh_venv_and_runs_the_quick_suite_anywhere(tmp_pa
     assert sum(n.startswith("vts_rl/data/mpc/") and n.endswith(".npz") for n in names) >= 8
     assert not any("__pycache__" in n for n in names)
 
-    # a fresh venv that sees this machine's installed dependencies (no network, no torch download);
-    # its own old setuptools would shadow the one torch's metadata asks for, so it is removed
+    # a fresh venv that sees this machine's installed dependencies (no network, no torch download), with
+    # no pip of its own (this pip installs into it: seconds less, and no old setuptools of the venv's to
+    # shadow the one torch's metadata asks for); pip still checks that every dependency is there
     venv = tmp_path / "venv"
-    _run([sys.executable, "-m", "venv", "--system-site-packages", venv])
+    _run([sys.executable, "-m", "venv", "--without-pip", "--system-site-packages", venv])
     py = venv / "bin" / "python"
-    _run([py, "-m", "pip", "uninstall", "--quiet", "-y", "setuptools"])
-    _run([py, "-m", "pip", "install", "--quiet", "--no-index", wheel])
+    _run([sys.executable, "-m", "pip", "--python", py, "install", "--quiet", "--no-index", wheel])
     away = tmp_path / "elsewhere"
     away.mkdir()
     where = _run([py, "-c", "import vts_rl, vts_rl.shipped as s; print(vts_rl.__file__); print(s.shipped_root())"],

@@ -147,8 +147,9 @@ def test_interrupted_run_resumes_to_the_same_result(algo, tmp_path):
     import random
 
     cfg = str(ROOT / "configs" / f"{algo}_stiffness.yaml")
-    total = 6000 if algo == "ppo" else 2000
-    args = small(algo) + [f"total_timesteps={total}", "checkpoint_freq=500"]
+    # the SIGINT lands 0-0.5 s after the first checkpoint: seconds before the end at either algorithm's speed
+    total, first = (3000, 500) if algo == "ppo" else (1200, 300)
+    args = small(algo) + [f"total_timesteps={total}", f"checkpoint_freq={first}"]
     cli = [sys.executable, "-m", "vts_rl.cli", "train", cfg, *args, "--no-progress"]
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     subprocess.run(cli + ["--out", str(tmp_path / "a")], check=True, env=env, capture_output=True)

@@ -13,13 +13,19 @@ from .rliable_stats import BOOTSTRAP_REPS, percentile_interval
 
 
 def iqm_resamples(values: np.ndarray) -> np.ndarray:
-    """IQM of each resample's finite values: values (R, ...) -> (R,) (NaN where none is finite)."""
+    """IQM of each resample's finite values: values (R, ...) -> (R,) (NaN where none is finite).
+
+    The resamples with the same number of finite values go to scipy's trim_mean as the rows of one
+    matrix (a Python call per resample cost most of a report's verdicts); each row's result is the one
+    trim_mean gives on that row alone, bit for bit (tests/test_bootstrap.py)."""
     flat = values.reshape(len(values), -1)
     out = np.full(len(flat), np.nan)
-    for r, v in enumerate(flat):
-        v = v[np.isfinite(v)]
-        if len(v):
-            out[r] = stats.trim_mean(v, 0.25)
+    finite = np.isfinite(flat)
+    n_finite = finite.sum(axis=1)
+    for n in np.unique(n_finite[n_finite > 0]):
+        rows = np.flatnonzero(n_finite == n)
+        # a boolean mask reads row by row, in each row's order: the finite values as the loop saw them
+        out[rows] = stats.trim_mean(flat[rows][finite[rows]].reshape(len(rows), n), 0.25, axis=1)
     return out
 
 
