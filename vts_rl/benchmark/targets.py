@@ -254,7 +254,9 @@ def _score_at_least(target: Target, name: str, paired: dict[tuple, dict]) -> dic
     out = {"cases": both.get("cases", 0), "score": both.get("score"), "against_score": both.get("other_score")}
     if not out["score"] or not out["against_score"]:
         return {**out, "met": False, "not_evaluable": "no case of the split where both have a normalized score "
-                                                      "(no optimum solved there)"}
+                                                      "(a score needs an optimum solved at the method's error or "
+                                                      "tighter, below the stiff law's energy, and neither episode "
+                                                      "terminated)"}
     return {**out, "met": bool(out["score"][0] >= target.ratio * out["against_score"][0])}
 
 
