@@ -122,6 +122,9 @@ def test_fitting_lowers_the_error_and_the_smoothness_term_smooths():
     ({"teacher": "mpc_h0.25", "teacher_settings": {"torque_rate_weight_j_per_nm2": -1}},
      "torque_rate_weight_j_per_nm2 must be a number >= 0"),
     ({"stiffness_label": "future"}, "stiffness_label must be one of state, schedule"),
+    ({"hidden_inputs": ["colour"]}, "hidden_inputs must list distinct observation entries"),
+    ({"hidden_inputs": ["stiffness", "stiffness"]}, "hidden_inputs must list distinct observation entries"),
+    ({"hidden_inputs": "stiffness"}, "hidden_inputs must list distinct observation entries"),
 ])
 def test_bad_distillation_configs_are_one_line_errors_naming_the_file_and_key(tmp_path, change, fragment):
     path = _write(tmp_path, {**DISTILL, **change})
@@ -324,3 +327,32 @@ def test_schedule_labels_need_a_task_whose_action_is_the_stiffness(tmp_path):
     rounds = json.loads((out / "distill.json").read_text())["rounds"]
     assert "schedule_in_step" not in rounds[0] and rounds[1]["schedule_in_step"] == 1.0
     assert "stiffness_label" not in public_record(load_distill_config(_write(tmp_path)))  # the default: unrecorded
+
+
+def test_a_student_with_hidden_inputs_never_reads_them(tmp_path):
+    """hidden_inputs: [stiffness]: the saved actor's first-layer weights on the stiffness entry are zero after
+    every fit, so its action does not move when only that entry changes; the other inputs are fitted."""
+    import json
+
+    import torch
+    from stable_baselines3 import PPO
+
+    from vts_rl.distill.config import public_record
+    from vts_rl.envs.observation import O_K
+
+    cfg = load_distill_config(_write(tmp_path, {**DISTILL, "hidden_inputs": ["stiffness"]}))
+    assert public_record(cfg)["hidden_inputs"] == ["stiffness"]
+    assert "hidden_inputs" not in public_record(load_distill_config(_write(tmp_path)))  # the default: unrecorded
+    out = distill(cfg, tmp_path / "blind", progress=False)
+    assert json.loads((out / "distill.json").read_text())["rounds"][1]["fit_mse"] < 1.0
+    policy = PPO.load(out / "final_model.zip", device="cpu").policy
+    first = policy.mlp_extractor.policy_net[0].weight.detach().numpy()
+    assert np.all(first[:, O_K] == 0.0) and np.count_nonzero(first) == first.size - first.shape[0]
+    obs = np.zeros((2, first.shape[1]), dtype=np.float32)
+    obs[1, O_K] = 3.0
+    with torch.no_grad():
+        a = policy.get_distribution(torch.as_tensor(obs)).mode().numpy()
+    np.testing.assert_array_equal(a[0], a[1])
+    seeing = PPO.load(distill(load_distill_config(_write(tmp_path)), tmp_path / "seeing", progress=False)
+                      / "final_model.zip", device="cpu").policy
+    assert np.all(seeing.mlp_extractor.policy_net[0].weight.detach().numpy()[:, O_K] != 0.0)

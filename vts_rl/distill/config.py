@@ -19,6 +19,9 @@
                                              # the teacher commands at that step when it runs the episode
                                              # alone: a target the student's drift does not move; full and
                                              # stiffness tasks)
+    hidden_inputs: [stiffness]               # optional: observation entries the student's actor never reads (its
+                                             # first layer's weights on them are zero and stay zero; names:
+                                             # `envs.observation.SCALAR_ENTRIES`; default: none)
     seed: 0
 
 `student` is resolved relative to the project root when it is not a file relative to the config.
@@ -36,12 +39,12 @@ from ..typing_aliases import PathLike
 from ..yaml_files import read_yaml
 
 KEYS = ("student", "teacher", "teacher_settings", "rounds", "steps_per_round", "beta", "random_hold", "fit", "seed",
-        "student_overrides", "stiffness_label")
+        "student_overrides", "stiffness_label", "hidden_inputs")
 STIFFNESS_LABELS = ("state", "schedule")
 FIT_KEYS = {"epochs": 10, "batch_size": 1024, "learning_rate": 1e-3, "temporal_smoothness": None}
 DEFAULTS: dict[str, Any] = {"teacher_settings": {}, "rounds": 4, "steps_per_round": 20000, "beta": None,
                             "random_hold": None, "fit": dict(FIT_KEYS), "seed": 0, "student_overrides": [],
-                            "stiffness_label": "state"}
+                            "stiffness_label": "state", "hidden_inputs": []}
 
 
 class DistillConfigError(UserError):
@@ -92,6 +95,7 @@ def load_distill_config(path: PathLike) -> dict[str, Any]:
     cfg["random_hold"] = _random_hold(cfg["random_hold"], cfg["rounds"], origin)
     _check_fit(cfg["fit"], origin)
     _check_stiffness_label(cfg["stiffness_label"], student, origin)
+    _check_hidden_inputs(cfg["hidden_inputs"], origin)
     cfg["fit"].setdefault("temporal_smoothness", student["model_kwargs"].get("temporal_smoothness", 0.0))
     cfg["student"] = str(cfg["student"])
     cfg["student_config"] = student
@@ -158,12 +162,23 @@ def _check_stiffness_label(label: Any, student: dict[str, Any], origin: Path) ->
                                  f"stiffness (full or stiffness); the student's {student['env_id']} is residual")
 
 
+def _check_hidden_inputs(names: Any, origin: Path) -> None:
+    """`hidden_inputs`: a list of distinct names of `SCALAR_ENTRIES`."""
+    from ..envs.observation import SCALAR_ENTRIES
+
+    if (not isinstance(names, list) or not all(isinstance(n, str) and n in SCALAR_ENTRIES for n in names)
+            or len(set(names)) < len(names)):
+        raise DistillConfigError(f"{origin}: hidden_inputs must list distinct observation entries "
+                                 f"({', '.join(SCALAR_ENTRIES)}), got {names!r}")
+
+
 def public_record(cfg: dict[str, Any]) -> dict[str, Any]:
-    """The config as distill.yaml records it: without the resolved student, and without `stiffness_label`
-    where it is the default (records from before the key existed stay equal)."""
+    """The config as distill.yaml records it: without the resolved student, and without `stiffness_label` and
+    `hidden_inputs` where they are the default (records from before the keys existed stay equal)."""
     out = {k: v for k, v in cfg.items() if k != "student_config"}
-    if out.get("stiffness_label") == DEFAULTS["stiffness_label"]:
-        del out["stiffness_label"]
+    for key in ("stiffness_label", "hidden_inputs"):
+        if out.get(key) == DEFAULTS[key]:
+            del out[key]
     return out
 
 

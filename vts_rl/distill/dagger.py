@@ -32,6 +32,7 @@ import numpy as np
 import yaml
 
 from ..atomic import write_text
+from ..envs.observation import SCALAR_ENTRIES
 from ..errors import UserError
 from ..typing_aliases import PathLike
 from .config import public_record
@@ -229,6 +230,29 @@ def fit(policy: Any, observations: np.ndarray, actions: np.ndarray, epochs: int,
     return last
 
 
+def hide_inputs(policy: Any, indices: Sequence[int]) -> None:
+    """Make the actor of a PPO policy blind to the observation entries `indices`: its first layer's weights on
+    them are set to zero, and a gradient hook keeps them zero through every fit (Adam moves no weight whose
+    gradient has always been zero). The saved model is an ordinary MlpPolicy whose action cannot depend on
+    those entries; RL fine-tuning without the hook may make it read them again.
+
+    Why (`hidden_inputs: [stiffness]`): an MPC teacher keeps whatever stiffness it finds, so its stiffness label
+    at a visited state is close to the stiffness there, and a student that sees its stiffness learns to copy
+    it; its small imitation errors then add up step after step (studies/distillation/README.md, "stiffness
+    drift"). A student that does not see it commands a stiffness that is a function of the motion and the
+    reference only."""
+    import torch
+
+    if not indices:
+        return
+    first = next(m for m in [*policy.mlp_extractor.policy_net, policy.action_net] if isinstance(m, torch.nn.Linear))
+    mask = torch.ones_like(first.weight)
+    mask[:, list(indices)] = 0.0
+    with torch.no_grad():
+        first.weight.mul_(mask)
+    first.weight.register_hook(lambda grad: grad * mask)
+
+
 def _student_env(student: dict[str, Any], seed: int) -> Any:
     from ..envs.vector import make_sb3_vec_env
 
@@ -292,6 +316,7 @@ def distill(config: dict[str, Any], out: PathLike, command: Sequence[str] | None
     vec: Any = VecNormalize(VecMonitor(template), **norm) if student["normalize"] is not False else template
     model = new_model({**student, "seed": config["seed"]}, vec)
     policy = model.policy
+    hide_inputs(policy, [SCALAR_ENTRIES[name] for name in config["hidden_inputs"]])
     fit_cfg = config["fit"]
     data, normalizer, rounds = Dataset(), None, []
     started = time.perf_counter()
