@@ -21,7 +21,7 @@
                                              # stiffness tasks)
     hidden_inputs: [stiffness]               # optional: observation entries the student's actor never reads (its
                                              # first layer's weights on them are zero and stay zero; names:
-                                             # `envs.observation.SCALAR_ENTRIES`; default: none)
+                                             # `distill.config.SCALAR_ENTRIES`; default: none)
     seed: 0
 
 `student` is resolved relative to the project root when it is not a file relative to the config.
@@ -34,6 +34,7 @@ import copy
 from pathlib import Path
 from typing import Any
 
+from ..envs.observation import O_DQ_I, O_DQ_O, O_ERR, O_K, O_Q_I, O_Q_O
 from ..errors import UserError, check_number
 from ..typing_aliases import PathLike
 from ..yaml_files import read_yaml
@@ -41,6 +42,10 @@ from ..yaml_files import read_yaml
 KEYS = ("student", "teacher", "teacher_settings", "rounds", "steps_per_round", "beta", "random_hold", "fit", "seed",
         "student_overrides", "stiffness_label", "hidden_inputs")
 STIFFNESS_LABELS = ("state", "schedule")
+# the observation's scalar entries by name, for `hidden_inputs` (here, not in envs/observation.py: that file is
+# part of the source every report's model-based episodes are keyed by)
+SCALAR_ENTRIES = {"outer_angle": O_Q_O, "outer_velocity": O_DQ_O, "motor_angle": O_Q_I, "motor_velocity": O_DQ_I,
+                  "stiffness": O_K, "tracking_error": O_ERR}
 FIT_KEYS = {"epochs": 10, "batch_size": 1024, "learning_rate": 1e-3, "temporal_smoothness": None}
 DEFAULTS: dict[str, Any] = {"teacher_settings": {}, "rounds": 4, "steps_per_round": 20000, "beta": None,
                             "random_hold": None, "fit": dict(FIT_KEYS), "seed": 0, "student_overrides": [],
@@ -164,8 +169,6 @@ def _check_stiffness_label(label: Any, student: dict[str, Any], origin: Path) ->
 
 def _check_hidden_inputs(names: Any, origin: Path) -> None:
     """`hidden_inputs`: a list of distinct names of `SCALAR_ENTRIES`."""
-    from ..envs.observation import SCALAR_ENTRIES
-
     if (not isinstance(names, list) or not all(isinstance(n, str) and n in SCALAR_ENTRIES for n in names)
             or len(set(names)) < len(names)):
         raise DistillConfigError(f"{origin}: hidden_inputs must list distinct observation entries "

@@ -32,10 +32,9 @@ import numpy as np
 import yaml
 
 from ..atomic import write_text
-from ..envs.observation import SCALAR_ENTRIES
 from ..errors import UserError
 from ..typing_aliases import PathLike
-from .config import public_record
+from .config import SCALAR_ENTRIES, public_record
 
 ROUND_SEED_STRIDE = 100_003  # env seed of round r: seed + r * stride (copies get seed + i): rounds never share a draw
 

@@ -14,6 +14,3 @@ REF_SCALES = (0.5, 5.0, 50.0, 500.0, 5000.0)  # q_d and derivatives 1-4 [rad/s^n
 FREQ_OFFSET_HZ, FREQ_SCALE_HZ = 2.0, 2.0
 O_Q_O, O_DQ_O, O_Q_I, O_DQ_I, O_K, O_ERR, O_REF = 0, 1, 2, 3, 4, 5, 6  # O_REF..O_REF+4: q_d..d4q_d
 O_PREVIEW = 11
-# the scalar entries by name (`hidden_inputs` of a distillation config names them)
-SCALAR_ENTRIES = {"outer_angle": O_Q_O, "outer_velocity": O_DQ_O, "motor_angle": O_Q_I, "motor_velocity": O_DQ_I,
-                  "stiffness": O_K, "tracking_error": O_ERR}
