@@ -237,9 +237,10 @@ def hide_inputs(policy: Any, indices: Sequence[int]) -> None:
 
     Why (`hidden_inputs: [stiffness]`): an MPC teacher keeps whatever stiffness it finds, so its stiffness label
     at a visited state is close to the stiffness there, and a student that sees its stiffness learns to copy
-    it; its small imitation errors then add up step after step (studies/distillation/README.md, "stiffness
-    drift"). A student that does not see it commands a stiffness that is a function of the motion and the
-    reference only."""
+    it; its small imitation errors then add up step after step (studies/distillation/README.md, "Where the
+    energy goes"). A student that does not see it commands a stiffness that is a function of the motion and the
+    reference only (measured there, "A student blind to its own stiffness": the drift ends, the energy gap to
+    the teacher does not)."""
     import torch
 
     if not indices:
