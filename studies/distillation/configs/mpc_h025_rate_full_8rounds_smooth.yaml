@@ -3,7 +3,7 @@
 # which the blind students showed to be most of the clone's energy, closes with more of the student's own states.
 # Here with the temporal smoothness term on the stiffness (weight 0.1 on its step-to-step change, as
 # mpc_residual_wide.yaml): on the fast references the 8-round student's stiffness follows the motion's phase,
-# and its stiffness work is 40 % of its energy.
+# and its stiffness work is 40-50 % of its energy (references 05 and 12).
 #   vts-rl distill studies/distillation/configs/mpc_h025_rate_full_8rounds_smooth.yaml --out runs/bc_vts_8rounds_smooth
 student: ../../../configs/ppo_vts_v1.yaml
 teacher: mpc_h0.25
