@@ -329,7 +329,7 @@ def test_schedule_labels_need_a_task_whose_action_is_the_stiffness(tmp_path):
     assert "stiffness_label" not in public_record(load_distill_config(_write(tmp_path)))  # the default: unrecorded
 
 
-def test_a_student_with_hidden_inputs_never_reads_them(tmp_path):
+def test_a_student_with_hidden_inputs_never_reads_them(distilled, tmp_path):
     """hidden_inputs: [stiffness]: the saved actor's first-layer weights on the stiffness entry are zero after
     every fit, so its action does not move when only that entry changes; the other inputs are fitted."""
     import json
@@ -353,6 +353,5 @@ def test_a_student_with_hidden_inputs_never_reads_them(tmp_path):
     with torch.no_grad():
         a = policy.get_distribution(torch.as_tensor(obs)).mode().numpy()
     np.testing.assert_array_equal(a[0], a[1])
-    seeing = PPO.load(distill(load_distill_config(_write(tmp_path)), tmp_path / "seeing", progress=False)
-                      / "final_model.zip", device="cpu").policy
+    seeing = PPO.load(distilled / "final_model.zip", device="cpu").policy  # the same config without hidden_inputs
     assert np.all(seeing.mlp_extractor.policy_net[0].weight.detach().numpy()[:, O_K] != 0.0)
